@@ -1,0 +1,86 @@
+"""Simulation speed: decisions per second per world at 1 Hz and 10 Hz, and the overhead of
+``env.step`` over the bare ``mj_step`` cost of the same physics steps, measured side by side.
+
+    python scripts/bench_sim.py [--decisions 3000] [--seed 0]
+
+For each world and rate: a fixed seeded policy (full speed, gentle turns) is stepped; episode
+resets are excluded from the step timing (they are reported separately: a new layout is a new
+compiled model). The bare cost is measured in the same loop: before every decision the state is
+copied (untimed) and the same number of ``mj_step`` calls are timed on the copy (same model,
+sensors off as in the substeps, the rotor commands held), so both see the same scenes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import time
+
+import mujoco
+import numpy as np
+
+from uavnav_mj.config import WORLDS
+from uavnav_mj.env import UavNavEnv
+
+
+def bench(world: str, hz: float, decisions: int, seed: int) -> dict[str, float]:
+    env = UavNavEnv(world, decision_hz=hz)
+    rng = np.random.default_rng(seed)
+    env.reset(seed=seed)
+    step_time = reset_time = bare_time = 0.0
+    steps = physics = resets = 0
+    shadow = mujoco.MjData(env.model)
+    while steps < decisions:
+        a = np.array([1.0, rng.uniform(-0.3, 0.3)], dtype=np.float32)
+        m, d = env.model, env.data
+        mujoco.mj_copyData(shadow, m, d)
+        n0 = env._step_count
+        t0 = time.perf_counter()
+        _, _, term, trunc, _ = env.step(a)
+        step_time += time.perf_counter() - t0
+        n = env._step_count - n0
+        t0 = time.perf_counter()
+        for _ in range(n):
+            mujoco.mj_step(m, shadow)
+        bare_time += time.perf_counter() - t0
+        physics += n
+        steps += 1
+        if term or trunc:
+            t0 = time.perf_counter()
+            env.reset(seed=seed + 1 + resets)
+            reset_time += time.perf_counter() - t0
+            resets += 1
+            shadow = mujoco.MjData(env.model)
+    bare = bare_time / max(physics, 1)
+    per_decision = step_time / steps
+    per_physics = step_time / max(physics, 1)
+    return {
+        "decisions_per_s": 1.0 / per_decision,
+        "ms_per_decision": per_decision * 1e3,
+        "us_per_physics_step": per_physics * 1e6,
+        "bare_us_per_mj_step": bare * 1e6,
+        "overhead_ratio": per_physics / bare,
+        "realtime_factor": (physics * env.config.dt) / step_time,
+        "ms_per_reset": reset_time / max(resets, 1) * 1e3,
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--decisions", type=int, default=3000)
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    print(f"# {platform.processor() or platform.machine()}, mujoco {mujoco.__version__}")
+    print(f"{'world':<14}{'Hz':>4}{'decisions/s':>13}{'ms/decision':>13}{'us/step':>9}"
+          f"{'bare us':>9}{'ratio':>7}{'x realtime':>12}{'ms/reset':>10}")
+    for world in WORLDS:
+        for hz in (1.0, 10.0):
+            decisions = args.decisions if hz == 1.0 else args.decisions * 3
+            r = bench(world, hz, decisions, args.seed)
+            print(f"{world:<14}{hz:>4.0f}{r['decisions_per_s']:>13.0f}{r['ms_per_decision']:>13.3f}"
+                  f"{r['us_per_physics_step']:>9.2f}{r['bare_us_per_mj_step']:>9.2f}{r['overhead_ratio']:>7.2f}"
+                  f"{r['realtime_factor']:>12.0f}{r['ms_per_reset']:>10.1f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,30 @@
+"""uavnav_mj: safe, time-efficient quadrotor navigation on MuJoCo physics.
+
+Importing the package registers the Gymnasium environments (namespace ``uavnav_mj``):
+
+* ``uavnav_mj/Train-v0``: 1000 x 1000 m, 20 static + 5 moving cylinders, re-sampled every episode
+* ``uavnav_mj/TrainFixed-v0``: as Train with one fixed obstacle layout
+* ``uavnav_mj/DenseStatic-v0``: 100 x 100 m, 40 + 10 cylinders in the middle band, static target
+* ``uavnav_mj/DenseDynamic-v0``: 100 x 100 m, 40 + 10 cylinders, target moving in the central 80 x 80
+"""
+
+from __future__ import annotations
+
+import gymnasium
+
+__version__ = "0.1.0"
+
+ENV_IDS = {
+    "uavnav_mj/Train-v0": "Train",
+    "uavnav_mj/TrainFixed-v0": "TrainFixed",
+    "uavnav_mj/DenseStatic-v0": "DenseStatic",
+    "uavnav_mj/DenseDynamic-v0": "DenseDynamic",
+}
+
+for _env_id, _world in ENV_IDS.items():
+    if _env_id not in gymnasium.registry:
+        # The mission-time limit is enforced by the env itself (in seconds, since the decision
+        # rate varies) and reported as truncation.
+        gymnasium.register(id=_env_id, entry_point="uavnav_mj.env:UavNavEnv", kwargs={"world": _world})
+
+__all__ = ["ENV_IDS", "__version__"]

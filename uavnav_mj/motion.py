@@ -1,0 +1,208 @@
+"""Kinematics of the dynamic obstacles and of the moving target (pure numpy, no simulator).
+
+Both move in straight lines at constant speed, so the next event (a circle touching a wall of its
+region, a static obstacle or another moving circle) can be predicted exactly. The environment asks
+``due(t)`` every world tick (a float comparison) and calls ``update`` only in the tick before an
+event: there the velocities are mirrored about the contact normal of every contact that would occur
+within the tick, and the next event time is recomputed. Mirroring keeps each speed exactly and
+turns an approach into a separation whose distance then grows monotonically, so circles never
+overlap; a reflection happens at most one tick early (<= 2 m/s * 0.1 s = 0.2 m before contact at
+the default settings).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+Rect = tuple[float, float, float, float]
+_PASSES = 8
+
+
+def time_to_contact(rel: np.ndarray, relvel: np.ndarray, rsum: np.ndarray) -> np.ndarray:
+    """Earliest t >= 0 with |rel + relvel t| = rsum for approaching pairs, else inf.
+
+    ``rel`` and ``relvel`` are (..., 2) (the other circle relative to this one), ``rsum`` (...).
+    Pairs already in contact and approaching give 0.
+    """
+    a = np.einsum("...i,...i->...", relvel, relvel)
+    b = np.einsum("...i,...i->...", rel, relvel)
+    c = np.einsum("...i,...i->...", rel, rel) - rsum**2
+    disc = b * b - a * c
+    approaching = (b < 0) & (disc >= 0) & (a > 0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.where(approaching, (-b - np.sqrt(np.maximum(disc, 0.0))) / np.where(a > 0, a, 1.0), np.inf)
+    return np.where(approaching & (c <= 0), 0.0, np.maximum(t, 0.0))
+
+
+def time_to_walls(xy: np.ndarray, vel: np.ndarray, radii: np.ndarray | float, region: Rect) -> np.ndarray:
+    """Earliest time each circle (n, 2) reaches a wall of ``region`` moving with ``vel``."""
+    x0, y0, x1, y1 = region
+    lo = np.array([x0, y0]) + np.asarray(radii)[..., None]
+    hi = np.array([x1, y1]) - np.asarray(radii)[..., None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(vel < 0, (xy - lo) / np.where(vel < 0, -vel, 1.0),
+                     np.where(vel > 0, (hi - xy) / np.where(vel > 0, vel, 1.0), np.inf))
+    return np.maximum(t, 0.0).min(axis=-1)
+
+
+def _mirror(v: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """Reflect v about the line whose unit normal is n."""
+    return v - 2.0 * float(v @ n) * n
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / max(float(np.hypot(v[0], v[1])), 1e-12)
+
+
+class ObstacleMotion:
+    """Velocities of the moving cylinders; positions live in the simulator (slide joints).
+
+    Args:
+      vel: (n, 2) initial velocities, m/s. radii: (n,) m.
+      static_xy, static_r: fixed cylinders that the moving ones reflect off.
+      region: rectangle the moving cylinders stay inside. tick: world tick period, s.
+    """
+
+    def __init__(self, vel: np.ndarray, radii: np.ndarray, static_xy: np.ndarray, static_r: np.ndarray,
+                 region: Rect, tick: float) -> None:
+        self.vel = np.array(vel, dtype=float).reshape(-1, 2)
+        self.radii = np.asarray(radii, dtype=float)
+        self.static_xy = np.asarray(static_xy, dtype=float).reshape(-1, 2)
+        self.static_r = np.asarray(static_r, dtype=float)
+        self.region = region
+        self.tick = tick
+        self.next_event = 0.0 if len(self.radii) else math.inf
+        self.reflections = 0
+
+    def due(self, t: float) -> bool:
+        return t + self.tick >= self.next_event
+
+    def update(self, t: float, xy: np.ndarray) -> bool:
+        """Reflect what would touch within one tick; returns whether any velocity changed."""
+        n = len(self.radii)
+        vel, r, h = self.vel, self.radii, self.tick
+        changed_any = False
+        for _ in range(_PASSES):
+            changed = False
+            soon = time_to_walls(xy, vel, r, self.region) <= h
+            x0, y0, x1, y1 = self.region
+            for i in np.flatnonzero(soon):
+                nxt = xy[i] + vel[i] * h
+                if (nxt[0] - r[i] <= x0 and vel[i, 0] < 0) or (nxt[0] + r[i] >= x1 and vel[i, 0] > 0):
+                    vel[i, 0] = -vel[i, 0]
+                    changed = True
+                if (nxt[1] - r[i] <= y0 and vel[i, 1] < 0) or (nxt[1] + r[i] >= y1 and vel[i, 1] > 0):
+                    vel[i, 1] = -vel[i, 1]
+                    changed = True
+            if len(self.static_r):
+                rel = self.static_xy[None, :, :] - xy[:, None, :]
+                tc = time_to_contact(rel, -vel[:, None, :], r[:, None] + self.static_r[None, :])
+                for i, j in zip(*np.nonzero(tc <= h)):
+                    nrm = _unit(rel[i, j])
+                    if vel[i] @ nrm > 0:
+                        vel[i] = _mirror(vel[i], nrm)
+                        changed = True
+            if n > 1:
+                rel = xy[None, :, :] - xy[:, None, :]
+                relvel = vel[None, :, :] - vel[:, None, :]
+                tc = time_to_contact(rel, relvel, r[:, None] + r[None, :])
+                for i, j in zip(*np.nonzero(np.triu(tc <= h, k=1))):
+                    nrm = _unit(rel[i, j])
+                    if (vel[j] - vel[i]) @ nrm < 0:
+                        vel[i] = _mirror(vel[i], nrm)
+                        vel[j] = _mirror(vel[j], nrm)
+                        changed = True
+            if changed:
+                self.reflections += 1
+                changed_any = True
+            else:
+                break
+        self.next_event = t + self._time_to_next_event(xy)
+        return changed_any
+
+    def _time_to_next_event(self, xy: np.ndarray) -> float:
+        if not len(self.radii):
+            return math.inf
+        vel, r = self.vel, self.radii
+        t = float(time_to_walls(xy, vel, r, self.region).min())
+        if len(self.static_r):
+            rel = self.static_xy[None, :, :] - xy[:, None, :]
+            t = min(t, float(time_to_contact(rel, -vel[:, None, :], r[:, None] + self.static_r).min()))
+        if len(r) > 1:
+            rel = xy[None, :, :] - xy[:, None, :]
+            tc = time_to_contact(rel, vel[None, :, :] - vel[:, None, :], r[:, None] + r[None, :])
+            tc[np.tril_indices(len(r))] = np.inf
+            t = min(t, float(tc.min()))
+        # The reflection itself resolves contacts within the tick; an event closer than that was
+        # resolved in this call (or is a separating pair), so never schedule into the past.
+        return max(t, self.tick)
+
+
+class TargetMotion:
+    """A point moving at constant speed inside a rectangle, turning at Poisson-distributed times.
+
+    A turn happens with probability ``turn_prob`` within any one second (rate
+    ``-ln(1 - turn_prob)`` per second), so the trajectory does not depend on the decision rate.
+    The target reflects off the rectangle's edges and off obstacle circles inflated by
+    ``clearance``. Between events its position is ``xy0 + vel (t - t0)``. All draws come from
+    ``rng``.
+    """
+
+    def __init__(self, xy: np.ndarray, vel: np.ndarray, region: Rect, turn_prob: float, clearance: float,
+                 tick: float, rng: np.random.Generator) -> None:
+        self.xy0 = np.array(xy, dtype=float)
+        self.vel = np.array(vel, dtype=float)
+        self.t0 = 0.0
+        self.speed = float(np.hypot(*self.vel))
+        self.region = region
+        self.clearance = clearance
+        self.tick = tick
+        self._rng = rng
+        self._rate = -math.log1p(-turn_prob) if (turn_prob > 0 and self.speed > 0) else 0.0
+        self.next_turn = self._rng.exponential(1.0 / self._rate) if self._rate > 0 else math.inf
+        self.next_event = 0.0 if self.speed > 0 else math.inf
+
+    @property
+    def moving(self) -> bool:
+        return self.speed > 0.0
+
+    def position(self, t: float) -> tuple[float, float]:
+        dt = t - self.t0
+        return (self.xy0[0] + self.vel[0] * dt, self.xy0[1] + self.vel[1] * dt)
+
+    def due(self, t: float) -> bool:
+        return t + self.tick >= self.next_event
+
+    def update(self, t: float, obstacle_xy: np.ndarray, obstacle_r: np.ndarray,
+               obstacle_vel: np.ndarray) -> None:
+        """Turn and reflect as needed for the tick starting at ``t``; reschedule."""
+        if not self.moving:
+            return
+        self.xy0 = np.array(self.position(t))
+        self.t0 = t
+        h = self.tick
+        while self.next_turn <= t + h:
+            heading = self._rng.uniform(-np.pi, np.pi)
+            self.vel = self.speed * np.array([math.cos(heading), math.sin(heading)])
+            self.next_turn += self._rng.exponential(1.0 / self._rate)
+        x0, y0, x1, y1 = self.region
+        nxt = self.xy0 + self.vel * h
+        if (nxt[0] <= x0 and self.vel[0] < 0) or (nxt[0] >= x1 and self.vel[0] > 0):
+            self.vel[0] = -self.vel[0]
+        if (nxt[1] <= y0 and self.vel[1] < 0) or (nxt[1] >= y1 and self.vel[1] > 0):
+            self.vel[1] = -self.vel[1]
+        rsum = obstacle_r + self.clearance
+        if len(obstacle_r):
+            rel = obstacle_xy - self.xy0
+            tc = time_to_contact(rel, obstacle_vel - self.vel, rsum)
+            for j in np.flatnonzero(tc <= h):
+                nrm = _unit(rel[j])
+                if (self.vel - obstacle_vel[j]) @ nrm > 0:
+                    self.vel = _mirror(self.vel, nrm)
+        t_next = float(time_to_walls(self.xy0, self.vel, 0.0, self.region))
+        if len(obstacle_r):
+            rel = obstacle_xy - self.xy0
+            t_next = min(t_next, float(time_to_contact(rel, obstacle_vel - self.vel, rsum).min()))
+        self.next_event = min(t + max(t_next, h), self.next_turn)

@@ -1,0 +1,54 @@
+"""The paper's 18-dim observation (SPEC section 2) as a pure function, and its true bounds.
+
+| index | entry | bounds |
+|---|---|---|
+| 0, 1 | x / w, y / h (UAV) | [-0.05, 1.05] (the episode ends as soon as the UAV leaves the arena) |
+| 2 | (yaw mod 2 pi) / pi | [0, 2] |
+| 3 | measured horizontal speed / v_max | [0, 1.5] (clipped; the controller stays below ~1.1) |
+| 4, 5 | x_T / w, y_T / h | [0, 1] |
+| 6-14 | forward fan ranges d_i / r_cap, rays at -60 ... +60 deg | [0, 1] |
+| 15 | beta / pi, beta = atan2(y_T - y, x_T - x) | [-1, 1] |
+| 16 | d_t / sqrt(w^2 + h^2) | [0, 1.05] |
+| 17 | alpha / pi, alpha = arccos(heading . (p_T - p) / d_t), unsigned | [0, 1] |
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+OBS_DIM = 18
+OBS_LOW = np.array([-0.05, -0.05, 0.0, 0.0, 0.0, 0.0] + [0.0] * 9 + [-1.0, 0.0, 0.0], dtype=np.float32)
+OBS_HIGH = np.array([1.05, 1.05, 2.0, 1.5, 1.0, 1.0] + [1.0] * 9 + [1.0, 1.05, 1.0], dtype=np.float32)
+FAN = slice(6, 15)
+
+
+def target_geometry(x: float, y: float, yaw: float, xt: float, yt: float) -> tuple[float, float, float]:
+    """(beta, d_t, alpha): bearing to the target (rad, world frame), distance (m), and the unsigned
+    angle between the heading and the line to the target (rad, in [0, pi])."""
+    dx, dy = xt - x, yt - y
+    d_t = math.hypot(dx, dy)
+    beta = math.atan2(dy, dx)
+    if d_t < 1e-9:
+        return beta, d_t, 0.0
+    cos_a = (dx * math.cos(yaw) + dy * math.sin(yaw)) / d_t
+    return beta, d_t, math.acos(max(-1.0, min(1.0, cos_a)))
+
+
+def observation(x: float, y: float, yaw: float, speed: float, xt: float, yt: float, fan: np.ndarray,
+                width: float, height: float, v_max: float, r_cap: float) -> np.ndarray:
+    """Build the observation (float32, a fresh array) from measured state; ``fan`` in m."""
+    beta, d_t, alpha = target_geometry(x, y, yaw, xt, yt)
+    obs = np.empty(OBS_DIM, dtype=np.float32)
+    obs[0] = x / width
+    obs[1] = y / height
+    obs[2] = math.fmod(yaw, 2 * math.pi) % (2 * math.pi) / math.pi
+    obs[3] = speed / v_max
+    obs[4] = xt / width
+    obs[5] = yt / height
+    obs[FAN] = np.asarray(fan) / r_cap
+    obs[15] = beta / math.pi
+    obs[16] = d_t / math.hypot(width, height)
+    obs[17] = alpha / math.pi
+    return np.clip(obs, OBS_LOW, OBS_HIGH, out=obs)

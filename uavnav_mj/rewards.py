@@ -1,0 +1,74 @@
+"""Reward terms as pure functions (SPEC section 2). Every term is returned by name, so the env
+can log each one and the reward is exactly their sum."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from uavnav_mj.config import BaselineReward, PBRSReward
+
+FAILURES = ("collision", "out_of_bounds")
+
+
+@dataclass(frozen=True)
+class RewardState:
+    """What the rewards read from one observation: distance to target d_t (m), alignment angle
+    alpha (rad, in [0, pi]), forward fan ranges normalised by r_cap."""
+
+    d_t: float
+    alpha: float
+    fan: np.ndarray
+
+
+def potential(cfg: PBRSReward, s: RewardState) -> float:
+    """Phi(s) = Phi_D + Phi_theta + Phi_obs."""
+    return sum(potential_terms(cfg, s).values())
+
+
+def potential_terms(cfg: PBRSReward, s: RewardState) -> dict[str, float]:
+    return {
+        "D": -cfg.k_D * s.d_t,
+        "Theta": -cfg.k_theta * abs(s.alpha),
+        "obs": cfg.k_obs * float(np.sum(s.fan)),
+    }
+
+
+def pbrs_terms(cfg: PBRSReward, prev: RewardState, cur: RewardState, outcome: str | None,
+               v_cmd: float) -> dict[str, float]:
+    """Terms of the paper's reward for the transition prev -> cur.
+
+    ``outcome`` is None while the episode runs, else "success", "collision", "out_of_bounds" or
+    "timeout". Exact PBRS (``cfg.gamma`` set): F = gamma Phi(s') - Phi(s) with Phi(s') = 0 when
+    s' is terminal (a time-out is not terminal). Paper form (``gamma=None``): F = Phi(s') - Phi(s).
+    """
+    terminal = outcome in ("success",) + FAILURES
+    p_prev, p_cur = potential_terms(cfg, prev), potential_terms(cfg, cur)
+    gamma = 1.0 if cfg.gamma is None else cfg.gamma
+    zero_next = terminal and cfg.gamma is not None
+    shaping = {k: (0.0 if zero_next else gamma * p_cur[k]) - p_prev[k] for k in p_prev}
+    return {
+        "reward_T": cfg.k_T if outcome == "success" else 0.0,
+        "reward_C": -cfg.k_C if outcome in FAILURES else 0.0,
+        "reward_V": cfg.k_V * (v_cmd - cfg.v_c),
+        "reward_D": shaping["D"],
+        "reward_Theta": shaping["Theta"],
+        "reward_obs": shaping["obs"],
+    }
+
+
+def baseline_terms(cfg: BaselineReward, cur: RewardState, outcome: str | None, v_cmd: float,
+                   diagonal: float, r_cap: float) -> dict[str, float]:
+    """Terms of the heuristic baseline reward (an approximation of Xu et al. 2022)."""
+    d_min = float(np.min(cur.fan)) * r_cap if len(cur.fan) else math.inf
+    prox = max(0.0, 1.0 - d_min / cfg.prox_range)
+    return {
+        "reward_T": cfg.k_T if outcome == "success" else 0.0,
+        "reward_C": -cfg.k_C if outcome in FAILURES else 0.0,
+        "reward_lowv": -cfg.k_lowv if v_cmd < cfg.v_c else 0.0,
+        "reward_dist": -cfg.k_dist * cur.d_t / diagonal,
+        "reward_align": -cfg.k_align * abs(cur.alpha) / math.pi,
+        "reward_prox": -cfg.k_prox * prox * prox,
+    }

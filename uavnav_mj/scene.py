@@ -1,0 +1,115 @@
+"""Scene composition with ``dm_control.mjcf``: arena, obstacles, target, quadrotor and its LiDAR.
+
+A new obstacle layout is a new model (``build_model``); setting the state is the environment's
+job. Collision filtering: the UAV's collision sphere has ``contype=1, conaffinity=0`` and every
+obstacle ``contype=0, conaffinity=1``, so the only pairs MuJoCo ever checks are UAV-vs-obstacle
+(obstacles never collide with each other; their motion is kinematic, see ``uavnav_mj.motion``).
+
+There is no ground geom in the physics: the flight is at a fixed altitude, a loss of altitude is
+detected from the state, and a tilted LiDAR ray must never report the ground. The renderer draws
+a floor for the eye only. Cylinders reach from ``-obstacle_half_height`` to
+``+obstacle_half_height`` so that a tilted ray still meets them.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from functools import lru_cache
+
+import numpy as np
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # dm_control otherwise imports GLFW, which warns headless
+
+import mujoco  # noqa: E402
+from dm_control import mjcf  # noqa: E402
+
+from uavnav_mj import names  # noqa: E402
+from uavnav_mj.config import EnvConfig  # noqa: E402
+from uavnav_mj.layout import Layout  # noqa: E402
+from uavnav_mj.paths import asset_path  # noqa: E402
+
+FAN_ANGLES = tuple(math.radians(a) for a in np.linspace(-60.0, 60.0, 9))
+"""Forward fan: 9 rays over [-60, +60] deg around the body x axis (policy input)."""
+RING_ANGLES = tuple(math.radians(15.0 * k) for k in range(24))
+"""Ring: 24 rays every 15 deg (safety filter)."""
+
+DYNAMIC_MASS = 1000.0  # kg; the obstacles' motion is prescribed, the mass only scales the servo
+DYNAMIC_KV = 1.0e4  # N s / m velocity servo gain (kv dt / m = 0.1: stable with explicit Euler)
+
+
+@lru_cache(maxsize=1)
+def _quadrotor_xml() -> str:
+    return asset_path("quadrotor.xml").read_text()
+
+
+def build_mjcf(cfg: EnvConfig, layout: Layout) -> mjcf.RootElement:
+    """Compose the scene for one obstacle layout; returns the mjcf root (not compiled)."""
+    world = cfg.world
+    root = mjcf.RootElement(model=f"uavnav_{world.name}")
+    root.option.timestep = cfg.dt
+    root.option.integrator = "Euler"
+    root.visual.quality.shadowsize = 0
+    root.visual.map.znear = 0.01
+    root.visual.map.zfar = 4.0 * max(world.width, world.height)
+    getattr(root.visual, "global").offwidth = 1280
+    getattr(root.visual, "global").offheight = 960
+    root.statistic.center = (world.width / 2, world.height / 2, 0.0)
+    root.statistic.extent = max(world.width, world.height)
+
+    root.asset.add("material", name="static_obstacle", rgba=(0.25, 0.25, 0.28, 1.0))
+    root.asset.add("material", name="dynamic_obstacle", rgba=(0.15, 0.65, 0.25, 1.0))
+    root.worldbody.add("light", name="sun", directional=True, castshadow=False,
+                       pos=(world.width / 2, world.height / 2, 100.0), dir=(0.0, 0.0, -1.0))
+
+    hh = world.obstacle_half_height
+    for i, (xy, r) in enumerate(zip(layout.static_xy, layout.static_r)):
+        root.worldbody.add("geom", name=names.STATIC_OBSTACLE_GEOM.format(i), type="cylinder",
+                           size=(float(r), hh), pos=(float(xy[0]), float(xy[1]), 0.0),
+                           contype=0, conaffinity=1, material="static_obstacle")
+    for i, (xy, r) in enumerate(zip(layout.dynamic_xy, layout.dynamic_r)):
+        body = root.worldbody.add("body", name=names.DYNAMIC_OBSTACLE_BODY.format(i),
+                                  pos=(float(xy[0]), float(xy[1]), 0.0))
+        body.add("inertial", pos=(0, 0, 0), mass=DYNAMIC_MASS, diaginertia=(1.0, 1.0, 1.0))
+        body.add("joint", name=names.DYNAMIC_JOINT_X.format(i), type="slide", axis=(1, 0, 0))
+        body.add("joint", name=names.DYNAMIC_JOINT_Y.format(i), type="slide", axis=(0, 1, 0))
+        body.add("geom", name=names.DYNAMIC_OBSTACLE_GEOM.format(i), type="cylinder",
+                 size=(float(r), hh), contype=0, conaffinity=1, density=0,
+                 material="dynamic_obstacle")
+        for axis, jname, aname in (("x", names.DYNAMIC_JOINT_X, names.DYNAMIC_ACTUATOR_X),
+                                   ("y", names.DYNAMIC_JOINT_Y, names.DYNAMIC_ACTUATOR_Y)):
+            root.actuator.add("velocity", name=aname.format(i), joint=jname.format(i),
+                              kv=DYNAMIC_KV, ctrllimited=False, forcelimited=False)
+
+    target = root.worldbody.add("body", name=names.TARGET_BODY, mocap=True,
+                                pos=(world.width / 2, world.height / 2, cfg.altitude))
+    target.add("site", name=names.TARGET_SITE, type="sphere",
+               size=(max(0.5, 0.25 * world.success_radius),), rgba=(0.9, 0.1, 0.1, 0.8))
+
+    quad = mjcf.from_xml_string(_quadrotor_xml(), escape_separators=True)
+    body = quad.find("body", names.QUAD_BODY.removeprefix(names.QUAD_PREFIX))
+    for i, ang in enumerate(FAN_ANGLES):
+        _add_ray(quad, body, names.FAN_SITE.format(i), names.FAN_SENSOR.format(i), ang, cfg.r_cap)
+    for i, ang in enumerate(RING_ANGLES):
+        _add_ray(quad, body, names.RING_SITE.format(i), names.RING_SENSOR.format(i), ang, cfg.r_cap)
+    # mjcf allows a free joint only on a top-level body: move it onto the attachment frame, which
+    # then carries the quadrotor body welded to it (same pose, no extra degrees of freedom).
+    freejoint = quad.find("joint", names.QUAD_FREEJOINT.removeprefix(names.QUAD_PREFIX))
+    freejoint.remove()
+    frame = root.worldbody.attach(quad)
+    frame.pos = (world.width / 2, world.height / 2, cfg.altitude)
+    frame.add("freejoint", name=names.QUAD_FREEJOINT.removeprefix(names.QUAD_PREFIX))
+    return root
+
+
+def _add_ray(quad: mjcf.RootElement, body: mjcf.Element, site: str, sensor: str, angle: float,
+             r_cap: float) -> None:
+    # A rangefinder measures along its site's +z axis.
+    body.add("site", name=site, pos=(0, 0, 0), size=(0.005,), group=4,
+             zaxis=(math.cos(angle), math.sin(angle), 0.0))
+    quad.sensor.add("rangefinder", name=sensor, site=site, cutoff=r_cap)
+
+
+def build_model(cfg: EnvConfig, layout: Layout) -> mujoco.MjModel:
+    """Compile the scene for ``layout``."""
+    return mujoco.MjModel.from_xml_string(build_mjcf(cfg, layout).to_xml_string())
