@@ -17,7 +17,7 @@ from uavnav_mj.filters import FilterInput, VelocityFilter
 from uavnav_mj.layout import Layout, sample_layout, sample_start_target
 from uavnav_mj.motion import ObstacleMotion, TargetMotion
 from uavnav_mj.observation import FAN, OBS_HIGH, OBS_LOW, observation, target_geometry
-from uavnav_mj.rewards import RewardState, baseline_terms, pbrs_terms
+from uavnav_mj.rewards import RewardState, baseline_terms, pbrs_terms, potential_terms
 from uavnav_mj.scene import FAN_ANGLES, RING_ANGLES, build_model
 
 _SENSOR_OFF = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
@@ -162,7 +162,8 @@ class UavNavEnv(gym.Env):
         self._dyn_vy = np.array([m.jnt_dofadr[j] for j in jy], dtype=int)
         self._dyn_ax = np.array([m.actuator(names.DYNAMIC_ACTUATOR_X.format(i)).id for i in range(ndyn)], dtype=int)
         self._dyn_ay = np.array([m.actuator(names.DYNAMIC_ACTUATOR_Y.format(i)).id for i in range(ndyn)], dtype=int)
-        self._dyn_body0 = np.array([m.body(names.DYNAMIC_OBSTACLE_BODY.format(i)).pos[:2] for i in range(ndyn)])
+        self._dyn_body0 = np.array([m.body(names.DYNAMIC_OBSTACLE_BODY.format(i)).pos[:2]
+                                    for i in range(ndyn)]).reshape(ndyn, 2)
         self._target_mocap = int(m.body_mocapid[m.body(names.TARGET_BODY).id])
         # fan rays first, then ring rays: one gather per decision
         sensors = [m.sensor(names.QUAD_PREFIX + names.FAN_SENSOR.format(i)).adr[0] for i in range(len(FAN_ANGLES))]
@@ -231,7 +232,10 @@ class UavNavEnv(gym.Env):
         self._ctrl_rotors[:] = hover
         self._sense()
         self._prev_reward_state = self._reward_state()
-        return self._observation(), self._info(0.0, {})
+        info = self._info(0.0, {})
+        if isinstance(cfg.reward, PBRSReward):
+            info["potential"] = potential_terms(cfg.reward, self._prev_reward_state)
+        return self._observation(), info
 
     def step(self, action):
         if self._outcome is not None:
@@ -274,6 +278,8 @@ class UavNavEnv(gym.Env):
         reward = float(sum(terms.values()))
         info = self._info(reward, terms)
         info["v_des"] = v_des
+        if isinstance(cfg.reward, PBRSReward):
+            info["potential"] = potential_terms(cfg.reward, cur)
         return self._observation(), reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ simulation
@@ -320,6 +326,10 @@ class UavNavEnv(gym.Env):
             step(m, d)
             self._step_count = n + 1
         # the state after the last step: contacts are evaluated by the sensing pass below
+        if target.moving:
+            xt, yt = target.position(self._step_count * dt)
+            d.mocap_pos[self._target_mocap, :2] = (xt, yt)
+            self._target_xy = (xt, yt)
         p = qpos.tolist()
         x, y, z = p[0], p[1], p[2]
         if not (0.0 <= x <= w and 0.0 <= y <= h):

@@ -146,7 +146,8 @@ class TargetMotion:
     A turn happens with probability ``turn_prob`` within any one second (rate
     ``-ln(1 - turn_prob)`` per second), so the trajectory does not depend on the decision rate.
     The target reflects off the rectangle's edges and off obstacle circles inflated by
-    ``clearance``. Between events its position is ``xy0 + vel (t - t0)``. All draws come from
+    ``clearance``, so it never enters a static cylinder; a moving cylinder faster than the target
+    can pass over it briefly (the obstacles never react to the target). Between events its position is ``xy0 + vel (t - t0)``. All draws come from
     ``rng``.
     """
 
@@ -163,6 +164,7 @@ class TargetMotion:
         self._rate = -math.log1p(-turn_prob) if (turn_prob > 0 and self.speed > 0) else 0.0
         self.next_turn = self._rng.exponential(1.0 / self._rate) if self._rate > 0 else math.inf
         self.next_event = 0.0 if self.speed > 0 else math.inf
+        self.turns = 0
 
     @property
     def moving(self) -> bool:
@@ -184,6 +186,7 @@ class TargetMotion:
         self.t0 = t
         h = self.tick
         while self.next_turn <= t + h:
+            self.turns += 1
             heading = self._rng.uniform(-np.pi, np.pi)
             self.vel = self.speed * np.array([math.cos(heading), math.sin(heading)])
             self.next_turn += self._rng.exponential(1.0 / self._rate)

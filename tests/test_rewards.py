@@ -1,0 +1,55 @@
+"""Reward = sum of logged terms; the shaping terms are exact potential differences."""
+
+import numpy as np
+import pytest
+
+from uavnav_mj.config import PBRSReward
+from uavnav_mj.env import UavNavEnv
+
+
+def run(env, seed, steps=200):
+    rng = np.random.default_rng(seed)
+    _, info = env.reset(seed=seed)
+    out = [(None, info)]
+    for _ in range(steps):
+        _, r, term, trunc, info = env.step(np.array([rng.uniform(0, 1), rng.uniform(-1, 1)]))
+        out.append((r, info))
+        if term or trunc:
+            break
+    return out
+
+
+@pytest.mark.parametrize("world", ["DenseStatic", "Train"])
+@pytest.mark.parametrize("reward", ["pbrs", "baseline"])
+def test_reward_is_sum_of_logged_terms(world, reward):
+    for seed in range(3):
+        for r, info in run(UavNavEnv(world, reward=reward), seed)[1:]:
+            terms = {k: v for k, v in info.items() if k.startswith("reward_")}
+            assert len(terms) == 6
+            assert r == pytest.approx(sum(terms.values()), abs=1e-9)
+
+
+@pytest.mark.parametrize("gamma", [0.99, None])
+def test_shaping_terms_are_exact_potential_differences(gamma):
+    cfg = PBRSReward(gamma=gamma)
+    ends = set()
+    for seed in range(6):
+        steps = run(UavNavEnv("DenseStatic", reward=cfg), seed)
+        for (_, prev), (r, cur) in zip(steps[:-1], steps[1:]):
+            terminal = cur["outcome"] in ("success", "collision", "out_of_bounds")
+            for key in ("D", "Theta", "obs"):
+                phi_next = 0.0 if (terminal and gamma is not None) else (gamma or 1.0) * cur["potential"][key]
+                assert cur["reward_" + key] == pytest.approx(phi_next - prev["potential"][key], abs=1e-9)
+            assert cur["reward_V"] == pytest.approx(cfg.k_V * (np.hypot(*cur["v_des"]) - cfg.v_c), abs=1e-9)
+        ends.add(steps[-1][1]["outcome"])
+    assert ends & {"collision", "out_of_bounds", "success"}  # terminal steps were exercised
+
+
+def test_failure_and_success_terms():
+    for r, info in run(UavNavEnv("DenseStatic"), 0, steps=400)[1:]:
+        if info["outcome"] in ("collision", "out_of_bounds"):
+            assert info["reward_C"] == -100.0 and info["reward_T"] == 0.0
+        elif info["outcome"] == "success":
+            assert info["reward_T"] == 100.0
+        else:
+            assert info["reward_C"] == 0.0 and info["reward_T"] == 0.0
