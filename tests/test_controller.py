@@ -33,7 +33,6 @@ def env(empty_world):
 def test_hover_thrust_equals_weight(env):
     fly(env, 0.0, 0.0, env._theta_cmd, 3.0)
     total = float(np.sum(env._ctrl_rotors))
-    mg = float(env.model.body_subtreemass[1:].sum() - 0.0)
     mg = env.controller.params.mass * 9.81
     assert total == pytest.approx(mg, rel=0.01)
     assert abs(env._qpos_uav[2] - env.config.altitude) < 0.01

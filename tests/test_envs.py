@@ -208,3 +208,22 @@ def test_envconfig_is_frozen():
     with pytest.raises(dataclasses.FrozenInstanceError):
         cfg.dt = 0.02  # type: ignore[misc]
     assert isinstance(cfg.world, WorldConfig)
+
+
+def test_demo_runs():
+    from uavnav_mj.demo import main
+
+    main(["--episodes", "1", "--hz", "1"])
+
+
+def test_wheel_ships_the_assets(tmp_path):
+    # a regular (non-editable) install must find assets/ as the package uavnav_mj.assets
+    import zipfile
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "--no-build-isolation",
+                    "-w", str(tmp_path), str(root)], check=True, capture_output=True)
+    wheel = next(tmp_path.glob("uavnav_mj-*.whl"))
+    files = set(zipfile.ZipFile(wheel).namelist())
+    assert "uavnav_mj/assets/quadrotor.xml" in files and "uavnav_mj/env.py" in files

@@ -35,7 +35,7 @@ def test_shaping_terms_are_exact_potential_differences(gamma):
     ends = set()
     for seed in range(6):
         steps = run(UavNavEnv("DenseStatic", reward=cfg), seed)
-        for (_, prev), (r, cur) in zip(steps[:-1], steps[1:]):
+        for (_, prev), (_, cur) in zip(steps[:-1], steps[1:]):
             terminal = cur["outcome"] in ("success", "collision", "out_of_bounds")
             for key in ("D", "Theta", "obs"):
                 phi_next = 0.0 if (terminal and gamma is not None) else (gamma or 1.0) * cur["potential"][key]
@@ -46,7 +46,7 @@ def test_shaping_terms_are_exact_potential_differences(gamma):
 
 
 def test_failure_and_success_terms():
-    for r, info in run(UavNavEnv("DenseStatic"), 0, steps=400)[1:]:
+    for _, info in run(UavNavEnv("DenseStatic"), 0, steps=400)[1:]:
         if info["outcome"] in ("collision", "out_of_bounds"):
             assert info["reward_C"] == -100.0 and info["reward_T"] == 0.0
         elif info["outcome"] == "success":

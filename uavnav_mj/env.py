@@ -18,7 +18,7 @@ from uavnav_mj.layout import Layout, sample_layout, sample_start_target
 from uavnav_mj.motion import ObstacleMotion, TargetMotion
 from uavnav_mj.observation import FAN, OBS_HIGH, OBS_LOW, observation, target_geometry
 from uavnav_mj.rewards import RewardState, baseline_terms, pbrs_terms, potential_terms
-from uavnav_mj.scene import FAN_ANGLES, RING_ANGLES, build_model
+from uavnav_mj.scene import FAN_ANGLES, RING_ANGLES, Scene
 
 _SENSOR_OFF = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
 _TWO_PI = 2.0 * math.pi
@@ -118,6 +118,7 @@ class UavNavEnv(gym.Env):
         self.data: mujoco.MjData | None = None
         self.layout: Layout | None = None
         self._renderer = None
+        self._scene: Scene | None = None
         self._fixed_layout = (
             sample_layout(world, np.random.default_rng(world.fixed_layout_seed))
             if world.fixed_layout_seed is not None else None
@@ -129,7 +130,9 @@ class UavNavEnv(gym.Env):
         cfg = self.config
         if self.model is not None and layout is self.layout:
             return
-        m = build_model(cfg, layout)
+        if self._scene is None:
+            self._scene = Scene(cfg)
+        m = self._scene.compile(layout)
         d = mujoco.MjData(m)
         self.model, self.data, self.layout = m, d, layout
         free = [j for j in range(m.njnt) if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
@@ -289,7 +292,7 @@ class UavNavEnv(gym.Env):
         m, d = self.model, self.data
         qpos, qvel, ctrl = self._qpos_uav, self._qvel_uav, self._ctrl_rotors
         thrusts, step = self._thrusts, mujoco.mj_step
-        tick, tick_sub, dt = 1.0 / cfg.tick_hz, cfg.tick_substeps, cfg.dt
+        tick_sub, dt = cfg.tick_substeps, cfg.dt
         z_ref, zmax_err = cfg.altitude, cfg.crash_altitude_error
         w, h, r2 = world.width, world.height, world.success_radius**2
         omotion, target = self._obstacle_motion, self._target

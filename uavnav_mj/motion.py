@@ -26,14 +26,16 @@ def time_to_contact(rel: np.ndarray, relvel: np.ndarray, rsum: np.ndarray) -> np
     ``rel`` and ``relvel`` are (..., 2) (the other circle relative to this one), ``rsum`` (...).
     Pairs already in contact and approaching give 0.
     """
-    a = np.einsum("...i,...i->...", relvel, relvel)
-    b = np.einsum("...i,...i->...", rel, relvel)
-    c = np.einsum("...i,...i->...", rel, rel) - rsum**2
+    rx, ry, ux, uy = rel[..., 0], rel[..., 1], relvel[..., 0], relvel[..., 1]
+    a = ux * ux + uy * uy
+    b = rx * ux + ry * uy
+    c = rx * rx + ry * ry - rsum * rsum
     disc = b * b - a * c
     approaching = (b < 0) & (disc >= 0) & (a > 0)
     with np.errstate(invalid="ignore", divide="ignore"):
-        t = np.where(approaching, (-b - np.sqrt(np.maximum(disc, 0.0))) / np.where(a > 0, a, 1.0), np.inf)
-    return np.where(approaching & (c <= 0), 0.0, np.maximum(t, 0.0))
+        t = (-b - np.sqrt(np.maximum(disc, 0.0))) / np.where(a > 0, a, 1.0)
+    t = np.where(approaching, np.maximum(t, 0.0), np.inf)
+    return t
 
 
 def time_to_walls(xy: np.ndarray, vel: np.ndarray, radii: np.ndarray | float, region: Rect) -> np.ndarray:
@@ -80,15 +82,15 @@ class ObstacleMotion:
         return t + self.tick >= self.next_event
 
     def update(self, t: float, xy: np.ndarray) -> bool:
-        """Reflect what would touch within one tick; returns whether any velocity changed."""
-        n = len(self.radii)
+        """Reflect what would touch within one tick, reschedule; returns whether any velocity
+        changed."""
         vel, r, h = self.vel, self.radii, self.tick
+        x0, y0, x1, y1 = self.region
         changed_any = False
         for _ in range(_PASSES):
             changed = False
-            soon = time_to_walls(xy, vel, r, self.region) <= h
-            x0, y0, x1, y1 = self.region
-            for i in np.flatnonzero(soon):
+            t_walls = time_to_walls(xy, vel, r, self.region)
+            for i in np.flatnonzero(t_walls <= h):
                 nxt = xy[i] + vel[i] * h
                 if (nxt[0] - r[i] <= x0 and vel[i, 0] < 0) or (nxt[0] + r[i] >= x1 and vel[i, 0] > 0):
                     vel[i, 0] = -vel[i, 0]
@@ -96,6 +98,7 @@ class ObstacleMotion:
                 if (nxt[1] - r[i] <= y0 and vel[i, 1] < 0) or (nxt[1] + r[i] >= y1 and vel[i, 1] > 0):
                     vel[i, 1] = -vel[i, 1]
                     changed = True
+            t_next = float(t_walls.min()) if len(r) else math.inf
             if len(self.static_r):
                 rel = self.static_xy[None, :, :] - xy[:, None, :]
                 tc = time_to_contact(rel, -vel[:, None, :], r[:, None] + self.static_r[None, :])
@@ -104,40 +107,29 @@ class ObstacleMotion:
                     if vel[i] @ nrm > 0:
                         vel[i] = _mirror(vel[i], nrm)
                         changed = True
-            if n > 1:
+                t_next = min(t_next, float(tc.min()))
+            if len(r) > 1:
                 rel = xy[None, :, :] - xy[:, None, :]
-                relvel = vel[None, :, :] - vel[:, None, :]
-                tc = time_to_contact(rel, relvel, r[:, None] + r[None, :])
-                for i, j in zip(*np.nonzero(np.triu(tc <= h, k=1))):
+                tc = time_to_contact(rel, vel[None, :, :] - vel[:, None, :], r[:, None] + r[None, :])
+                tc[np.tril_indices(len(r))] = np.inf
+                for i, j in zip(*np.nonzero(tc <= h)):
                     nrm = _unit(rel[i, j])
                     if (vel[j] - vel[i]) @ nrm < 0:
                         vel[i] = _mirror(vel[i], nrm)
                         vel[j] = _mirror(vel[j], nrm)
                         changed = True
-            if changed:
-                self.reflections += 1
-                changed_any = True
-            else:
+                t_next = min(t_next, float(tc.min()))
+            if not changed:
+                # velocities did not change in this pass, so its contact times are the schedule;
+                # anything within the tick was resolved (it is separating now), never schedule
+                # into the past
+                self.next_event = t + max(t_next, h)
                 break
-        self.next_event = t + self._time_to_next_event(xy)
+            self.reflections += 1
+            changed_any = True
+        else:
+            self.next_event = t + h  # still unresolved after all passes: look again next tick
         return changed_any
-
-    def _time_to_next_event(self, xy: np.ndarray) -> float:
-        if not len(self.radii):
-            return math.inf
-        vel, r = self.vel, self.radii
-        t = float(time_to_walls(xy, vel, r, self.region).min())
-        if len(self.static_r):
-            rel = self.static_xy[None, :, :] - xy[:, None, :]
-            t = min(t, float(time_to_contact(rel, -vel[:, None, :], r[:, None] + self.static_r).min()))
-        if len(r) > 1:
-            rel = xy[None, :, :] - xy[:, None, :]
-            tc = time_to_contact(rel, vel[None, :, :] - vel[:, None, :], r[:, None] + r[None, :])
-            tc[np.tril_indices(len(r))] = np.inf
-            t = min(t, float(tc.min()))
-        # The reflection itself resolves contacts within the tick; an event closer than that was
-        # resolved in this call (or is a separating pair), so never schedule into the past.
-        return max(t, self.tick)
 
 
 class TargetMotion:
@@ -147,7 +139,8 @@ class TargetMotion:
     ``-ln(1 - turn_prob)`` per second), so the trajectory does not depend on the decision rate.
     The target reflects off the rectangle's edges and off obstacle circles inflated by
     ``clearance``, so it never enters a static cylinder; a moving cylinder faster than the target
-    can pass over it briefly (the obstacles never react to the target). Between events its position is ``xy0 + vel (t - t0)``. All draws come from
+    can pass over it briefly (the obstacles never react to the target).
+    Between events its position is ``xy0 + vel (t - t0)``. All draws come from
     ``rng``.
     """
 

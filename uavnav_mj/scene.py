@@ -76,8 +76,8 @@ def build_mjcf(cfg: EnvConfig, layout: Layout) -> mjcf.RootElement:
         body.add("geom", name=names.DYNAMIC_OBSTACLE_GEOM.format(i), type="cylinder",
                  size=(float(r), hh), contype=0, conaffinity=1, density=0,
                  material="dynamic_obstacle")
-        for axis, jname, aname in (("x", names.DYNAMIC_JOINT_X, names.DYNAMIC_ACTUATOR_X),
-                                   ("y", names.DYNAMIC_JOINT_Y, names.DYNAMIC_ACTUATOR_Y)):
+        for jname, aname in ((names.DYNAMIC_JOINT_X, names.DYNAMIC_ACTUATOR_X),
+                             (names.DYNAMIC_JOINT_Y, names.DYNAMIC_ACTUATOR_Y)):
             root.actuator.add("velocity", name=aname.format(i), joint=jname.format(i),
                               kv=DYNAMIC_KV, ctrllimited=False, forcelimited=False)
 
@@ -110,6 +110,45 @@ def _add_ray(quad: mjcf.RootElement, body: mjcf.Element, site: str, sensor: str,
     quad.sensor.add("rangefinder", name=sensor, site=site, cutoff=r_cap)
 
 
+class Scene:
+    """The composed scene of one configuration, recompiled cheaply for each obstacle layout.
+
+    ``dm_control.mjcf`` composes the structure once (it is the slow part, ~20 ms); a new layout
+    then only writes the obstacles' positions and radii into a ``mujoco.MjSpec`` and compiles it
+    (~1 ms), so re-sampling the layout every training episode costs little.
+    """
+
+    def __init__(self, cfg: EnvConfig) -> None:
+        w = cfg.world
+        placeholder = Layout(
+            static_xy=np.zeros((w.n_static, 2)), static_r=np.ones(w.n_static),
+            dynamic_xy=np.zeros((w.n_dynamic, 2)), dynamic_r=np.ones(w.n_dynamic),
+            dynamic_vel=np.zeros((w.n_dynamic, 2)),
+        )
+        self.config = cfg
+        self.spec = mujoco.MjSpec.from_string(build_mjcf(cfg, placeholder).to_xml_string())
+        self._static = [self.spec.geom(names.STATIC_OBSTACLE_GEOM.format(i)) for i in range(w.n_static)]
+        self._dyn_body = [self.spec.body(names.DYNAMIC_OBSTACLE_BODY.format(i)) for i in range(w.n_dynamic)]
+        self._dyn_geom = [self.spec.geom(names.DYNAMIC_OBSTACLE_GEOM.format(i)) for i in range(w.n_dynamic)]
+
+    def compile(self, layout: Layout) -> mujoco.MjModel:
+        """A model with ``layout``'s obstacles (counts must match the world)."""
+        if len(layout.static_r) != len(self._static) or len(layout.dynamic_r) != len(self._dyn_body):
+            raise ValueError(
+                f"layout has {len(layout.static_r)} static and {len(layout.dynamic_r)} dynamic "
+                f"obstacles; the scene of world {self.config.world.name!r} has "
+                f"{len(self._static)} and {len(self._dyn_body)}"
+            )
+        hh = self.config.world.obstacle_half_height
+        for g, xy, r in zip(self._static, layout.static_xy, layout.static_r):
+            g.pos = [float(xy[0]), float(xy[1]), 0.0]
+            g.size = [float(r), hh, 0.0]
+        for b, g, xy, r in zip(self._dyn_body, self._dyn_geom, layout.dynamic_xy, layout.dynamic_r):
+            b.pos = [float(xy[0]), float(xy[1]), 0.0]
+            g.size = [float(r), hh, 0.0]
+        return self.spec.compile()
+
+
 def build_model(cfg: EnvConfig, layout: Layout) -> mujoco.MjModel:
-    """Compile the scene for ``layout``."""
+    """Compile the scene for ``layout`` (one-off; environments keep a ``Scene``)."""
     return mujoco.MjModel.from_xml_string(build_mjcf(cfg, layout).to_xml_string())
