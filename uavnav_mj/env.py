@@ -357,11 +357,15 @@ class UavNavEnv(gym.Env):
         # component is site_xmat[..., 8]. No hit (-1) reads r_cap.
         r_cap = self.config.r_cap
         ranges = d.sensordata[self._ray_sensors]
-        ez = d.site_xmat[self._ray_sites, 8]
+        xmat = d.site_xmat[self._ray_sites]
+        ez = xmat[:, 8]
         horiz = ranges * np.sqrt(np.maximum(0.0, 1.0 - ez * ez))
-        horiz[(ranges < 0) | (horiz > r_cap)] = r_cap
+        # the sensor clamps slant ranges at its cutoff r_cap: a clamped reading is no return
+        horiz[(ranges < 0) | (ranges >= r_cap)] = r_cap
         nfan = len(FAN_ANGLES)
         self._fan, self._ring = horiz[:nfan], horiz[nfan:]
+        # world azimuth of each ring ray: with the body tilted it differs from yaw + body angle
+        self._ring_azimuth = np.arctan2(xmat[nfan:, 5], xmat[nfan:, 2])
         q = self._qpos_uav
         self._yaw = math.atan2(2 * (q[3] * q[6] + q[4] * q[5]), 1 - 2 * (q[5] ** 2 + q[6] ** 2))
 
@@ -384,7 +388,7 @@ class UavNavEnv(gym.Env):
         return FilterInput(
             time=self._step_count * cfg.dt, period=1.0 / cfg.decision_hz,
             position=np.array(q[:2]), velocity=np.array(v[:2]), yaw=self._yaw, v_des=v_des.copy(),
-            ring_ranges=self._ring.copy(), ring_angles=self._yaw + np.asarray(RING_ANGLES),
+            ring_ranges=self._ring.copy(), ring_angles=self._ring_azimuth.copy(),
             r_cap=cfg.r_cap, v_max=cfg.v_max, target=np.array(self._target_xy),
             target_velocity=self._target.vel.copy() if self._target.moving else np.zeros(2),
             target_speed_max=cfg.world.target_speed, arena=(cfg.world.width, cfg.world.height),

@@ -32,7 +32,8 @@ class FilterInput:
     ring_ranges: np.ndarray
     """24 horizontal ring ranges, m (r_cap where nothing is hit)"""
     ring_angles: np.ndarray
-    """world-frame direction of each ring ray, rad"""
+    """world-frame azimuth of each ring ray's horizontal projection, rad (measured from the
+    rangefinder sites, so it includes the effect of the body's tilt)"""
     r_cap: float
     v_max: float
     target: np.ndarray
