@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from uavnav_mj.config import DENSE_STATIC
+from uavnav_mj.controller import yaw_from_quat
 from uavnav_mj.env import UavNavEnv
 
 
@@ -34,7 +35,7 @@ def main() -> None:
             q = env._qpos_uav
             v.append(np.array(env._qvel_uav[:2]))
             z.append(float(q[2]))
-            yaws.append(math.atan2(2 * (q[3] * q[6] + q[4] * q[5]), 1 - 2 * (q[5] ** 2 + q[6] ** 2)))
+            yaws.append(yaw_from_quat(*q[3:7].tolist()))
         return np.array(v), np.array(z), np.array(yaws)
 
     fly(0.0, 0.0, 0.0, 3.0)

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import uavnav_mj.controller as controller_module
+from uavnav_mj.controller import yaw_from_quat
 from uavnav_mj.env import UavNavEnv
 
 
@@ -19,7 +20,7 @@ def fly(env, vx, vy, yaw, seconds):
         vel.append(np.array(env._qvel_uav[:2]))
         z.append(float(env._qpos_uav[2]))
         q = env._qpos_uav
-        yaws.append(math.atan2(2 * (q[3] * q[6] + q[4] * q[5]), 1 - 2 * (q[5] ** 2 + q[6] ** 2)))
+        yaws.append(yaw_from_quat(*q[3:7].tolist()))
     return np.array(vel), np.array(z), np.array(yaws)
 
 

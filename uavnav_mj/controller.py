@@ -30,6 +30,11 @@ import numpy as np
 from uavnav_mj.config import ControllerGains
 
 
+def yaw_from_quat(qw: float, qx: float, qy: float, qz: float) -> float:
+    """Heading (rad, in (-pi, pi]) (z-y-x Euler yaw) of a body-to-world quaternion (w, x, y, z)."""
+    return math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
+
+
 @dataclass(frozen=True)
 class QuadrotorParams:
     """Physical parameters the controller needs, read from the compiled model by the caller."""

@@ -12,7 +12,7 @@ import numpy as np
 
 from uavnav_mj import names
 from uavnav_mj.config import WORLDS, BaselineReward, EnvConfig, PBRSReward, WorldConfig
-from uavnav_mj.controller import QuadrotorParams, VelocityController
+from uavnav_mj.controller import QuadrotorParams, VelocityController, yaw_from_quat
 from uavnav_mj.filters import FilterInput, VelocityFilter
 from uavnav_mj.layout import Layout, sample_layout, sample_start_target
 from uavnav_mj.motion import ObstacleMotion, TargetMotion
@@ -367,7 +367,7 @@ class UavNavEnv(gym.Env):
         # world azimuth of each ring ray: with the body tilted it differs from yaw + body angle
         self._ring_azimuth = np.arctan2(xmat[nfan:, 5], xmat[nfan:, 2])
         q = self._qpos_uav
-        self._yaw = math.atan2(2 * (q[3] * q[6] + q[4] * q[5]), 1 - 2 * (q[5] ** 2 + q[6] ** 2))
+        self._yaw = yaw_from_quat(*q[3:7].tolist())
 
     def _reward_state(self) -> RewardState:
         x, y = float(self._qpos_uav[0]), float(self._qpos_uav[1])

@@ -11,6 +11,7 @@ import numpy as np
 
 from uavnav_mj import names
 from uavnav_mj.config import EnvConfig
+from uavnav_mj.controller import yaw_from_quat
 
 
 class SceneRenderer:
@@ -44,8 +45,7 @@ class SceneRenderer:
             self._model.vis.global_.fovy = 1.08 * max(w, h)
         else:
             # behind and above the quadrotor, looking along its heading
-            q = data.xquat[self._quad_body]
-            yaw = np.degrees(np.arctan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] ** 2 + q[3] ** 2)))
+            yaw = np.degrees(yaw_from_quat(*data.xquat[self._quad_body].tolist()))
             cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
             cam.trackbodyid = self._quad_body
             cam.distance, cam.elevation, cam.azimuth = 8.0, -25.0, yaw
