@@ -16,7 +16,7 @@ from uavnav_mj.controller import QuadrotorParams, VelocityController, yaw_from_q
 from uavnav_mj.filters import FilterInput, VelocityFilter
 from uavnav_mj.layout import Layout, sample_layout, sample_start_target
 from uavnav_mj.motion import ObstacleMotion, TargetMotion
-from uavnav_mj.observation import FAN, OBS_HIGH, OBS_LOW, observation, target_geometry
+from uavnav_mj.observation import OBS_HIGH, OBS_LOW, observation, target_geometry
 from uavnav_mj.rewards import RewardState, baseline_terms, pbrs_terms, potential_terms
 from uavnav_mj.scene import FAN_ANGLES, RING_ANGLES, Scene
 
@@ -434,4 +434,4 @@ class UavNavEnv(gym.Env):
             self._renderer = None
 
 
-__all__ = ["UavNavEnv", "OUTCOMES", "FAN"]
+__all__ = ["UavNavEnv", "OUTCOMES"]

@@ -1,6 +1,6 @@
 """Scene composition with ``dm_control.mjcf``: arena, obstacles, target, quadrotor and its LiDAR.
 
-A new obstacle layout is a new model (``build_model``); setting the state is the environment's
+A new obstacle layout is a new model (``Scene.compile``); setting the state is the environment's
 job. Collision filtering: the UAV's collision sphere has ``contype=1, conaffinity=0`` and every
 obstacle ``contype=0, conaffinity=1``, so the only pairs MuJoCo ever checks are UAV-vs-obstacle
 (obstacles never collide with each other; their motion is kinematic, see ``uavnav_mj.motion``).
@@ -148,7 +148,3 @@ class Scene:
             g.size = [float(r), hh, 0.0]
         return self.spec.compile()
 
-
-def build_model(cfg: EnvConfig, layout: Layout) -> mujoco.MjModel:
-    """Compile the scene for ``layout`` (one-off; environments keep a ``Scene``)."""
-    return mujoco.MjModel.from_xml_string(build_mjcf(cfg, layout).to_xml_string())
