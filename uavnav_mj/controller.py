@@ -92,25 +92,14 @@ class VelocityController:
         self._tau_z_max = gains.yaw_torque_frac * max(abs(c) for c in params.yaw_coef) * m * g
         self._tan_tilt = math.tan(gains.tilt_max)
         self._m, self._g = m, g
-        self._thrusts = _make_thrust_law(self)
+        self.thrusts = _make_thrust_law(self)
+        """``thrusts(qpos, qvel, vx_sp, vy_sp, yaw_sp, z_ref) -> (f0, f1, f2, f3)``: rotor thrusts in N
+        for free-joint state ``qpos`` (7) and ``qvel`` (6), setpoints in m/s (world frame), rad
+        and m. A closure over plain-float constants, called every physics step."""
 
     @property
     def hover_thrust(self) -> float:
         return self._m * self._g
-
-    def thrusts(
-        self,
-        qpos: tuple[float, ...] | list[float],
-        qvel: tuple[float, ...] | list[float],
-        vx_sp: float,
-        vy_sp: float,
-        yaw_sp: float,
-        z_ref: float,
-    ) -> tuple[float, float, float, float]:
-        """Rotor thrusts in N for free-joint state ``qpos`` (7) and ``qvel`` (6); setpoints in
-        m/s (world frame), rad and m. (Bound at construction to a closure over the constants.)"""
-        return self._thrusts(qpos, qvel, vx_sp, vy_sp, yaw_sp, z_ref)
-
 
 
 def _make_thrust_law(c: VelocityController):

@@ -155,7 +155,7 @@ class UavNavEnv(gym.Env):
             gravity=float(-m.opt.gravity[2]),
         )
         self.controller = VelocityController(params, cfg.gains)
-        self._thrusts = self.controller._thrusts
+        self._thrusts = self.controller.thrusts
         ndyn = len(layout.dynamic_r)
         jx = [m.joint(names.DYNAMIC_JOINT_X.format(i)).id for i in range(ndyn)]
         jy = [m.joint(names.DYNAMIC_JOINT_Y.format(i)).id for i in range(ndyn)]

@@ -43,7 +43,7 @@ def observation(x: float, y: float, yaw: float, speed: float, xt: float, yt: flo
     obs = np.empty(OBS_DIM, dtype=np.float32)
     obs[0] = x / width
     obs[1] = y / height
-    obs[2] = math.fmod(yaw, 2 * math.pi) % (2 * math.pi) / math.pi
+    obs[2] = yaw % (2 * math.pi) / math.pi
     obs[3] = speed / v_max
     obs[4] = xt / width
     obs[5] = yt / height
