@@ -293,6 +293,7 @@ DENSE_STATIC = WorldConfig(
     target_region=(10.0, 92.0, 90.0, 97.0),
     min_gap=2.5,
     success_radius=2.0,
+    mission_time=300.0,
 )
 
 DENSE_DYNAMIC = WorldConfig(
@@ -308,6 +309,7 @@ DENSE_DYNAMIC = WorldConfig(
     min_gap=2.5,
     target_speed=1.0,
     success_radius=2.0,
+    mission_time=300.0,
 )
 
 WORLDS: dict[str, WorldConfig] = {w.name: w for w in (TRAIN, TRAIN_FIXED, DENSE_STATIC, DENSE_DYNAMIC)}

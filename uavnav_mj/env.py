@@ -70,6 +70,8 @@ class UavNavEnv(gym.Env):
       reward: "pbrs", "baseline", or a ``PBRSReward`` / ``BaselineReward``.
       velocity_filter: optional ``VelocityFilter`` that replaces v_des.
       render_mode: None or "rgb_array". render_size: (width, height) px. camera: "top" or "chase".
+      track_clearance: compute the ground-truth clearance (UAV sphere to the nearest cylinder
+        surface) at every physics step; ``info["min_clearance"]`` is the episode's minimum so far.
       **overrides: any other ``EnvConfig`` field (dt, v_max, a_max, omega_max, r_cap, ...).
     """
 
@@ -85,6 +87,7 @@ class UavNavEnv(gym.Env):
         render_mode: str | None = None,
         render_size: tuple[int, int] = (640, 480),
         camera: str = "top",
+        track_clearance: bool = False,
         **overrides: Any,
     ) -> None:
         if isinstance(world, str):
@@ -109,6 +112,7 @@ class UavNavEnv(gym.Env):
         if len(render_size) != 2 or min(render_size) <= 0:
             raise ValueError(f"render_size={render_size!r} must be (width, height) > 0")
         self.velocity_filter = velocity_filter
+        self.track_clearance = bool(track_clearance)
         self.render_mode = render_mode
         self.render_size = (int(render_size[0]), int(render_size[1]))
         self.camera = camera
@@ -229,6 +233,9 @@ class UavNavEnv(gym.Env):
         self._v_star = np.zeros(2)
         self._outcome: str | None = None
         self._crash = False
+        self.min_clearance = math.inf
+        if self.track_clearance:
+            self._update_clearance()
         if self.velocity_filter is not None:
             self.velocity_filter.reset()
         hover = self.controller.hover_thrust / 4
@@ -328,6 +335,8 @@ class UavNavEnv(gym.Env):
             ctrl[0], ctrl[1], ctrl[2], ctrl[3] = f
             step(m, d)
             self._step_count = n + 1
+            if self.track_clearance:
+                self._update_clearance()
         # the state after the last step: contacts are evaluated by the sensing pass below
         if target.moving:
             xt, yt = target.position(self._step_count * dt)
@@ -341,6 +350,16 @@ class UavNavEnv(gym.Env):
             self._outcome, self._crash = "collision", True
         elif (x - xt) ** 2 + (y - yt) ** 2 <= r2:
             self._outcome = "success"
+
+    def _update_clearance(self) -> None:
+        """Ground-truth clearance from the physics state: the smallest distance between the UAV's
+        collision sphere and any cylinder surface (cylinders are vertical and span every altitude
+        the UAV can reach, so it is the horizontal centre distance minus both radii)."""
+        q = self._qpos_uav
+        xy, r, _ = self.obstacles()
+        if len(r):
+            gap = np.hypot(xy[:, 0] - q[0], xy[:, 1] - q[1]) - r - self.config.r_uav
+            self.min_clearance = min(self.min_clearance, float(gap.min()))
 
     def _sense(self) -> None:
         """Kinematics, collision and the rangefinders for the current state (once per decision)."""
@@ -407,6 +426,7 @@ class UavNavEnv(gym.Env):
             "v_star": self._v_star.copy(),
             "target": np.array(self._target_xy),
             "position": np.array(self._qpos_uav[:3]),
+            **({"min_clearance": self.min_clearance} if self.track_clearance else {}),
         }
 
     @property

@@ -1,0 +1,466 @@
+"""CLF-CBF-QP safety filters (paper section III-E) and our LiDAR filter: pure NumPy, no MuJoCo.
+
+The QP, in ``z = (v_x, v_y, d1, d2[, s])``::
+
+    min 1/2 |v - v_des|^2 + lambda/2 (d1^2 + d2^2)  [+ mu/2 s^2 in the softened fallback]
+    CLF (soft):       e^T (v - v_T) + k_clf sqrt(V) <= d1,            e = p - p_T, V = |e|^2 / 2
+    obstacle j (hard): 2 (p - c_j)^T (v - c_dot_j) - 2 R_j R_dot_j + k_cbf h_j >= 0 [- s],
+                                                                       h_j = |p - c_j|^2 - R_j^2
+    boundaries (soft): v_x + a_b (x - m) >= d2, -v_x + a_b (w - m - x) >= d2, same in y
+    speed polygon:     n_k^T v <= v_max cos(pi / N), N inscribed facets (optional)
+
+Obstacle circles come from one of three sources:
+
+* ``"paper"``: the paper as written: one circle around every ring return closer than the
+  activation distance (centre = mean, radius = max distance + d_safe); c_dot and R_dot by finite
+  differences between filter steps, zeroed when the set of active rays changes (jump guard) and
+  clipped to c_dot_max and R_dot_max.
+* ``"clusters"`` (ours): the active returns are split into clusters of angularly adjacent,
+  spatially close points; each cluster gets a circle fitted to its points (algebraic Kasa fit,
+  exact for noise-free hits on a cylinder; split at the largest gap when the fit is poor; the
+  chord's circle for two points; a point for one), and a velocity from the matched centre of
+  the previous step.
+* ``"oracle"``: ground-truth circles and velocities of every obstacle within the activation
+  distance (upper bound for any LiDAR filter).
+
+Solvers: ``daqp`` (default: exact active-set, ~10 us here) and ``proxsuite`` (configured against the
+traps in SPEC section 6: cold start, eps_primal_inf 1e-10, max_iter 200, status always checked);
+``scripts/bench_qp.py`` measures both. An infeasible QP is counted and handled by the filter's
+``fallback``: ``"hover"`` (v* = 0, the paper's variants) or ``"soften"`` (re-solve with one slack on
+every obstacle constraint at a penalty of 1e6, i.e. the least violation; ours).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from uavnav_mj.filters import FilterInput
+
+BACKENDS = ("daqp", "proxsuite")
+SOURCES = ("none", "paper", "clusters", "oracle")
+FALLBACKS = ("hover", "soften")
+
+
+@dataclass(frozen=True)
+class CBFParams:
+    """Filter gains and limits. Defaults are the paper variants' (the paper gives no values)."""
+
+    k_clf: float = 1.0
+    """CLF rate, 0 < k_clf <= sqrt(2) (v_max - v_T,max)."""
+    lambda_slack: float = 1e3
+    """Penalty on the CLF and boundary slacks (paper: 'heavy')."""
+    k_cbf: float = 1.0
+    """Obstacle CBF gain, 1/s."""
+    a_b: float = 1.0
+    """Boundary CBF gain, 1/s."""
+    margin: float = 1.0
+    """Boundary margin m, m."""
+    d_act: float = 6.0
+    """Activation distance: ring returns (or oracle surfaces) closer than this form constraints, m."""
+    d_safe: float = 0.5
+    """Added to each obstacle radius, m (>= r_uav)."""
+    c_dot_max: float = 2.0
+    """Bound on an estimated obstacle-centre speed, m/s (the worlds' fastest cylinder moves at 2)."""
+    r_dot_max: float = 2.0
+    """Bound on an estimated radius rate, m/s."""
+    n_polygon: int = 16
+    speed_polygon: bool = True
+    soften_penalty: float = 1e6
+    # clusters source only
+    cluster_gap: float = 1.2
+    """Adjacent returns farther apart than this (plus 30 % of the range) start a new cluster, m."""
+    fit_tolerance: float = 0.05
+    """RMS residual below which a circle fit is accepted, m."""
+    max_fit_radius: float = 20.0
+
+    def __post_init__(self) -> None:
+        for name in ("k_clf", "lambda_slack", "k_cbf", "a_b", "d_act", "soften_penalty", "cluster_gap",
+                     "fit_tolerance", "max_fit_radius"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        for name in ("margin", "d_safe", "c_dot_max", "r_dot_max"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        if not isinstance(self.n_polygon, int) or self.n_polygon < 3:
+            raise ValueError(f"n_polygon must be an integer >= 3, got {self.n_polygon!r}")
+
+    def check(self, v_max: float, target_speed_max: float) -> None:
+        """The paper's feasibility conditions, with both sides in the message."""
+        if self.speed_polygon and v_max < self.c_dot_max + self.r_dot_max:
+            raise ValueError(
+                f"v_max = {v_max} m/s must be >= c_dot_max + R_dot_max = {self.c_dot_max} + {self.r_dot_max} "
+                f"= {self.c_dot_max + self.r_dot_max} m/s for the obstacle CBF to stay feasible"
+            )
+        bound = math.sqrt(2.0) * (v_max - target_speed_max)
+        if self.k_clf > bound:
+            raise ValueError(
+                f"k_clf = {self.k_clf} must be <= sqrt(2) (v_max - v_T,max) = sqrt(2) ({v_max} - "
+                f"{target_speed_max}) = {bound:.4f} for the CLF to stay feasible"
+            )
+
+
+# ---------------------------------------------------------------------------------- solvers
+@dataclass
+class QPSolution:
+    x: np.ndarray | None
+    ok: bool
+    status: str
+    seconds: float
+
+
+def solve_qp(H: np.ndarray, f: np.ndarray, A: np.ndarray, b: np.ndarray, backend: str = "daqp") -> QPSolution:
+    """min 1/2 x^T H x + f^T x  s.t.  A x <= b. ``ok`` only for a certified optimum."""
+    if backend == "daqp":
+        import daqp
+
+        A = np.ascontiguousarray(A, dtype=np.float64)
+        blower = np.full(len(b), -1e30)
+        sense = np.zeros(len(b), dtype=np.int32)
+        t = time.perf_counter()
+        x, _, flag, _ = daqp.solve(np.ascontiguousarray(H, dtype=np.float64), np.ascontiguousarray(f, dtype=np.float64),
+                                   A, np.ascontiguousarray(b, dtype=np.float64), blower, sense)
+        dt = time.perf_counter() - t
+        status = {1: "optimal", 2: "soft_optimal", -1: "infeasible", -2: "cycling", -3: "unbounded",
+                  -4: "iteration_limit", -5: "nonconvex", -6: "overdetermined"}.get(int(flag), f"flag {flag}")
+        ok = flag in (1, 2)
+        return QPSolution(np.asarray(x, dtype=np.float64) if ok else None, ok, status, dt)
+    if backend == "proxsuite":
+        import proxsuite
+
+        n, m = H.shape[0], A.shape[0]
+        t = time.perf_counter()
+        qp = proxsuite.proxqp.dense.QP(n, 0, m)
+        s = qp.settings
+        s.eps_abs = 1e-9
+        s.eps_rel = 0.0
+        s.eps_primal_inf = 1e-10
+        s.eps_dual_inf = 1e-10
+        s.max_iter = 200
+        s.initial_guess = proxsuite.proxqp.InitialGuess.NO_INITIAL_GUESS
+        qp.init(H, f, None, None, A, np.full(m, -1e20), b)
+        qp.solve()
+        dt = time.perf_counter() - t
+        st = qp.results.info.status
+        names = proxsuite.proxqp.QPSolverOutput
+        ok = st == names.PROXQP_SOLVED
+        status = {names.PROXQP_SOLVED: "optimal", names.PROXQP_PRIMAL_INFEASIBLE: "infeasible",
+                  names.PROXQP_MAX_ITER_REACHED: "iteration_limit"}.get(st, str(st))
+        return QPSolution(np.array(qp.results.x, dtype=np.float64) if ok else None, ok, status, dt)
+    raise ValueError(f"backend={backend!r} must be one of {BACKENDS}")
+
+
+# ---------------------------------------------------------------------------------- geometry
+@dataclass
+class Circle:
+    centre: np.ndarray
+    radius: float
+    """Obstacle radius as estimated (without d_safe), m."""
+    velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    r_dot: float = 0.0
+    key: tuple = ()
+
+
+def paper_circle(points: np.ndarray) -> tuple[np.ndarray, float]:
+    """The paper's bounding circle of a point set: centre = mean, radius = max distance to it."""
+    c = points.mean(axis=0)
+    return c, float(np.max(np.linalg.norm(points - c, axis=1)))
+
+
+def fit_circle(points: np.ndarray) -> tuple[np.ndarray, float, float]:
+    """Algebraic (Kasa) least-squares circle: (centre, radius, RMS radial residual)."""
+    x, y = points[:, 0], points[:, 1]
+    A = np.stack([x, y, np.ones_like(x)], axis=1)
+    rhs = -(x * x + y * y)
+    sol, *_ = np.linalg.lstsq(A, rhs, rcond=None)
+    c = np.array([-sol[0] / 2, -sol[1] / 2])
+    r2 = c @ c - sol[2]
+    if not np.isfinite(r2) or r2 <= 0:
+        return c, math.inf, math.inf
+    r = math.sqrt(r2)
+    resid = np.linalg.norm(points - c, axis=1) - r
+    return c, r, float(np.sqrt(np.mean(resid**2)))
+
+
+def cluster_returns(points: np.ndarray, ranges: np.ndarray, gap: float) -> list[np.ndarray]:
+    """Split ring-ordered returns (``points`` of the hit rays, angular order, circular) into
+    clusters: a new cluster starts where two neighbouring returns are more than
+    ``gap + 0.3 * range`` apart. Returns index arrays into ``points``."""
+    n = len(points)
+    if n == 0:
+        return []
+    if n == 1:
+        return [np.array([0])]
+    nxt = np.roll(np.arange(n), -1)
+    dist = np.linalg.norm(points[nxt] - points, axis=1)
+    breaks = dist > gap + 0.3 * np.minimum(ranges, ranges[nxt])
+    if not breaks.any():
+        return [np.arange(n)]
+    start = int(np.argmax(breaks)) + 1  # first index after a break
+    order = (start + np.arange(n)) % n
+    clusters, current = [], [order[0]]
+    for i in order[1:]:
+        if breaks[(i - 1) % n]:
+            clusters.append(np.array(current))
+            current = [i]
+        else:
+            current.append(i)
+    clusters.append(np.array(current))
+    return clusters
+
+
+def circles_from_cluster(pts: np.ndarray, position: np.ndarray, params: CBFParams) -> list[tuple[np.ndarray, float]]:
+    """Fitted circle(s) for one cluster, ordered points; splits at the largest gap when the fit is poor."""
+    if len(pts) == 1:
+        return [(pts[0].copy(), 0.0)]
+    if len(pts) == 2:
+        return [((pts[0] + pts[1]) / 2, float(np.linalg.norm(pts[1] - pts[0]) / 2))]
+    c, r, rms = fit_circle(pts)
+    near = float(np.min(np.linalg.norm(pts - position, axis=1)))
+    good = (rms <= params.fit_tolerance and r <= params.max_fit_radius
+            and np.linalg.norm(c - position) > near)  # the centre lies behind the surface
+    if good:
+        return [(c, r)]
+    gaps = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    k = int(np.argmax(gaps)) + 1
+    return circles_from_cluster(pts[:k], position, params) + circles_from_cluster(pts[k:], position, params)
+
+
+# ---------------------------------------------------------------------------------- filter
+@dataclass
+class FilterStats:
+    """Counters of one episode (reset with the filter)."""
+
+    solves: int = 0
+    infeasible: int = 0
+    fallback_hover: int = 0
+    fallback_soften: int = 0
+    fallback_failed: int = 0
+    constraints_formed: int = 0
+    formed_inside: int = 0
+    """Constraints that were formed with h < 0 (the UAV already inside the circle)."""
+    steps_inside: int = 0
+    escapes: int = 0
+    solve_times: list[float] = field(default_factory=list)
+    interventions: list[float] = field(default_factory=list)
+    h_min: list[float] = field(default_factory=list)
+    """Smallest h over the obstacle constraints at each step (nan: none)."""
+
+
+class SafetyFilter:
+    """A CLF(-CBF)-QP velocity filter; plugs into ``UavNavEnv(velocity_filter=...)``."""
+
+    def __init__(self, params: CBFParams | None = None, *, source: str = "paper", fallback: str = "hover",
+                 backend: str = "daqp", escape: bool = False, use_clf: bool = True) -> None:
+        if source not in SOURCES:
+            raise ValueError(f"source={source!r} must be one of {SOURCES}")
+        if fallback not in FALLBACKS:
+            raise ValueError(f"fallback={fallback!r} must be one of {FALLBACKS}")
+        if backend not in BACKENDS:
+            raise ValueError(f"backend={backend!r} must be one of {BACKENDS}")
+        self.params = params or CBFParams()
+        self.source, self.fallback, self.backend = source, fallback, backend
+        self.escape, self.use_clf = escape, use_clf
+        self._checked: tuple[float, float] | None = None
+        self.reset()
+
+    def reset(self) -> None:
+        self.stats = FilterStats()
+        self._prev: dict = {}
+        self._prev_time: float | None = None
+        self._had_obstacles = False
+        self._slow_since: float | None = None
+        self._escape_until = -1.0
+        self._escape_dir = np.zeros(2)
+        self.last_circles: list[Circle] = []
+        self.last_h: list[float] = []
+
+    # -- obstacle circles ------------------------------------------------------------------------
+    def _circles(self, inp: FilterInput) -> list[Circle]:
+        p = self.params
+        if self.source == "none":
+            return []
+        dt = None if self._prev_time is None else inp.time - self._prev_time
+        if self.source == "oracle":
+            xy, r, vel = inp.oracle_obstacle_xy, inp.oracle_obstacle_r, inp.oracle_obstacle_vel
+            gap = np.linalg.norm(xy - inp.position, axis=1) - r
+            return [Circle(xy[i].copy(), float(r[i]), vel[i].copy(), 0.0, (int(i),))
+                    for i in np.flatnonzero(gap < p.d_act)]
+        hit = inp.ring_ranges < min(p.d_act, inp.r_cap)
+        idx = np.flatnonzero(hit)
+        if len(idx) == 0:
+            self._prev = {}
+            return []
+        r, a = inp.ring_ranges[idx], inp.ring_angles[idx]
+        pts = inp.position + np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
+        if self.source == "paper":
+            c, rad = paper_circle(pts)
+            key = tuple(int(i) for i in idx)
+            circle = Circle(c, rad, np.zeros(2), 0.0, key)
+            prev = self._prev.get("paper")
+            if prev is not None and prev.key == key and dt and dt > 0:  # jump guard: same active rays
+                circle.velocity = _clip_norm((c - prev.centre) / dt, p.c_dot_max)
+                circle.r_dot = float(np.clip((rad - prev.radius) / dt, -p.r_dot_max, p.r_dot_max))
+            self._prev = {"paper": circle}
+            return [circle]
+        # clusters
+        circles = []
+        for members in cluster_returns(pts, r, p.cluster_gap):
+            for c, rad in circles_from_cluster(pts[members], inp.position, p):
+                circles.append(Circle(c, rad))
+        prev = self._prev.get("clusters", [])
+        for circle in circles:  # velocity from the matched centre of the previous step
+            if not prev or not dt or dt <= 0:
+                continue
+            d = [np.linalg.norm(circle.centre - q.centre) for q in prev]
+            j = int(np.argmin(d))
+            if d[j] <= p.c_dot_max * dt + 0.05 and abs(prev[j].radius - circle.radius) < 0.05 and circle.radius > 0:
+                circle.velocity = _clip_norm((circle.centre - prev[j].centre) / dt, p.c_dot_max)
+        self._prev = {"clusters": circles}
+        return circles
+
+    # -- the QP ----------------------------------------------------------------------------------
+    def _rows(self, inp: FilterInput, circles: list[Circle], v_des: np.ndarray, nvar: int):
+        p = self.params
+        pos = inp.position
+        rows, rhs, kinds = [], [], []
+        e = pos - inp.target
+        if self.use_clf:
+            sqrt_v = float(np.linalg.norm(e)) / math.sqrt(2.0)
+            row = np.zeros(nvar)
+            row[:2], row[2] = e, -1.0
+            rows.append(row)
+            rhs.append(float(e @ inp.target_velocity) - p.k_clf * sqrt_v)
+            kinds.append("clf")
+        hs = []
+        for c in circles:
+            big_r = c.radius + p.d_safe
+            d = pos - c.centre
+            h = float(d @ d - big_r * big_r)
+            hs.append(h)
+            row = np.zeros(nvar)
+            row[:2] = -2.0 * d
+            if nvar == 5:
+                row[4] = -1.0
+            rows.append(row)
+            rhs.append(float(-2.0 * d @ c.velocity - 2.0 * big_r * c.r_dot + p.k_cbf * h))
+            kinds.append("obstacle")
+        w, hgt = inp.arena
+        x, y = pos
+        for axis, sign, hval in ((0, 1.0, x - p.margin), (0, -1.0, w - p.margin - x),
+                                 (1, 1.0, y - p.margin), (1, -1.0, hgt - p.margin - y)):
+            row = np.zeros(nvar)
+            row[axis], row[3] = -sign, 1.0  # sign v_axis + a_b h >= d2
+            rows.append(row)
+            rhs.append(p.a_b * hval)
+            kinds.append("boundary")
+        if p.speed_polygon:
+            ang = 2 * math.pi * np.arange(p.n_polygon) / p.n_polygon
+            lim = inp.v_max * math.cos(math.pi / p.n_polygon)
+            for th in ang:
+                row = np.zeros(nvar)
+                row[0], row[1] = math.cos(th), math.sin(th)
+                rows.append(row)
+                rhs.append(lim)
+                kinds.append("speed")
+        return np.array(rows), np.array(rhs), kinds, hs
+
+    def qp(self, inp: FilterInput, v_des: np.ndarray, circles: list[Circle], soften: bool = False):
+        """(H, f, A, b, kinds, h values) of the filter's QP for these circles."""
+        p = self.params
+        nvar = 5 if soften else 4
+        H = np.diag([1.0, 1.0, p.lambda_slack, p.lambda_slack] + ([p.soften_penalty] if soften else []))
+        f = np.zeros(nvar)
+        f[:2] = -v_des
+        A, b, kinds, hs = self._rows(inp, circles, v_des, nvar)
+        return H, f, A, b, kinds, hs
+
+    def __call__(self, inp: FilterInput) -> np.ndarray:
+        if self._checked != (inp.v_max, inp.target_speed_max):
+            self.params.check(inp.v_max, inp.target_speed_max)
+            self._checked = (inp.v_max, inp.target_speed_max)
+        st = self.stats
+        circles = self._circles(inp)
+        self._prev_time = inp.time
+        v_des = np.asarray(inp.v_des, dtype=np.float64)
+        if self.escape:
+            v_des = self._escape(inp, v_des, circles)
+        H, f, A, b, kinds, hs = self.qp(inp, v_des, circles)
+        self.last_circles, self.last_h = circles, hs
+        if circles:
+            if not self._had_obstacles:
+                st.constraints_formed += 1
+                st.formed_inside += int(min(hs) < 0)
+            st.steps_inside += int(min(hs) < 0)
+            st.h_min.append(min(hs))
+        else:
+            st.h_min.append(math.nan)
+        self._had_obstacles = bool(circles)
+        sol = solve_qp(H, f, A, b, self.backend)
+        st.solves += 1
+        st.solve_times.append(sol.seconds)
+        if sol.ok:
+            v = sol.x[:2]
+        else:
+            st.infeasible += 1
+            v = self._fallback(inp, v_des, circles)
+        st.interventions.append(float(np.linalg.norm(v - inp.v_des)))
+        return v
+
+    def _fallback(self, inp: FilterInput, v_des: np.ndarray, circles: list[Circle]) -> np.ndarray:
+        st = self.stats
+        if self.fallback == "soften":
+            H, f, A, b, _, _ = self.qp(inp, v_des, circles, soften=True)
+            sol = solve_qp(H, f, A, b, self.backend)
+            if sol.ok:
+                st.fallback_soften += 1
+                return sol.x[:2]
+            st.fallback_failed += 1
+        st.fallback_hover += 1
+        return np.zeros(2)
+
+    def _escape(self, inp: FilterInput, v_des: np.ndarray, circles: list[Circle]) -> np.ndarray:
+        """Deadlock escape: stuck (slow for 2 s, target not reached) in front of an obstacle ->
+        add a tangential velocity around the nearest circle, toward the target's side, for 2 s."""
+        t = inp.time
+        if t < self._escape_until:
+            return v_des + self._escape_dir
+        speed = float(np.linalg.norm(inp.velocity))
+        far = float(np.linalg.norm(inp.target - inp.position)) > 3.0
+        if speed < 0.3 and far and circles:
+            if self._slow_since is None:
+                self._slow_since = t
+            elif t - self._slow_since >= 2.0:
+                near = min(circles, key=lambda c: np.linalg.norm(inp.position - c.centre) - c.radius)
+                n = inp.position - near.centre
+                n /= max(np.linalg.norm(n), 1e-9)
+                tangent = np.array([-n[1], n[0]])
+                if tangent @ (inp.target - inp.position) < 0:
+                    tangent = -tangent
+                self._escape_dir = 0.5 * inp.v_max * tangent
+                self._escape_until = t + 2.0
+                self._slow_since = None
+                self.stats.escapes += 1
+                return v_des + self._escape_dir
+        else:
+            self._slow_since = None
+        return v_des
+
+
+def _clip_norm(v: np.ndarray, limit: float) -> np.ndarray:
+    n = float(np.linalg.norm(v))
+    return v * (limit / n) if n > limit else v
+
+
+class GoalSeeker:
+    """The non-learning baseline's desired velocity: straight at the target at v_max."""
+
+    def __call__(self, position: np.ndarray, target: np.ndarray, v_max: float) -> np.ndarray:
+        e = target - position
+        n = float(np.linalg.norm(e))
+        return e * (v_max / n) if n > 1e-9 else np.zeros(2)

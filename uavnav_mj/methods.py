@@ -1,0 +1,133 @@
+"""The benchmark's methods (paper Tables III-IV plus ours) and one seeded episode of any of them.
+
+Every method drives the same environment; the filtered ones query the policy at 10 Hz (physically
+the same rates as at 1 Hz, see the env's action semantics) and pass its v_des through a filter:
+
+=====================  ==========  ============================================================
+method                 decisions   velocity filter
+=====================  ==========  ============================================================
+``rl-1hz``             1 Hz        none (the policy alone, as trained)
+``rl-10hz``            10 Hz       none
+``clf-qp``             10 Hz       CLF + boundary CBFs + speed polygon, no obstacle CBF
+``clf-cbf-qp``         10 Hz       the paper's filter as written (one circle; hover fallback)
+``clf-cbf-qp-novmax``  10 Hz       the same without the speed polygon
+``lidar-cbf``          10 Hz       ours: fitted circle per cluster, velocities, softened
+                                   fallback, deadlock escape (``LIDAR_PARAMS``)
+``goal-cbf``           10 Hz       no learning: v_des straight at the target at v_max, through
+                                   ``lidar-cbf``
+``oracle-cbf``         10 Hz       ``lidar-cbf``'s QP on ground-truth circles and velocities
+=====================  ==========  ============================================================
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from uavnav_mj.cbf import CBFParams, FilterStats, GoalSeeker, SafetyFilter
+from uavnav_mj.filters import FilterInput
+
+PAPER_PARAMS = CBFParams()
+"""The paper's variants. The paper gives no gains; these are ours, fixed before any comparison."""
+
+LIDAR_PARAMS = CBFParams(
+    k_clf=0.5,  # a gentle pull to the target: the policy, not the CLF, shapes the path
+    lambda_slack=10.0,  # a CLF slack penalty of 1e3-1e4 makes the CLF hard and flattens detours
+    k_cbf=0.4,  # k * tau < 1/4 for the quadrotor's velocity lag tau ~ 0.55 s (no overshoot of h = 0)
+    d_act=8.0,
+    d_safe=0.35 + 0.2 + 0.25,  # r_uav + one 0.1 s period at 2 m/s + tracking-lag margin
+    r_dot_max=0.0,  # fitted radii do not grow; only chord circles change, and they are re-fitted
+)
+
+METHODS = ("rl-1hz", "rl-10hz", "clf-qp", "clf-cbf-qp", "clf-cbf-qp-novmax", "lidar-cbf", "goal-cbf", "oracle-cbf")
+PAPER_METHODS = METHODS[:5]
+
+
+class GoalFilter:
+    """Replaces the policy's v_des by :class:`GoalSeeker`'s before the inner filter sees it."""
+
+    def __init__(self, inner: SafetyFilter) -> None:
+        self.inner = inner
+        self.seek = GoalSeeker()
+
+    @property
+    def stats(self) -> FilterStats:
+        return self.inner.stats
+
+    def reset(self) -> None:
+        self.inner.reset()
+
+    def __call__(self, inp: FilterInput) -> np.ndarray:
+        v = self.seek(inp.position, inp.target, inp.v_max)
+        return self.inner(dataclasses.replace(inp, v_des=v))
+
+
+@dataclass(frozen=True)
+class Method:
+    name: str
+    decision_hz: float
+    uses_policy: bool
+
+    def make_filter(self, backend: str = "daqp"):
+        n = self.name
+        if n in ("rl-1hz", "rl-10hz"):
+            return None
+        if n == "clf-qp":
+            return SafetyFilter(PAPER_PARAMS, source="none", fallback="hover", backend=backend)
+        if n == "clf-cbf-qp":
+            return SafetyFilter(PAPER_PARAMS, source="paper", fallback="hover", backend=backend)
+        if n == "clf-cbf-qp-novmax":
+            return SafetyFilter(dataclasses.replace(PAPER_PARAMS, speed_polygon=False), source="paper",
+                                fallback="hover", backend=backend)
+        ours = {"source": "clusters", "fallback": "soften", "escape": True, "backend": backend}
+        if n == "lidar-cbf":
+            return SafetyFilter(LIDAR_PARAMS, **ours)
+        if n == "goal-cbf":
+            return GoalFilter(SafetyFilter(LIDAR_PARAMS, **ours))
+        if n == "oracle-cbf":
+            return SafetyFilter(LIDAR_PARAMS, **{**ours, "source": "oracle"})
+        raise AssertionError(n)
+
+
+def method(name: str) -> Method:
+    if name not in METHODS:
+        raise ValueError(f"method={name!r} is not one of {METHODS}")
+    return Method(name, 1.0 if name == "rl-1hz" else 10.0, name != "goal-cbf")
+
+
+def run_episode(env, policy, seed: int, frame_hook=None) -> dict[str, Any]:
+    """One seeded episode of ``env`` (a ``UavNavEnv`` built for a method) driven by ``policy``
+    (``None``: zero actions, for methods whose filter ignores v_des). ``frame_hook(env, info)``
+    is called after reset and after every decision (video). Returns the result row."""
+    obs, info = env.reset(seed=seed)
+    if frame_hook is not None:
+        frame_hook(env, info)
+    done = False
+    zero = np.zeros(2)
+    while not done:
+        action = policy(obs) if policy is not None else zero
+        obs, _, terminated, truncated, info = env.step(action)
+        done = terminated or truncated
+        if frame_hook is not None:
+            frame_hook(env, info)
+    row: dict[str, Any] = {
+        "seed": seed, "outcome": info["outcome"], "crash": bool(info["crash"]),
+        "mission_time": float(info["mission_time"]), "decisions": int(info["decisions"]),
+        "min_clearance": float(info.get("min_clearance", math.nan)),
+    }
+    filt = env.velocity_filter
+    if filt is not None:
+        st = filt.stats
+        times = np.asarray(st.solve_times)
+        row.update({
+            "qp_solves": st.solves, "qp_infeasible": st.infeasible, "fallback_hover": st.fallback_hover,
+            "fallback_soften": st.fallback_soften, "constraints_formed": st.constraints_formed,
+            "formed_inside": st.formed_inside, "steps_inside": st.steps_inside, "escapes": st.escapes,
+            "intervention_mean": float(np.mean(st.interventions)) if st.interventions else 0.0,
+            "qp_times_us": (times * 1e6).round(2).tolist(),
+        })
+    return row
