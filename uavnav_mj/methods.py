@@ -104,6 +104,7 @@ def run_episode(env, policy, seed: int, frame_hook=None) -> dict[str, Any]:
     (``None``: zero actions, for methods whose filter ignores v_des). ``frame_hook(env, info)``
     is called after reset and after every decision (video). Returns the result row."""
     obs, info = env.reset(seed=seed)
+    start_distance = float(np.linalg.norm(info["position"][:2] - info["target"]))
     if frame_hook is not None:
         frame_hook(env, info)
     done = False
@@ -117,6 +118,7 @@ def run_episode(env, policy, seed: int, frame_hook=None) -> dict[str, Any]:
     row: dict[str, Any] = {
         "seed": seed, "outcome": info["outcome"], "crash": bool(info["crash"]),
         "mission_time": float(info["mission_time"]), "decisions": int(info["decisions"]),
+        "start_distance": start_distance,
         "min_clearance": float(info.get("min_clearance", math.nan)),
     }
     filt = env.velocity_filter
