@@ -1,0 +1,57 @@
+"""Copy finished training runs into the repository: the policies and their training logs.
+
+    .venv/bin/python scripts/ship_policies.py [--runs runs] [NAME ...]
+
+For each run ``runs/<name>/`` (default: the three shipped names) this copies ``policy/actor.npz``
+and ``policy/policy.json`` to ``assets/policies/<name>/`` and ``episodes.csv`` plus
+``metadata.json`` to ``docs/results/training/``, after checking that the run reached its step
+budget and that the policy loads (without unpickling) and fits the environment it was trained in.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from uavnav_mj.config import WORLDS, EnvConfig  # noqa: E402
+from uavnav_mj.policy import META_FILE, WEIGHTS_FILE, Policy  # noqa: E402
+
+NAMES = ("mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random")
+
+
+def ship(run: Path) -> Path:
+    meta = json.loads((run / "metadata.json").read_text())
+    steps, budget = meta["num_timesteps"], meta["train_config"]["steps"]
+    if steps < budget:
+        raise ValueError(f"{run}: trained {steps} of {budget} steps; finish it with --resume first")
+    policy = Policy.load(run / "policy")
+    world = meta["env_config"]["world"]["name"]
+    policy.check_env(EnvConfig(world=WORLDS[world]))
+    dest = ROOT / "assets" / "policies" / meta["name"]
+    dest.mkdir(parents=True, exist_ok=True)
+    for f in (WEIGHTS_FILE, META_FILE):
+        shutil.copy(run / "policy" / f, dest / f)
+    logs = ROOT / "docs" / "results" / "training"
+    logs.mkdir(parents=True, exist_ok=True)
+    shutil.copy(run / "episodes.csv", logs / f"{meta['name']}-episodes.csv")
+    shutil.copy(run / "metadata.json", logs / f"{meta['name']}-metadata.json")
+    return dest
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("names", nargs="*", default=list(NAMES))
+    p.add_argument("--runs", type=Path, default=ROOT / "runs")
+    args = p.parse_args()
+    for name in args.names:
+        print(f"{name}: shipped to {ship(args.runs / name).relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()

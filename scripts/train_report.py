@@ -1,0 +1,167 @@
+"""The paper's Tables I and II from the shipped policies, and the training curves.
+
+    .venv/bin/python scripts/train_report.py [--episodes 1000] [--workers 2] [--runs runs]
+
+* Test: ``--episodes`` seeded episodes (seeds 1000, 1001, ...; the same for every policy) of each
+  shipped policy in ``Train-v0`` at 1 Hz, through ``uavnav_mj.eval``'s runner (ground truth outcomes).
+  Reported: success count, mean episode steps (1 Hz decisions; all episodes, and successful ones),
+  and the mean over successful episodes of mission time / (start distance / v_max).
+* Training: from each run's ``episodes.csv`` (``--runs/<name>/``): the fraction of all training
+  episodes that succeeded and their mean length in steps, over the whole 1e6 steps as the paper
+  reports them, and over the last 100k steps.
+* Writes ``docs/results/train_tables.json``, ``docs/results/train_tables.md`` and
+  ``docs/training_curves.png``, and replaces the block between ``<!-- train-tables -->`` markers
+  in README.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from uavnav_mj.eval import DEFAULT_SEED, evaluate, software_versions  # noqa: E402
+from uavnav_mj.policy import Policy  # noqa: E402
+
+POLICIES = ("mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random")
+# Paper Table I (test, of 1000) and Table II (train %, test %, train steps, test steps)
+PAPER_T1 = {"mptd3-pbrs-fixed": (774, 396.53), "mptd3-pbrs-random": (962, 267.29)}
+PAPER_T2 = {"mptd3-baseline-random": (91.07, 95.6, 336.78, 328.89), "mptd3-pbrs-random": (91.58, 96.2, 270.3, 267.29)}
+
+
+def test_policy(name: str, episodes: int, workers: int) -> dict:
+    tasks = [("Train", "rl-1hz", DEFAULT_SEED + i) for i in range(episodes)]
+    rows, interrupted = evaluate(tasks, name, workers)
+    if interrupted:
+        raise KeyboardInterrupt
+    v_max = Policy.load(name).metadata["env_config"]["v_max"]
+    ok = [r for r in rows if r["outcome"] != "error"]
+    succ = [r for r in ok if r["outcome"] == "success"]
+    return {
+        "policy": name, "episodes": len(rows), "errors": len(rows) - len(ok),
+        "outcomes": {k: sum(r["outcome"] == k for r in ok) for k in ("success", "collision", "out_of_bounds",
+                                                                     "timeout")},
+        "success": len(succ), "mean_steps": float(np.mean([r["decisions"] for r in ok])),
+        "mean_steps_success": float(np.mean([r["decisions"] for r in succ])) if succ else None,
+        "time_over_lower_bound": float(np.mean([r["mission_time"] / (r["start_distance"] / v_max) for r in succ]))
+        if succ else None,
+        "seeds": [DEFAULT_SEED, DEFAULT_SEED + episodes - 1],
+    }
+
+
+def training_stats(path: Path) -> dict:
+    with path.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    step = np.array([int(r["step"]) for r in rows])
+    succ = np.array([int(r["success"]) for r in rows])
+    length = np.array([int(r["length"]) for r in rows])
+    last = step > step.max() - 100_000
+    return {"episodes": len(rows), "steps": int(step.max()), "success_rate": float(succ.mean()),
+            "mean_steps": float(length.mean()), "success_rate_last100k": float(succ[last].mean()),
+            "mean_steps_last100k": float(length[last].mean()), "_curve": (step, succ, length)}
+
+
+def plot_curves(curves: dict[str, tuple], out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), dpi=110)
+    for name, (step, succ, length) in curves.items():
+        k = 100
+        if len(step) < k:
+            continue
+        kern = np.ones(k) / k
+        axes[0].plot(step[k - 1:], np.convolve(succ, kern, "valid") * 100, label=name, lw=1.2)
+        axes[1].plot(step[k - 1:], np.convolve(length, kern, "valid"), label=name, lw=1.2)
+    axes[0].set_ylabel("training success, last 100 episodes (%)")
+    axes[1].set_ylabel("episode steps, last 100 episodes")
+    for ax in axes:
+        ax.set_xlabel("environment steps (1 Hz decisions)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("MPTD3 training on uavnav_mj/Train-v0 (MuJoCo physics), seed 0")
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out)
+    plt.close(fig)
+
+
+def markdown(tests: dict[str, dict], train: dict[str, dict], episodes: int) -> str:
+    def f(v, spec=".1f"):
+        return "-" if v is None else format(v, spec)
+
+    lines = [f"**Table I: fixed vs random obstacles in training** (test: {episodes} seeded episodes in `Train-v0`)", "",
+             "| policy | success (ours) | success (paper) | mean steps (ours) | mean steps (paper) "
+             "| steps, successes (ours) | time / lower bound (ours) |",
+             "|---|---|---|---|---|---|---|"]
+    for name in ("mptd3-pbrs-fixed", "mptd3-pbrs-random"):
+        t, p = tests[name], PAPER_T1[name]
+        lines.append(f"| `{name}` | {t['success']} | {p[0]} | {f(t['mean_steps'])} | {p[1]} | "
+                     f"{f(t['mean_steps_success'])} | {f(t['time_over_lower_bound'], '.3f')} |")
+    lines += ["", "**Table II: PBRS vs baseline reward** (training: all episodes of the 1e6-step run; "
+              f"test: {episodes} seeded episodes)", "",
+              "| policy | train success (ours / paper) | test success (ours / paper) | train steps (ours / paper) "
+              "| test steps (ours / paper) | time / lower bound (ours) |",
+              "|---|---|---|---|---|---|"]
+    for name in ("mptd3-baseline-random", "mptd3-pbrs-random"):
+        t, p, tr = tests[name], PAPER_T2[name], train.get(name)
+        tr_s = f"{tr['success_rate'] * 100:.2f}%" if tr else "-"
+        tr_l = f(tr["mean_steps"]) if tr else "-"
+        lines.append(f"| `{name}` | {tr_s} / {p[0]}% | {t['success'] / t['episodes'] * 100:.1f}% / {p[1]}% | "
+                     f"{tr_l} / {p[2]} | {f(t['mean_steps'])} / {p[3]} | {f(t['time_over_lower_bound'], '.3f')} |")
+    return "\n".join(lines) + "\n"
+
+
+def replace_block(path: Path, marker: str, text: str) -> None:
+    src = path.read_text()
+    start, end = f"<!-- {marker} -->", f"<!-- /{marker} -->"
+    if start not in src or end not in src:
+        raise ValueError(f"{path} has no {start} ... {end} block")
+    head, rest = src.split(start, 1)
+    _, tail = rest.split(end, 1)
+    path.write_text(f"{head}{start}\n{text}{end}{tail}")
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--episodes", type=int, default=1000)
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--runs", type=Path, default=ROOT / "runs")
+    p.add_argument("--no-readme", action="store_true")
+    args = p.parse_args()
+    tests = {name: test_policy(name, args.episodes, args.workers) for name in POLICIES}
+    train, curves = {}, {}
+    for name in POLICIES:
+        log = args.runs / name / "episodes.csv"
+        shipped = ROOT / "docs" / "results" / "training" / f"{name}-episodes.csv"
+        src = log if log.is_file() else shipped
+        if src.is_file():
+            stats = training_stats(src)
+            curves[name] = stats.pop("_curve")
+            train[name] = stats
+    doc = {"test": tests, "train": train, "paper": {"table1": PAPER_T1, "table2": PAPER_T2},
+           "versions": software_versions(), "command": "python scripts/train_report.py " + " ".join(sys.argv[1:])}
+    out = ROOT / "docs" / "results"
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "train_tables.json").write_text(json.dumps(doc, indent=1) + "\n")
+    md = markdown(tests, train, args.episodes)
+    (out / "train_tables.md").write_text(md)
+    plot_curves(curves, ROOT / "docs" / "training_curves.png")
+    if not args.no_readme:
+        replace_block(ROOT / "README.md", "train-tables", md)
+    print(md)
+
+
+if __name__ == "__main__":
+    main()
