@@ -268,17 +268,12 @@ def test_methods_registry():
 
 
 def test_eval_cli_one_episode_writes_valid_json(tmp_path):
-    from uavnav_mj.config import TRAIN, EnvConfig
     from uavnav_mj.eval import main
-    from uavnav_mj.policy import Policy, config_to_dict
 
-    rng = np.random.default_rng(0)
-    shapes = [(18, 8), (8, 2)]
-    Policy([rng.normal(size=s) * 0.1 for s in shapes], [np.zeros(s[1]) for s in shapes],
-           {"name": "toy", "env_config": config_to_dict(EnvConfig(world=TRAIN))}).save(tmp_path / "pol")
+    policy = _toy_policy(tmp_path)
     out = tmp_path / "r.json"
     rc = main(["--world", "DenseStatic", "--method", "goal-cbf", "--method", "clf-cbf-qp", "--episodes", "1",
-               "--workers", "1", "--policy", str(tmp_path / "pol"), "--json", str(out), "--no-progress"])
+               "--workers", "1", "--policy", policy, "--json", str(out), "--no-progress"])
     assert rc == 0
     doc = json.loads(out.read_text())
     assert {r["method"] for r in doc["results"]} == {"goal-cbf", "clf-cbf-qp"}
@@ -288,3 +283,50 @@ def test_eval_cli_one_episode_writes_valid_json(tmp_path):
         for key in ("min_clearance_m", "qp_infeasible", "qp_solve_us_p50", "qp_solve_us_p99", "intervention_mean"):
             assert key in r
     assert doc["meta"]["interrupted"] is False and len(doc["episodes"]) == 2
+
+
+def _toy_policy(tmp_path):
+    from uavnav_mj.config import TRAIN, EnvConfig
+    from uavnav_mj.policy import Policy, config_to_dict
+
+    rng = np.random.default_rng(0)
+    shapes = [(18, 8), (8, 2)]
+    return str(Policy([rng.normal(size=s) * 0.1 for s in shapes], [np.zeros(s[1]) for s in shapes],
+                      {"name": "toy", "env_config": config_to_dict(EnvConfig(world=TRAIN))}).save(tmp_path / "pol"))
+
+
+def _strip(rows):
+    return [{k: v for k, v in r.items() if k != "qp_times_us"} for r in rows]
+
+
+def test_eval_results_do_not_depend_on_the_number_of_workers(tmp_path):
+    from uavnav_mj.eval import evaluate, plan
+
+    tasks = plan(["DenseDynamic"], ["goal-cbf", "rl-10hz"], 2, 2, 7)
+    one, _ = evaluate(tasks, _toy_policy(tmp_path), workers=1)
+    two, _ = evaluate(tasks, _toy_policy(tmp_path), workers=2)
+    assert _strip(one) == _strip(two)
+    assert [(r["method"], r["seed"]) for r in one] == [(m, s) for _, m, s in tasks]
+
+
+def test_eval_records_errors_and_keeps_episodes_when_interrupted(tmp_path, monkeypatch):
+    import uavnav_mj.eval as ev
+
+    real = ev.run_episode
+    calls = []
+
+    def flaky(env, policy, seed, frame_hook=None):
+        calls.append(seed)
+        if seed == 1:
+            raise RuntimeError("boom in episode 1")
+        if seed == 3:
+            raise KeyboardInterrupt
+        return real(env, policy, seed, frame_hook)
+
+    monkeypatch.setattr(ev, "run_episode", flaky)
+    tasks = ev.plan(["DenseStatic"], ["goal-cbf"], 5, 5, 0)
+    rows, interrupted = ev.evaluate(tasks, _toy_policy(tmp_path), workers=1)
+    assert interrupted and [r["seed"] for r in rows] == [0, 1, 2]
+    assert rows[1]["outcome"] == "error" and "boom in episode 1" in rows[1]["error"]
+    doc = ev.write_json(tmp_path / "partial.json", rows, {"policy": "toy", "versions": {}})
+    assert doc["results"][0]["errors"] == 1 and doc["results"][0]["episodes"] == 3
