@@ -113,6 +113,8 @@ class UavNavEnv(gym.Env):
             raise ValueError(f"render_size={render_size!r} must be (width, height) > 0")
         self.velocity_filter = velocity_filter
         self.track_clearance = bool(track_clearance)
+        self.substep_callback = None
+        """Optional ``callable(env)`` run after every physics step (video recording)."""
         self.render_mode = render_mode
         self.render_size = (int(render_size[0]), int(render_size[1]))
         self.camera = camera
@@ -304,6 +306,7 @@ class UavNavEnv(gym.Env):
         w, h, r2 = world.width, world.height, world.success_radius**2
         omotion, target = self._obstacle_motion, self._target
         xt, yt = self._target_xy
+        callback = self.substep_callback
         for _ in range(cfg.substeps):
             n = self._step_count
             if n % tick_sub == 0:
@@ -337,6 +340,8 @@ class UavNavEnv(gym.Env):
             self._step_count = n + 1
             if self.track_clearance:
                 self._update_clearance()
+            if callback is not None:
+                callback(self)
         # the state after the last step: contacts are evaluated by the sensing pass below
         if target.moving:
             xt, yt = target.position(self._step_count * dt)

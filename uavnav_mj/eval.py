@@ -87,7 +87,16 @@ def _run_task(task: tuple[int, str, str, int, bool]) -> tuple[int, dict[str, Any
         policy = _WORKER["policy"] if method(name).uses_policy else None
         if policy is None and method(name).uses_policy:
             raise ValueError(f"method {name!r} needs a policy")
-        row.update(run_episode(env, policy, seed))
+        if record:
+            from uavnav_mj.video import EpisodeRecorder
+
+            rec = EpisodeRecorder(Path(_WORKER["video_dir"]) / f"{world}-{name}-seed{seed}.mp4")
+            try:
+                row.update(run_episode(env, policy, seed, frame_hook=rec))
+            finally:
+                row["video"] = str(rec.finish())
+        else:
+            row.update(run_episode(env, policy, seed))
     except Exception as exc:  # one episode's failure is a row, not the end of the run
         row.update({"outcome": "error", "error": f"{type(exc).__name__}: {exc}",
                     "traceback": traceback.format_exc(limit=5)})
@@ -194,7 +203,9 @@ def evaluate(tasks: list[tuple[str, str, int]], policy: str | None, workers: int
 
         bar = tqdm(total=len(jobs), unit="ep", mininterval=1.0, file=sys.stderr)
     try:
-        if workers <= 1:
+        # Recording runs in worker processes even with one worker: they import MuJoCo with the GL
+        # backend chosen for them, whatever this process imported.
+        if workers <= 1 and video_dir is None:
             _init_worker(policy, video_dir)
             for job in jobs:
                 i, row = _run_task(job)
@@ -203,7 +214,7 @@ def evaluate(tasks: list[tuple[str, str, int]], policy: str | None, workers: int
                     bar.update()
         else:
             ctx = get_context("spawn")
-            with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
+            with ProcessPoolExecutor(max(1, workers), mp_context=ctx, initializer=_init_worker,
                                      initargs=(policy, video_dir)) as pool:
                 pending = {pool.submit(_run_task, job) for job in jobs}
                 try:
@@ -274,7 +285,9 @@ def main(argv: list[str] | None = None) -> int:
     worlds = args.world or ["Train", *DENSE_WORLDS]
     tasks = plan(worlds, args.method, args.episodes, args.train_episodes or args.episodes, args.seed)
     if args.video is not None:
-        p.error("--video: recording is not implemented yet (it comes with the video issue)")
+        from uavnav_mj.video import choose_backend
+
+        os.environ["MUJOCO_GL"] = choose_backend()  # the workers import MuJoCo with it
     started = time.time()
     rows, interrupted = evaluate(tasks, args.policy, args.workers, str(args.video) if args.video else None,
                                  progress=not args.no_progress)

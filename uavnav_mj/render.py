@@ -1,10 +1,13 @@
 """Offscreen rendering (headless: ``MUJOCO_GL=egl`` by default, ``osmesa`` where set).
 
 The physics has no ground geom (a tilted LiDAR ray must never see the ground), so the renderer
-adds a floor plane and the arena outline to the scene for the eye only.
+adds a floor plane and the arena outline to the scene for the eye only, and optionally an
+:class:`Overlay` (trail, LiDAR ring, the filter's obstacle circles, the target).
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -12,6 +15,28 @@ import numpy as np
 from uavnav_mj import names
 from uavnav_mj.config import EnvConfig
 from uavnav_mj.controller import yaw_from_quat
+
+
+@dataclass
+class Overlay:
+    """What is drawn on top of the scene (world frame, m)."""
+
+    trail: list[tuple[float, float]] = field(default_factory=list)
+    ring_origin: tuple[float, float] | None = None
+    ring_points: np.ndarray | None = None
+    """(k, 2) returns of the ring that hit something"""
+    ring_active: np.ndarray | None = None
+    """(k,) bool: the return is inside the filter's activation distance"""
+    circles: list[tuple[tuple[float, float], float]] = field(default_factory=list)
+    """the filter's obstacle circles: (centre, radius including d_safe)"""
+    target: tuple[float, float] | None = None
+
+
+TRAIL_RGBA = (0.1, 0.35, 0.9, 1.0)
+RAY_RGBA = (0.45, 0.45, 0.45, 0.6)
+ACTIVE_RAY_RGBA = (0.95, 0.15, 0.1, 0.9)
+CIRCLE_RGBA = (1.0, 0.55, 0.0, 0.35)
+TARGET_RGBA = (0.1, 0.75, 0.2, 1.0)
 
 
 class SceneRenderer:
@@ -52,7 +77,7 @@ class SceneRenderer:
             self._model.vis.global_.fovy = 60.0
         return cam
 
-    def render(self, data: mujoco.MjData, camera: str, cfg: EnvConfig) -> np.ndarray:
+    def render(self, data: mujoco.MjData, camera: str, cfg: EnvConfig, overlay: Overlay | None = None) -> np.ndarray:
         r = self._renderer
         r.update_scene(data, camera=self._camera(data, camera, cfg))
         scn = r.scene
@@ -63,7 +88,39 @@ class SceneRenderer:
         for pos, size in (((w / 2, 0.0, 0.02), (w / 2, t, 0.01)), ((w / 2, h, 0.02), (w / 2, t, 0.01)),
                           ((0.0, h / 2, 0.02), (t, h / 2, 0.01)), ((w, h / 2, 0.02), (t, h / 2, 0.01))):
             self._add(scn, mujoco.mjtGeom.mjGEOM_BOX, pos, size, (0.1, 0.1, 0.1, 1.0))
+        if overlay is not None:
+            self._overlay(scn, overlay, cfg, camera)
         return r.render()
+
+    def _overlay(self, scn: mujoco.MjvScene, ov: Overlay, cfg: EnvConfig, camera: str) -> None:
+        # line widths in m: ~2.5 px in the top view of any arena, a few cm in the chase view
+        width = 0.0025 * max(cfg.world.width, cfg.world.height) if camera == "top" else 0.04
+        z = cfg.altitude
+        pts = ov.trail[-400:]
+        for a, b in zip(pts[:-1], pts[1:]):
+            self._line(scn, (a[0], a[1], z), (b[0], b[1], z), width, TRAIL_RGBA)
+        if ov.ring_origin is not None and ov.ring_points is not None:
+            o = (ov.ring_origin[0], ov.ring_origin[1], z)
+            active = ov.ring_active if ov.ring_active is not None else np.zeros(len(ov.ring_points), bool)
+            for q, act in zip(ov.ring_points, active):
+                self._line(scn, o, (q[0], q[1], z), width * (0.8 if act else 0.4), ACTIVE_RAY_RGBA if act else RAY_RGBA)
+        for (cx, cy), rad in ov.circles:
+            self._add(scn, mujoco.mjtGeom.mjGEOM_CYLINDER, (cx, cy, z - 0.05), (max(rad, width), 0.02, 0.0),
+                      CIRCLE_RGBA)
+        if ov.target is not None:
+            rad = 4 * width if camera == "top" else 0.4
+            self._add(scn, mujoco.mjtGeom.mjGEOM_SPHERE, (ov.target[0], ov.target[1], z), (rad, rad, rad),
+                      TARGET_RGBA)
+
+    @staticmethod
+    def _line(scn: mujoco.MjvScene, a, b, width: float, rgba) -> None:
+        if scn.ngeom >= scn.maxgeom:
+            return
+        g = scn.geoms[scn.ngeom]
+        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_CAPSULE, np.zeros(3), np.zeros(3), np.eye(3).ravel(),
+                            np.asarray(rgba, np.float32))
+        mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_CAPSULE, width / 2, np.asarray(a, float), np.asarray(b, float))
+        scn.ngeom += 1
 
     @staticmethod
     def _add(scn: mujoco.MjvScene, kind: int, pos, size, rgba) -> None:

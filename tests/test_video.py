@@ -1,0 +1,90 @@
+"""Headless video: frame counts in simulated time, non-blank frames, mp4 round trip, clean shutdown."""
+
+from __future__ import annotations
+
+import dataclasses
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from uavnav_mj.config import DENSE_STATIC
+from uavnav_mj.env import UavNavEnv
+from uavnav_mj.methods import method, run_episode
+from uavnav_mj.video import EpisodeRecorder, choose_backend, record_episode
+
+SHORT = dataclasses.replace(DENSE_STATIC, name="Short", mission_time=3.0)
+
+
+@pytest.mark.parametrize("decision_hz", [1.0, 10.0])
+def test_frames_follow_simulated_time_and_decode_back(tmp_path, decision_hz):
+    env = UavNavEnv(SHORT, decision_hz=decision_hz, velocity_filter=method("lidar-cbf").make_filter())
+    row, path, frames = record_episode(env, None, 0, tmp_path / "ep.mp4", fps=10.0, size=(160, 128))
+    assert row["outcome"] == "timeout" and row["mission_time"] == pytest.approx(3.0)
+    assert frames == 31  # t = 0, 0.1, ..., 3.0 s, whatever the decision rate
+    video = _decode(path, 160, 128)
+    assert video.shape == (31, 128, 160, 3)
+    assert video.std() > 10.0  # not blank
+    assert env.substep_callback is None  # the recorder let go of the env
+
+
+def _decode(path, width: int, height: int) -> np.ndarray:
+    """All frames of an mp4, decoded by the ffmpeg binary that imageio-ffmpeg ships."""
+    import imageio_ffmpeg
+
+    cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-v", "error", "-i", str(path), "-f", "rawvideo", "-pix_fmt", "rgb24", "-"]
+    out = subprocess.run(cmd, capture_output=True, check=True, timeout=120).stdout
+    return np.frombuffer(out, np.uint8).reshape(-1, height, width, 3)
+
+
+def test_recording_does_not_change_the_result(tmp_path):
+    m = method("goal-cbf")
+    env = UavNavEnv(SHORT, decision_hz=10.0, velocity_filter=m.make_filter(), track_clearance=True)
+    plain = run_episode(env, None, 3)
+    recorded, _, _ = record_episode(env, None, 3, tmp_path / "r.mp4", size=(160, 128))
+    for key in ("outcome", "mission_time", "decisions", "min_clearance", "intervention_mean"):
+        assert plain[key] == recorded[key]
+
+
+def test_overlay_is_drawn(tmp_path):
+    env = UavNavEnv(SHORT, decision_hz=10.0, velocity_filter=method("lidar-cbf").make_filter())
+    rec = EpisodeRecorder(tmp_path / "o.mp4", size=(320, 240))
+    env.reset(seed=1)
+    rec(env)
+    for _ in range(10):
+        env.step(np.zeros(2))
+    rec.finish()
+    frame = rec._last_frame
+    green = (frame[..., 1] > 150) & (frame[..., 0] < 80) & (frame[..., 2] < 100)  # the target marker
+    assert green.sum() > 5
+
+
+def test_renderer_closes_cleanly_at_exit(tmp_path):
+    code = (
+        "import dataclasses, numpy as np\n"
+        "from uavnav_mj.config import DENSE_STATIC\n"
+        "from uavnav_mj.env import UavNavEnv\n"
+        "from uavnav_mj.video import record_episode\n"
+        "w = dataclasses.replace(DENSE_STATIC, name='S', mission_time=1.0)\n"
+        f"record_episode(UavNavEnv(w), None, 0, r'{tmp_path / 'x.mp4'}', size=(64, 48))\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert "Exception ignored" not in proc.stderr and "Error" not in proc.stderr, proc.stderr
+
+
+def test_no_backend_error_names_every_backend(monkeypatch):
+    import uavnav_mj.video as video
+
+    monkeypatch.setattr(video, "BACKENDS", ("nosuchgl",))
+    monkeypatch.setenv("MUJOCO_GL", "alsonotgl")
+    with pytest.raises(RuntimeError, match="backends tried: alsonotgl, nosuchgl"):
+        choose_backend()
+
+
+def test_bad_recorder_arguments():
+    with pytest.raises(ValueError, match="multiples of 16"):
+        EpisodeRecorder("x.mp4", size=(100, 100))
+    with pytest.raises(ValueError, match="camera="):
+        EpisodeRecorder("x.mp4", camera="side")
