@@ -95,9 +95,9 @@ class UavNavEnv(gym.Env):
                 raise ValueError(f"world={world!r} is not one of {sorted(WORLDS)}")
             world = WORLDS[world]
         if isinstance(reward, str):
-            rewards = {"pbrs": PBRSReward(), "baseline": BaselineReward()}
+            rewards = {"pbrs": PBRSReward(), "pbrs-exact": PBRSReward(gamma=0.99), "baseline": BaselineReward()}
             if reward not in rewards:
-                raise ValueError(f"reward={reward!r} must be 'pbrs' or 'baseline' (or a reward config)")
+                raise ValueError(f"reward={reward!r} must be one of {sorted(rewards)} (or a reward config)")
             reward = rewards[reward]
         unknown = set(overrides) - {f.name for f in dataclasses.fields(EnvConfig)}
         if unknown:

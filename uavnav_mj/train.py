@@ -30,7 +30,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 TRAIN_WORLDS = ("Train", "TrainFixed")
-REWARDS = ("pbrs", "baseline")
+REWARDS = ("pbrs", "pbrs-exact", "baseline")
 BUFFERS = ("mptd3", "plain")
 EPISODE_FIELDS = ("step", "episode", "length", "outcome", "success", "return", "mission_time")
 
