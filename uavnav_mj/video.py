@@ -60,15 +60,18 @@ class EpisodeRecorder:
     then call :meth:`finish` (also closes the renderer)."""
 
     def __init__(self, path: str | Path, fps: float = 10.0, camera: str = "top",
-                 size: tuple[int, int] = (640, 480), crf: int = 28) -> None:
-        if fps <= 0:
-            raise ValueError(f"fps must be > 0, got {fps!r}")
+                 size: tuple[int, int] = (640, 480), crf: int = 28, playback_fps: float | None = None) -> None:
+        """``fps``: frames per second of *simulated* time; ``playback_fps`` (default ``fps``, real
+        time): the file's frame rate, so the video plays ``playback_fps / fps`` times faster."""
+        if fps <= 0 or (playback_fps is not None and playback_fps <= 0):
+            raise ValueError(f"fps and playback_fps must be > 0, got {fps!r} and {playback_fps!r}")
         if camera not in ("top", "chase"):
             raise ValueError(f"camera={camera!r} must be 'top' or 'chase'")
         if size[0] % 16 or size[1] % 16:
             raise ValueError(f"size={size!r}: width and height must be multiples of 16 (H.264 macroblocks)")
         self.path = Path(path)
         self.fps, self.camera, self.size, self.crf = float(fps), camera, size, crf
+        self.playback_fps = float(playback_fps or fps)
         self.frames = 0
         self._env = None
         self._renderer = None
@@ -90,7 +93,7 @@ class EpisodeRecorder:
         self._env = env
         self._renderer = SceneRenderer(env.model, *self.size)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._writer = imageio.get_writer(self.path, fps=self.fps, codec="libx264", pixelformat="yuv420p",
+        self._writer = imageio.get_writer(self.path, fps=self.playback_fps, codec="libx264", pixelformat="yuv420p",
                                           macro_block_size=16, ffmpeg_params=["-crf", str(self.crf)])
         env.substep_callback = self._on_substep
         self._next = env._step_count * env.config.dt

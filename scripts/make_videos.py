@@ -1,0 +1,68 @@
+"""The showcase videos of the README, from seeded episodes anyone can reproduce.
+
+    MUJOCO_GL=osmesa .venv/bin/python scripts/make_videos.py [--out videos] [--policy mptd3-pbrs-random]
+
+Writes (640 x 480 H.264, a few MB at most each):
+
+* ``train-flight.mp4``: the main policy alone at 1 Hz in ``Train-v0`` (seed 1000), 2 frames per simulated
+  second played at 20 fps (10x);
+* ``dense-static-lidar-cbf.mp4`` and ``dense-dynamic-lidar-cbf.mp4``: the policy through ``lidar-cbf``
+  at 10 Hz (seed 1000), 10 frames per simulated second played at 20 fps (2x);
+* ``dense-static-no-filter.mp4``: the same start as ``dense-static-lidar-cbf.mp4`` flown by the
+  policy alone at 10 Hz (``rl-10hz``).
+
+Each run prints the episode's outcome, so the README can say what each video shows.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from uavnav_mj.video import choose_backend  # noqa: E402
+
+CLIPS = (
+    # file, world, method, seed, frames per simulated s, playback fps
+    ("train-flight.mp4", "Train", "rl-1hz", 1000, 2.0, 20.0),
+    ("dense-static-lidar-cbf.mp4", "DenseStatic", "lidar-cbf", 1000, 10.0, 20.0),
+    ("dense-dynamic-lidar-cbf.mp4", "DenseDynamic", "lidar-cbf", 1000, 10.0, 20.0),
+    ("dense-static-no-filter.mp4", "DenseStatic", "rl-10hz", 1000, 10.0, 20.0),
+)
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--out", type=Path, default=ROOT / "videos")
+    p.add_argument("--policy", default="mptd3-pbrs-random")
+    args = p.parse_args()
+    os.environ["MUJOCO_GL"] = os.environ.get("MUJOCO_GL") or choose_backend()
+    from uavnav_mj.env import UavNavEnv
+    from uavnav_mj.methods import method
+    from uavnav_mj.policy import Policy
+    from uavnav_mj.video import record_episode
+
+    policy = Policy.load(args.policy)
+    summary = {}
+    for name, world, meth, seed, fps, playback in CLIPS:
+        m = method(meth)
+        env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=m.make_filter(), track_clearance=True)
+        policy.check_env(env.config)
+        row, path, frames = record_episode(env, policy if m.uses_policy else None, seed, args.out / name,
+                                           fps=fps, playback_fps=playback)
+        size = path.stat().st_size / 1e6
+        summary[name] = {"world": world, "method": meth, "seed": seed, "outcome": row["outcome"],
+                         "mission_time_s": round(row["mission_time"], 1), "frames": frames, "MB": round(size, 2)}
+        print(f"{name}: {world} {meth} seed {seed}: {row['outcome']} after {row['mission_time']:.1f} s, "
+              f"{frames} frames, {size:.2f} MB")
+        env.close()
+    (args.out / "videos.json").write_text(json.dumps({"policy": policy.name, "clips": summary}, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
