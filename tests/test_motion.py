@@ -1,9 +1,11 @@
 """Obstacle and target kinematics: no overlap, constant speed, reflections, turn hazard."""
 
+import dataclasses
 import math
 
 import numpy as np
 
+from uavnav_mj.config import DENSE_DYNAMIC, DENSE_STATIC
 from uavnav_mj.env import UavNavEnv
 from uavnav_mj.motion import time_to_contact, time_to_walls
 
@@ -32,7 +34,8 @@ def test_time_to_walls():
 
 
 def test_dynamic_obstacles_never_overlap_and_keep_speed():
-    env = UavNavEnv("DenseStatic", decision_hz=10.0)
+    long_static = dataclasses.replace(DENSE_STATIC, name="LongStatic", mission_time=600.0)
+    env = UavNavEnv(long_static, decision_hz=10.0)
     env.reset(seed=5)
     lay = env.layout
     speeds0 = np.hypot(*lay.dynamic_vel.T)
@@ -57,7 +60,8 @@ def test_dynamic_obstacles_never_overlap_and_keep_speed():
 
 
 def test_moving_target_stays_in_region_clear_and_turns_at_the_hazard_rate():
-    env = UavNavEnv("DenseDynamic", decision_hz=10.0, crash_altitude_error=5.0)
+    long_dynamic = dataclasses.replace(DENSE_DYNAMIC, name="LongDynamic", mission_time=600.0)
+    env = UavNavEnv(long_dynamic, decision_hz=10.0, crash_altitude_error=5.0)
     env.reset(seed=2)
     w = env.config.world
     x0, y0, x1, y1 = w.target_region
