@@ -24,6 +24,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "scripts"))
 
 from uavnav_mj.video import choose_backend  # noqa: E402
 
@@ -62,6 +63,14 @@ def main() -> None:
               f"{frames} frames, {size:.2f} MB")
         env.close()
     (args.out / "videos.json").write_text(json.dumps({"policy": policy.name, "clips": summary}, indent=1) + "\n")
+    if args.out.resolve() == (ROOT / "videos").resolve():
+        from train_report import replace_block
+
+        lines = ["| video | world | method | seed | outcome | mission time | size |", "|---|---|---|---|---|---|---|"]
+        for name, c in summary.items():
+            lines.append(f"| [{name}](videos/{name}) | {c['world']} | `{c['method']}` | {c['seed']} | {c['outcome']} | "
+                         f"{c['mission_time_s']} s | {c['MB']} MB |")
+        replace_block(ROOT / "README.md", "videos", "\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":
