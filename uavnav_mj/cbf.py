@@ -2,7 +2,7 @@
 
 The QP, in ``z = (v_x, v_y, d1, d2[, s])``::
 
-    min 1/2 |v - v_des|^2 + lambda/2 (d1^2 + d2^2)  [+ mu/2 s^2 in the softened fallback]
+    min 1/2 |v - v_des|^2 + lambda/2 d1^2 + lambda_b/2 d2^2  [+ mu/2 s^2 in the softened fallback]
     CLF (soft):       e^T (v - v_T) + k_clf sqrt(V) <= d1,            e = p - p_T, V = |e|^2 / 2
     obstacle j (hard): 2 (p - c_j)^T (v - c_dot_j) - 2 R_j R_dot_j + k_cbf h_j >= 0 [- s],
                                                                        h_j = |p - c_j|^2 - R_j^2
@@ -27,7 +27,7 @@ Solvers: ``daqp`` (default: exact active-set, ~10 us here) and ``proxsuite`` (co
 traps in SPEC section 6: cold start, eps_primal_inf 1e-10, max_iter 200, status always checked);
 ``scripts/bench_qp.py`` measures both. An infeasible QP is counted and handled by the filter's
 ``fallback``: ``"hover"`` (v* = 0, the paper's variants) or ``"soften"`` (re-solve with one slack on
-every obstacle constraint at a penalty of 1e6, i.e. the least violation; ours).
+every obstacle constraint at a penalty of 1e6 and without the CLF, i.e. the least violation; ours).
 """
 
 from __future__ import annotations
@@ -53,6 +53,8 @@ class CBFParams:
     """CLF rate, 0 < k_clf <= sqrt(2) (v_max - v_T,max)."""
     lambda_slack: float = 1e3
     """Penalty on the CLF and boundary slacks (paper: 'heavy')."""
+    lambda_boundary: float | None = None
+    """Penalty on the boundary slack alone (None: ``lambda_slack``, the paper's single lambda)."""
     k_cbf: float = 1.0
     """Obstacle CBF gain, 1/s."""
     a_b: float = 1.0
@@ -76,6 +78,12 @@ class CBFParams:
     fit_tolerance: float = 0.05
     """RMS residual below which a circle fit is accepted, m."""
     max_fit_radius: float = 20.0
+    moving_margin: float = 0.0
+    """Extra radius per m/s of a circle's estimated speed, s: a moving cylinder can reverse at once
+    (an elastic reflection), and the UAV needs about this long to reverse too (0: the paper's)."""
+    lag_lookahead: float = 0.0
+    """Obstacle and boundary barriers are evaluated at p + lag_lookahead * v_measured, where the
+    UAV will be if its velocity lags the command by that long, s (0: at p, the paper's)."""
 
     def __post_init__(self) -> None:
         for name in ("k_clf", "lambda_slack", "k_cbf", "a_b", "d_act", "soften_penalty", "cluster_gap",
@@ -83,10 +91,12 @@ class CBFParams:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-        for name in ("margin", "d_safe", "c_dot_max", "r_dot_max"):
+        for name in ("margin", "d_safe", "c_dot_max", "r_dot_max", "lag_lookahead", "moving_margin"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        if self.lambda_boundary is not None and not (math.isfinite(self.lambda_boundary) and self.lambda_boundary > 0):
+            raise ValueError(f"lambda_boundary must be None or a finite number > 0, got {self.lambda_boundary!r}")
         if not isinstance(self.n_polygon, int) or self.n_polygon < 3:
             raise ValueError(f"n_polygon must be an integer >= 3, got {self.n_polygon!r}")
 
@@ -325,12 +335,12 @@ class SafetyFilter:
         return circles
 
     # -- the QP ----------------------------------------------------------------------------------
-    def _rows(self, inp: FilterInput, circles: list[Circle], v_des: np.ndarray, nvar: int):
+    def _rows(self, inp: FilterInput, circles: list[Circle], v_des: np.ndarray, nvar: int, clf: bool = True):
         p = self.params
-        pos = inp.position
         rows, rhs, kinds = [], [], []
-        e = pos - inp.target
-        if self.use_clf:
+        e = inp.position - inp.target
+        pos = inp.position + p.lag_lookahead * inp.velocity  # barriers only
+        if self.use_clf and clf:
             sqrt_v = float(np.linalg.norm(e)) / math.sqrt(2.0)
             row = np.zeros(nvar)
             row[:2], row[2] = e, -1.0
@@ -339,7 +349,7 @@ class SafetyFilter:
             kinds.append("clf")
         hs = []
         for c in circles:
-            big_r = c.radius + p.d_safe
+            big_r = c.radius + p.d_safe + p.moving_margin * float(np.hypot(*c.velocity))
             d = pos - c.centre
             h = float(d @ d - big_r * big_r)
             hs.append(h)
@@ -374,10 +384,13 @@ class SafetyFilter:
         """(H, f, A, b, kinds, h values) of the filter's QP for these circles."""
         p = self.params
         nvar = 5 if soften else 4
-        H = np.diag([1.0, 1.0, p.lambda_slack, p.lambda_slack] + ([p.soften_penalty] if soften else []))
+        lam_b = p.lambda_slack if p.lambda_boundary is None else p.lambda_boundary
+        H = np.diag([1.0, 1.0, p.lambda_slack, lam_b] + ([p.soften_penalty] if soften else []))
         f = np.zeros(nvar)
         f[:2] = -v_des
-        A, b, kinds, hs = self._rows(inp, circles, v_des, nvar)
+        # the softened fallback is about safety only: it drops the CLF (its slack would otherwise
+        # compete with the obstacle slack and keep pulling toward the target)
+        A, b, kinds, hs = self._rows(inp, circles, v_des, nvar, clf=not soften)
         return H, f, A, b, kinds, hs
 
     def __call__(self, inp: FilterInput) -> np.ndarray:

@@ -12,7 +12,10 @@ Cascade, every physics step:
    ``b3_d = F / |F|``; collective thrust ``T = F . b3`` (tilt-compensated, so altitude is held
    through turns);
 4. geometric attitude PD on SO(3) (Lee, Leok, McClamroch 2010) towards the frame with ``b3_d`` and
-   the yaw setpoint, torque ``tau = J (-k_R e_R - k_w w)`` with separate roll/pitch and yaw gains,
+   the yaw setpoint, the yaw error first clipped to +-``YAW_ERROR_MAX`` (the geometric error is
+   degenerate near a 180 deg yaw error: there a yaw flip stalls the tilt, and with it the
+   velocity, for about a second; below 90 deg the clip changes nothing), torque
+   ``tau = J (-k_R e_R - k_w w)`` with separate roll/pitch and yaw gains,
    the yaw torque limited so that yaw never steals the thrust that roll, pitch and altitude need;
 5. mixer: the inverse of the X-configuration allocation, thrusts clipped to ``[0, T_max]``.
 
@@ -28,6 +31,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from uavnav_mj.config import ControllerGains
+
+YAW_ERROR_MAX = math.pi / 2
+"""The largest yaw error the attitude loop is shown, rad (see the module docstring)."""
 
 
 def yaw_from_quat(qw: float, qx: float, qy: float, qz: float) -> float:
@@ -113,7 +119,8 @@ def _make_thrust_law(c: VelocityController):
     tz_max = c._tau_z_max
     tmax = c.params.thrust_max
     (a0, a1, a2, a3), (b0, b1, b2, b3), (c0, c1, c2, c3), (d0, d1, d2, d3) = c._mix
-    sqrt, cos, sin = math.sqrt, math.cos, math.sin
+    sqrt, cos, sin, atan2 = math.sqrt, math.cos, math.sin, math.atan2
+    pi, two_pi, yaw_err_max = math.pi, 2.0 * math.pi, YAW_ERROR_MAX
 
     def thrusts(qpos, qvel, vx_sp, vy_sp, yaw_sp, z_ref):
         z, qw, qx, qy, qz = qpos[2], qpos[3], qpos[4], qpos[5], qpos[6]
@@ -159,6 +166,12 @@ def _make_thrust_law(c: VelocityController):
             thrust = 0.0
 
         # 4. desired frame: b2_d = b3_d x c / |.|, b1_d = b2_d x b3_d, c = heading direction
+        yaw = atan2(r21, r11)
+        err = (yaw_sp - yaw + pi) % two_pi - pi
+        if err > yaw_err_max:
+            yaw_sp = yaw + yaw_err_max
+        elif err < -yaw_err_max:
+            yaw_sp = yaw - yaw_err_max
         cx, cy = cos(yaw_sp), sin(yaw_sp)
         b2x, b2y, b2z = -b3z * cy, b3z * cx, b3x * cy - b3y * cx
         inv = 1.0 / sqrt(b2x * b2x + b2y * b2y + b2z * b2z)

@@ -35,13 +35,22 @@ PAPER_PARAMS = CBFParams()
 """The paper's variants. The paper gives no gains; these are ours, fixed before any comparison."""
 
 LIDAR_PARAMS = CBFParams(
-    k_clf=0.5,  # a gentle pull to the target: the policy, not the CLF, shapes the path
-    lambda_slack=10.0,  # a CLF slack penalty of 1e3-1e4 makes the CLF hard and flattens detours
+    k_clf=2.5,  # the CLF asks for >= k_clf / sqrt(2) = 1.8 m/s toward the target: the policy, trained in
+    #             1 km worlds, crawls among dense cylinders, and this pulls it through
+    lambda_slack=10.0,  # the CLF stays soft against the policy's wishes near the target ...
+    lambda_boundary=1e7,  # ... the walls are as hard as the obstacles: squeezed between a cylinder and a
+    #                       wall, the softened fallback eats into the cylinder's margin, not the arena
+    a_b=0.4,  # the same k tau < 1/4 argument as k_cbf
+    margin=1.5,
     k_cbf=0.4,  # k * tau < 1/4 for the quadrotor's velocity lag tau ~ 0.55 s (no overshoot of h = 0)
     d_act=8.0,
-    d_safe=0.35 + 0.2 + 0.25,  # r_uav + one 0.1 s period at 2 m/s + tracking-lag margin
+    d_safe=0.35 + 0.2 + 0.25,  # r_uav + one 0.1 s period at 2 m/s + tracking margin
+    moving_margin=0.6,  # +0.6 m per m/s of a cluster's speed: a cylinder can reverse at once (reflection)
+    lag_lookahead=0.5,  # barriers at p + 0.5 s * v: where the lagging quadrotor will be
     r_dot_max=0.0,  # fitted radii do not grow; only chord circles change, and they are re-fitted
 )
+"""Ours. Tuned on seeds 5000-5059 of the dense worlds (the benchmark uses 1000-1099) with the main
+policy at 150k training steps, then fixed."""
 
 METHODS = ("rl-1hz", "rl-10hz", "clf-qp", "clf-cbf-qp", "clf-cbf-qp-novmax", "lidar-cbf", "goal-cbf", "oracle-cbf")
 PAPER_METHODS = METHODS[:5]
