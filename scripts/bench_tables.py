@@ -21,7 +21,7 @@ from train_report import replace_block  # noqa: E402
 
 from uavnav_mj.eval import PAPER  # noqa: E402
 
-TITLES = {"Train": "Train-v0 (the main policy at 1 Hz, its training world)",
+TITLES = {"Train": "Train-v0 (the main policy at 1 Hz, its training world; paper: per 100 of its 1000 test episodes)",
           "DenseStatic": "DenseStatic-v0 (paper Table III, static target)",
           "DenseDynamic": "DenseDynamic-v0 (paper Table IV, moving target)"}
 

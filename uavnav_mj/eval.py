@@ -49,8 +49,9 @@ PAPER = {
         "rl-1hz": (65, 4, 14, 17, 157.25), "rl-10hz": (79, 3, 10, 8, 118.85), "clf-qp": (59, 38, 3, 0, 45.88),
         "clf-cbf-qp": (98, 2, 0, 0, 55.52), "clf-cbf-qp-novmax": (100, 0, 0, 0, 55.91),
     },
-    # Table I/II: test success of 1000 and mean episode steps of the main (PBRS, random) policy
-    "Train": {"rl-1hz": (962, None, None, None, 267.29)},
+    # Tables I/II: the main (PBRS, random) policy's test success (962 of 1000, so 96.2 per 100) and
+    # mean episode steps
+    "Train": {"rl-1hz": (96.2, None, None, None, 267.29)},
 }
 
 # ---------------------------------------------------------------------------------- workers
@@ -149,8 +150,7 @@ def format_table(world: str, groups: list[dict[str, Any]]) -> str:
         ours = (f"{g['method']:<19}{g['success']:>6}{g['collision']:>6}{g['out_of_bounds']:>5}{g['timeout']:>6}"
                 f"{g['errors']:>4}{_fmt(g['mean_mission_time_s'], '.1f'):>8}{_fmt(g.get('mean_steps_1hz'), '.1f'):>8}"
                 f"{_fmt(g['min_clearance_m'], '.2f'):>8}{g['qp_infeasible']:>7}")
-        theirs = ("" if p is None else f"{_fmt(p[0], 'd'):>5}{_fmt(p[1], 'd'):>5}{_fmt(p[2], 'd'):>5}"
-                  f"{_fmt(p[3], 'd'):>5}{_fmt(p[4], '.2f'):>8}")
+        theirs = ("" if p is None else "".join(f"{_fmt(v, 'g'):>5}" for v in p[:4]) + f"{_fmt(p[4], '.2f'):>8}")
         lines.append(f"{ours} | {theirs}")
     lines.append(f"({groups[0]['episodes']} episodes each; time and steps: mean over all episodes; clearance: "
                  "smallest over all episodes, ground truth)")
