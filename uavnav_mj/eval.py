@@ -231,6 +231,9 @@ def evaluate(tasks: list[tuple[str, str, int]], policy: str | None, workers: int
                     raise
     except KeyboardInterrupt:
         interrupted = True
+    except Exception as exc:  # e.g. a worker process killed: keep what finished
+        interrupted = True
+        print(f"evaluation stopped by {type(exc).__name__}: {exc}", file=sys.stderr)
     finally:
         if bar:
             bar.close()
