@@ -30,7 +30,7 @@ sys.path.insert(0, str(ROOT))
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from uavnav_mj.eval import DEFAULT_SEED, evaluate, software_versions  # noqa: E402
-from uavnav_mj.policy import Policy  # noqa: E402
+from uavnav_mj.policy import Policy, shipped_policies  # noqa: E402
 
 POLICIES = ("mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random")
 # Paper Table I (test, of 1000) and Table II (train %, test %, train steps, test steps)
@@ -106,7 +106,10 @@ def markdown(tests: dict[str, dict], train: dict[str, dict], episodes: int) -> s
              "| steps, successes (ours) | time / lower bound (ours) |",
              "|---|---|---|---|---|---|---|"]
     for name in ("mptd3-pbrs-fixed", "mptd3-pbrs-random"):
-        t, p = tests[name], PAPER_T1[name]
+        t, p = tests.get(name), PAPER_T1[name]
+        if t is None:
+            lines.append(f"| `{name}` | (not shipped yet) | {p[0]} | - | {p[1]} | - | - |")
+            continue
         lines.append(f"| `{name}` | {t['success']} | {p[0]} | {f(t['mean_steps'])} | {p[1]} | "
                      f"{f(t['mean_steps_success'])} | {f(t['time_over_lower_bound'], '.3f')} |")
     lines += ["", "**Table II: PBRS vs baseline reward** (training: all episodes of the 1e6-step run; "
@@ -115,7 +118,10 @@ def markdown(tests: dict[str, dict], train: dict[str, dict], episodes: int) -> s
               "| test steps (ours / paper) | time / lower bound (ours) |",
               "|---|---|---|---|---|---|"]
     for name in ("mptd3-baseline-random", "mptd3-pbrs-random"):
-        t, p, tr = tests[name], PAPER_T2[name], train.get(name)
+        t, p, tr = tests.get(name), PAPER_T2[name], train.get(name)
+        if t is None:
+            lines.append(f"| `{name}` | (not shipped yet) | - / {p[1]}% | - / {p[2]} | - / {p[3]} | - |")
+            continue
         tr_s = f"{tr['success_rate'] * 100:.2f}%" if tr else "-"
         tr_l = f(tr["mean_steps"]) if tr else "-"
         lines.append(f"| `{name}` | {tr_s} / {p[0]}% | {t['success'] / t['episodes'] * 100:.1f}% / {p[1]}% | "
@@ -139,20 +145,31 @@ def main() -> None:
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p.add_argument("--runs", type=Path, default=ROOT / "runs")
     p.add_argument("--no-readme", action="store_true")
+    p.add_argument("--only", action="append", choices=POLICIES,
+                   help="test only these policies now and keep the others' results from the JSON")
     args = p.parse_args()
-    tests = {name: test_policy(name, args.episodes, args.workers) for name in POLICIES}
+    out = ROOT / "docs" / "results"
+    saved = out / "train_tables.json"
+    previous = json.loads(saved.read_text())["test"] if saved.is_file() else {}
+    tests = {}
+    for name in POLICIES:
+        if args.only and name not in args.only:
+            if name in previous:
+                tests[name] = previous[name]
+            continue
+        if name in shipped_policies():
+            tests[name] = test_policy(name, args.episodes, args.workers)
     train, curves = {}, {}
     for name in POLICIES:
         log = args.runs / name / "episodes.csv"
         shipped = ROOT / "docs" / "results" / "training" / f"{name}-episodes.csv"
-        src = log if log.is_file() else shipped
+        src = shipped if shipped.is_file() else log  # a shipped (finished) run first
         if src.is_file():
             stats = training_stats(src)
             curves[name] = stats.pop("_curve")
             train[name] = stats
     doc = {"test": tests, "train": train, "paper": {"table1": PAPER_T1, "table2": PAPER_T2},
            "versions": software_versions(), "command": "python scripts/train_report.py " + " ".join(sys.argv[1:])}
-    out = ROOT / "docs" / "results"
     out.mkdir(parents=True, exist_ok=True)
     (out / "train_tables.json").write_text(json.dumps(doc, indent=1) + "\n")
     md = markdown(tests, train, args.episodes)
