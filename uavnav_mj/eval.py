@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from uavnav_mj import provenance
 from uavnav_mj.config import WORLDS
 from uavnav_mj.methods import METHODS, method, run_episode
 from uavnav_mj.policy import DEFAULT_POLICY, Policy
@@ -158,18 +159,7 @@ def format_table(world: str, groups: list[dict[str, Any]]) -> str:
 
 
 def software_versions() -> dict[str, str]:
-    from importlib.metadata import version
-
-    import daqp  # noqa: F401
-    import gymnasium
-    import mujoco
-    import proxsuite
-
-    import uavnav_mj
-
-    return {"python": platform.python_version(), "uavnav_mj": uavnav_mj.__version__, "mujoco": mujoco.__version__,
-            "gymnasium": gymnasium.__version__, "numpy": np.__version__, "proxsuite": proxsuite.__version__,
-            "daqp": version("daqp")}
+    return provenance.software_versions("proxsuite", "daqp")
 
 
 # ---------------------------------------------------------------------------------- run

@@ -29,6 +29,8 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
+from uavnav_mj import provenance
+
 TRAIN_WORLDS = ("Train", "TrainFixed")
 REWARDS = ("pbrs", "pbrs-exact", "baseline")
 BUFFERS = ("mptd3", "plain")
@@ -104,16 +106,7 @@ class TrainConfig:
 
 
 def software_versions() -> dict[str, str]:
-    import gymnasium
-    import mujoco
-    import stable_baselines3
-    import torch
-
-    import uavnav_mj
-
-    return {"python": platform.python_version(), "uavnav_mj": uavnav_mj.__version__, "mujoco": mujoco.__version__,
-            "gymnasium": gymnasium.__version__, "stable_baselines3": stable_baselines3.__version__,
-            "torch": torch.__version__, "numpy": np.__version__}
+    return provenance.software_versions("stable-baselines3", "torch")
 
 
 def git_commit() -> str | None:
