@@ -277,6 +277,7 @@ class SafetyFilter:
         self.source, self.fallback, self.backend = source, fallback, backend
         self.escape, self.use_clf = escape, use_clf
         self._checked: tuple[float, float] | None = None
+        self._polygon: dict[tuple[float, int], tuple[np.ndarray, np.ndarray]] = {}
         self.reset()
 
     def reset(self) -> None:
@@ -369,16 +370,18 @@ class SafetyFilter:
             rows.append(row)
             rhs.append(p.a_b * hval)
             kinds.append("boundary")
-        if p.speed_polygon:
-            ang = 2 * math.pi * np.arange(p.n_polygon) / p.n_polygon
-            lim = inp.v_max * math.cos(math.pi / p.n_polygon)
-            for th in ang:
-                row = np.zeros(nvar)
-                row[0], row[1] = math.cos(th), math.sin(th)
-                rows.append(row)
-                rhs.append(lim)
-                kinds.append("speed")
-        return np.array(rows), np.array(rhs), kinds, hs
+        A, b = np.array(rows), np.array(rhs)
+        if p.speed_polygon:  # the same facets every step: built once per (v_max, nvar)
+            key = (inp.v_max, nvar)
+            if key not in self._polygon:
+                ang = 2 * math.pi * np.arange(p.n_polygon) / p.n_polygon
+                facets = np.zeros((p.n_polygon, nvar))
+                facets[:, 0], facets[:, 1] = np.cos(ang), np.sin(ang)
+                self._polygon[key] = (facets, np.full(p.n_polygon, inp.v_max * math.cos(math.pi / p.n_polygon)))
+            facets, lim = self._polygon[key]
+            A, b = np.vstack([A, facets]), np.concatenate([b, lim])
+            kinds += ["speed"] * p.n_polygon
+        return A, b, kinds, hs
 
     def qp(self, inp: FilterInput, v_des: np.ndarray, circles: list[Circle], soften: bool = False):
         """(H, f, A, b, kinds, h values) of the filter's QP for these circles."""
