@@ -1,11 +1,16 @@
-"""Rendering speed at 640 x 480 with the overlays on, and its cost to an evaluation.
+"""Rendering speed at 640 x 480 with the overlays on, and what recording costs an evaluation.
 
-    MUJOCO_GL=osmesa .venv/bin/python scripts/bench_render.py [--frames 300]
+    MUJOCO_GL=osmesa .venv/bin/python scripts/bench_render.py [--seed 1000] [--fps 10]
 
-Renders ``--frames`` top-view and chase-view frames of a DenseDynamic episode flown by
-``lidar-cbf`` (trail, ring, circles, target drawn) and prints frames per second; then times the
-same episode with and without a recorder, and without any recorder attached at all, to show that
-an evaluation that records no video pays nothing.
+Records one seeded DenseDynamic episode of the main policy through ``lidar-cbf`` (10 Hz decisions)
+with :class:`uavnav_mj.video.EpisodeRecorder` in the top view and in the chase view, the way
+``python -m uavnav_mj.eval --video`` does (trail, LiDAR ring with the active returns, the filter's
+circles and the target drawn), and prints, side by side in one run:
+
+* frames per second of the renderer alone (scene update, overlay, GL render and read-back),
+* frames per second of the whole recorder (rendering plus H.264 encoding),
+* the episode's wall time with no recorder, with each recorder, and the result of each run (a
+  recorded episode must give the same result as an unrecorded one).
 """
 
 from __future__ import annotations
@@ -13,55 +18,72 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import tempfile
 import time
 from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-import numpy as np  # noqa: E402
-
-from uavnav_mj.env import UavNavEnv  # noqa: E402
-from uavnav_mj.methods import method, run_episode  # noqa: E402
-from uavnav_mj.render import Overlay, SceneRenderer  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--frames", type=int, default=300)
+    p.add_argument("--seed", type=int, default=1000)
+    p.add_argument("--fps", type=float, default=10.0, help="frames per simulated second")
+    p.add_argument("--policy", default="mptd3-pbrs-random")
     args = p.parse_args()
-    env = UavNavEnv("DenseDynamic", decision_hz=10.0, velocity_filter=method("lidar-cbf").make_filter())
-    env.reset(seed=0)
-    trail = []
-    renderer = SceneRenderer(env.model, 640, 480)
-    print(f"MUJOCO_GL={os.environ['MUJOCO_GL']}, 640 x 480, overlays on")
-    for camera in ("top", "chase"):
-        env.reset(seed=0)
-        t_render = 0.0
-        for _ in range(args.frames):
-            env.step(np.zeros(2))
-            q = env._qpos_uav
-            trail.append((float(q[0]), float(q[1])))
-            ranges, az = env.ring_ranges, env._ring_azimuth
-            pts = np.stack([q[0] + ranges * np.cos(az), q[1] + ranges * np.sin(az)], 1)
-            circles = [((float(c.centre[0]), float(c.centre[1])), c.radius + 0.8)
-                       for c in env.velocity_filter.last_circles]
-            ov = Overlay(trail=trail, ring_origin=(float(q[0]), float(q[1])), ring_points=pts,
-                         ring_active=ranges < 8.0, circles=circles, target=tuple(env._target_xy))
-            t = time.perf_counter()
-            renderer.render(env.data, camera, env.config, ov)
-            t_render += time.perf_counter() - t
-        print(f"  {camera:<6} {args.frames / t_render:7.1f} frames/s")
-    renderer.close()
+    from uavnav_mj.video import choose_backend
 
-    env2 = UavNavEnv("DenseDynamic", decision_hz=10.0, velocity_filter=method("goal-cbf").make_filter())
-    times = []
-    for _ in range(3):
-        t = time.perf_counter()
-        run_episode(env2, None, 5)
-        times.append(time.perf_counter() - t)
-    print(f"one DenseDynamic goal-cbf episode without a recorder: {min(times) * 1e3:.0f} ms "
-          "(substep_callback is None: one attribute test per physics step)")
+    os.environ["MUJOCO_GL"] = os.environ.get("MUJOCO_GL") or choose_backend()
+    from uavnav_mj.env import UavNavEnv
+    from uavnav_mj.methods import method, run_episode
+    from uavnav_mj.policy import Policy
+    from uavnav_mj.render import SceneRenderer
+    from uavnav_mj.video import EpisodeRecorder
+
+    policy = Policy.load(args.policy)
+    m = method("lidar-cbf")
+
+    def fresh_env():
+        return UavNavEnv("DenseDynamic", decision_hz=m.decision_hz, velocity_filter=m.make_filter())
+
+    t = time.perf_counter()
+    base = run_episode(fresh_env(), policy, args.seed)
+    t_base = time.perf_counter() - t
+    key = ("outcome", "mission_time", "decisions", "qp_solves")
+    print(f"MUJOCO_GL={os.environ['MUJOCO_GL']}, 640 x 480, overlays on; DenseDynamic lidar-cbf seed {args.seed}, "
+          f"{args.fps:g} frames per simulated s")
+    print(f"  no recorder : episode {t_base:6.2f} s wall, result {[base[k] for k in key]}")
+
+    render = SceneRenderer.render
+    for camera in ("top", "chase"):
+        spent = [0.0]
+
+        def timed(self, *a, _spent=spent, **kw):
+            t0 = time.perf_counter()
+            out = render(self, *a, **kw)
+            _spent[0] += time.perf_counter() - t0
+            return out
+
+        SceneRenderer.render = timed
+        try:
+            with tempfile.TemporaryDirectory() as tmp:
+                rec = EpisodeRecorder(Path(tmp) / f"{camera}.mp4", fps=args.fps, camera=camera)
+                t = time.perf_counter()
+                try:
+                    row = run_episode(fresh_env(), policy, args.seed, frame_hook=rec)
+                finally:
+                    rec.finish()
+                t_rec = time.perf_counter() - t
+        finally:
+            SceneRenderer.render = render
+        frames = rec.frames
+        same = all(row[k] == base[k] for k in key)
+        print(f"  {camera:<6}: {frames} frames; renderer {frames / spent[0]:6.1f} frames/s; "
+              f"recorder (render + encode) {frames / max(t_rec - t_base, 1e-9):6.1f} frames/s; "
+              f"episode {t_rec:6.2f} s wall; same result: {same}")
+        if not same:
+            raise SystemExit(f"recording changed the result: {[row[k] for k in key]} vs {[base[k] for k in key]}")
 
 
 if __name__ == "__main__":

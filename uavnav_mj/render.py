@@ -37,6 +37,22 @@ RAY_RGBA = (0.45, 0.45, 0.45, 0.6)
 ACTIVE_RAY_RGBA = (0.95, 0.15, 0.1, 0.9)
 CIRCLE_RGBA = (1.0, 0.55, 0.0, 0.35)
 TARGET_RGBA = (0.1, 0.75, 0.2, 1.0)
+TRAIL_PX, RAY_PX, ACTIVE_RAY_PX = 3.0, 1.0, 2.0
+TRAIL_STEP = 0.003
+"""a trail for :func:`extend_trail` keeps a point once the UAV has moved this fraction of the
+arena size (0.3 m in a 100 m dense world, ~1.5 px in the top view)"""
+
+
+def extend_trail(trail: list[tuple[float, float]], point: tuple[float, float], step: float) -> None:
+    """Append ``point`` to ``trail`` in place, thinned: the last point always follows the UAV; it
+    is kept (and a new last point started) when ``point`` is ``step`` m or more from the last
+    kept point, so kept points lie just under ``step`` apart."""
+    if len(trail) >= 2:
+        kept = trail[-2]
+        if (point[0] - kept[0]) ** 2 + (point[1] - kept[1]) ** 2 < step * step:
+            trail[-1] = point
+            return
+    trail.append(point)
 
 
 class SceneRenderer:
@@ -54,6 +70,9 @@ class SceneRenderer:
             ) from exc
         self._model = model
         self._quad_body = model.body(names.QUAD_BODY).id
+        # MuJoCo's own rangefinder rays (every sensor, hit or not) would hide the overlay's ring
+        self._option = mujoco.MjvOption()
+        self._option.flags[mujoco.mjtVisFlag.mjVIS_RANGEFINDER] = 0
 
     def _camera(self, data: mujoco.MjData, camera: str, cfg: EnvConfig) -> mujoco.MjvCamera:
         w, h = cfg.world.width, cfg.world.height
@@ -79,7 +98,7 @@ class SceneRenderer:
 
     def render(self, data: mujoco.MjData, camera: str, cfg: EnvConfig, overlay: Overlay | None = None) -> np.ndarray:
         r = self._renderer
-        r.update_scene(data, camera=self._camera(data, camera, cfg))
+        r.update_scene(data, camera=self._camera(data, camera, cfg), scene_option=self._option)
         scn = r.scene
         w, h = cfg.world.width, cfg.world.height
         self._add(scn, mujoco.mjtGeom.mjGEOM_PLANE, (w / 2, h / 2, 0.0), (w / 2, h / 2, 1.0),
@@ -93,17 +112,23 @@ class SceneRenderer:
         return r.render()
 
     def _overlay(self, scn: mujoco.MjvScene, ov: Overlay, cfg: EnvConfig, camera: str) -> None:
-        # line widths in m: ~2.5 px in the top view of any arena, a few cm in the chase view
-        width = 0.0025 * max(cfg.world.width, cfg.world.height) if camera == "top" else 0.04
+        # The trail and the rays are GL lines (widths in pixels): a line costs the software
+        # rasteriser almost nothing, where a capsule is a tessellated mesh (400 trail capsules
+        # took OSMesa from ~50 to ~6 frames/s). Build the trail with extend_trail so that the
+        # whole flight stays drawn at a bounded cost.
         z = cfg.altitude
-        pts = ov.trail[-400:]
+        size = max(cfg.world.width, cfg.world.height)
+        pts = ov.trail
         for a, b in zip(pts[:-1], pts[1:]):
-            self._line(scn, (a[0], a[1], z), (b[0], b[1], z), width, TRAIL_RGBA)
+            self._line(scn, (a[0], a[1], z), (b[0], b[1], z), TRAIL_PX, TRAIL_RGBA)
         if ov.ring_origin is not None and ov.ring_points is not None:
             o = (ov.ring_origin[0], ov.ring_origin[1], z)
             active = ov.ring_active if ov.ring_active is not None else np.zeros(len(ov.ring_points), bool)
             for q, act in zip(ov.ring_points, active):
-                self._line(scn, o, (q[0], q[1], z), width * (0.8 if act else 0.4), ACTIVE_RAY_RGBA if act else RAY_RGBA)
+                self._line(scn, o, (q[0], q[1], z), ACTIVE_RAY_PX if act else RAY_PX,
+                           ACTIVE_RAY_RGBA if act else RAY_RGBA)
+        # filled discs and the target sphere: ~2.5 px wide at least in the top view of any arena
+        width = 0.0025 * size if camera == "top" else 0.04
         for (cx, cy), rad in ov.circles:
             self._add(scn, mujoco.mjtGeom.mjGEOM_CYLINDER, (cx, cy, z - 0.05), (max(rad, width), 0.02, 0.0),
                       CIRCLE_RGBA)
@@ -113,13 +138,13 @@ class SceneRenderer:
                       TARGET_RGBA)
 
     @staticmethod
-    def _line(scn: mujoco.MjvScene, a, b, width: float, rgba) -> None:
+    def _line(scn: mujoco.MjvScene, a, b, width_px: float, rgba) -> None:
         if scn.ngeom >= scn.maxgeom:
             return
         g = scn.geoms[scn.ngeom]
-        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_CAPSULE, np.zeros(3), np.zeros(3), np.eye(3).ravel(),
+        mujoco.mjv_initGeom(g, mujoco.mjtGeom.mjGEOM_LINE, np.zeros(3), np.zeros(3), np.eye(3).ravel(),
                             np.asarray(rgba, np.float32))
-        mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_CAPSULE, width / 2, np.asarray(a, float), np.asarray(b, float))
+        mujoco.mjv_connector(g, mujoco.mjtGeom.mjGEOM_LINE, width_px, np.asarray(a, float), np.asarray(b, float))
         scn.ngeom += 1
 
     @staticmethod

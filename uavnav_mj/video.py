@@ -106,10 +106,11 @@ class EpisodeRecorder:
             self._next += 1.0 / self.fps
 
     def _frame(self, env) -> None:
-        from uavnav_mj.render import Overlay
+        from uavnav_mj.render import TRAIL_STEP, Overlay, extend_trail
 
         pos = env._qpos_uav
-        self._trail.append((float(pos[0]), float(pos[1])))
+        step = TRAIL_STEP * max(env.config.world.width, env.config.world.height)
+        extend_trail(self._trail, (float(pos[0]), float(pos[1])), step)
         ranges, az = env._ring, env._ring_azimuth
         hit = ranges < env.config.r_cap
         origin = (float(pos[0]), float(pos[1]))
