@@ -88,3 +88,59 @@ def test_bad_recorder_arguments():
         EpisodeRecorder("x.mp4", size=(100, 100))
     with pytest.raises(ValueError, match="camera="):
         EpisodeRecorder("x.mp4", camera="side")
+
+
+def test_eval_video_records_first_episode_without_changing_results(tmp_path, capsys):
+    """``python -m uavnav_mj.eval --video DIR`` end to end: the first episode of each world and method
+    is filmed at the requested size and frame rate, and every row equals the unrecorded run's."""
+    import json
+
+    from uavnav_mj import eval as ev
+
+    common = ["--world", "DenseDynamic", "--method", "goal-cbf", "--method", "oracle-cbf", "--episodes", "2",
+              "--workers", "1", "--no-progress"]
+    assert ev.main([*common, "--json", str(tmp_path / "plain.json")]) == 0
+    videos = tmp_path / "videos"
+    assert ev.main([*common, "--json", str(tmp_path / "filmed.json"), "--video", str(videos),
+                    "--video-size", "160x128", "--video-fps", "5"]) == 0
+    capsys.readouterr()
+    plain = json.loads((tmp_path / "plain.json").read_text())["episodes"]
+    filmed_doc = json.loads((tmp_path / "filmed.json").read_text())
+    filmed = filmed_doc["episodes"]
+    assert filmed_doc["meta"]["video"]["size"] == [160, 128]
+    keys = ("world", "method", "seed", "outcome", "mission_time", "decisions", "min_clearance", "qp_solves",
+            "intervention_mean")
+    assert [[r[k] for k in keys] for r in plain] == [[r[k] for k in keys] for r in filmed]
+    assert sorted(p.name for p in videos.iterdir()) == ["DenseDynamic-goal-cbf-seed1000.mp4",
+                                                        "DenseDynamic-oracle-cbf-seed1000.mp4"]
+    for row in filmed:
+        if row["seed"] != 1000:
+            assert "video" not in row
+            continue
+        frames = _decode(row["video"], 160, 128)
+        # a frame at t = 0, 0.2, ... up to the end of the episode
+        assert len(frames) == int(round(row["mission_time"], 6) * 5 + 1e-6) + 1
+        assert frames.std() > 10.0
+
+
+def test_eval_rejects_bad_video_arguments(capsys):
+    from uavnav_mj import eval as ev
+
+    for bad, msg in ((["--video-size", "100x100"], "multiples of 16"), (["--video-size", "big"], "WIDTHxHEIGHT"),
+                     (["--video-episodes", "0"], "--video-episodes must be >= 1")):
+        with pytest.raises(SystemExit):
+            ev.main(["--video", "v", *bad])
+        assert msg in capsys.readouterr().err
+
+
+def test_trail_is_thinned_but_follows_the_uav():
+    from uavnav_mj.render import extend_trail
+
+    trail: list[tuple[float, float]] = []
+    xs = np.linspace(0.0, 10.0, 1001)  # 1 cm steps along x
+    for x in xs:
+        extend_trail(trail, (float(x), 0.0), 0.5)
+    assert trail[-1] == (10.0, 0.0)  # the newest point is always the UAV's
+    gaps = np.diff([p[0] for p in trail[:-1]])
+    # a point is kept when the next one would be 0.5 m or more from the last kept point
+    assert len(trail) == 22 and np.all(gaps > 0.48) and np.all(gaps < 0.5)

@@ -59,12 +59,13 @@ PAPER = {
 _WORKER: dict[str, Any] = {}
 
 
-def _init_worker(policy_path: str | None, video_dir: str | None) -> None:
+def _init_worker(policy_path: str | None, video_dir: str | None, video_options: dict[str, Any] | None = None) -> None:
     os.environ.setdefault("MUJOCO_GL", "egl")
     _WORKER.clear()
     _WORKER["policy"] = Policy.load(policy_path) if policy_path else None
     _WORKER["envs"] = {}
     _WORKER["video_dir"] = video_dir
+    _WORKER["video_options"] = dict(video_options or {})
 
 
 def _env_for(world: str, name: str):
@@ -92,7 +93,8 @@ def _run_task(task: tuple[int, str, str, int, bool]) -> tuple[int, dict[str, Any
         if record:
             from uavnav_mj.video import EpisodeRecorder
 
-            rec = EpisodeRecorder(Path(_WORKER["video_dir"]) / f"{world}-{name}-seed{seed}.mp4")
+            rec = EpisodeRecorder(Path(_WORKER["video_dir"]) / f"{world}-{name}-seed{seed}.mp4",
+                                  **_WORKER["video_options"])
             try:
                 row.update(run_episode(env, policy, seed, frame_hook=rec))
             finally:
@@ -174,16 +176,22 @@ def plan(worlds: list[str], methods: list[str] | None, episodes: int, train_epis
 
 
 def evaluate(tasks: list[tuple[str, str, int]], policy: str | None, workers: int = 1,
-             video_dir: str | None = None, record: set[tuple[str, str]] | None = None,
+             video_dir: str | None = None, video_episodes: int = 1, video_options: dict[str, Any] | None = None,
              progress: bool = False) -> tuple[list[dict[str, Any]], bool]:
-    """Run the tasks; returns (rows in task order, interrupted). ``record``: (world, method) pairs whose
-    first episode is filmed into ``video_dir``."""
-    recorded: set[tuple[str, str]] = set()
+    """Run the tasks; returns (rows in task order, interrupted).
+
+    With ``video_dir``, the first ``video_episodes`` episodes of each (world, method) are filmed
+    into ``video_dir`` as ``{world}-{method}-seed{seed}.mp4`` (their rows gain ``"video"``);
+    ``video_options`` are keyword arguments of :class:`uavnav_mj.video.EpisodeRecorder` (camera,
+    size, fps, ...). Filming only reads the simulation: every row is what it would be without it."""
+    if video_episodes < 0:
+        raise ValueError(f"video_episodes={video_episodes!r} must be >= 0")
+    filmed: dict[tuple[str, str], int] = {}
     jobs = []
     for i, (world, name, seed) in enumerate(tasks):
-        film = video_dir is not None and (record is None or (world, name) in record) and (world, name) not in recorded
+        film = video_dir is not None and filmed.get((world, name), 0) < video_episodes
         if film:
-            recorded.add((world, name))
+            filmed[(world, name)] = filmed.get((world, name), 0) + 1
         jobs.append((i, world, name, seed, film))
     rows: list[dict[str, Any] | None] = [None] * len(jobs)
     interrupted = False
@@ -205,7 +213,7 @@ def evaluate(tasks: list[tuple[str, str, int]], policy: str | None, workers: int
         else:
             ctx = get_context("spawn")
             with ProcessPoolExecutor(max(1, workers), mp_context=ctx, initializer=_init_worker,
-                                     initargs=(policy, video_dir)) as pool:
+                                     initargs=(policy, video_dir, video_options)) as pool:
                 pending = {pool.submit(_run_task, job) for job in jobs}
                 try:
                     while pending:
@@ -253,6 +261,16 @@ def _json_default(o):
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
+def _parse_size(p: argparse.ArgumentParser, text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        p.error(f"--video-size {text!r}: expected WIDTHxHEIGHT, e.g. 640x480")
+    if w <= 0 or h <= 0 or w % 16 or h % 16:
+        p.error(f"--video-size {text!r}: width and height must be positive multiples of 16 (H.264 macroblocks)")
+    return w, h
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m uavnav_mj.eval", description=__doc__.split("\n\n")[0])
     p.add_argument("--world", action="append", choices=sorted(WORLDS), help="repeatable (default: Train and both "
@@ -266,13 +284,27 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p.add_argument("--json", type=Path, default=Path("results/benchmark.json"))
     p.add_argument("--video", type=Path, default=None, metavar="DIR",
-                   help="record the first episode of each world and method as mp4 into DIR")
+                   help="record the first episode(s) of each world and method as mp4 into DIR")
+    p.add_argument("--video-episodes", type=int, default=1, metavar="N",
+                   help="with --video: how many episodes of each world and method to record (default 1)")
+    p.add_argument("--video-camera", choices=("top", "chase"), default="top", help="with --video (default top)")
+    p.add_argument("--video-size", default="640x480", metavar="WxH",
+                   help="with --video: frame size, multiples of 16 (default 640x480)")
+    p.add_argument("--video-fps", type=float, default=10.0,
+                   help="with --video: frames per simulated second, played in real time (default 10)")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
     if args.episodes < 1:
         p.error(f"--episodes must be >= 1, got {args.episodes}")
     if args.workers < 1:
         p.error(f"--workers must be >= 1, got {args.workers}")
+    video_options = None
+    if args.video is not None:
+        video_options = {"camera": args.video_camera, "size": _parse_size(p, args.video_size), "fps": args.video_fps}
+        if args.video_episodes < 1:
+            p.error(f"--video-episodes must be >= 1, got {args.video_episodes}")
+        if args.video_fps <= 0:
+            p.error(f"--video-fps must be > 0, got {args.video_fps}")
     os.environ.setdefault("MUJOCO_GL", "egl")
     policy = Policy.load(args.policy)  # fail early on a bad policy
     worlds = args.world or ["Train", *DENSE_WORLDS]
@@ -283,6 +315,7 @@ def main(argv: list[str] | None = None) -> int:
         os.environ["MUJOCO_GL"] = choose_backend()  # the workers import MuJoCo with it
     started = time.time()
     rows, interrupted = evaluate(tasks, args.policy, args.workers, str(args.video) if args.video else None,
+                                 video_episodes=args.video_episodes, video_options=video_options,
                                  progress=not args.no_progress)
     meta = {
         "command": " ".join(["python -m uavnav_mj.eval", *(argv if argv is not None else sys.argv[1:])]),
@@ -290,6 +323,8 @@ def main(argv: list[str] | None = None) -> int:
         "seed": args.seed, "episodes": args.episodes, "workers": args.workers,
         "wall_time_s": round(time.time() - started, 1),
         "interrupted": interrupted, "tasks_planned": len(tasks), "tasks_done": len(rows),
+        "video": None if args.video is None else {"dir": str(args.video), "episodes": args.video_episodes,
+                                                  **video_options, "backend": os.environ["MUJOCO_GL"]},
         "versions": software_versions(), "host": platform.node(), "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     doc = write_json(args.json, rows, meta)
