@@ -150,6 +150,12 @@ def test_train_config_rejects_bad_values():
         TrainConfig(eta=2.0)
 
 
+def test_run_names_are_unique_per_world_reward_buffer_and_seed():
+    assert TrainConfig().name == "mptd3-pbrs-random"  # the shipped runs (seed 0)
+    assert TrainConfig(world="TrainFixed", reward="baseline", buffer="plain").name == "td3-baseline-fixed"
+    assert TrainConfig(seed=1).name == "mptd3-pbrs-random-seed1"
+
+
 def test_tiny_training_run_checkpoints_resumes_and_exports(tmp_path):
     out = tmp_path / "run"
     cfg = TrainConfig(steps=300, learning_starts=100, checkpoint_every=120, net_arch=(16, 16), temp_size=20)

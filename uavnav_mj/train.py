@@ -101,8 +101,10 @@ class TrainConfig:
 
     @property
     def name(self) -> str:
+        """e.g. ``mptd3-pbrs-random``; a seed other than 0 (the shipped runs') is appended: ``...-seed1``."""
         algo = "mptd3" if self.buffer == "mptd3" else "td3"
-        return f"{algo}-{self.reward}-{'fixed' if self.world == 'TrainFixed' else 'random'}"
+        base = f"{algo}-{self.reward}-{'fixed' if self.world == 'TrainFixed' else 'random'}"
+        return base if self.seed == 0 else f"{base}-seed{self.seed}"
 
 
 def software_versions() -> dict[str, str]:
@@ -357,13 +359,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--n-envs", type=int, default=1)
     p.add_argument("--checkpoint-every", type=int, default=TrainConfig.checkpoint_every)
     p.add_argument("--threads", type=int, default=TrainConfig.torch_threads, help="torch threads")
-    p.add_argument("--out", type=Path, default=None, help="output folder (default runs/<name>-s<seed>)")
+    p.add_argument("--out", type=Path, default=None,
+                   help="output folder (default runs/<name>, e.g. runs/mptd3-pbrs-random-seed1)")
     p.add_argument("--resume", action="store_true", help="continue from <out>/checkpoint")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
     cfg = TrainConfig(world=args.world, reward=args.reward, buffer=args.buffer, steps=args.steps, seed=args.seed,
                       n_envs=args.n_envs, checkpoint_every=args.checkpoint_every, torch_threads=args.threads)
-    out = args.out or Path("runs") / f"{cfg.name}-s{cfg.seed}"
+    out = args.out or Path("runs") / cfg.name
     os.environ.setdefault("MUJOCO_GL", "egl")
     policy_dir = train(cfg, out, resume=args.resume, progress=not args.no_progress)
     print(f"policy written to {policy_dir}")
