@@ -1,0 +1,134 @@
+"""Why a policy fails in its training world: the failures of the seeded test, and the same seeds
+with exploration noise.
+
+    .venv/bin/python scripts/failure_report.py [--policy mptd3-pbrs-random] [--episodes 1000]
+        [--noise 0.1] [--noise-seeds 3] [--workers 2] [--json docs/results/failures-POLICY.json]
+
+1. The test of Table I/II (``--episodes`` seeded episodes in ``Train-v0``, seeds 1000..): every
+   failure with its outcome; a time-out also with the distance to the target at the end and how
+   far the UAV moved over its last 60 decisions: "stalled" when its path there is under 1 m (the
+   policy holds the speed command at zero: the action is an acceleration, and a braking command
+   at zero speed changes nothing, so a deterministic policy that brakes there never moves again).
+2. The same ``--episodes`` seeds flown with Gaussian noise of std ``--noise`` added to the action
+   (clipped to [-1, 1]; the training runs explore with 0.1), ``--noise-seeds`` noise draws per seed:
+   the success rate of the *stochastic* policy, the one whose success the training log counts.
+
+If the deterministic policy's failures are mostly time-outs that noise turns into successes, the
+gap between training success (with noise) and test success (without) is a deterministic policy
+stuck in loops, not a policy that cannot reach the target.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from collections import Counter
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+_W: dict = {}
+
+
+def _init(policy_name: str, world: str) -> None:
+    from uavnav_mj.env import UavNavEnv
+    from uavnav_mj.policy import Policy
+
+    _W["policy"] = Policy.load(policy_name)
+    _W["env"] = UavNavEnv(world, decision_hz=1.0)
+    _W["policy"].check_env(_W["env"].config)
+
+
+def _episode(task: tuple[int, float, int]) -> dict:
+    """(seed, noise std, noise seed) -> outcome, mission time, end distance, last-60 displacement."""
+    seed, sigma, noise_seed = task
+    env, policy = _W["env"], _W["policy"]
+    rng = np.random.default_rng([seed, noise_seed])
+    obs, info = env.reset(seed=seed)
+    positions = [info["position"][:2].copy()]
+    done = False
+    while not done:
+        action = policy(obs)
+        if sigma > 0:
+            action = np.clip(action + rng.normal(0.0, sigma, 2), -1.0, 1.0)
+        obs, _, terminated, truncated, info = env.step(action)
+        positions.append(info["position"][:2].copy())
+        done = terminated or truncated
+    pos = np.asarray(positions)
+    tail = pos[-61:]
+    return {k: round(v, 3) if isinstance(v, float) else v for k, v in {
+        "seed": seed, "noise": sigma, "noise_seed": noise_seed, "outcome": info["outcome"],
+        "decisions": int(info["decisions"]),
+        "start_distance": float(np.linalg.norm(pos[0] - info["target"])),
+        "end_distance": float(np.linalg.norm(pos[-1] - info["target"])),
+        "last60_displacement": float(np.linalg.norm(tail[-1] - tail[0])),
+        "last60_path": float(np.sum(np.linalg.norm(np.diff(tail, axis=0), axis=1))),
+    }.items()}
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--policy", default="mptd3-pbrs-random")
+    p.add_argument("--world", default="Train")
+    p.add_argument("--episodes", type=int, default=1000)
+    p.add_argument("--seed", type=int, default=1000)
+    p.add_argument("--noise", type=float, default=0.1)
+    p.add_argument("--noise-seeds", type=int, default=3)
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--json", type=Path, default=None)
+    args = p.parse_args()
+    if args.episodes < 1 or args.noise < 0 or args.noise_seeds < 1 or args.workers < 1:
+        p.error("--episodes, --noise-seeds and --workers must be >= 1 and --noise >= 0")
+    seeds = range(args.seed, args.seed + args.episodes)
+    tasks = [(s, 0.0, 0) for s in seeds] + [(s, args.noise, k) for s in seeds for k in range(args.noise_seeds)]
+    t0 = time.time()
+    with ProcessPoolExecutor(args.workers, mp_context=get_context("spawn"), initializer=_init,
+                             initargs=(args.policy, args.world)) as pool:
+        rows = list(pool.map(_episode, tasks, chunksize=8))
+    det = [r for r in rows if r["noise"] == 0]
+    noisy = [r for r in rows if r["noise"] > 0]
+    fails = [r for r in det if r["outcome"] != "success"]
+    by_seed: dict[int, list[dict]] = {}
+    for r in noisy:
+        by_seed.setdefault(r["seed"], []).append(r)
+    print(f"{args.policy} in {args.world}, seeds {args.seed}..{args.seed + args.episodes - 1} "
+          f"({time.time() - t0:.0f} s, {args.workers} workers)")
+    print(f"deterministic: {sum(r['outcome'] == 'success' for r in det)}/{len(det)} success; failures "
+          f"{dict(Counter(r['outcome'] for r in fails))}")
+    touts = [r for r in fails if r["outcome"] == "timeout"]
+    if touts:
+        stalled = [r for r in touts if r["last60_path"] < 1.0]
+        print(f"  time-outs: {len(stalled)} of {len(touts)} stalled (moved < 1 m over the last 60 decisions; "
+              f"{sum(r['end_distance'] > 0.9 * r['start_distance'] for r in stalled)} of them never left the start)")
+        print(f"  time-outs: end distance to target median {np.median([r['end_distance'] for r in touts]):.1f} m; "
+              f"displacement over the last 60 decisions median "
+              f"{np.median([r['last60_displacement'] for r in touts]):.1f} m for a path of "
+              f"{np.median([r['last60_path'] for r in touts]):.1f} m")
+    rescued = Counter()
+    for r in fails:
+        ok = sum(x["outcome"] == "success" for x in by_seed[r["seed"]])
+        rescued[r["outcome"]] += ok / args.noise_seeds
+    print("  share of each failed seed's noisy runs that succeed, summed per outcome: "
+          + ", ".join(f"{k} {rescued[k]:.1f} of {v}" for k, v in Counter(r["outcome"] for r in fails).items()))
+    n_ok = sum(r["outcome"] == "success" for r in noisy)
+    print(f"with action noise {args.noise:g} ({args.noise_seeds} draws per seed): {n_ok}/{len(noisy)} = "
+          f"{n_ok / len(noisy):.1%} success; outcomes {dict(Counter(r['outcome'] for r in noisy))}")
+    if args.json:
+        from uavnav_mj.provenance import software_versions
+
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        doc = {"command": " ".join(["scripts/failure_report.py", *sys.argv[1:]]),
+               "args": vars(args) | {"json": str(args.json)}, "versions": software_versions(), "episodes": rows}
+        args.json.write_text(json.dumps(doc, separators=(",", ":")).replace("},{", "},\n{") + "\n")
+
+
+if __name__ == "__main__":
+    main()
