@@ -184,3 +184,35 @@ def test_tiny_training_run_checkpoints_resumes_and_exports(tmp_path):
 def test_cli_resume_without_checkpoint_fails(tmp_path):
     with pytest.raises(FileNotFoundError, match="no checkpoint"):
         main(["--steps", "10", "--out", str(tmp_path / "none"), "--resume", "--no-progress"])
+
+
+def test_shipped_policies_load_fit_their_world_and_fly():
+    """Every policy in assets/policies loads without unpickling, fits the environment it was trained
+    in, and flies one seeded episode of it deterministically (same actions twice)."""
+    from uavnav_mj.config import WORLDS
+    from uavnav_mj.env import UavNavEnv
+    from uavnav_mj.policy import DEFAULT_POLICY, shipped_policies
+
+    names = shipped_policies()
+    assert DEFAULT_POLICY in names
+    assert {"mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random"} <= set(names)
+    for name in names:
+        policy = Policy.load(name)
+        meta = policy.metadata
+        assert meta["num_timesteps"] >= 1_000_000, name
+        world = meta["env_config"]["world"]["name"]
+        env = UavNavEnv(WORLDS[world])
+        policy.check_env(env.config)
+        runs = []
+        for _ in range(2):
+            obs, _ = env.reset(seed=7)
+            actions = []
+            for _ in range(20):
+                a = policy(obs)
+                assert a.shape == (2,) and np.all(np.abs(a) <= 1.0), (name, a)
+                actions.append(a)
+                obs, _, term, trunc, _ = env.step(a)
+                if term or trunc:
+                    break
+            runs.append(np.array(actions))
+        assert np.array_equal(runs[0], runs[1]), name
