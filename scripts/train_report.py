@@ -33,6 +33,8 @@ from uavnav_mj.eval import DEFAULT_SEED, evaluate, software_versions  # noqa: E4
 from uavnav_mj.policy import Policy, shipped_policies  # noqa: E402
 
 POLICIES = ("mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random")
+SEED_RUNS = ("mptd3-pbrs-random-seed1",)
+"""the main configuration again with other seeds: how far seeds alone move the figures"""
 # Paper Table I (test, of 1000) and Table II (train %, test %, train steps, test steps)
 PAPER_T1 = {"mptd3-pbrs-fixed": (774, 396.53), "mptd3-pbrs-random": (962, 267.29)}
 PAPER_T2 = {"mptd3-baseline-random": (91.07, 95.6, 336.78, 328.89), "mptd3-pbrs-random": (91.58, 96.2, 270.3, 267.29)}
@@ -56,6 +58,13 @@ def test_policy(name: str, episodes: int, workers: int) -> dict:
         if succ else None,
         "seeds": [DEFAULT_SEED, DEFAULT_SEED + episodes - 1],
     }
+
+
+def run_info(name: str) -> dict:
+    """Training seed, steps and wall time of a shipped policy, from its metadata."""
+    meta = Policy.load(name).metadata
+    return {"seed": meta["train_config"]["seed"], "num_timesteps": meta["num_timesteps"],
+            "wall_time_s": meta.get("wall_time_s"), "resumed": meta.get("resumed")}
 
 
 def training_stats(path: Path) -> dict:
@@ -90,7 +99,7 @@ def plot_curves(curves: dict[str, tuple], out: Path) -> None:
         ax.set_xlabel("environment steps (1 Hz decisions)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    fig.suptitle("MPTD3 training on uavnav_mj/Train-v0 (MuJoCo physics), seed 0")
+    fig.suptitle("MPTD3 training on uavnav_mj/Train-v0 and TrainFixed-v0 (MuJoCo physics); seed 0 unless named")
     fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out)
@@ -126,6 +135,21 @@ def markdown(tests: dict[str, dict], train: dict[str, dict], episodes: int) -> s
         tr_l = f(tr["mean_steps"]) if tr else "-"
         lines.append(f"| `{name}` | {tr_s} / {p[0]}% | {t['success'] / t['episodes'] * 100:.1f}% / {p[1]}% | "
                      f"{tr_l} / {p[2]} | {f(t['mean_steps'])} / {p[3]} | {f(t['time_over_lower_bound'], '.3f')} |")
+    seeds = [n for n in ("mptd3-pbrs-random", *SEED_RUNS) if n in tests]
+    if len(seeds) > 1:
+        lines += ["", "**Seed variation** (the main configuration, `--world Train --reward pbrs`, by training seed; "
+                  f"test: the same {episodes} seeded episodes)", "",
+                  "| policy | train seed | test success | mean steps | steps, successes | time / lower bound "
+                  "| train success | wall time of the run |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for name in seeds:
+            t, tr, meta = tests[name], train.get(name) or {}, tests[name].get("run", {})
+            wall = meta.get("wall_time_s")
+            lines.append(f"| `{name}` | {meta.get('seed', '-')} | {t['success'] / t['episodes'] * 100:.1f}% | "
+                         f"{f(t['mean_steps'])} | {f(t['mean_steps_success'])} | "
+                         f"{f(t['time_over_lower_bound'], '.3f')} | "
+                         f"{'-' if 'success_rate' not in tr else format(tr['success_rate'] * 100, '.2f') + '%'} | "
+                         f"{'-' if wall is None else f'{wall / 60:.0f} min'} |")
     return "\n".join(lines) + "\n"
 
 
@@ -145,22 +169,24 @@ def main() -> None:
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p.add_argument("--runs", type=Path, default=ROOT / "runs")
     p.add_argument("--no-readme", action="store_true")
-    p.add_argument("--only", action="append", choices=POLICIES,
+    p.add_argument("--only", action="append", choices=POLICIES + SEED_RUNS,
                    help="test only these policies now and keep the others' results from the JSON")
     args = p.parse_args()
     out = ROOT / "docs" / "results"
     saved = out / "train_tables.json"
     previous = json.loads(saved.read_text())["test"] if saved.is_file() else {}
     tests = {}
-    for name in POLICIES:
+    for name in POLICIES + SEED_RUNS:
         if args.only and name not in args.only:
             if name in previous:
                 tests[name] = previous[name]
             continue
         if name in shipped_policies():
             tests[name] = test_policy(name, args.episodes, args.workers)
+    for name, t in tests.items():
+        t["run"] = run_info(name)
     train, curves = {}, {}
-    for name in POLICIES:
+    for name in POLICIES + SEED_RUNS:
         log = args.runs / name / "episodes.csv"
         shipped = ROOT / "docs" / "results" / "training" / f"{name}-episodes.csv"
         src = shipped if shipped.is_file() else log  # a shipped (finished) run first
