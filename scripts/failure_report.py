@@ -49,26 +49,29 @@ def _init(policy_name: str, world: str) -> None:
 
 def _episode(task: tuple[int, float, int]) -> dict:
     """(seed, noise std, noise seed) -> outcome, mission time, end distance, last-60 displacement."""
+    from uavnav_mj.methods import run_episode
+
     seed, sigma, noise_seed = task
     env, policy = _W["env"], _W["policy"]
     rng = np.random.default_rng([seed, noise_seed])
-    obs, info = env.reset(seed=seed)
-    positions = [info["position"][:2].copy()]
-    done = False
-    while not done:
-        action = policy(obs)
-        if sigma > 0:
-            action = np.clip(action + rng.normal(0.0, sigma, 2), -1.0, 1.0)
-        obs, _, terminated, truncated, info = env.step(action)
+
+    def noisy(obs):
+        return np.clip(policy(obs) + rng.normal(0.0, sigma, 2), -1.0, 1.0)
+
+    positions, last = [], {}
+
+    def track(env, info):
         positions.append(info["position"][:2].copy())
-        done = terminated or truncated
+        last["target"] = info["target"]
+
+    row = run_episode(env, noisy if sigma > 0 else policy, seed, frame_hook=track)
     pos = np.asarray(positions)
     tail = pos[-61:]
+    target = last["target"]
     return {k: round(v, 3) if isinstance(v, float) else v for k, v in {
-        "seed": seed, "noise": sigma, "noise_seed": noise_seed, "outcome": info["outcome"],
-        "decisions": int(info["decisions"]),
-        "start_distance": float(np.linalg.norm(pos[0] - info["target"])),
-        "end_distance": float(np.linalg.norm(pos[-1] - info["target"])),
+        "seed": seed, "noise": sigma, "noise_seed": noise_seed, "outcome": row["outcome"],
+        "decisions": row["decisions"], "start_distance": row["start_distance"],
+        "end_distance": float(np.linalg.norm(pos[-1] - target)),
         "last60_displacement": float(np.linalg.norm(tail[-1] - tail[0])),
         "last60_path": float(np.sum(np.linalg.norm(np.diff(tail, axis=0), axis=1))),
     }.items()}
