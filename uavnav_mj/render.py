@@ -117,9 +117,7 @@ class SceneRenderer:
         # took OSMesa from ~50 to ~6 frames/s). Build the trail with extend_trail so that the
         # whole flight stays drawn at a bounded cost.
         z = cfg.altitude
-        size = max(cfg.world.width, cfg.world.height)
-        pts = ov.trail
-        for a, b in zip(pts[:-1], pts[1:]):
+        for a, b in zip(ov.trail[:-1], ov.trail[1:]):
             self._line(scn, (a[0], a[1], z), (b[0], b[1], z), TRAIL_PX, TRAIL_RGBA)
         if ov.ring_origin is not None and ov.ring_points is not None:
             o = (ov.ring_origin[0], ov.ring_origin[1], z)
@@ -128,7 +126,7 @@ class SceneRenderer:
                 self._line(scn, o, (q[0], q[1], z), ACTIVE_RAY_PX if act else RAY_PX,
                            ACTIVE_RAY_RGBA if act else RAY_RGBA)
         # filled discs and the target sphere: ~2.5 px wide at least in the top view of any arena
-        width = 0.0025 * size if camera == "top" else 0.04
+        width = 0.0025 * max(cfg.world.width, cfg.world.height) if camera == "top" else 0.04
         for (cx, cy), rad in ov.circles:
             self._add(scn, mujoco.mjtGeom.mjGEOM_CYLINDER, (cx, cy, z - 0.05), (max(rad, width), 0.02, 0.0),
                       CIRCLE_RGBA)

@@ -78,6 +78,7 @@ class EpisodeRecorder:
         self._writer = None
         self._next = 0.0
         self._trail: list[tuple[float, float]] = []
+        self._trail_step = 0.0
         self._last_frame: np.ndarray | None = None
 
     # -- hooks -----------------------------------------------------------------------------------
@@ -88,10 +89,11 @@ class EpisodeRecorder:
     def _attach(self, env) -> None:
         import imageio.v2 as imageio
 
-        from uavnav_mj.render import SceneRenderer
+        from uavnav_mj.render import TRAIL_STEP, SceneRenderer
 
         self._env = env
         self._renderer = SceneRenderer(env.model, *self.size)
+        self._trail_step = TRAIL_STEP * max(env.config.world.width, env.config.world.height)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._writer = imageio.get_writer(self.path, fps=self.playback_fps, codec="libx264", pixelformat="yuv420p",
                                           macro_block_size=16, ffmpeg_params=["-crf", str(self.crf)])
@@ -106,11 +108,10 @@ class EpisodeRecorder:
             self._next += 1.0 / self.fps
 
     def _frame(self, env) -> None:
-        from uavnav_mj.render import TRAIL_STEP, Overlay, extend_trail
+        from uavnav_mj.render import Overlay, extend_trail
 
         pos = env._qpos_uav
-        step = TRAIL_STEP * max(env.config.world.width, env.config.world.height)
-        extend_trail(self._trail, (float(pos[0]), float(pos[1])), step)
+        extend_trail(self._trail, (float(pos[0]), float(pos[1])), self._trail_step)
         ranges, az = env._ring, env._ring_azimuth
         hit = ranges < env.config.r_cap
         origin = (float(pos[0]), float(pos[1]))
