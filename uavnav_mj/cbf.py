@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from uavnav_mj.filters import FilterInput
+from uavnav_mj.shield import Obstacles, Shield, oracle_obstacles
 
 BACKENDS = ("daqp", "proxsuite")
 SOURCES = ("none", "paper", "clusters", "oracle")
@@ -257,16 +258,27 @@ class FilterStats:
     steps_inside: int = 0
     escapes: int = 0
     solve_times: list[float] = field(default_factory=list)
+    """QP solve time of each step, s."""
+    call_times: list[float] = field(default_factory=list)
+    """Time of each whole filter call (perception, QP, fallback and shield), s."""
     interventions: list[float] = field(default_factory=list)
     h_min: list[float] = field(default_factory=list)
     """Smallest h over the obstacle constraints at each step (nan: none)."""
+    shield_overrides: int = 0
+    """Decisions where the shield replaced the QP's (or its fallback's) command."""
+    shield_unsafe: int = 0
+    """Decisions where the shield found no admissible command (it flew the least unsafe one)."""
+    events: list[tuple] = field(default_factory=list)
+    """Per decision: (time, QP infeasible, fallback used, shield overrode, shield safe, shield
+    margin m, v* x, v* y, measured v x, measured v y): the record a collision is explained from."""
 
 
 class SafetyFilter:
     """A CLF(-CBF)-QP velocity filter; plugs into ``UavNavEnv(velocity_filter=...)``."""
 
     def __init__(self, params: CBFParams | None = None, *, source: str = "paper", fallback: str = "hover",
-                 backend: str = "daqp", escape: bool = False, use_clf: bool = True) -> None:
+                 backend: str = "daqp", escape: bool = False, use_clf: bool = True, shield: Shield | None = None,
+                 lidar_speed_margin: float = 0.5) -> None:
         if source not in SOURCES:
             raise ValueError(f"source={source!r} must be one of {SOURCES}")
         if fallback not in FALLBACKS:
@@ -276,12 +288,17 @@ class SafetyFilter:
         self.params = params or CBFParams()
         self.source, self.fallback, self.backend = source, fallback, backend
         self.escape, self.use_clf = escape, use_clf
+        self.shield = shield
+        """Optional :class:`uavnav_mj.shield.Shield`: the model-predictive check every command passes."""
+        self.lidar_speed_margin = lidar_speed_margin
         self._checked: tuple[float, float] | None = None
         self._polygon: dict[tuple[float, int], tuple[np.ndarray, np.ndarray]] = {}
         self.reset()
 
     def reset(self) -> None:
         self.stats = FilterStats()
+        if self.shield is not None:
+            self.shield.reset()
         self._prev: dict = {}
         self._prev_time: float | None = None
         self._had_obstacles = False
@@ -397,6 +414,12 @@ class SafetyFilter:
         return H, f, A, b, kinds, hs
 
     def __call__(self, inp: FilterInput) -> np.ndarray:
+        started = time.perf_counter()
+        v = self._filter(inp)
+        self.stats.call_times.append(time.perf_counter() - started)
+        return v
+
+    def _filter(self, inp: FilterInput) -> np.ndarray:
         if self._checked != (inp.v_max, inp.target_speed_max):
             self.params.check(inp.v_max, inp.target_speed_max)
             self._checked = (inp.v_max, inp.target_speed_max)
@@ -420,13 +443,35 @@ class SafetyFilter:
         sol = solve_qp(H, f, A, b, self.backend)
         st.solves += 1
         st.solve_times.append(sol.seconds)
+        fallback = ""
         if sol.ok:
             v = sol.x[:2]
         else:
             st.infeasible += 1
+            before = st.fallback_soften
             v = self._fallback(inp, v_des, circles)
+            fallback = "soften" if st.fallback_soften > before else "hover"
+        overridden, safe, margin = False, True, math.nan
+        if self.shield is not None:
+            decision = self.shield(v, inp.position, inp.velocity, self.shield_obstacles(inp, circles), inp.arena,
+                                   inp.r_uav, inp.v_max)
+            v, overridden, safe, margin = decision.command, decision.overridden, decision.safe, decision.margin
+            st.shield_overrides += int(overridden)
+            st.shield_unsafe += int(not safe)
+        st.events.append((inp.time, not sol.ok, fallback, overridden, safe, margin, float(v[0]), float(v[1]),
+                          float(inp.velocity[0]), float(inp.velocity[1])))
         st.interventions.append(float(np.linalg.norm(v - inp.v_des)))
         return v
+
+    def shield_obstacles(self, inp: FilterInput, circles: list[Circle]) -> Obstacles:
+        """The shield's obstacle sets: ground truth (oracle) or this step's circles, each with a
+        speed bound (LiDAR: the estimated speed plus ``lidar_speed_margin``)."""
+        if self.source == "oracle":
+            return oracle_obstacles(inp.oracle_obstacle_xy, inp.oracle_obstacle_r, inp.oracle_obstacle_vel)
+        if not circles:
+            return Obstacles.empty()
+        return Obstacles(np.array([c.centre for c in circles]), np.array([c.radius for c in circles]),
+                         np.array([float(np.hypot(*c.velocity)) + self.lidar_speed_margin for c in circles]))
 
     def _fallback(self, inp: FilterInput, v_des: np.ndarray, circles: list[Circle]) -> np.ndarray:
         st = self.stats

@@ -113,6 +113,8 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     done = [r for r in rows if r["outcome"] != "error"]
     counts = {k: sum(r["outcome"] == k for r in done) for k in OUTCOME_KEYS}
     succ = [r for r in done if r["outcome"] == "success"]
+    ftimes = (np.concatenate([np.asarray(r.get("filter_times_us", []), dtype=float) for r in done])
+              if done else [])
     times = np.concatenate([np.asarray(r.get("qp_times_us", []), dtype=float) for r in done]) if done else []
     out: dict[str, Any] = {
         "world": rows[0]["world"], "method": rows[0]["method"], "episodes": len(rows),
@@ -124,10 +126,12 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "qp_infeasible": sum(r.get("qp_infeasible", 0) for r in done),
         "qp_solve_us_p50": float(np.percentile(times, 50)) if len(times) else None,
         "qp_solve_us_p99": float(np.percentile(times, 99)) if len(times) else None,
+        "filter_us_p50": float(np.percentile(ftimes, 50)) if len(ftimes) else None,
+        "filter_us_p99": float(np.percentile(ftimes, 99)) if len(ftimes) else None,
         "intervention_mean": _mean([r["intervention_mean"] for r in done if "intervention_mean" in r]),
     }
     for key in ("fallback_hover", "fallback_soften", "constraints_formed", "formed_inside", "steps_inside",
-                "escapes"):
+                "escapes", "shield_overrides", "shield_unsafe"):
         if any(key in r for r in done):
             out[key] = sum(r.get(key, 0) for r in done)
     if "mean_mission_time_s" in out and out["mean_mission_time_s"] is not None:
@@ -244,7 +248,7 @@ def write_json(path: Path, rows: list[dict[str, Any]], meta: dict[str, Any]) -> 
         groups.setdefault((r["world"], r["method"]), []).append(r)
     versions = meta["versions"]
     results = [{**summarise(g), "policy": meta["policy"], "versions": versions} for g in groups.values()]
-    episodes = [{k: v for k, v in r.items() if k != "qp_times_us"} for r in rows]
+    episodes = [{k: v for k, v in r.items() if k not in ("qp_times_us", "filter_times_us")} for r in rows]
     doc = {"meta": meta, "results": results, "episodes": episodes}
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + ".tmp")

@@ -30,6 +30,7 @@ import numpy as np
 
 from uavnav_mj.cbf import CBFParams, FilterStats, GoalSeeker, SafetyFilter
 from uavnav_mj.filters import FilterInput
+from uavnav_mj.shield import Shield, ShieldParams
 
 PAPER_PARAMS = CBFParams()
 """The paper's variants. The paper gives no gains; these are ours, fixed before any comparison."""
@@ -51,6 +52,9 @@ LIDAR_PARAMS = CBFParams(
 )
 """Ours. Tuned on seeds 5000-5059 of the dense worlds (the benchmark uses 1000-1099) with the main
 policy at 150k training steps, then fixed."""
+
+SHIELD_PARAMS = ShieldParams()
+"""The model-predictive shield of our filters (``uavnav_mj.shield``)."""
 
 METHODS = ("rl-1hz", "rl-10hz", "clf-qp", "clf-cbf-qp", "clf-cbf-qp-novmax", "lidar-cbf", "goal-cbf", "oracle-cbf")
 PAPER_METHODS = METHODS[:5]
@@ -93,6 +97,8 @@ class Method:
             return SafetyFilter(dataclasses.replace(PAPER_PARAMS, speed_polygon=False), source="paper",
                                 fallback="hover", backend=backend)
         ours = {"source": "clusters", "fallback": "soften", "escape": True, "backend": backend}
+        if n in ("lidar-cbf", "goal-cbf", "oracle-cbf"):
+            ours["shield"] = Shield(SHIELD_PARAMS)
         if n == "lidar-cbf":
             return SafetyFilter(LIDAR_PARAMS, **ours)
         if n == "goal-cbf":
@@ -138,7 +144,9 @@ def run_episode(env, policy, seed: int, frame_hook=None) -> dict[str, Any]:
             "qp_solves": st.solves, "qp_infeasible": st.infeasible, "fallback_hover": st.fallback_hover,
             "fallback_soften": st.fallback_soften, "constraints_formed": st.constraints_formed,
             "formed_inside": st.formed_inside, "steps_inside": st.steps_inside, "escapes": st.escapes,
+            "shield_overrides": st.shield_overrides, "shield_unsafe": st.shield_unsafe,
             "intervention_mean": float(np.mean(st.interventions)) if st.interventions else 0.0,
             "qp_times_us": (times * 1e6).round(2).tolist(),
+            "filter_times_us": (np.asarray(st.call_times) * 1e6).round(1).tolist(),
         })
     return row

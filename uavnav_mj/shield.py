@@ -1,0 +1,194 @@
+"""A model-predictive safety shield: the last word on every command of our filters.
+
+The CLF-CBF-QP of :mod:`uavnav_mj.cbf` is a *velocity-level* barrier. The quadrotor does not fly
+the velocity it is given: it follows it with a lag, a dead time and an acceleration limit
+(:mod:`uavnav_mj.vehicle`), so a velocity barrier is not forward invariant for it, and an
+infeasible QP has no safe answer at all. The shield closes both gaps with a backup-set argument:
+
+* **Prediction.** Every candidate command ``u`` is held from the next actuation on and rolled
+  forward over ``horizon`` (2 s: longer than braking from 5 m/s, 1.3 s, plus the delay) on the
+  identified model, in closed form (``VehicleModel.rollout``), while the command being executed
+  acts for the dead time.
+* **Obstacles as bounded-speed sets.** A moving cylinder can reflect at any instant, so its future
+  is not a line: at time t it lies anywhere within ``speed * t`` of its centre now. A command is
+  *admissible* if, at every instant of the horizon, the UAV's sphere stays outside every such disc
+  by ``clearance`` plus the model's measured error bound (``error_rate * t``), and its centre stays
+  ``wall_clearance`` inside the arena.
+* **Choice.** The nominal command (the QP's answer, or its fallback's) is kept if admissible.
+  Otherwise the admissible candidate nearest to it is flown: the nominal scaled down, 24 headings
+  at four speeds, zero, and the previous command. Because every candidate includes evasive ones
+  at full speed in all directions (a stopped UAV is still hit by a 2 m/s cylinder; the UAV flies
+  5 m/s), there is almost always one. When none is admissible, the one with the largest
+  worst-case margin is flown and the decision is counted (``unsafe``): a safety loss is never silent.
+
+Why it is invariant (up to the model's error bound): a command admissible now is, one decision
+later, still admissible along the rest of its horizon (the obstacle sets only shrink when seen
+again: their growth restarts from the new measurement); re-checking it is the backup, so the
+shield only has no answer when the horizon's last 0.1 s is new trouble.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from uavnav_mj.vehicle import IDENTIFIED, VehicleModel
+
+
+@dataclass(frozen=True)
+class ShieldParams:
+    """Horizon, margins and candidate set of :class:`Shield`."""
+
+    horizon: float = 2.0
+    """prediction horizon, s (covers braking from v_max plus the delay)"""
+    step: float = 0.05
+    """time grid of the check, s (at 7 m/s of closing speed the chord between two samples sags
+    < 0.01 m into a 1.6 m disc)"""
+    clearance: float = 0.25
+    """kept beyond r_uav + R at every instant, m"""
+    wall_clearance: float = 0.5
+    """kept between the UAV's centre and the arena's walls, m (the episode ends when it leaves)"""
+    speeds: tuple[float, ...] = (0.25, 0.5, 0.75, 1.0)
+    """candidate speeds as fractions of v_max"""
+    n_headings: int = 24
+    reach_margin: float = 1.0
+    """obstacles farther than the UAV can get in the horizon (plus this) are not checked, m"""
+
+    def __post_init__(self) -> None:
+        for name in ("horizon", "step"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        if self.step > self.horizon:
+            raise ValueError(f"step={self.step} must be <= horizon={self.horizon}")
+        for name in ("clearance", "wall_clearance", "reach_margin"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        if not self.speeds or not all(0 < s <= 1 for s in self.speeds):
+            raise ValueError(f"speeds={self.speeds!r} must be fractions of v_max in (0, 1]")
+        if not isinstance(self.n_headings, int) or self.n_headings < 4:
+            raise ValueError(f"n_headings must be an integer >= 4, got {self.n_headings!r}")
+
+
+@dataclass(frozen=True)
+class Obstacles:
+    """Circles for the shield: centres (n, 2), radii (n,), speed bounds (n,) (0: static)."""
+
+    centres: np.ndarray
+    radii: np.ndarray
+    speeds: np.ndarray
+
+    @staticmethod
+    def empty() -> Obstacles:
+        return Obstacles(np.zeros((0, 2)), np.zeros(0), np.zeros(0))
+
+
+@dataclass
+class ShieldDecision:
+    """What the shield did at one decision."""
+
+    command: np.ndarray
+    overridden: bool
+    safe: bool
+    margin: float
+    """worst-case margin of the flown command over the horizon (>= 0: admissible), m"""
+    nominal_margin: float
+
+
+@dataclass
+class ShieldStats:
+    checks: int = 0
+    overrides: int = 0
+    unsafe: int = 0
+    """decisions with no admissible candidate (the best one was flown)"""
+
+
+class Shield:
+    """Checks a nominal command against the identified model and bounded-speed obstacle sets."""
+
+    def __init__(self, params: ShieldParams | None = None, model: VehicleModel | None = None) -> None:
+        self.params = params or ShieldParams()
+        self.model = model or IDENTIFIED
+        p = self.params
+        n = round(p.horizon / p.step)
+        self.times = p.step * np.arange(1, n + 1)
+        ang = 2.0 * math.pi * np.arange(p.n_headings) / p.n_headings
+        dirs = np.stack([np.cos(ang), np.sin(ang)], axis=1)
+        self._unit_candidates = np.concatenate([(s * dirs) for s in p.speeds] + [np.zeros((1, 2))])
+        self.stats = ShieldStats()
+        self._u_now = np.zeros(2)
+
+    def reset(self, velocity: np.ndarray | None = None) -> None:
+        self.stats = ShieldStats()
+        self._u_now = np.zeros(2) if velocity is None else np.asarray(velocity, float).copy()
+
+    def margins(self, position: np.ndarray, velocity: np.ndarray, candidates: np.ndarray, obstacles: Obstacles,
+                arena: tuple[float, float], r_uav: float) -> np.ndarray:
+        """Worst-case margin (C,) of each candidate over the horizon, m (>= 0: admissible)."""
+        p, t = self.params, self.times
+        pos = self.model.rollout(position, velocity, self._u_now, candidates, t)  # (C, T, 2)
+        err = self.model.error_bound(velocity, candidates, t)  # (C, T)
+        w, h = arena
+        x, y = pos[..., 0], pos[..., 1]
+        wall = np.minimum(np.minimum(x, w - x), np.minimum(y, h - y)) - p.wall_clearance - err
+        worst = wall.min(axis=1)
+        if len(obstacles.radii):
+            c, r, s = obstacles.centres, obstacles.radii, obstacles.speeds
+            dx = x[:, :, None] - c[:, 0]
+            dy = y[:, :, None] - c[:, 1]
+            dist = np.sqrt(dx * dx + dy * dy)  # (C, T, N)
+            need = (r + r_uav + p.clearance) + s[None, :] * t[:, None]  # (T, N)
+            worst = np.minimum(worst, ((dist - need).min(axis=2) - err).min(axis=1))
+        return worst
+
+    def relevant(self, position: np.ndarray, obstacles: Obstacles, v_max: float) -> Obstacles:
+        """The obstacles the UAV or their sets can reach within the horizon."""
+        if not len(obstacles.radii):
+            return obstacles
+        p = self.params
+        gap = np.hypot(*(obstacles.centres - position).T) - obstacles.radii
+        m = self.model
+        reach = ((v_max + obstacles.speeds + m.error_rate + m.error_per_change * 2 * v_max) * p.horizon
+                 + p.clearance + p.reach_margin)
+        keep = gap < reach
+        return Obstacles(obstacles.centres[keep], obstacles.radii[keep], obstacles.speeds[keep])
+
+    def __call__(self, nominal: np.ndarray, position: np.ndarray, velocity: np.ndarray, obstacles: Obstacles,
+                 arena: tuple[float, float], r_uav: float, v_max: float) -> ShieldDecision:
+        """The command to fly: ``nominal`` if admissible, else the nearest admissible candidate."""
+        st = self.stats
+        st.checks += 1
+        nominal = np.asarray(nominal, float)
+        obs = self.relevant(np.asarray(position, float), obstacles, v_max)
+        m_nom = float(self.margins(position, velocity, nominal[None], obs, arena, r_uav)[0])
+        if m_nom >= 0.0:
+            decision = ShieldDecision(nominal.copy(), False, True, m_nom, m_nom)
+        else:
+            cands = np.concatenate([nominal[None] * np.array([[0.75], [0.5], [0.25]]),
+                                    self._unit_candidates * v_max, self._u_now[None]])
+            m = self.margins(position, velocity, cands, obs, arena, r_uav)
+            ok = m >= 0.0
+            if ok.any():
+                idx = np.flatnonzero(ok)
+                dist = np.hypot(*(cands[idx] - nominal).T)
+                j = int(idx[np.argmin(dist)])
+                decision = ShieldDecision(cands[j].copy(), True, True, float(m[j]), m_nom)
+            else:
+                j = int(np.argmax(m))
+                st.unsafe += 1
+                decision = ShieldDecision(cands[j].copy(), True, False, float(m[j]), m_nom)
+            st.overrides += 1
+        self._u_now = decision.command.copy()
+        return decision
+
+
+def oracle_obstacles(centres: np.ndarray, radii: np.ndarray, velocities: np.ndarray) -> Obstacles:
+    """Ground truth as bounded-speed sets: each cylinder's speed is kept through reflections."""
+    return Obstacles(np.asarray(centres, float), np.asarray(radii, float),
+                     np.hypot(*np.asarray(velocities, float).reshape(-1, 2).T))
+
+
+__all__ = ["Obstacles", "Shield", "ShieldDecision", "ShieldParams", "ShieldStats", "oracle_obstacles"]
