@@ -53,3 +53,15 @@ def test_failure_and_success_terms():
             assert info["reward_T"] == 100.0
         else:
             assert info["reward_C"] == 0.0 and info["reward_T"] == 0.0
+
+
+def test_wilson_interval_against_known_values():
+    from uavnav_mj.stats import wilson
+
+    lo, hi = wilson(100, 100)
+    assert lo == pytest.approx(0.96300, abs=1e-4) and hi == 1.0
+    lo, hi = wilson(98, 100)
+    assert lo == pytest.approx(0.92997, abs=1e-4) and hi == pytest.approx(0.99449, abs=1e-4)
+    assert wilson(0, 5000)[1] == pytest.approx(7.68e-4, rel=1e-2)  # zero in 5000: rate below 0.077 %
+    with pytest.raises(ValueError, match="k=3, n=2"):
+        wilson(3, 2)

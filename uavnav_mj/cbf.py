@@ -43,7 +43,7 @@ from uavnav_mj.shield import Obstacles, Shield, oracle_obstacles
 
 BACKENDS = ("daqp", "proxsuite")
 SOURCES = ("none", "paper", "clusters", "oracle")
-FALLBACKS = ("hover", "soften")
+FALLBACKS = ("hover", "soften", "shield")
 
 
 @dataclass(frozen=True)
@@ -175,6 +175,10 @@ class Circle:
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
     r_dot: float = 0.0
     key: tuple = ()
+    age: int = 0
+    """clusters source: consecutive decisions this circle was matched to the previous step's"""
+    still: int = 0
+    """clusters source: consecutive matched decisions with an estimated speed below ``v_still``"""
 
 
 def paper_circle(points: np.ndarray) -> tuple[np.ndarray, float]:
@@ -252,6 +256,7 @@ class FilterStats:
     fallback_hover: int = 0
     fallback_soften: int = 0
     fallback_failed: int = 0
+    fallback_shield: int = 0
     constraints_formed: int = 0
     formed_inside: int = 0
     """Constraints that were formed with h < 0 (the UAV already inside the circle)."""
@@ -278,19 +283,22 @@ class SafetyFilter:
 
     def __init__(self, params: CBFParams | None = None, *, source: str = "paper", fallback: str = "hover",
                  backend: str = "daqp", escape: bool = False, use_clf: bool = True, shield: Shield | None = None,
-                 lidar_speed_margin: float = 0.5) -> None:
+                 lidar_speed_margin: float = 0.5, v_still: float = 0.25, still_decisions: int = 3) -> None:
         if source not in SOURCES:
             raise ValueError(f"source={source!r} must be one of {SOURCES}")
         if fallback not in FALLBACKS:
             raise ValueError(f"fallback={fallback!r} must be one of {FALLBACKS}")
         if backend not in BACKENDS:
             raise ValueError(f"backend={backend!r} must be one of {BACKENDS}")
+        if fallback == "shield" and shield is None:
+            raise ValueError("fallback='shield' needs a shield")
         self.params = params or CBFParams()
         self.source, self.fallback, self.backend = source, fallback, backend
         self.escape, self.use_clf = escape, use_clf
         self.shield = shield
         """Optional :class:`uavnav_mj.shield.Shield`: the model-predictive check every command passes."""
         self.lidar_speed_margin = lidar_speed_margin
+        self.v_still, self.still_decisions = v_still, still_decisions
         self._checked: tuple[float, float] | None = None
         self._polygon: dict[tuple[float, int], tuple[np.ndarray, np.ndarray]] = {}
         self.reset()
@@ -347,8 +355,11 @@ class SafetyFilter:
                 continue
             d = [np.linalg.norm(circle.centre - q.centre) for q in prev]
             j = int(np.argmin(d))
-            if d[j] <= p.c_dot_max * dt + 0.05 and abs(prev[j].radius - circle.radius) < 0.05 and circle.radius > 0:
-                circle.velocity = _clip_norm((circle.centre - prev[j].centre) / dt, p.c_dot_max)
+            if d[j] <= p.c_dot_max * dt + 0.05 and abs(prev[j].radius - circle.radius) < 0.05:
+                raw = _clip_norm((circle.centre - prev[j].centre) / dt, p.c_dot_max)
+                circle.velocity = raw if prev[j].age == 0 else 0.5 * (raw + prev[j].velocity)
+                circle.age = prev[j].age + 1
+                circle.still = prev[j].still + 1 if float(np.hypot(*circle.velocity)) < self.v_still else 0
         self._prev = {"clusters": circles}
         return circles
 
@@ -448,9 +459,10 @@ class SafetyFilter:
             v = sol.x[:2]
         else:
             st.infeasible += 1
-            before = st.fallback_soften
+            before = (st.fallback_soften, st.fallback_shield)
             v = self._fallback(inp, v_des, circles)
-            fallback = "soften" if st.fallback_soften > before else "hover"
+            fallback = ("soften" if st.fallback_soften > before[0] else
+                        "shield" if st.fallback_shield > before[1] else "hover")
         overridden, safe, margin = False, True, math.nan
         if self.shield is not None:
             decision = self.shield(v, inp.position, inp.velocity, self.shield_obstacles(inp, circles), inp.arena,
@@ -470,11 +482,21 @@ class SafetyFilter:
             return oracle_obstacles(inp.oracle_obstacle_xy, inp.oracle_obstacle_r, inp.oracle_obstacle_vel)
         if not circles:
             return Obstacles.empty()
+        cap = self.params.c_dot_max
+        speeds = []
+        for c in circles:
+            s = float(np.hypot(*c.velocity))
+            speeds.append(min(cap, s + self.lidar_speed_margin) if c.age >= 1 and s >= self.v_still else s)
         return Obstacles(np.array([c.centre for c in circles]), np.array([c.radius for c in circles]),
-                         np.array([float(np.hypot(*c.velocity)) + self.lidar_speed_margin for c in circles]))
+                         np.array(speeds))
 
     def _fallback(self, inp: FilterInput, v_des: np.ndarray, circles: list[Circle]) -> np.ndarray:
         st = self.stats
+        if self.fallback == "shield":
+            # the command being flown, certified one decision ago: the shield keeps it if it is
+            # still admissible and otherwise flies the admissible command nearest to it
+            st.fallback_shield += 1
+            return self.shield.command.copy()
         if self.fallback == "soften":
             H, f, A, b, _, _ = self.qp(inp, v_des, circles, soften=True)
             sol = solve_qp(H, f, A, b, self.backend)

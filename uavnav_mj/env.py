@@ -435,6 +435,16 @@ class UavNavEnv(gym.Env):
         }
 
     @property
+    def position(self) -> np.ndarray:
+        """The UAV's position (x, y, z) now, m (ground truth)."""
+        return np.array(self._qpos_uav[:3])
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """The UAV's horizontal velocity (vx, vy) now, m/s (ground truth)."""
+        return np.array(self._qvel_uav[:2])
+
+    @property
     def ring_ranges(self) -> np.ndarray:
         """Latest horizontal ring ranges (24,), m, ray k at body angle 15 k deg."""
         return self._ring.copy()

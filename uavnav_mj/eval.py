@@ -32,8 +32,9 @@ import numpy as np
 
 from uavnav_mj import provenance
 from uavnav_mj.config import WORLDS
-from uavnav_mj.methods import METHODS, method, run_episode
+from uavnav_mj.methods import METHODS, SAFETY_METHODS, method, run_episode
 from uavnav_mj.policy import DEFAULT_POLICY, Policy
+from uavnav_mj.stats import wilson
 
 OUTCOME_KEYS = ("success", "collision", "out_of_bounds", "timeout")
 DENSE_WORLDS = ("DenseStatic", "DenseDynamic")
@@ -96,11 +97,11 @@ def _run_task(task: tuple[int, str, str, int, bool]) -> tuple[int, dict[str, Any
             rec = EpisodeRecorder(Path(_WORKER["video_dir"]) / f"{world}-{name}-seed{seed}.mp4",
                                   **_WORKER["video_options"])
             try:
-                row.update(run_episode(env, policy, seed, frame_hook=rec))
+                row.update(run_episode(env, policy, seed, frame_hook=rec, explain=name in SAFETY_METHODS))
             finally:
                 row["video"] = str(rec.finish())
         else:
-            row.update(run_episode(env, policy, seed))
+            row.update(run_episode(env, policy, seed, explain=name in SAFETY_METHODS))
     except Exception as exc:  # one episode's failure is a row, not the end of the run
         row.update({"outcome": "error", "error": f"{type(exc).__name__}: {exc}",
                     "traceback": traceback.format_exc(limit=5)})
@@ -130,8 +131,13 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "filter_us_p99": float(np.percentile(ftimes, 99)) if len(ftimes) else None,
         "intervention_mean": _mean([r["intervention_mean"] for r in done if "intervention_mean" in r]),
     }
+    n = len(done)
+    if n:
+        for key in ("success", "collision"):
+            lo, hi = wilson(counts[key], n)
+            out[f"{key}_rate_ci95"] = [round(lo, 4), round(hi, 4)]
     for key in ("fallback_hover", "fallback_soften", "constraints_formed", "formed_inside", "steps_inside",
-                "escapes", "shield_overrides", "shield_unsafe"):
+                "escapes", "fallback_shield", "shield_overrides", "shield_unsafe"):
         if any(key in r for r in done):
             out[key] = sum(r.get(key, 0) for r in done)
     if "mean_mission_time_s" in out and out["mean_mission_time_s"] is not None:
@@ -150,18 +156,25 @@ def _fmt(v, spec: str) -> str:
 def format_table(world: str, groups: list[dict[str, Any]]) -> str:
     paper = PAPER.get(world, {})
     lines = [f"{world}  (ours | paper)",
-             f"{'method':<19}{'succ':>6}{'coll':>6}{'oob':>5}{'t.o.':>6}{'err':>4}{'time s':>8}{'steps':>8}"
-             f"{'clear m':>8}{'infeas':>7} | {'succ':>5}{'coll':>5}{'oob':>5}{'t.o.':>5}{'steps':>8}"]
+             f"{'method':<19}{'succ':>6}{'coll':>6}{'oob':>5}{'t.o.':>6}{'err':>4}{'succ 95% CI':>14}{'coll 95% CI':>14}"
+             f"{'time s':>8}{'steps':>8}{'clear m':>8}{'infeas':>7} | {'succ':>5}{'coll':>5}{'oob':>5}{'t.o.':>5}"
+             f"{'steps':>8}"]
     for g in groups:
         p = paper.get(g["method"])
         ours = (f"{g['method']:<19}{g['success']:>6}{g['collision']:>6}{g['out_of_bounds']:>5}{g['timeout']:>6}"
-                f"{g['errors']:>4}{_fmt(g['mean_mission_time_s'], '.1f'):>8}{_fmt(g.get('mean_steps_1hz'), '.1f'):>8}"
+                f"{g['errors']:>4}{_ci(g.get('success_rate_ci95')):>14}{_ci(g.get('collision_rate_ci95')):>14}"
+                f"{_fmt(g['mean_mission_time_s'], '.1f'):>8}{_fmt(g.get('mean_steps_1hz'), '.1f'):>8}"
                 f"{_fmt(g['min_clearance_m'], '.2f'):>8}{g['qp_infeasible']:>7}")
         theirs = ("" if p is None else "".join(f"{_fmt(v, 'g'):>5}" for v in p[:4]) + f"{_fmt(p[4], '.2f'):>8}")
         lines.append(f"{ours} | {theirs}")
-    lines.append(f"({groups[0]['episodes']} episodes each; time and steps: mean over all episodes; clearance: "
+    lines.append(f"({groups[0]['episodes']} episodes each; CI: 95 % Wilson interval of the rate in %, rows whose "
+                 "intervals overlap cannot be told apart; time and steps: mean over all episodes; clearance: "
                  "smallest over all episodes, ground truth)")
     return "\n".join(lines)
+
+
+def _ci(ci) -> str:
+    return "-" if not ci else f"{100 * ci[0]:.1f}-{100 * ci[1]:.1f}"
 
 
 def software_versions() -> dict[str, str]:

@@ -11,11 +11,13 @@ method                 decisions   velocity filter
 ``clf-qp``             10 Hz       CLF + boundary CBFs + speed polygon, no obstacle CBF
 ``clf-cbf-qp``         10 Hz       the paper's filter as written (one circle; hover fallback)
 ``clf-cbf-qp-novmax``  10 Hz       the same without the speed polygon
-``lidar-cbf``          10 Hz       ours: fitted circle per cluster, velocities, softened
-                                   fallback, deadlock escape (``LIDAR_PARAMS``)
+``lidar-cbf``          10 Hz       ours: fitted circle per cluster, velocities, deadlock escape
+                                   (``LIDAR_PARAMS``); every command through the model-predictive
+                                   shield (``uavnav_mj.shield``), which also answers infeasible QPs
 ``goal-cbf``           10 Hz       no learning: v_des straight at the target at v_max, through
                                    ``lidar-cbf``
-``oracle-cbf``         10 Hz       ``lidar-cbf``'s QP on ground-truth circles and velocities
+``oracle-cbf``         10 Hz       ``lidar-cbf``'s QP and shield on ground-truth circles and speeds
+``lidar-cbf-v1``       10 Hz       ``lidar-cbf`` before the shield: the QP with the softened fallback
 =====================  ==========  ============================================================
 """
 
@@ -54,9 +56,14 @@ LIDAR_PARAMS = CBFParams(
 policy at 150k training steps, then fixed."""
 
 SHIELD_PARAMS = ShieldParams()
-"""The model-predictive shield of our filters (``uavnav_mj.shield``)."""
+"""The model-predictive shield of our filters (``uavnav_mj.shield``); fixed before tuning."""
+LIDAR_SPEED_MARGIN = 0.3
+"""Added to the estimated speed of a LiDAR circle seen moving (>= 0.25 m/s) in the shield's
+obstacle sets, m/s. Tuned on seeds 5100-5159 of both dense worlds: 0.5 left 15 and 2 of 60
+deadlock time-outs, 0.3 none."""
 
-METHODS = ("rl-1hz", "rl-10hz", "clf-qp", "clf-cbf-qp", "clf-cbf-qp-novmax", "lidar-cbf", "goal-cbf", "oracle-cbf")
+METHODS = ("rl-1hz", "rl-10hz", "clf-qp", "clf-cbf-qp", "clf-cbf-qp-novmax", "lidar-cbf", "goal-cbf", "oracle-cbf",
+           "lidar-cbf-v1")
 PAPER_METHODS = METHODS[:5]
 
 
@@ -96,15 +103,16 @@ class Method:
         if n == "clf-cbf-qp-novmax":
             return SafetyFilter(dataclasses.replace(PAPER_PARAMS, speed_polygon=False), source="paper",
                                 fallback="hover", backend=backend)
-        ours = {"source": "clusters", "fallback": "soften", "escape": True, "backend": backend}
-        if n in ("lidar-cbf", "goal-cbf", "oracle-cbf"):
-            ours["shield"] = Shield(SHIELD_PARAMS)
+        ours = {"source": "clusters", "fallback": "shield", "escape": True, "backend": backend,
+                "shield": Shield(SHIELD_PARAMS), "lidar_speed_margin": LIDAR_SPEED_MARGIN}
         if n == "lidar-cbf":
             return SafetyFilter(LIDAR_PARAMS, **ours)
         if n == "goal-cbf":
             return GoalFilter(SafetyFilter(LIDAR_PARAMS, **ours))
         if n == "oracle-cbf":
             return SafetyFilter(LIDAR_PARAMS, **{**ours, "source": "oracle"})
+        if n == "lidar-cbf-v1":  # the design before the shield, for the comparison of mission times
+            return SafetyFilter(LIDAR_PARAMS, source="clusters", fallback="soften", escape=True, backend=backend)
         raise AssertionError(n)
 
 
@@ -114,19 +122,27 @@ def method(name: str) -> Method:
     return Method(name, 1.0 if name == "rl-1hz" else 10.0, name != "goal-cbf")
 
 
-def run_episode(env, policy, seed: int, frame_hook=None) -> dict[str, Any]:
+SAFETY_METHODS = ("lidar-cbf", "goal-cbf", "oracle-cbf")
+"""The methods that claim safety: each of their collisions gets a hindsight search (``uavnav_mj.forensics``)."""
+
+
+def run_episode(env, policy, seed: int, frame_hook=None, explain: bool = False) -> dict[str, Any]:
     """One seeded episode of ``env`` (a ``UavNavEnv`` built for a method) driven by ``policy``
     (``None``: zero actions, for methods whose filter ignores v_des). ``frame_hook(env, info)``
-    is called after reset and after every decision (video). Returns the result row."""
+    is called after reset and after every decision (video). A collision row gets a
+    ``collision_report`` (what was hit, the filter's last 2 s) and, with ``explain``, the hindsight
+    search for an escape on the real physics. Returns the result row."""
     obs, info = env.reset(seed=seed)
     start_distance = float(np.linalg.norm(info["position"][:2] - info["target"]))
     if frame_hook is not None:
         frame_hook(env, info)
     done = False
     zero = np.zeros(2)
+    v_stars = []
     while not done:
         action = policy(obs) if policy is not None else zero
         obs, _, terminated, truncated, info = env.step(action)
+        v_stars.append(info["v_star"])
         done = terminated or truncated
         if frame_hook is not None:
             frame_hook(env, info)
@@ -137,12 +153,20 @@ def run_episode(env, policy, seed: int, frame_hook=None) -> dict[str, Any]:
         "min_clearance": float(info.get("min_clearance", math.nan)),
     }
     filt = env.velocity_filter
+    if info["outcome"] == "collision":
+        from uavnav_mj import forensics
+
+        events = getattr(getattr(filt, "stats", None), "events", [])
+        report = forensics.collision_record(env, events, 1.0 / env.config.decision_hz)
+        report["hindsight"] = (forensics.hindsight(env.config.world, seed, np.array(v_stars), len(v_stars),
+                                                   env.config.decision_hz) if explain else None)
+        row["collision_report"] = report
     if filt is not None:
         st = filt.stats
         times = np.asarray(st.solve_times)
         row.update({
             "qp_solves": st.solves, "qp_infeasible": st.infeasible, "fallback_hover": st.fallback_hover,
-            "fallback_soften": st.fallback_soften, "constraints_formed": st.constraints_formed,
+            "fallback_soften": st.fallback_soften, "fallback_shield": st.fallback_shield, "constraints_formed": st.constraints_formed,
             "formed_inside": st.formed_inside, "steps_inside": st.steps_inside, "escapes": st.escapes,
             "shield_overrides": st.shield_overrides, "shield_unsafe": st.shield_unsafe,
             "intervention_mean": float(np.mean(st.interventions)) if st.interventions else 0.0,

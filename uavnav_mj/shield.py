@@ -19,7 +19,8 @@ infeasible QP has no safe answer at all. The shield closes both gaps with a back
   at four speeds, zero, and the previous command. Because every candidate includes evasive ones
   at full speed in all directions (a stopped UAV is still hit by a 2 m/s cylinder; the UAV flies
   5 m/s), there is almost always one. When none is admissible, the one with the largest
-  worst-case margin is flown and the decision is counted (``unsafe``): a safety loss is never silent.
+  time to its first violation is flown (the largest margin among ties) and the decision is counted
+  (``unsafe``): a safety loss is never silent.
 
 Why it is invariant (up to the model's error bound): a command admissible now is, one decision
 later, still admissible along the rest of its horizon (the obstacle sets only shrink when seen
@@ -43,9 +44,9 @@ class ShieldParams:
 
     horizon: float = 2.0
     """prediction horizon, s (covers braking from v_max plus the delay)"""
-    step: float = 0.05
+    step: float = 0.1
     """time grid of the check, s (at 7 m/s of closing speed the chord between two samples sags
-    < 0.01 m into a 1.6 m disc)"""
+    0.7^2 / (8 * 1.6) = 0.04 m into the smallest disc, r = 1 + 0.35 + 0.25 m; part of ``clearance``)"""
     clearance: float = 0.25
     """kept beyond r_uav + R at every instant, m"""
     wall_clearance: float = 0.5
@@ -121,6 +122,11 @@ class Shield:
         self.stats = ShieldStats()
         self._u_now = np.zeros(2)
 
+    @property
+    def command(self) -> np.ndarray:
+        """The command flown since the last decision (certified then), m/s."""
+        return self._u_now
+
     def reset(self, velocity: np.ndarray | None = None) -> None:
         self.stats = ShieldStats()
         self._u_now = np.zeros(2) if velocity is None else np.asarray(velocity, float).copy()
@@ -128,21 +134,33 @@ class Shield:
     def margins(self, position: np.ndarray, velocity: np.ndarray, candidates: np.ndarray, obstacles: Obstacles,
                 arena: tuple[float, float], r_uav: float) -> np.ndarray:
         """Worst-case margin (C,) of each candidate over the horizon, m (>= 0: admissible)."""
+        return self.margin_profile(position, velocity, candidates, obstacles, arena, r_uav).min(axis=1)
+
+    def margin_profile(self, position: np.ndarray, velocity: np.ndarray, candidates: np.ndarray,
+                       obstacles: Obstacles, arena: tuple[float, float], r_uav: float) -> np.ndarray:
+        """Worst-case margin (C, T) of each candidate at each time of the horizon, m."""
         p, t = self.params, self.times
         pos = self.model.rollout(position, velocity, self._u_now, candidates, t)  # (C, T, 2)
         err = self.model.error_bound(velocity, candidates, t)  # (C, T)
         w, h = arena
         x, y = pos[..., 0], pos[..., 1]
-        wall = np.minimum(np.minimum(x, w - x), np.minimum(y, h - y)) - p.wall_clearance - err
-        worst = wall.min(axis=1)
+        worst = np.minimum(np.minimum(x, w - x), np.minimum(y, h - y)) - p.wall_clearance - err
         if len(obstacles.radii):
             c, r, s = obstacles.centres, obstacles.radii, obstacles.speeds
             dx = x[:, :, None] - c[:, 0]
             dy = y[:, :, None] - c[:, 1]
             dist = np.sqrt(dx * dx + dy * dy)  # (C, T, N)
             need = (r + r_uav + p.clearance) + s[None, :] * t[:, None]  # (T, N)
-            worst = np.minimum(worst, ((dist - need).min(axis=2) - err).min(axis=1))
+            worst = np.minimum(worst, (dist - need).min(axis=2) - err)
         return worst
+
+    def candidates(self, nominal: np.ndarray, v_max: float) -> np.ndarray:
+        """The commands tried when ``nominal`` is not admissible (C, 2): the nominal scaled to 3/4,
+        1/2 and 1/4, ``n_headings`` headings at each of ``speeds`` x v_max, zero, and the command
+        being flown."""
+        nominal = np.asarray(nominal, float)
+        return np.concatenate([nominal[None] * np.array([[0.75], [0.5], [0.25]]),
+                               self._unit_candidates * v_max, self._u_now[None]])
 
     def relevant(self, position: np.ndarray, obstacles: Obstacles, v_max: float) -> Obstacles:
         """The obstacles the UAV or their sets can reach within the horizon."""
@@ -167,9 +185,9 @@ class Shield:
         if m_nom >= 0.0:
             decision = ShieldDecision(nominal.copy(), False, True, m_nom, m_nom)
         else:
-            cands = np.concatenate([nominal[None] * np.array([[0.75], [0.5], [0.25]]),
-                                    self._unit_candidates * v_max, self._u_now[None]])
-            m = self.margins(position, velocity, cands, obs, arena, r_uav)
+            cands = self.candidates(nominal, v_max)
+            prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav)
+            m = prof.min(axis=1)
             ok = m >= 0.0
             if ok.any():
                 idx = np.flatnonzero(ok)
@@ -177,7 +195,12 @@ class Shield:
                 j = int(idx[np.argmin(dist)])
                 decision = ShieldDecision(cands[j].copy(), True, True, float(m[j]), m_nom)
             else:
-                j = int(np.argmax(m))
+                # no admissible command: the one that stays admissible longest (the backup that
+                # survives longest), the largest margin among those
+                bad = prof < 0.0
+                first = np.where(bad.any(axis=1), bad.argmax(axis=1), len(self.times))
+                longest = np.flatnonzero(first == first.max())
+                j = int(longest[np.argmax(m[longest])])
                 st.unsafe += 1
                 decision = ShieldDecision(cands[j].copy(), True, False, float(m[j]), m_nom)
             st.overrides += 1

@@ -1,0 +1,57 @@
+"""Collision forensics: a collision replays bit for bit from its seed and v* log, and the
+hindsight search finds an escape on the real physics when one exists."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from uavnav_mj.env import UavNavEnv
+from uavnav_mj.forensics import ReplayFilter, hindsight
+from uavnav_mj.methods import method, run_episode
+
+
+def _a_collision():
+    m = method("clf-qp")  # no obstacle barrier: it collides often
+    env = UavNavEnv("DenseStatic", decision_hz=10.0, velocity_filter=m.make_filter(), track_clearance=True)
+    from uavnav_mj.policy import DEFAULT_POLICY, Policy
+
+    policy = Policy.load(DEFAULT_POLICY)
+    for seed in range(5000, 5040):
+        env.reset(seed=seed)
+        log, done, info = [], False, {}
+        obs, _ = env.reset(seed=seed)
+        while not done:
+            obs, _, terminated, truncated, info = env.step(policy(obs))
+            log.append(info["v_star"])
+            done = terminated or truncated
+        if info["outcome"] == "collision":
+            return seed, np.array(log), info
+    raise AssertionError("no collision of clf-qp in 40 tuning seeds")
+
+
+def test_collision_replays_bit_for_bit_and_hindsight_finds_an_escape():
+    seed, log, info = _a_collision()
+    env = UavNavEnv("DenseStatic", decision_hz=10.0, velocity_filter=ReplayFilter(log, len(log), np.zeros(2)))
+    env.reset(seed=seed)
+    for _ in range(len(log)):
+        _, _, terminated, truncated, replay = env.step(np.zeros(2))
+        if terminated or truncated:
+            break
+    assert replay["outcome"] == "collision"
+    assert replay["mission_time"] == info["mission_time"]
+    assert np.array_equal(replay["position"], info["position"])
+    result = hindsight("DenseStatic", seed, log, len(log), window_s=1.0, every=5)
+    assert result["avoidable"] and result["escape"]["seconds_before_impact"] <= 1.0
+
+
+def test_collision_rows_carry_a_report():
+    seed, _, _ = _a_collision()
+    m = method("clf-qp")
+    env = UavNavEnv("DenseStatic", decision_hz=10.0, velocity_filter=m.make_filter(), track_clearance=True)
+    from uavnav_mj.policy import DEFAULT_POLICY, Policy
+
+    row = run_episode(env, Policy.load(DEFAULT_POLICY), seed)
+    rep = row["collision_report"]
+    assert row["outcome"] == "collision" and rep["gap_at_end_m"] <= 0.01
+    assert rep["obstacle_moving"] in (True, False) and rep["hindsight"] is None
+    assert rep["last_2s_tracking_error_mean"] is not None

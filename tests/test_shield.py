@@ -1,0 +1,87 @@
+"""The model-predictive shield: admissible commands keep their clearance on the model (checked
+by a brute-force rollout), unsafe nominals are replaced, moving obstacles are bounded-speed sets,
+and a decision without an admissible command is counted."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from uavnav_mj.shield import Obstacles, Shield, ShieldParams, oracle_obstacles
+from uavnav_mj.vehicle import IDENTIFIED
+
+ARENA = (100.0, 100.0)
+
+
+def _brute_margin(shield: Shield, p, v, u, obs: Obstacles) -> float:
+    """The margin of command u from a fine rollout and explicit loops (no vectorisation)."""
+    m, prm = shield.model, shield.params
+    t = shield.times
+    pos = m.rollout(p, v, shield.command, np.asarray(u, float)[None], t)[0]
+    err = m.error_bound(v, np.asarray(u, float)[None], t)[0]
+    worst = np.inf
+    for k in range(len(t)):
+        x, y = pos[k]
+        worst = min(worst, min(x, ARENA[0] - x, y, ARENA[1] - y) - prm.wall_clearance - err[k])
+        for c, r, s in zip(obs.centres, obs.radii, obs.speeds):
+            d = np.hypot(x - c[0], y - c[1]) - (r + 0.35 + prm.clearance + s * t[k]) - err[k]
+            worst = min(worst, d)
+    return worst
+
+
+def test_safe_nominal_is_kept_and_margin_matches_brute_force():
+    sh = Shield()
+    obs = Obstacles(np.array([[60.0, 50.0]]), np.array([2.0]), np.array([0.0]))
+    d = sh(np.array([0.0, 3.0]), np.array([50.0, 50.0]), np.zeros(2), obs, ARENA, 0.35, 5.0)
+    assert not d.overridden and d.safe
+    sh.reset()
+    assert d.margin == pytest.approx(_brute_margin(sh, [50.0, 50.0], [0.0, 0.0], [0.0, 3.0], obs), abs=1e-9)
+
+
+def test_command_into_an_obstacle_is_replaced_by_an_admissible_one():
+    sh = Shield()
+    p, v = np.array([50.0, 50.0]), np.array([4.0, 0.0])
+    sh.reset(velocity=v)
+    obs = Obstacles(np.array([[56.5, 50.0]]), np.array([1.5]), np.array([0.0]))
+    d = sh(np.array([5.0, 0.0]), p, v, obs, ARENA, 0.35, 5.0)
+    assert d.overridden and d.safe and d.nominal_margin < 0 <= d.margin
+    sh2 = Shield()
+    sh2.reset(velocity=v)
+    assert _brute_margin(sh2, p, v, d.command, obs) >= -1e-9
+    # and it really misses the cylinder on the model, over the whole horizon
+    pos = IDENTIFIED.rollout(p, v, v, d.command[None], np.linspace(0.01, 2.0, 400))[0]
+    assert np.min(np.hypot(*(pos - obs.centres[0]).T)) > 1.5 + 0.35
+
+
+def test_moving_obstacle_is_a_growing_disc():
+    sh = Shield()
+    p = np.array([50.0, 50.0])
+    still = oracle_obstacles(np.array([[50.0, 54.0]]), np.array([1.0]), np.zeros((1, 2)))
+    moving = oracle_obstacles(np.array([[50.0, 54.0]]), np.array([1.0]), np.array([[2.0, 0.0]]))
+    hover = np.zeros((1, 2))
+    m_still = sh.margins(p, np.zeros(2), hover, still, ARENA, 0.35)[0]
+    m_moving = sh.margins(p, np.zeros(2), hover, moving, ARENA, 0.35)[0]
+    assert m_still > 0 > m_moving  # a cylinder moving sideways could still turn toward a hovering UAV
+    d = sh(np.zeros(2), p, np.zeros(2), moving, ARENA, 0.35, 5.0)
+    assert d.overridden and d.safe and d.command[1] < 0  # it flees, away from the cylinder
+
+
+def test_no_admissible_command_is_counted_and_the_least_unsafe_is_flown():
+    sh = Shield(ShieldParams(clearance=0.25))
+    ring = np.array([[50 + 2.2 * np.cos(a), 50 + 2.2 * np.sin(a)] for a in np.linspace(0, 2 * np.pi, 12, False)])
+    obs = Obstacles(ring, np.full(12, 1.0), np.full(12, 1.0))  # a closing ring of moving cylinders
+    d = sh(np.array([5.0, 0.0]), np.array([50.0, 50.0]), np.zeros(2), obs, ARENA, 0.35, 5.0)
+    assert not d.safe and sh.stats.unsafe == 1
+    sh.reset()
+    cands = sh.candidates(np.array([5.0, 0.0]), 5.0)
+    assert len(cands) == 3 + 24 * 4 + 1 + 1
+    prof = sh.margin_profile(np.array([50.0, 50.0]), np.zeros(2), cands, obs, ARENA, 0.35)
+    first = np.where((prof < 0).any(axis=1), (prof < 0).argmax(axis=1), prof.shape[1])
+    j = int(np.argmin(np.hypot(*(cands - d.command).T)))
+    assert first[j] == first.max()  # it survives longest
+
+
+def test_walls_are_kept():
+    sh = Shield()
+    d = sh(np.array([-5.0, 0.0]), np.array([3.0, 50.0]), np.array([-3.0, 0.0]), Obstacles.empty(), ARENA, 0.35, 5.0)
+    assert d.overridden and d.safe
