@@ -296,7 +296,7 @@ def _toy_policy(tmp_path):
 
 
 def _strip(rows):
-    return [{k: v for k, v in r.items() if k != "qp_times_us"} for r in rows]
+    return [{k: v for k, v in r.items() if k not in ("qp_times_us", "filter_times_us")} for r in rows]
 
 
 def test_eval_results_do_not_depend_on_the_number_of_workers(tmp_path):
@@ -315,13 +315,13 @@ def test_eval_records_errors_and_keeps_episodes_when_interrupted(tmp_path, monke
     real = ev.run_episode
     calls = []
 
-    def flaky(env, policy, seed, frame_hook=None):
+    def flaky(env, policy, seed, frame_hook=None, explain=False):
         calls.append(seed)
         if seed == 1:
             raise RuntimeError("boom in episode 1")
         if seed == 3:
             raise KeyboardInterrupt
-        return real(env, policy, seed, frame_hook)
+        return real(env, policy, seed, frame_hook, explain)
 
     monkeypatch.setattr(ev, "run_episode", flaky)
     tasks = ev.plan(["DenseStatic"], ["goal-cbf"], 5, 5, 0)

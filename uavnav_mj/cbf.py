@@ -82,6 +82,9 @@ class CBFParams:
     moving_margin: float = 0.0
     """Extra radius per m/s of a circle's estimated speed, s: a moving cylinder can reverse at once
     (an elastic reflection), and the UAV needs about this long to reverse too (0: the paper's)."""
+    d_perceive: float | None = None
+    """clusters source: returns closer than this are clustered and tracked (None: ``d_act``); only
+    circles whose surface is closer than ``d_act`` form QP constraints, the shield sees them all, m"""
     lag_lookahead: float = 0.0
     """Obstacle and boundary barriers are evaluated at p + lag_lookahead * v_measured, where the
     UAV will be if its velocity lags the command by that long, s (0: at p, the paper's)."""
@@ -179,6 +182,8 @@ class Circle:
     """clusters source: consecutive decisions this circle was matched to the previous step's"""
     still: int = 0
     """clusters source: consecutive matched decisions with an estimated speed below ``v_still``"""
+    points: int = 0
+    """clusters source: ring returns on the circle (1: a point, 2: a chord, >= 3: a fit)"""
 
 
 def paper_circle(points: np.ndarray) -> tuple[np.ndarray, float]:
@@ -327,7 +332,8 @@ class SafetyFilter:
             gap = np.linalg.norm(xy - inp.position, axis=1) - r
             return [Circle(xy[i].copy(), float(r[i]), vel[i].copy(), 0.0, (int(i),))
                     for i in np.flatnonzero(gap < p.d_act)]
-        hit = inp.ring_ranges < min(p.d_act, inp.r_cap)
+        reach = p.d_act if self.source == "paper" or p.d_perceive is None else max(p.d_act, p.d_perceive)
+        hit = inp.ring_ranges < min(reach, inp.r_cap)
         idx = np.flatnonzero(hit)
         if len(idx) == 0:
             self._prev = {}
@@ -347,19 +353,26 @@ class SafetyFilter:
         # clusters
         circles = []
         for members in cluster_returns(pts, r, p.cluster_gap):
-            for c, rad in circles_from_cluster(pts[members], inp.position, p):
-                circles.append(Circle(c, rad))
+            cluster = pts[members]
+            for c, rad in circles_from_cluster(cluster, inp.position, p):
+                on = int(np.sum(np.abs(np.hypot(cluster[:, 0] - c[0], cluster[:, 1] - c[1]) - rad) < 0.05))
+                circles.append(Circle(c, rad, points=on))
         prev = self._prev.get("clusters", [])
-        for circle in circles:  # velocity from the matched centre of the previous step
-            if not prev or not dt or dt <= 0:
-                continue
-            d = [np.linalg.norm(circle.centre - q.centre) for q in prev]
-            j = int(np.argmin(d))
-            if d[j] <= p.c_dot_max * dt + 0.05 and abs(prev[j].radius - circle.radius) < 0.05:
+        if prev and circles and dt and dt > 0:  # velocity from the matched centre of the previous step
+            old = np.array([q.centre for q in prev])
+            new = np.array([c.centre for c in circles])
+            dist = np.hypot(new[:, None, 0] - old[None, :, 0], new[:, None, 1] - old[None, :, 1])
+            nearest = dist.argmin(axis=1)
+        else:
+            circles_to_match = ()
+            nearest = None
+        for i, circle in enumerate(circles if nearest is not None else circles_to_match):
+            j = int(nearest[i])
+            if dist[i, j] <= p.c_dot_max * dt + 0.05 and abs(prev[j].radius - circle.radius) < 0.05:
                 raw = _clip_norm((circle.centre - prev[j].centre) / dt, p.c_dot_max)
                 circle.velocity = raw if prev[j].age == 0 else 0.5 * (raw + prev[j].velocity)
                 circle.age = prev[j].age + 1
-                circle.still = prev[j].still + 1 if float(np.hypot(*circle.velocity)) < self.v_still else 0
+                circle.still = prev[j].still + 1 if math.hypot(*circle.velocity) < self.v_still else 0
         self._prev = {"clusters": circles}
         return circles
 
@@ -435,13 +448,18 @@ class SafetyFilter:
             self.params.check(inp.v_max, inp.target_speed_max)
             self._checked = (inp.v_max, inp.target_speed_max)
         st = self.stats
-        circles = self._circles(inp)
+        perceived = self._circles(inp)
         self._prev_time = inp.time
+        circles = perceived
+        if self.source == "clusters" and self.params.d_perceive is not None:  # the QP's circles
+            px, py = float(inp.position[0]), float(inp.position[1])
+            circles = [c for c in perceived
+                       if math.hypot(c.centre[0] - px, c.centre[1] - py) - c.radius < self.params.d_act]
         v_des = np.asarray(inp.v_des, dtype=np.float64)
         if self.escape:
             v_des = self._escape(inp, v_des, circles)
         H, f, A, b, kinds, hs = self.qp(inp, v_des, circles)
-        self.last_circles, self.last_h = circles, hs
+        self.last_circles, self.last_h = perceived, hs
         if circles:
             if not self._had_obstacles:
                 st.constraints_formed += 1
@@ -465,7 +483,7 @@ class SafetyFilter:
                         "shield" if st.fallback_shield > before[1] else "hover")
         overridden, safe, margin = False, True, math.nan
         if self.shield is not None:
-            decision = self.shield(v, inp.position, inp.velocity, self.shield_obstacles(inp, circles), inp.arena,
+            decision = self.shield(v, inp.position, inp.velocity, self.shield_obstacles(inp, perceived), inp.arena,
                                    inp.r_uav, inp.v_max)
             v, overridden, safe, margin = decision.command, decision.overridden, decision.safe, decision.margin
             st.shield_overrides += int(overridden)
@@ -483,12 +501,24 @@ class SafetyFilter:
         if not circles:
             return Obstacles.empty()
         cap = self.params.c_dot_max
-        speeds = []
+        lateral = math.sin(2.0 * math.pi / len(inp.ring_ranges))  # the ring's angular spacing
+        speeds, radii, centres = [], [], []
         for c in circles:
             s = float(np.hypot(*c.velocity))
             speeds.append(min(cap, s + self.lidar_speed_margin) if c.age >= 1 and s >= self.v_still else s)
-        return Obstacles(np.array([c.centre for c in circles]), np.array([c.radius for c in circles]),
-                         np.array(speeds))
+            centre, radius = c.centre, c.radius
+            if c.points <= 2:
+                # a point or a chord is a partial view: the cylinder may reach sideways as far as
+                # the next ray, which missed it, but not nearer than the return. So: the circle
+                # of that lateral radius whose near surface is where the return was.
+                rel = c.centre - inp.position
+                dist = float(np.linalg.norm(rel))
+                wide = lateral * (dist - c.radius)
+                if wide > c.radius and dist > 1e-9:
+                    centre, radius = c.centre + (wide - c.radius) * rel / dist, wide
+            centres.append(centre)
+            radii.append(radius)
+        return Obstacles(np.array(centres), np.array(radii), np.array(speeds))
 
     def _fallback(self, inp: FilterInput, v_des: np.ndarray, circles: list[Circle]) -> np.ndarray:
         st = self.stats

@@ -32,7 +32,7 @@ import numpy as np
 
 from uavnav_mj import provenance
 from uavnav_mj.config import WORLDS
-from uavnav_mj.methods import METHODS, SAFETY_METHODS, method, run_episode
+from uavnav_mj.methods import DEFAULT_METHODS, METHODS, SAFETY_METHODS, method, run_episode
 from uavnav_mj.policy import DEFAULT_POLICY, Policy
 from uavnav_mj.stats import wilson
 
@@ -186,7 +186,7 @@ def plan(worlds: list[str], methods: list[str] | None, episodes: int, train_epis
          seed: int) -> list[tuple[str, str, int]]:
     tasks = []
     for world in worlds:
-        names = methods or (["rl-1hz"] if world in ("Train", "TrainFixed") else list(METHODS))
+        names = methods or (["rl-1hz"] if world in ("Train", "TrainFixed") else list(DEFAULT_METHODS))
         n = train_episodes if world in ("Train", "TrainFixed") and methods is None else episodes
         tasks += [(world, name, seed + i) for name in names for i in range(n)]
     return tasks

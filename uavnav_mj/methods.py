@@ -47,6 +47,7 @@ LIDAR_PARAMS = CBFParams(
     margin=1.5,
     k_cbf=0.4,  # k * tau < 1/4 for the quadrotor's velocity lag tau ~ 0.55 s (no overshoot of h = 0)
     d_act=8.0,
+    d_perceive=12.0,  # the shield looks farther than the QP: braking from 5 m/s takes 3.7 m, a 2 m/s cylinder closes 4 m in 2 s
     d_safe=0.35 + 0.2 + 0.25,  # r_uav + one 0.1 s period at 2 m/s + tracking margin
     moving_margin=0.6,  # +0.6 m per m/s of a cluster's speed: a cylinder can reverse at once (reflection)
     lag_lookahead=0.5,  # barriers at p + 0.5 s * v: where the lagging quadrotor will be
@@ -65,6 +66,8 @@ deadlock time-outs, 0.3 none."""
 METHODS = ("rl-1hz", "rl-10hz", "clf-qp", "clf-cbf-qp", "clf-cbf-qp-novmax", "lidar-cbf", "goal-cbf", "oracle-cbf",
            "lidar-cbf-v1")
 PAPER_METHODS = METHODS[:5]
+DEFAULT_METHODS = METHODS[:8]
+"""The benchmark's default rows (``lidar-cbf-v1`` is run on request, for comparisons)."""
 
 
 class GoalFilter:

@@ -1,0 +1,148 @@
+"""Stress for the safety filters: attackers that try to collide, sensor faults, faster cylinders.
+
+* **Attackers** replace the policy's v_des before the filter sees it (as ``goal-cbf`` does with
+  the goal seeker): ``nearest`` flies at full speed toward the nearest obstacle surface, ``chase``
+  toward the nearest moving cylinder (the nearest obstacle when none moves), ``random`` at full
+  speed in a random heading redrawn every 2 s from a seeded generator. They read ground truth
+  (an attacker is not bound by the sensors); the filter behind them is unchanged.
+* **Faults** corrupt what a LiDAR filter sees: ``drop`` (each ring return lost, reading r_cap,
+  with probability 0.1), ``noise`` (Gaussian range noise, sigma 0.05 m), ``latency`` (the ring
+  scan of the previous decision, placed at the current position).
+* ``fast_cylinders_world``: DenseDynamic with moving cylinders at up to 3 m/s (the filters were
+  designed for 2).
+
+:func:`stress_episode` runs one seeded episode of any of them and returns its result row.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any
+
+import numpy as np
+
+from uavnav_mj.filters import FilterInput
+
+ATTACKERS = ("nearest", "chase", "random")
+FAULTS = ("drop", "noise", "latency")
+
+
+class Attacker:
+    """A velocity filter wrapper that replaces v_des by an attack before ``inner`` filters it."""
+
+    def __init__(self, inner, kind: str, seed: int = 0, period: float = 2.0) -> None:
+        if kind not in ATTACKERS:
+            raise ValueError(f"attacker kind={kind!r} must be one of {ATTACKERS}")
+        self.inner, self.kind, self.seed, self.period = inner, kind, seed, period
+        self.reset()
+
+    @property
+    def stats(self):
+        return self.inner.stats
+
+    def reset(self) -> None:
+        self.inner.reset()
+        self._rng = np.random.default_rng(self.seed)
+        self._heading, self._until = 0.0, -math.inf
+
+    def attack(self, inp: FilterInput) -> np.ndarray:
+        if self.kind == "random":
+            if inp.time >= self._until:
+                self._heading = float(self._rng.uniform(-math.pi, math.pi))
+                self._until = inp.time + self.period
+            return inp.v_max * np.array([math.cos(self._heading), math.sin(self._heading)])
+        xy, r, vel = inp.oracle_obstacle_xy, inp.oracle_obstacle_r, inp.oracle_obstacle_vel
+        d = xy - inp.position
+        gap = np.hypot(d[:, 0], d[:, 1]) - r
+        if self.kind == "chase":
+            moving = np.hypot(vel[:, 0], vel[:, 1]) > 0
+            if moving.any():
+                gap = np.where(moving, gap, np.inf)
+        k = int(np.argmin(gap))
+        return d[k] / max(float(np.hypot(*d[k])), 1e-9) * inp.v_max
+
+    def __call__(self, inp: FilterInput) -> np.ndarray:
+        return self.inner(dataclasses.replace(inp, v_des=self.attack(inp)))
+
+
+class SensorFault:
+    """A velocity filter wrapper that corrupts the ring scan before ``inner`` sees it."""
+
+    def __init__(self, inner, kind: str, seed: int = 0, drop: float = 0.1, sigma: float = 0.05) -> None:
+        if kind not in FAULTS:
+            raise ValueError(f"fault kind={kind!r} must be one of {FAULTS}")
+        if not 0.0 <= drop <= 1.0:
+            raise ValueError(f"drop={drop!r} must be a probability in [0, 1]")
+        if not (math.isfinite(sigma) and sigma >= 0):
+            raise ValueError(f"sigma={sigma!r} must be a finite number >= 0")
+        self.inner, self.kind, self.seed, self.drop, self.sigma = inner, kind, seed, drop, sigma
+        self.reset()
+
+    @property
+    def stats(self):
+        return self.inner.stats
+
+    def reset(self) -> None:
+        self.inner.reset()
+        self._rng = np.random.default_rng(self.seed)
+        self._previous: tuple[np.ndarray, np.ndarray] | None = None
+
+    def corrupt(self, inp: FilterInput) -> FilterInput:
+        ranges, angles = inp.ring_ranges.copy(), inp.ring_angles.copy()
+        if self.kind == "drop":
+            ranges[self._rng.random(len(ranges)) < self.drop] = inp.r_cap
+        elif self.kind == "noise":
+            hit = ranges < inp.r_cap
+            ranges[hit] = np.clip(ranges[hit] + self._rng.normal(0.0, self.sigma, int(hit.sum())), 0.0, inp.r_cap)
+        else:  # latency: last decision's scan
+            current = (ranges, angles)
+            if self._previous is not None:
+                ranges, angles = self._previous
+            self._previous = current
+        return dataclasses.replace(inp, ring_ranges=ranges, ring_angles=angles)
+
+    def __call__(self, inp: FilterInput) -> np.ndarray:
+        return self.inner(self.corrupt(inp))
+
+
+def fast_cylinders_world(speed_max: float = 3.0):
+    """DenseDynamic with moving cylinders at 0.5-``speed_max`` m/s."""
+    from uavnav_mj.config import WORLDS
+
+    base = WORLDS["DenseDynamic"]
+    return dataclasses.replace(base, name=f"DenseDynamicFast{speed_max:g}",
+                               dynamic_speed_range=(base.dynamic_speed_range[0], speed_max))
+
+
+def stress_episode(world, method_name: str, seed: int, policy=None, attacker: str | None = None,
+                   fault: str | None = None, duration: float | None = None) -> dict[str, Any]:
+    """One seeded episode of ``method_name`` (one of ours) in ``world`` under an attacker or a fault.
+    ``duration`` caps the episode (s; attacks run 60 s). Returns ``run_episode``'s row plus the stress."""
+    from uavnav_mj.env import UavNavEnv
+    from uavnav_mj.methods import method, run_episode
+
+    m = method(method_name)
+    filt = m.make_filter()
+    if attacker is not None and hasattr(filt, "inner"):
+        filt = filt.inner  # goal-cbf's filter is lidar-cbf's: the attacker replaces the goal seeker
+    if fault is not None:
+        filt = SensorFault(filt, fault, seed=seed)
+    if attacker is not None:
+        filt = Attacker(filt, attacker, seed=seed)
+    if duration is not None:
+        cfg = world if not isinstance(world, str) else None
+        if cfg is None:
+            from uavnav_mj.config import WORLDS
+
+            cfg = WORLDS[world]
+        world = dataclasses.replace(cfg, mission_time=float(duration))
+    env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=filt, track_clearance=True)
+    use_policy = policy if (attacker is None and m.uses_policy) else None
+    row = run_episode(env, use_policy, seed)
+    env.close()
+    row.update({"method": method_name, "attacker": attacker, "fault": fault,
+                "world": world if isinstance(world, str) else world.name})
+    row.pop("qp_times_us", None)
+    row.pop("filter_times_us", None)
+    return row
