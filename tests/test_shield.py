@@ -13,18 +13,20 @@ from uavnav_mj.vehicle import IDENTIFIED
 ARENA = (100.0, 100.0)
 
 
-def _brute_margin(shield: Shield, p, v, u, obs: Obstacles) -> float:
-    """The margin of command u from a fine rollout and explicit loops (no vectorisation)."""
+def _brute_margin(shield: Shield, p, v, u, obs: Obstacles, backup) -> float:
+    """The margin of command u then ``backup`` from the model and explicit loops (no vectorisation)."""
     m, prm = shield.model, shield.params
     t = shield.times
-    pos = m.rollout(p, v, shield.command, np.asarray(u, float)[None], t)[0]
-    err = m.error_bound(v, np.asarray(u, float)[None], t)[0]
+    u, backup = np.asarray(u, float), np.asarray(backup, float)
+    pos = m.rollout_switch(p, v, shield.command, u[None], backup[None, None], 0.1, t)[0, 0]
+    change = max(np.hypot(*(u - v)), np.hypot(*(backup - v)))
     worst = np.inf
     for k in range(len(t)):
+        err = (m.error_rate + m.error_per_change * change) * t[k]
         x, y = pos[k]
-        worst = min(worst, min(x, ARENA[0] - x, y, ARENA[1] - y) - prm.wall_clearance - err[k])
+        worst = min(worst, min(x, ARENA[0] - x, y, ARENA[1] - y) - prm.wall_clearance - err)
         for c, r, s in zip(obs.centres, obs.radii, obs.speeds):
-            d = np.hypot(x - c[0], y - c[1]) - (r + 0.35 + prm.clearance + s * t[k]) - err[k]
+            d = np.hypot(x - c[0], y - c[1]) - (r + 0.35 + prm.clearance + s * t[k]) - err
             worst = min(worst, d)
     return worst
 
@@ -35,21 +37,22 @@ def test_safe_nominal_is_kept_and_margin_matches_brute_force():
     d = sh(np.array([0.0, 3.0]), np.array([50.0, 50.0]), np.zeros(2), obs, ARENA, 0.35, 5.0)
     assert not d.overridden and d.safe
     sh.reset()
-    assert d.margin == pytest.approx(_brute_margin(sh, [50.0, 50.0], [0.0, 0.0], [0.0, 3.0], obs), abs=1e-9)
+    assert d.margin == pytest.approx(_brute_margin(sh, [50.0, 50.0], [0.0, 0.0], [0.0, 3.0], obs, d.backup), abs=1e-9)
 
 
 def test_command_into_an_obstacle_is_replaced_by_an_admissible_one():
     sh = Shield()
     p, v = np.array([50.0, 50.0]), np.array([4.0, 0.0])
     sh.reset(velocity=v)
-    obs = Obstacles(np.array([[56.5, 50.0]]), np.array([1.5]), np.array([0.0]))
+    obs = Obstacles(np.array([[55.0, 50.0]]), np.array([1.5]), np.array([0.0]))
     d = sh(np.array([5.0, 0.0]), p, v, obs, ARENA, 0.35, 5.0)
     assert d.overridden and d.safe and d.nominal_margin < 0 <= d.margin
     sh2 = Shield()
     sh2.reset(velocity=v)
-    assert _brute_margin(sh2, p, v, d.command, obs) >= -1e-9
+    assert _brute_margin(sh2, p, v, d.command, obs, d.backup) >= -1e-9
     # and it really misses the cylinder on the model, over the whole horizon
-    pos = IDENTIFIED.rollout(p, v, v, d.command[None], np.linspace(0.01, 2.0, 400))[0]
+    pos = IDENTIFIED.rollout_switch(p, v, v, d.command[None], d.backup[None, None], 0.1,
+                                    np.linspace(0.01, 2.0, 400))[0, 0]
     assert np.min(np.hypot(*(pos - obs.centres[0]).T)) > 1.5 + 0.35
 
 
@@ -63,7 +66,7 @@ def test_moving_obstacle_is_a_growing_disc():
     m_moving = sh.margins(p, np.zeros(2), hover, moving, ARENA, 0.35)[0]
     assert m_still > 0 > m_moving  # a cylinder moving sideways could still turn toward a hovering UAV
     d = sh(np.zeros(2), p, np.zeros(2), moving, ARENA, 0.35, 5.0)
-    assert d.overridden and d.safe and d.command[1] < 0  # it flees, away from the cylinder
+    assert d.safe and d.backup[1] < 0  # certified only by fleeing, away from the cylinder
 
 
 def test_no_admissible_command_is_counted_and_the_least_unsafe_is_flown():
@@ -74,14 +77,14 @@ def test_no_admissible_command_is_counted_and_the_least_unsafe_is_flown():
     assert not d.safe and sh.stats.unsafe == 1
     sh.reset()
     cands = sh.candidates(np.array([5.0, 0.0]), 5.0)
-    assert len(cands) == 3 + 24 * 4 + 1 + 1
-    prof = sh.margin_profile(np.array([50.0, 50.0]), np.zeros(2), cands, obs, ARENA, 0.35)
-    first = np.where((prof < 0).any(axis=1), (prof < 0).argmax(axis=1), prof.shape[1])
+    assert len(cands) == 3 + 24 * 4 + 1 + 2  # scaled nominals, grid, zero, current command and its backup
+    prof = sh.margin_profile(np.array([50.0, 50.0]), np.zeros(2), cands, obs, ARENA, 0.35)  # (C, B, T)
+    first = np.where((prof < 0).any(axis=2), (prof < 0).argmax(axis=2), prof.shape[2]).max(axis=1)
     j = int(np.argmin(np.hypot(*(cands - d.command).T)))
     assert first[j] == first.max()  # it survives longest
 
 
 def test_walls_are_kept():
     sh = Shield()
-    d = sh(np.array([-5.0, 0.0]), np.array([3.0, 50.0]), np.array([-3.0, 0.0]), Obstacles.empty(), ARENA, 0.35, 5.0)
-    assert d.overridden and d.safe
+    d = sh(np.array([-5.0, 0.0]), np.array([2.0, 50.0]), np.array([-3.0, 0.0]), Obstacles.empty(), ARENA, 0.35, 5.0)
+    assert d.overridden and d.safe and d.command[0] > -5.0

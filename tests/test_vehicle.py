@@ -53,3 +53,21 @@ def test_model_predicts_the_quadrotor_within_its_error_bound(name, schedule):
         err = np.hypot(*(pos - true).T)
         bound = m.error_bound(log["v"][i0], u[None], t)[0]
         assert np.all(err <= bound + 0.02), (name, log["t"][i0], err.max(), bound.max())
+
+
+def test_switched_rollout_is_the_two_holds_in_sequence():
+    m = IDENTIFIED
+    p0, v0, u_now = np.array([1.0, 2.0]), np.array([3.0, -1.0]), np.array([2.0, 0.0])
+    u, b = np.array([[-4.0, 1.0]]), np.array([[[0.0, 3.0]]])
+    t = np.arange(1, 21) * 0.1
+    pos = m.rollout_switch(p0, v0, u_now, u, b, 0.1, t)[0, 0]
+    pd, vd = m.hold(p0, v0, u_now, np.array([m.delay]))
+    p1, v1 = m.hold(pd[0], vd[0], u[0], np.array([0.1]))
+    for k, tk in enumerate(t):
+        if tk <= m.delay:
+            ref = m.hold(p0, v0, u_now, np.array([tk]))[0][0]
+        elif tk <= m.delay + 0.1:
+            ref = m.hold(pd[0], vd[0], u[0], np.array([tk - m.delay]))[0][0]
+        else:
+            ref = m.hold(p1[0], v1[0], b[0, 0], np.array([tk - m.delay - 0.1]))[0][0]
+        assert np.allclose(pos[k], ref, atol=1e-12)

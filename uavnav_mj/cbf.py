@@ -288,7 +288,8 @@ class SafetyFilter:
 
     def __init__(self, params: CBFParams | None = None, *, source: str = "paper", fallback: str = "hover",
                  backend: str = "daqp", escape: bool = False, use_clf: bool = True, shield: Shield | None = None,
-                 lidar_speed_margin: float = 0.5, v_still: float = 0.25, still_decisions: int = 3) -> None:
+                 lidar_speed_margin: float = 0.5, v_still: float = 0.25, still_decisions: int = 3,
+                 widen_partial: bool = True) -> None:
         if source not in SOURCES:
             raise ValueError(f"source={source!r} must be one of {SOURCES}")
         if fallback not in FALLBACKS:
@@ -304,6 +305,7 @@ class SafetyFilter:
         """Optional :class:`uavnav_mj.shield.Shield`: the model-predictive check every command passes."""
         self.lidar_speed_margin = lidar_speed_margin
         self.v_still, self.still_decisions = v_still, still_decisions
+        self.widen_partial = widen_partial
         self._checked: tuple[float, float] | None = None
         self._polygon: dict[tuple[float, int], tuple[np.ndarray, np.ndarray]] = {}
         self.reset()
@@ -484,7 +486,7 @@ class SafetyFilter:
         overridden, safe, margin = False, True, math.nan
         if self.shield is not None:
             decision = self.shield(v, inp.position, inp.velocity, self.shield_obstacles(inp, perceived), inp.arena,
-                                   inp.r_uav, inp.v_max)
+                                   inp.r_uav, inp.v_max, inp.period)
             v, overridden, safe, margin = decision.command, decision.overridden, decision.safe, decision.margin
             st.shield_overrides += int(overridden)
             st.shield_unsafe += int(not safe)
@@ -507,7 +509,7 @@ class SafetyFilter:
             s = float(np.hypot(*c.velocity))
             speeds.append(min(cap, s + self.lidar_speed_margin) if c.age >= 1 and s >= self.v_still else s)
             centre, radius = c.centre, c.radius
-            if c.points <= 2:
+            if self.widen_partial and c.points <= 2:
                 # a point or a chord is a partial view: the cylinder may reach sideways as far as
                 # the next ray, which missed it, but not nearer than the return. So: the circle
                 # of that lateral radius whose near surface is where the return was.

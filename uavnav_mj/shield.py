@@ -97,6 +97,8 @@ class ShieldDecision:
     margin: float
     """worst-case margin of the flown command over the horizon (>= 0: admissible), m"""
     nominal_margin: float
+    backup: np.ndarray | None = None
+    """the command the flown one is certified with for after this decision (held, braking, or evasive)"""
 
 
 @dataclass
@@ -110,6 +112,9 @@ class ShieldStats:
 class Shield:
     """Checks a nominal command against the identified model and bounded-speed obstacle sets."""
 
+    CHUNK = 25
+    """candidates rolled out at once when the nominal is replaced"""
+
     def __init__(self, params: ShieldParams | None = None, model: VehicleModel | None = None) -> None:
         self.params = params or ShieldParams()
         self.model = model or IDENTIFIED
@@ -121,6 +126,8 @@ class Shield:
         self._unit_candidates = np.concatenate([(s * dirs) for s in p.speeds] + [np.zeros((1, 2))])
         self.stats = ShieldStats()
         self._u_now = np.zeros(2)
+        self._backup = np.zeros(2)
+        self._evasive = dirs[:: max(1, p.n_headings // 8)]
 
     @property
     def command(self) -> np.ndarray:
@@ -130,37 +137,55 @@ class Shield:
     def reset(self, velocity: np.ndarray | None = None) -> None:
         self.stats = ShieldStats()
         self._u_now = np.zeros(2) if velocity is None else np.asarray(velocity, float).copy()
+        self._backup = self._u_now.copy()
 
     def margins(self, position: np.ndarray, velocity: np.ndarray, candidates: np.ndarray, obstacles: Obstacles,
-                arena: tuple[float, float], r_uav: float) -> np.ndarray:
-        """Worst-case margin (C,) of each candidate over the horizon, m (>= 0: admissible)."""
-        return self.margin_profile(position, velocity, candidates, obstacles, arena, r_uav).min(axis=1)
+                arena: tuple[float, float], r_uav: float, period: float = 0.1,
+                backups: np.ndarray | None = None) -> np.ndarray:
+        """Worst-case margin (C,) of each candidate over the horizon with its best backup, m
+        (>= 0: admissible)."""
+        prof = self.margin_profile(position, velocity, candidates, obstacles, arena, r_uav, period, backups)
+        return prof.min(axis=2).max(axis=1)
+
+    def backups_for(self, candidates: np.ndarray, extra: np.ndarray | None = None) -> np.ndarray:
+        """(C, B, 2): for each candidate, itself held on, full braking, and ``extra`` (B', 2)."""
+        cands = np.asarray(candidates, float)
+        cols = [cands[:, None], np.zeros((len(cands), 1, 2))]
+        if extra is not None and len(extra):
+            cols.append(np.broadcast_to(np.asarray(extra, float)[None], (len(cands), len(extra), 2)))
+        return np.concatenate(cols, axis=1)
 
     def margin_profile(self, position: np.ndarray, velocity: np.ndarray, candidates: np.ndarray,
-                       obstacles: Obstacles, arena: tuple[float, float], r_uav: float) -> np.ndarray:
-        """Worst-case margin (C, T) of each candidate at each time of the horizon, m."""
+                       obstacles: Obstacles, arena: tuple[float, float], r_uav: float, period: float = 0.1,
+                       backups: np.ndarray | None = None) -> np.ndarray:
+        """Worst-case margin (C, B, T) at each time of the horizon of each candidate flown for one
+        decision ``period`` and then each of its backups (default: ``backups_for(candidates)``), m."""
         p, t = self.params, self.times
-        pos = self.model.rollout(position, velocity, self._u_now, candidates, t)  # (C, T, 2)
-        err = self.model.error_bound(velocity, candidates, t)  # (C, T)
+        cands = np.asarray(candidates, float)
+        bk = self.backups_for(cands) if backups is None else np.asarray(backups, float)
+        pos = self.model.rollout_switch(position, velocity, self._u_now, cands, bk, period, t)  # (C, B, T, 2)
+        v0 = np.asarray(velocity, float)
+        change = np.maximum(np.hypot(*(cands - v0).T)[:, None], np.hypot(bk[..., 0] - v0[0], bk[..., 1] - v0[1]))
+        err = (self.model.error_rate + self.model.error_per_change * change)[..., None] * t  # (C, B, T)
         w, h = arena
         x, y = pos[..., 0], pos[..., 1]
         worst = np.minimum(np.minimum(x, w - x), np.minimum(y, h - y)) - p.wall_clearance - err
         if len(obstacles.radii):
             c, r, s = obstacles.centres, obstacles.radii, obstacles.speeds
-            dx = x[:, :, None] - c[:, 0]
-            dy = y[:, :, None] - c[:, 1]
-            dist = np.sqrt(dx * dx + dy * dy)  # (C, T, N)
+            dx = x[..., None] - c[:, 0]
+            dy = y[..., None] - c[:, 1]
+            dist = np.sqrt(dx * dx + dy * dy)  # (C, B, T, N)
             need = (r + r_uav + p.clearance) + s[None, :] * t[:, None]  # (T, N)
-            worst = np.minimum(worst, (dist - need).min(axis=2) - err)
+            worst = np.minimum(worst, (dist - need).min(axis=-1) - err)
         return worst
 
     def candidates(self, nominal: np.ndarray, v_max: float) -> np.ndarray:
         """The commands tried when ``nominal`` is not admissible (C, 2): the nominal scaled to 3/4,
-        1/2 and 1/4, ``n_headings`` headings at each of ``speeds`` x v_max, zero, and the command
-        being flown."""
+        1/2 and 1/4, ``n_headings`` headings at each of ``speeds`` x v_max, zero, the command being
+        flown and its backup."""
         nominal = np.asarray(nominal, float)
         return np.concatenate([nominal[None] * np.array([[0.75], [0.5], [0.25]]),
-                               self._unit_candidates * v_max, self._u_now[None]])
+                               self._unit_candidates * v_max, self._u_now[None], self._backup[None]])
 
     def relevant(self, position: np.ndarray, obstacles: Obstacles, v_max: float) -> Obstacles:
         """The obstacles the UAV or their sets can reach within the horizon."""
@@ -175,36 +200,70 @@ class Shield:
         return Obstacles(obstacles.centres[keep], obstacles.radii[keep], obstacles.speeds[keep])
 
     def __call__(self, nominal: np.ndarray, position: np.ndarray, velocity: np.ndarray, obstacles: Obstacles,
-                 arena: tuple[float, float], r_uav: float, v_max: float) -> ShieldDecision:
+                 arena: tuple[float, float], r_uav: float, v_max: float, period: float = 0.1) -> ShieldDecision:
         """The command to fly: ``nominal`` if admissible, else the nearest admissible candidate."""
         st = self.stats
         st.checks += 1
         nominal = np.asarray(nominal, float)
         obs = self.relevant(np.asarray(position, float), obstacles, v_max)
-        m_nom = float(self.margins(position, velocity, nominal[None], obs, arena, r_uav)[0])
+        # the nominal may count on evasive backups too (eight headings at full speed; one candidate,
+        # so the wider search costs little), but none that reverses it: alternating between a
+        # command and its reversal flips the yaw setpoint every decision, which the attitude loop
+        # does not follow as the model does (measured: the velocity drifts off both commands)
+        evasive = self._evasive
+        speed = float(np.hypot(*nominal))
+        if speed > 0.5:
+            evasive = evasive[evasive @ (nominal / speed) >= 0.0]
+        nb = self.backups_for(nominal[None], evasive * v_max)
+        # hold and brake first (they nearly always decide it), the evasive backups only if both fail
+        prof = self.margin_profile(position, velocity, nominal[None], obs, arena, r_uav, period, nb[:, :2])[0]
+        per_backup = prof.min(axis=1)
+        if per_backup.max() < 0.0 and nb.shape[1] > 2:
+            prof = self.margin_profile(position, velocity, nominal[None], obs, arena, r_uav, period, nb)[0]
+            per_backup = prof.min(axis=1)
+        k = int(np.argmax(per_backup))
+        m_nom = float(per_backup[k])
         if m_nom >= 0.0:
             decision = ShieldDecision(nominal.copy(), False, True, m_nom, m_nom)
+            backup = nb[0, k]
         else:
             cands = self.candidates(nominal, v_max)
-            prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav)
-            m = prof.min(axis=1)
-            ok = m >= 0.0
-            if ok.any():
-                idx = np.flatnonzero(ok)
-                dist = np.hypot(*(cands[idx] - nominal).T)
-                j = int(idx[np.argmin(dist)])
-                decision = ShieldDecision(cands[j].copy(), True, True, float(m[j]), m_nom)
+            # nearest first, in chunks: the first admissible one in this order is the nearest
+            # admissible, so most overrides never roll out the far candidates
+            cands = cands[np.argsort(np.hypot(*(cands - nominal).T), kind="stable")]
+            bk = self.backups_for(cands)
+            found = None
+            for lo in range(0, len(cands), self.CHUNK):
+                sl = slice(lo, lo + self.CHUNK)
+                pair = self.margin_profile(position, velocity, cands[sl], obs, arena, r_uav, period,
+                                           bk[sl]).min(axis=2)
+                best_b = pair.argmax(axis=1)
+                m = pair[np.arange(len(best_b)), best_b]
+                if (m >= 0.0).any():
+                    i = int(np.flatnonzero(m >= 0.0)[0])
+                    found = (lo + i, float(m[i]), int(best_b[i]))
+                    break
+            if found is not None:
+                j, mj, bj = found
+                decision = ShieldDecision(cands[j].copy(), True, True, mj, m_nom)
+                backup = bk[j, bj]
             else:
-                # no admissible command: the one that stays admissible longest (the backup that
-                # survives longest), the largest margin among those
+                prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)  # (C, B, T)
+                m = prof.min(axis=2).max(axis=1)
+                # no admissible command: the (command, backup) that stays admissible longest,
+                # the largest margin among those
                 bad = prof < 0.0
-                first = np.where(bad.any(axis=1), bad.argmax(axis=1), len(self.times))
-                longest = np.flatnonzero(first == first.max())
+                first = np.where(bad.any(axis=2), bad.argmax(axis=2), len(self.times))  # (C, B)
+                cand_first = first.max(axis=1)
+                longest = np.flatnonzero(cand_first == cand_first.max())
                 j = int(longest[np.argmax(m[longest])])
                 st.unsafe += 1
                 decision = ShieldDecision(cands[j].copy(), True, False, float(m[j]), m_nom)
+                backup = bk[j, int(np.argmax(first[j]))]
             st.overrides += 1
         self._u_now = decision.command.copy()
+        self._backup = np.array(backup, float)
+        decision.backup = self._backup.copy()
         return decision
 
 

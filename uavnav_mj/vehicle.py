@@ -106,6 +106,27 @@ class VehicleModel:
             pos[:, early] = pe
         return pos
 
+    def rollout_switch(self, p0: np.ndarray, v0: np.ndarray, u_now: np.ndarray, candidates: np.ndarray,
+                       backups: np.ndarray, switch: float, t: np.ndarray) -> np.ndarray:
+        """Positions (C, B, T, 2) at times ``t`` (T,) > 0 when ``u_now`` acts for the delay, each of
+        ``candidates`` (C, 2) for the next ``switch`` s, then each of ``backups`` (C, B, 2) or (B, 2)."""
+        t = np.asarray(t, float)
+        d = self.delay
+        cands = np.asarray(candidates, float)
+        backups = np.broadcast_to(np.asarray(backups, float), (len(cands),) + np.shape(backups)[-2:])
+        p0, v0, u_now = (np.asarray(a, float) for a in (p0, v0, u_now))
+        early = t <= d
+        mid = (t > d) & (t <= d + switch)
+        pe, ve = self.hold(p0, v0, u_now, np.concatenate([[d], t[early]]))  # one call: delay end + early times
+        pd, vd = pe[0], ve[0]
+        p1, v1 = self.hold(pd, vd, cands, np.concatenate([[switch], t[mid] - d]))  # (C, 1 + Tm, 2)
+        pos, _ = self.hold(p1[:, None, 0], v1[:, None, 0], backups, np.maximum(t - d - switch, 0.0))  # (C, B, T, 2)
+        if mid.any():
+            pos[:, :, mid] = p1[:, None, 1:]
+        if early.any():
+            pos[:, :, early] = pe[1:]
+        return pos
+
     def error_bound(self, v0: np.ndarray, candidates: np.ndarray, t: np.ndarray) -> np.ndarray:
         """The identified bound on the prediction error (C, T) of each candidate held from ``v0``, m."""
         change = np.hypot(*(np.asarray(candidates, float) - np.asarray(v0, float)).T)
