@@ -79,9 +79,10 @@ def test_no_admissible_command_is_counted_and_the_least_unsafe_is_flown():
     cands = sh.candidates(np.array([5.0, 0.0]), 5.0)
     assert len(cands) == 3 + 24 * 4 + 1 + 2  # scaled nominals, grid, zero, current command and its backup
     prof = sh.margin_profile(np.array([50.0, 50.0]), np.zeros(2), cands, obs, ARENA, 0.35)  # (C, B, T)
-    first = np.where((prof < 0).any(axis=2), (prof < 0).argmax(axis=2), prof.shape[2]).max(axis=1)
+    w = np.exp(-sh.times / sh.params.urgency)
+    score = ((np.minimum(prof, 0) * w).sum(axis=2) + 1e-3 * prof.min(axis=2)).max(axis=1)
     j = int(np.argmin(np.hypot(*(cands - d.command).T)))
-    assert first[j] == first.max()  # it survives longest
+    assert score[j] == pytest.approx(score.max())  # the least and latest violation
 
 
 def test_walls_are_kept():

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from uavnav_mj.filters import FilterInput
+from uavnav_mj.perception import StaticMap
 from uavnav_mj.shield import Obstacles, Shield, oracle_obstacles
 
 BACKENDS = ("daqp", "proxsuite")
@@ -242,8 +243,11 @@ def circles_from_cluster(pts: np.ndarray, position: np.ndarray, params: CBFParam
         return [((pts[0] + pts[1]) / 2, float(np.linalg.norm(pts[1] - pts[0]) / 2))]
     c, r, rms = fit_circle(pts)
     near = float(np.min(np.linalg.norm(pts - position, axis=1)))
+    centre_dist = float(np.linalg.norm(c - position))
     good = (rms <= params.fit_tolerance and r <= params.max_fit_radius
-            and np.linalg.norm(c - position) > near)  # the centre lies behind the surface
+            and centre_dist > near  # the centre lies behind the surface
+            and centre_dist > r)  # and the UAV outside the circle (points of two cylinders can fit one
+    #                               big circle around the UAV)
     if good:
         return [(c, r)]
     gaps = np.linalg.norm(np.diff(pts, axis=0), axis=1)
@@ -289,7 +293,7 @@ class SafetyFilter:
     def __init__(self, params: CBFParams | None = None, *, source: str = "paper", fallback: str = "hover",
                  backend: str = "daqp", escape: bool = False, use_clf: bool = True, shield: Shield | None = None,
                  lidar_speed_margin: float = 0.5, v_still: float = 0.25, still_decisions: int = 3,
-                 widen_partial: bool = True) -> None:
+                 widen_partial: bool = True, snap_speed: float = 0.0, static_map: bool = False) -> None:
         if source not in SOURCES:
             raise ValueError(f"source={source!r} must be one of {SOURCES}")
         if fallback not in FALLBACKS:
@@ -306,6 +310,15 @@ class SafetyFilter:
         self.lidar_speed_margin = lidar_speed_margin
         self.v_still, self.still_decisions = v_still, still_decisions
         self.widen_partial = widen_partial
+        self.static_map = StaticMap() if static_map else None
+        """clusters source: the static circles remembered for the shield (``uavnav_mj.perception``)"""
+        if not (math.isfinite(snap_speed) and snap_speed >= 0):
+            raise ValueError(f"snap_speed must be a finite number >= 0, got {snap_speed!r}")
+        self.snap_speed = snap_speed
+        """Commands slower than this are flown as hover, m/s: the environment turns the yaw setpoint
+        to the heading of v*, and the heading of a near-zero command is noise; a yaw setpoint that
+        jumps with it every decision slows the attitude loop's velocity response far below the
+        vehicle model's (measured)."""
         self._checked: tuple[float, float] | None = None
         self._polygon: dict[tuple[float, int], tuple[np.ndarray, np.ndarray]] = {}
         self.reset()
@@ -314,6 +327,8 @@ class SafetyFilter:
         self.stats = FilterStats()
         if self.shield is not None:
             self.shield.reset()
+        if getattr(self, "static_map", None) is not None:
+            self.static_map.reset()
         self._prev: dict = {}
         self._prev_time: float | None = None
         self._had_obstacles = False
@@ -484,6 +499,8 @@ class SafetyFilter:
             fallback = ("soften" if st.fallback_soften > before[0] else
                         "shield" if st.fallback_shield > before[1] else "hover")
         overridden, safe, margin = False, True, math.nan
+        if self.snap_speed and math.hypot(v[0], v[1]) < self.snap_speed:
+            v = np.zeros(2)
         if self.shield is not None:
             decision = self.shield(v, inp.position, inp.velocity, self.shield_obstacles(inp, perceived), inp.arena,
                                    inp.r_uav, inp.v_max, inp.period)
@@ -500,14 +517,23 @@ class SafetyFilter:
         speed bound (LiDAR: the estimated speed plus ``lidar_speed_margin``)."""
         if self.source == "oracle":
             return oracle_obstacles(inp.oracle_obstacle_xy, inp.oracle_obstacle_r, inp.oracle_obstacle_vel)
-        if not circles:
+        smap = self.static_map
+        if smap is not None:
+            for c in circles:
+                if c.points >= 3 and c.still >= self.still_decisions and c.radius <= self.params.max_fit_radius:
+                    smap.remember(c.centre, c.radius)
+            smap.forget_seen_through(inp.position, inp.ring_ranges, inp.ring_angles, inp.r_cap)
+        if not circles and (smap is None or not len(smap)):
             return Obstacles.empty()
         cap = self.params.c_dot_max
         lateral = math.sin(2.0 * math.pi / len(inp.ring_ranges))  # the ring's angular spacing
         speeds, radii, centres = [], [], []
         for c in circles:
             s = float(np.hypot(*c.velocity))
-            speeds.append(min(cap, s + self.lidar_speed_margin) if c.age >= 1 and s >= self.v_still else s)
+            if c.points >= 3:  # a fit: its centre, and so its velocity, is measured
+                speeds.append(min(cap, s + self.lidar_speed_margin) if c.age >= 1 and s >= self.v_still else s)
+            else:  # a point or chord slides over the surface as the UAV moves: trust a steady estimate only
+                speeds.append(s if c.age >= 2 else 0.0)
             centre, radius = c.centre, c.radius
             if self.widen_partial and c.points <= 2:
                 # a point or a chord is a partial view: the cylinder may reach sideways as far as
@@ -520,7 +546,11 @@ class SafetyFilter:
                     centre, radius = c.centre + (wide - c.radius) * rel / dist, wide
             centres.append(centre)
             radii.append(radius)
-        return Obstacles(np.array(centres), np.array(radii), np.array(speeds))
+        if smap is not None and len(smap):
+            centres += list(smap.centres)
+            radii += list(smap.radii)
+            speeds += [0.0] * len(smap)
+        return Obstacles(np.array(centres).reshape(-1, 2), np.array(radii), np.array(speeds))
 
     def _fallback(self, inp: FilterInput, v_des: np.ndarray, circles: list[Circle]) -> np.ndarray:
         st = self.stats

@@ -63,6 +63,9 @@ LIDAR_SPEED_MARGIN = 0.3
 obstacle sets, m/s. Tuned on seeds 5100-5159 of both dense worlds: 0.5 left 15 and 2 of 60
 deadlock time-outs, 0.3 none."""
 
+SNAP_SPEED = 0.3
+"""Our filters fly commands slower than this as hover (``SafetyFilter.snap_speed``), m/s."""
+
 METHODS = ("rl-1hz", "rl-10hz", "clf-qp", "clf-cbf-qp", "clf-cbf-qp-novmax", "lidar-cbf", "goal-cbf", "oracle-cbf",
            "lidar-cbf-v1")
 PAPER_METHODS = METHODS[:5]
@@ -107,7 +110,8 @@ class Method:
             return SafetyFilter(dataclasses.replace(PAPER_PARAMS, speed_polygon=False), source="paper",
                                 fallback="hover", backend=backend)
         ours = {"source": "clusters", "fallback": "shield", "escape": True, "backend": backend,
-                "shield": Shield(SHIELD_PARAMS), "lidar_speed_margin": LIDAR_SPEED_MARGIN}
+                "shield": Shield(SHIELD_PARAMS), "lidar_speed_margin": LIDAR_SPEED_MARGIN,
+                "snap_speed": SNAP_SPEED}
         if n == "lidar-cbf":
             return SafetyFilter(LIDAR_PARAMS, **ours)
         if n == "goal-cbf":

@@ -19,8 +19,8 @@ infeasible QP has no safe answer at all. The shield closes both gaps with a back
   at four speeds, zero, and the previous command. Because every candidate includes evasive ones
   at full speed in all directions (a stopped UAV is still hit by a 2 m/s cylinder; the UAV flies
   5 m/s), there is almost always one. When none is admissible, the one with the largest
-  time to its first violation is flown (the largest margin among ties) and the decision is counted
-  (``unsafe``): a safety loss is never silent.
+  least violation (summed over the horizon, discounted by ``urgency``) is flown and the decision is
+  counted (``unsafe``): a safety loss is never silent.
 
 Why it is invariant (up to the model's error bound): a command admissible now is, one decision
 later, still admissible along the rest of its horizon (the obstacle sets only shrink when seen
@@ -54,6 +54,13 @@ class ShieldParams:
     speeds: tuple[float, ...] = (0.25, 0.5, 0.75, 1.0)
     """candidate speeds as fractions of v_max"""
     n_headings: int = 24
+    reversal_speed: float = 0.3
+    """a nominal that reverses the command being flown (both at least this fast, m/s, and more
+    than 90 degrees apart) is flown as braking first: a yaw setpoint flipped back and forth every
+    decision makes the attitude loop drift off both commands (measured), which no vehicle model
+    of this kind predicts; 0 disables"""
+    urgency: float = 1.0
+    """when no command is admissible, violations at time t weigh exp(-t / urgency) (s)"""
     reach_margin: float = 1.0
     """obstacles farther than the UAV can get in the horizon (plus this) are not checked, m"""
 
@@ -107,6 +114,8 @@ class ShieldStats:
     overrides: int = 0
     unsafe: int = 0
     """decisions with no admissible candidate (the best one was flown)"""
+    reversals: int = 0
+    """nominals that reversed the command being flown, braked first"""
 
 
 class Shield:
@@ -205,6 +214,11 @@ class Shield:
         st = self.stats
         st.checks += 1
         nominal = np.asarray(nominal, float)
+        rs = self.params.reversal_speed
+        if rs and float(nominal @ self._u_now) < 0.0 and min(float(np.hypot(*nominal)),
+                                                           float(np.hypot(*self._u_now))) >= rs:
+            nominal = np.zeros(2)
+            st.reversals += 1
         obs = self.relevant(np.asarray(position, float), obstacles, v_max)
         # the nominal may count on evasive backups too (eight headings at full speed; one candidate,
         # so the wider search costs little), but none that reverses it: alternating between a
@@ -250,16 +264,17 @@ class Shield:
             else:
                 prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)  # (C, B, T)
                 m = prof.min(axis=2).max(axis=1)
-                # no admissible command: the (command, backup) that stays admissible longest,
-                # the largest margin among those
-                bad = prof < 0.0
-                first = np.where(bad.any(axis=2), bad.argmax(axis=2), len(self.times))  # (C, B)
-                cand_first = first.max(axis=1)
-                longest = np.flatnonzero(cand_first == cand_first.max())
-                j = int(longest[np.argmax(m[longest])])
+                # no admissible command: the (command, backup) with the least violation, summed over
+                # the horizon and discounted (a violation 1 s away can still be undone by a later
+                # decision, one now cannot), the largest worst-case margin breaking ties
+                weight = np.exp(-self.times / self.params.urgency)
+                score = (np.minimum(prof, 0.0) * weight).sum(axis=2) + 1e-3 * prof.min(axis=2)  # (C, B)
+                best_b = score.argmax(axis=1)
+                j = int(np.argmax(score[np.arange(len(cands)), best_b]))
+                m = prof.min(axis=2).max(axis=1)
                 st.unsafe += 1
                 decision = ShieldDecision(cands[j].copy(), True, False, float(m[j]), m_nom)
-                backup = bk[j, int(np.argmax(first[j]))]
+                backup = bk[j, int(best_b[j])]
             st.overrides += 1
         self._u_now = decision.command.copy()
         self._backup = np.array(backup, float)
