@@ -37,23 +37,30 @@ def tables(doc: dict) -> str:
         by_world.setdefault(g["world"], []).append(g)
     out = [f"Policy `{meta['policy']}`, {meta['episodes']} episodes per row, seeds {meta['seed']}.., "
            f"{meta['workers']} workers, {meta['wall_time_s']} s wall (`{meta['command']}`)"
-           + (" **(interrupted: partial)**" if meta.get("interrupted") else ""), ""]
+           + (" **(interrupted: partial)**" if meta.get("interrupted") else ""), "",
+           "CI: 95 % Wilson interval of the rate, in %. With 100 episodes a row, 100/100 (96.3-100) and 98/100 "
+           "(93.0-99.4) overlap: such rows cannot be told apart; the acceptance runs below have 2,500-5,000 "
+           "episodes a row for that reason.", ""]
     for world, groups in by_world.items():
         paper = PAPER.get(world, {})
         out += [f"**{TITLES.get(world, world)}**", "",
-                "| method | succ. | coll. | o.o.b. | t.o. | mission time s (= 1 Hz steps) | time, successes s "
-                "| min clearance m | QP infeasible | QP p50 / p99 us | mean intervention m/s "
-                "| paper succ./coll./o.o.b./t.o. | paper steps |",
-                "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                "| method | succ. | coll. | o.o.b. | t.o. | succ. 95 % CI | coll. 95 % CI | mission time s (= 1 Hz steps) "
+                "| time, successes s | min clearance m | QP infeasible | QP p50 / p99 us | filter p50 / p99 us "
+                "| mean intervention m/s | paper succ./coll./o.o.b./t.o. | paper steps |",
+                "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for g in groups:
             p = paper.get(g["method"])
             ps = "-" if p is None else "/".join("-" if v is None else str(v) for v in p[:4])
             qp = "-" if g["qp_solve_us_p50"] is None else f"{g['qp_solve_us_p50']:.0f} / {g['qp_solve_us_p99']:.0f}"
             err = f" (+{g['errors']} errors)" if g["errors"] else ""
+            filt = ("-" if g.get("filter_us_p50") is None else
+                    f"{g['filter_us_p50']:.0f} / {g['filter_us_p99']:.0f}")
+            ci = [("-" if g.get(k) is None else f"{100 * g[k][0]:.1f}-{100 * g[k][1]:.1f}")
+                  for k in ("success_rate_ci95", "collision_rate_ci95")]
             out.append(
                 f"| `{g['method']}` | {g['success']}{err} | {g['collision']} | {g['out_of_bounds']} | {g['timeout']} | "
-                f"{_f(g['mean_mission_time_s'])} | {_f(g['mean_mission_time_success_s'])} | "
-                f"{_f(g['min_clearance_m'], '.2f')} | {g['qp_infeasible']} | {qp} | "
+                f"{ci[0]} | {ci[1]} | {_f(g['mean_mission_time_s'])} | {_f(g['mean_mission_time_success_s'])} | "
+                f"{_f(g['min_clearance_m'], '.2f')} | {g['qp_infeasible']} | {qp} | {filt} | "
                 f"{_f(g['intervention_mean'], '.2f')} | "
                 f"{ps} | {_f(None if p is None else p[4], '.2f')} |")
         out.append("")

@@ -141,7 +141,7 @@ def main(argv: list[str] | None = None) -> int:
                   "accel_max": model.accel_max, "position_error_2s_m": model.position_error},
         "velocity_rms_m_s": round(rms, 4),
         "position_error_2s_m_by_manoeuvre": errors,
-        "position_error_by_horizon_m": {f"{t:.1f}": round(float(profile[round(t / DT)]), 3)
+        "position_error_by_horizon_m": {f"{t:g}": round(float(profile[round(t / DT)]), 3)
                                         for t in (0.1, 0.2, 0.3, 0.5, 0.75, 1.0, 1.5, 2.0)},
         "position_error_rate_m_per_s": round(error_rate, 3),
         "error_bound": {"form": "|p - p_model|(t) <= (error_rate + error_per_change |u - v0|) t",
