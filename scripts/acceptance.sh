@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
-OUT=docs/results/acceptance
+OUT=${OUT:-docs/results/acceptance}
 mkdir -p "$OUT"
 run() {  # method episodes-per-world
   local m=$1 n=$2
