@@ -96,8 +96,10 @@ def main(argv: list[str] | None = None) -> int:
     for r in rows:
         lines.append(
             f"| {r['world']} | `{r['method']}` | {r['episodes']} ({r['seeds'][0]}-{r['seeds'][1]}) | {r['success']} | "
-            f"{r['collision']} | {r['timeout']} | {100 * r['success_ci95'][0]:.2f}-{100 * r['success_ci95'][1]:.2f} % | "
-            f"{100 * r['collision_ci95'][0]:.3f}-{100 * r['collision_ci95'][1]:.3f} % | {r['mean_mission_time_s']:.1f} | "
+            f"{r['collision']} | {r['timeout']} | "
+            f"{100 * r['success_ci95'][0]:.2f}-{100 * r['success_ci95'][1]:.2f} % | "
+            f"{100 * r['collision_ci95'][0]:.3f}-{100 * r['collision_ci95'][1]:.3f} % | "
+            f"{r['mean_mission_time_s']:.1f} | "
             f"{r['filter_us_p99_max_chunk']:.0f} | {r['min_clearance_m']:.2f} | {r['shield_unsafe']} "
             f"({r['episodes_with_unsafe_decisions']}) |")
     if paired:

@@ -44,7 +44,8 @@ def tables(doc: dict) -> str:
     for world, groups in by_world.items():
         paper = PAPER.get(world, {})
         out += [f"**{TITLES.get(world, world)}**", "",
-                "| method | succ. | coll. | o.o.b. | t.o. | succ. 95 % CI | coll. 95 % CI | mission time s (= 1 Hz steps) "
+                "| method | succ. | coll. | o.o.b. | t.o. | succ. 95 % CI | coll. 95 % CI "
+                "| mission time s (= 1 Hz steps) "
                 "| time, successes s | min clearance m | QP infeasible | QP p50 / p99 us | filter p50 / p99 us "
                 "| mean intervention m/s | paper succ./coll./o.o.b./t.o. | paper steps |",
                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]

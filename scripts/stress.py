@@ -35,7 +35,8 @@ def cells(only: str | None) -> list[dict]:
         out += [{"world": w, "method": m, "attacker": a, "duration": 60.0}
                 for w in WORLDS for m in ("lidar-cbf", "oracle-cbf") for a in ATTACKERS]
     if only in (None, "fault"):
-        out += [{"world": w, "method": m, "fault": f} for w in WORLDS for m in ("lidar-cbf", "goal-cbf") for f in FAULTS]
+        out += [{"world": w, "method": m, "fault": f}
+                for w in WORLDS for m in ("lidar-cbf", "goal-cbf") for f in FAULTS]
     if only in (None, "fast"):
         out += [{"world": "fast", "method": m} for m in ("lidar-cbf", "oracle-cbf", "goal-cbf")]
     return out

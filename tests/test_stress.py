@@ -31,7 +31,8 @@ def _inp(t=0.0, ranges=None):
                        v_des=np.zeros(2), ring_ranges=ranges, ring_angles=np.radians(15.0 * np.arange(24)),
                        r_cap=50.0, v_max=5.0, target=np.array([50.0, 95.0]), target_velocity=np.zeros(2),
                        target_speed_max=0.0, arena=(100.0, 100.0), r_uav=0.35,
-                       oracle_obstacle_xy=np.array([[60.0, 50.0], [50.0, 44.0]]), oracle_obstacle_r=np.array([1.0, 2.0]),
+                       oracle_obstacle_xy=np.array([[60.0, 50.0], [50.0, 44.0]]),
+                       oracle_obstacle_r=np.array([1.0, 2.0]),
                        oracle_obstacle_vel=np.array([[0.0, 0.0], [1.0, 0.0]]))
 
 

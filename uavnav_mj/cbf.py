@@ -26,8 +26,14 @@ Obstacle circles come from one of three sources:
 Solvers: ``daqp`` (default: exact active-set, ~10 us here) and ``proxsuite`` (configured against the
 traps in SPEC section 6: cold start, eps_primal_inf 1e-10, max_iter 200, status always checked);
 ``scripts/bench_qp.py`` measures both. An infeasible QP is counted and handled by the filter's
-``fallback``: ``"hover"`` (v* = 0, the paper's variants) or ``"soften"`` (re-solve with one slack on
-every obstacle constraint at a penalty of 1e6 and without the CLF, i.e. the least violation; ours).
+``fallback``: ``"hover"`` (v* = 0, the paper's variants), ``"soften"`` (re-solve with one slack on
+every obstacle constraint at a penalty of 1e6 and without the CLF, i.e. the least violation;
+``lidar-cbf-v1``) or ``"shield"`` (the model-predictive shield answers from the command being
+flown; ours).
+
+Ours end in a :class:`uavnav_mj.shield.Shield`: every command, the QP's or its fallback's, is
+checked on the identified vehicle model against bounded-speed obstacle sets, and replaced by the
+nearest admissible one when it fails (see ``uavnav_mj.shield``).
 """
 
 from __future__ import annotations
@@ -39,7 +45,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from uavnav_mj.filters import FilterInput
-from uavnav_mj.perception import StaticMap
 from uavnav_mj.shield import Obstacles, Shield, oracle_obstacles
 
 BACKENDS = ("daqp", "proxsuite")
@@ -288,12 +293,27 @@ class FilterStats:
 
 
 class SafetyFilter:
-    """A CLF(-CBF)-QP velocity filter; plugs into ``UavNavEnv(velocity_filter=...)``."""
+    """A CLF(-CBF)-QP velocity filter; plugs into ``UavNavEnv(velocity_filter=...)``.
+
+    Args:
+      params: gains and limits (``CBFParams``).
+      source: where obstacle circles come from (``SOURCES``).
+      fallback: the answer to an infeasible QP (``FALLBACKS``); ``"shield"`` needs ``shield``.
+      backend: the QP solver (``BACKENDS``).
+      escape: the deadlock escape (tangential velocity after 2 s stuck in front of an obstacle).
+      use_clf: the tracking CLF row.
+      shield: optional :class:`uavnav_mj.shield.Shield` that checks every command last.
+      lidar_speed_margin: added to a fitted LiDAR circle's speed once it is seen moving, in the
+        shield's obstacle sets, m/s.
+      v_still: a tracked circle slower than this counts as still, m/s.
+      widen_partial: widen a point or chord circle to the next ray for the shield.
+      snap_speed: commands slower than this fly as hover, m/s.
+    """
 
     def __init__(self, params: CBFParams | None = None, *, source: str = "paper", fallback: str = "hover",
                  backend: str = "daqp", escape: bool = False, use_clf: bool = True, shield: Shield | None = None,
-                 lidar_speed_margin: float = 0.5, v_still: float = 0.25, still_decisions: int = 3,
-                 widen_partial: bool = True, snap_speed: float = 0.0, static_map: bool = False) -> None:
+                 lidar_speed_margin: float = 0.5, v_still: float = 0.25,
+                 widen_partial: bool = True, snap_speed: float = 0.0) -> None:
         if source not in SOURCES:
             raise ValueError(f"source={source!r} must be one of {SOURCES}")
         if fallback not in FALLBACKS:
@@ -307,13 +327,13 @@ class SafetyFilter:
         self.escape, self.use_clf = escape, use_clf
         self.shield = shield
         """Optional :class:`uavnav_mj.shield.Shield`: the model-predictive check every command passes."""
+        for name, value in (("lidar_speed_margin", lidar_speed_margin), ("v_still", v_still),
+                            ("snap_speed", snap_speed)):
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
         self.lidar_speed_margin = lidar_speed_margin
-        self.v_still, self.still_decisions = v_still, still_decisions
+        self.v_still = v_still
         self.widen_partial = widen_partial
-        self.static_map = StaticMap() if static_map else None
-        """clusters source: the static circles remembered for the shield (``uavnav_mj.perception``)"""
-        if not (math.isfinite(snap_speed) and snap_speed >= 0):
-            raise ValueError(f"snap_speed must be a finite number >= 0, got {snap_speed!r}")
         self.snap_speed = snap_speed
         """Commands slower than this are flown as hover, m/s: the environment turns the yaw setpoint
         to the heading of v*, and the heading of a near-zero command is noise; a yaw setpoint that
@@ -327,8 +347,6 @@ class SafetyFilter:
         self.stats = FilterStats()
         if self.shield is not None:
             self.shield.reset()
-        if getattr(self, "static_map", None) is not None:
-            self.static_map.reset()
         self._prev: dict = {}
         self._prev_time: float | None = None
         self._had_obstacles = False
@@ -379,17 +397,14 @@ class SafetyFilter:
             old = np.array([q.centre for q in prev])
             new = np.array([c.centre for c in circles])
             dist = np.hypot(new[:, None, 0] - old[None, :, 0], new[:, None, 1] - old[None, :, 1])
-            nearest = dist.argmin(axis=1)
-        else:
-            circles_to_match = ()
-            nearest = None
-        for i, circle in enumerate(circles if nearest is not None else circles_to_match):
-            j = int(nearest[i])
-            if dist[i, j] <= p.c_dot_max * dt + 0.05 and abs(prev[j].radius - circle.radius) < 0.05:
-                raw = _clip_norm((circle.centre - prev[j].centre) / dt, p.c_dot_max)
-                circle.velocity = raw if prev[j].age == 0 else 0.5 * (raw + prev[j].velocity)
-                circle.age = prev[j].age + 1
-                circle.still = prev[j].still + 1 if math.hypot(*circle.velocity) < self.v_still else 0
+            for i, j in enumerate(dist.argmin(axis=1)):
+                circle, match = circles[i], prev[j]
+                if dist[i, j] > p.c_dot_max * dt + 0.05 or abs(match.radius - circle.radius) >= 0.05:
+                    continue
+                raw = _clip_norm((circle.centre - match.centre) / dt, p.c_dot_max)
+                circle.velocity = raw if match.age == 0 else 0.5 * (raw + match.velocity)
+                circle.age = match.age + 1
+                circle.still = match.still + 1 if math.hypot(*circle.velocity) < self.v_still else 0
         self._prev = {"clusters": circles}
         return circles
 
@@ -517,13 +532,7 @@ class SafetyFilter:
         speed bound (LiDAR: the estimated speed plus ``lidar_speed_margin``)."""
         if self.source == "oracle":
             return oracle_obstacles(inp.oracle_obstacle_xy, inp.oracle_obstacle_r, inp.oracle_obstacle_vel)
-        smap = self.static_map
-        if smap is not None:
-            for c in circles:
-                if c.points >= 3 and c.still >= self.still_decisions and c.radius <= self.params.max_fit_radius:
-                    smap.remember(c.centre, c.radius)
-            smap.forget_seen_through(inp.position, inp.ring_ranges, inp.ring_angles, inp.r_cap)
-        if not circles and (smap is None or not len(smap)):
+        if not circles:
             return Obstacles.empty()
         cap = self.params.c_dot_max
         lateral = math.sin(2.0 * math.pi / len(inp.ring_ranges))  # the ring's angular spacing
@@ -546,10 +555,6 @@ class SafetyFilter:
                     centre, radius = c.centre + (wide - c.radius) * rel / dist, wide
             centres.append(centre)
             radii.append(radius)
-        if smap is not None and len(smap):
-            centres += list(smap.centres)
-            radii += list(smap.radii)
-            speeds += [0.0] * len(smap)
         return Obstacles(np.array(centres).reshape(-1, 2), np.array(radii), np.array(speeds))
 
     def _fallback(self, inp: FilterInput, v_des: np.ndarray, circles: list[Circle]) -> np.ndarray:

@@ -156,7 +156,8 @@ def _fmt(v, spec: str) -> str:
 def format_table(world: str, groups: list[dict[str, Any]]) -> str:
     paper = PAPER.get(world, {})
     lines = [f"{world}  (ours | paper)",
-             f"{'method':<19}{'succ':>6}{'coll':>6}{'oob':>5}{'t.o.':>6}{'err':>4}{'succ 95% CI':>14}{'coll 95% CI':>14}"
+             f"{'method':<19}{'succ':>6}{'coll':>6}{'oob':>5}{'t.o.':>6}{'err':>4}"
+             f"{'succ 95% CI':>14}{'coll 95% CI':>14}"
              f"{'time s':>8}{'steps':>8}{'clear m':>8}{'infeas':>7} | {'succ':>5}{'coll':>5}{'oob':>5}{'t.o.':>5}"
              f"{'steps':>8}"]
     for g in groups:

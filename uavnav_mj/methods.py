@@ -47,7 +47,8 @@ LIDAR_PARAMS = CBFParams(
     margin=1.5,
     k_cbf=0.4,  # k * tau < 1/4 for the quadrotor's velocity lag tau ~ 0.55 s (no overshoot of h = 0)
     d_act=8.0,
-    d_perceive=12.0,  # the shield looks farther than the QP: braking from 5 m/s takes 3.7 m, a 2 m/s cylinder closes 4 m in 2 s
+    d_perceive=12.0,  # the shield looks farther than the QP: braking from 5 m/s takes 3.7 m, and a
+    #                   2 m/s cylinder closes 4 m in 2 s
     d_safe=0.35 + 0.2 + 0.25,  # r_uav + one 0.1 s period at 2 m/s + tracking margin
     moving_margin=0.6,  # +0.6 m per m/s of a cluster's speed: a cylinder can reverse at once (reflection)
     lag_lookahead=0.5,  # barriers at p + 0.5 s * v: where the lagging quadrotor will be
@@ -173,7 +174,8 @@ def run_episode(env, policy, seed: int, frame_hook=None, explain: bool = False) 
         times = np.asarray(st.solve_times)
         row.update({
             "qp_solves": st.solves, "qp_infeasible": st.infeasible, "fallback_hover": st.fallback_hover,
-            "fallback_soften": st.fallback_soften, "fallback_shield": st.fallback_shield, "constraints_formed": st.constraints_formed,
+            "fallback_soften": st.fallback_soften, "fallback_shield": st.fallback_shield,
+            "constraints_formed": st.constraints_formed,
             "formed_inside": st.formed_inside, "steps_inside": st.steps_inside, "escapes": st.escapes,
             "shield_overrides": st.shield_overrides, "shield_unsafe": st.shield_unsafe,
             "intervention_mean": float(np.mean(st.interventions)) if st.interventions else 0.0,

@@ -83,7 +83,8 @@ class VehicleModel:
         unit = e0 / np.maximum(g0, 1e-12)[..., None]
         g, _, g_int = self._norm_profile(g0[..., None], np.asarray(t, float))
         u_ = np.asarray(u, float)[..., None, :]
-        pos = np.asarray(p0, float)[..., None, :] + u_ * np.asarray(t, float)[:, None] - unit[..., None, :] * g_int[..., None]
+        t_ = np.asarray(t, float)[:, None]
+        pos = np.asarray(p0, float)[..., None, :] + u_ * t_ - unit[..., None, :] * g_int[..., None]
         vel = u_ - unit[..., None, :] * g[..., None]
         return pos, vel
 
