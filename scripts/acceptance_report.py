@@ -70,7 +70,9 @@ def main(argv: list[str] | None = None) -> int:
                "min_clearance_m": round(min(e["min_clearance"] for e in eps), 3),
                "shield_unsafe": sum(e.get("shield_unsafe", 0) for e in eps),
                "episodes_with_unsafe_decisions": sum(e.get("shield_unsafe", 0) > 0 for e in eps),
-               "qp_infeasible": sum(e.get("qp_infeasible", 0) for e in eps)}
+               "qp_infeasible": sum(e.get("qp_infeasible", 0) for e in eps),
+               "collisions_unavoidable": sum(not ((e.get("collision_report") or {}).get("hindsight") or {})
+                                             .get("avoidable", True) for e in eps if e["outcome"] == "collision")}
         rows.append(row)
         for e in eps:
             if e["outcome"] == "collision":

@@ -131,6 +131,11 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "filter_us_p99": float(np.percentile(ftimes, 99)) if len(ftimes) else None,
         "intervention_mean": _mean([r["intervention_mean"] for r in done if "intervention_mean" in r]),
     }
+    hindsight = [r["collision_report"]["hindsight"] for r in done
+                 if r["outcome"] == "collision" and (r.get("collision_report") or {}).get("hindsight")]
+    if hindsight:
+        out["collisions_avoidable"] = sum(h["avoidable"] for h in hindsight)
+        out["collisions_unavoidable"] = sum(not h["avoidable"] for h in hindsight)
     n = len(done)
     if n:
         for key in ("success", "collision"):
