@@ -57,6 +57,28 @@ class FilterInput:
         return self.position + np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
 
 
+class FilterWrapper:
+    """A velocity filter that changes what ``inner`` sees (``transform``) and returns its answer:
+    the goal seeker of ``goal-cbf``, the stress suite's attackers and sensor faults."""
+
+    def __init__(self, inner) -> None:
+        self.inner = inner
+
+    @property
+    def stats(self):
+        """The inner filter's counters (``None`` if it keeps none)."""
+        return getattr(self.inner, "stats", None)
+
+    def reset(self) -> None:
+        self.inner.reset()
+
+    def transform(self, inp: FilterInput) -> FilterInput:
+        return inp
+
+    def __call__(self, inp: FilterInput) -> np.ndarray:
+        return self.inner(self.transform(inp))
+
+
 @runtime_checkable
 class VelocityFilter(Protocol):
     def reset(self) -> None: ...

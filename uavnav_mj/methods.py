@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from uavnav_mj.cbf import CBFParams, FilterStats, GoalSeeker, SafetyFilter
-from uavnav_mj.filters import FilterInput
+from uavnav_mj.filters import FilterInput, FilterWrapper
 from uavnav_mj.shield import Shield, ShieldParams
 
 PAPER_PARAMS = CBFParams()
@@ -74,23 +74,15 @@ DEFAULT_METHODS = METHODS[:8]
 """The benchmark's default rows (``lidar-cbf-v1`` is run on request, for comparisons)."""
 
 
-class GoalFilter:
+class GoalFilter(FilterWrapper):
     """Replaces the policy's v_des by :class:`GoalSeeker`'s before the inner filter sees it."""
 
     def __init__(self, inner: SafetyFilter) -> None:
-        self.inner = inner
+        super().__init__(inner)
         self.seek = GoalSeeker()
 
-    @property
-    def stats(self) -> FilterStats:
-        return self.inner.stats
-
-    def reset(self) -> None:
-        self.inner.reset()
-
-    def __call__(self, inp: FilterInput) -> np.ndarray:
-        v = self.seek(inp.position, inp.target, inp.v_max)
-        return self.inner(dataclasses.replace(inp, v_des=v))
+    def transform(self, inp: FilterInput) -> FilterInput:
+        return dataclasses.replace(inp, v_des=self.seek(inp.position, inp.target, inp.v_max))
 
 
 @dataclass(frozen=True)
@@ -161,16 +153,16 @@ def run_episode(env, policy, seed: int, frame_hook=None, explain: bool = False) 
         "min_clearance": float(info.get("min_clearance", math.nan)),
     }
     filt = env.velocity_filter
+    st = getattr(filt, "stats", None)  # any VelocityFilter may run; ours keep FilterStats
     if info["outcome"] == "collision":
         from uavnav_mj import forensics
 
-        events = getattr(getattr(filt, "stats", None), "events", [])
+        events = getattr(st, "events", [])
         report = forensics.collision_record(env, events, 1.0 / env.config.decision_hz)
         report["hindsight"] = (forensics.hindsight(env.config.world, seed, np.array(v_stars), len(v_stars),
                                                    env.config.decision_hz) if explain else None)
         row["collision_report"] = report
-    if filt is not None:
-        st = filt.stats
+    if isinstance(st, FilterStats):
         times = np.asarray(st.solve_times)
         row.update({
             "qp_solves": st.solves, "qp_infeasible": st.infeasible, "fallback_hover": st.fallback_hover,

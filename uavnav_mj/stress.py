@@ -22,27 +22,24 @@ from typing import Any
 
 import numpy as np
 
-from uavnav_mj.filters import FilterInput
+from uavnav_mj.filters import FilterInput, FilterWrapper
 
 ATTACKERS = ("nearest", "chase", "random")
 FAULTS = ("drop", "noise", "latency")
 
 
-class Attacker:
+class Attacker(FilterWrapper):
     """A velocity filter wrapper that replaces v_des by an attack before ``inner`` filters it."""
 
     def __init__(self, inner, kind: str, seed: int = 0, period: float = 2.0) -> None:
         if kind not in ATTACKERS:
             raise ValueError(f"attacker kind={kind!r} must be one of {ATTACKERS}")
-        self.inner, self.kind, self.seed, self.period = inner, kind, seed, period
+        super().__init__(inner)
+        self.kind, self.seed, self.period = kind, seed, period
         self.reset()
 
-    @property
-    def stats(self):
-        return self.inner.stats
-
     def reset(self) -> None:
-        self.inner.reset()
+        super().reset()
         self._rng = np.random.default_rng(self.seed)
         self._heading, self._until = 0.0, -math.inf
 
@@ -62,11 +59,11 @@ class Attacker:
         k = int(np.argmin(gap))
         return d[k] / max(float(np.hypot(*d[k])), 1e-9) * inp.v_max
 
-    def __call__(self, inp: FilterInput) -> np.ndarray:
-        return self.inner(dataclasses.replace(inp, v_des=self.attack(inp)))
+    def transform(self, inp: FilterInput) -> FilterInput:
+        return dataclasses.replace(inp, v_des=self.attack(inp))
 
 
-class SensorFault:
+class SensorFault(FilterWrapper):
     """A velocity filter wrapper that corrupts the ring scan before ``inner`` sees it."""
 
     def __init__(self, inner, kind: str, seed: int = 0, drop: float = 0.1, sigma: float = 0.05) -> None:
@@ -76,19 +73,16 @@ class SensorFault:
             raise ValueError(f"drop={drop!r} must be a probability in [0, 1]")
         if not (math.isfinite(sigma) and sigma >= 0):
             raise ValueError(f"sigma={sigma!r} must be a finite number >= 0")
-        self.inner, self.kind, self.seed, self.drop, self.sigma = inner, kind, seed, drop, sigma
+        super().__init__(inner)
+        self.kind, self.seed, self.drop, self.sigma = kind, seed, drop, sigma
         self.reset()
 
-    @property
-    def stats(self):
-        return self.inner.stats
-
     def reset(self) -> None:
-        self.inner.reset()
+        super().reset()
         self._rng = np.random.default_rng(self.seed)
         self._previous: tuple[np.ndarray, np.ndarray] | None = None
 
-    def corrupt(self, inp: FilterInput) -> FilterInput:
+    def transform(self, inp: FilterInput) -> FilterInput:
         ranges, angles = inp.ring_ranges.copy(), inp.ring_angles.copy()
         if self.kind == "drop":
             ranges[self._rng.random(len(ranges)) < self.drop] = inp.r_cap
@@ -102,8 +96,6 @@ class SensorFault:
             self._previous = current
         return dataclasses.replace(inp, ring_ranges=ranges, ring_angles=angles)
 
-    def __call__(self, inp: FilterInput) -> np.ndarray:
-        return self.inner(self.corrupt(inp))
 
 
 def fast_cylinders_world(speed_max: float = 3.0):
