@@ -330,3 +330,17 @@ def test_eval_records_errors_and_keeps_episodes_when_interrupted(tmp_path, monke
     assert rows[1]["outcome"] == "error" and "boom in episode 1" in rows[1]["error"]
     doc = ev.write_json(tmp_path / "partial.json", rows, {"policy": "toy", "versions": {}})
     assert doc["results"][0]["errors"] == 1 and doc["results"][0]["episodes"] == 3
+
+
+def test_eval_cli_takes_gymnasium_ids_and_names_bad_input(tmp_path, capsys):
+    from uavnav_mj.eval import main
+
+    out = tmp_path / "one.json"
+    assert main(["--world", "uavnav_mj/DenseStatic-v0", "--method", "clf-qp", "--episodes", "1", "--workers", "1",
+                 "--json", str(out), "--no-progress"]) == 0
+    assert json.loads(out.read_text())["results"][0]["world"] == "DenseStatic"
+    for argv, needle in ((["--world", "Dense"], "world 'Dense' is not one of"),
+                         (["--policy", str(tmp_path / "missing")], "--policy: policy")):
+        with pytest.raises(SystemExit) as exc:
+            main(argv)
+        assert exc.value.code == 2 and needle in capsys.readouterr().err

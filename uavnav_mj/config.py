@@ -318,3 +318,13 @@ DENSE_DYNAMIC = WorldConfig(
 )
 
 WORLDS: dict[str, WorldConfig] = {w.name: w for w in (TRAIN, TRAIN_FIXED, DENSE_STATIC, DENSE_DYNAMIC)}
+
+
+def world_name(text: str) -> str:
+    """The world a name or a Gymnasium id means: ``DenseStatic``, ``DenseStatic-v0`` and
+    ``uavnav_mj/DenseStatic-v0`` are one world. Raises ``ValueError`` naming the accepted ones."""
+    name = str(text).removeprefix("uavnav_mj/").removesuffix("-v0")
+    if name not in WORLDS:
+        accepted = ", ".join(f"{w} (or uavnav_mj/{w}-v0)" for w in WORLDS)
+        raise ValueError(f"world {text!r} is not one of: {accepted}")
+    return name

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from uavnav_mj import provenance
-from uavnav_mj.config import WORLDS
+from uavnav_mj.config import WORLDS, world_name
 from uavnav_mj.methods import DEFAULT_METHODS, METHODS, SAFETY_METHODS, method, run_episode
 from uavnav_mj.policy import DEFAULT_POLICY, Policy
 from uavnav_mj.stats import wilson
@@ -284,6 +284,13 @@ def _json_default(o):
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
+def _world_arg(text: str) -> str:
+    try:
+        return world_name(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def _parse_size(p: argparse.ArgumentParser, text: str) -> tuple[int, int]:
     try:
         w, h = (int(v) for v in text.lower().split("x"))
@@ -296,8 +303,9 @@ def _parse_size(p: argparse.ArgumentParser, text: str) -> tuple[int, int]:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m uavnav_mj.eval", description=__doc__.split("\n\n")[0])
-    p.add_argument("--world", action="append", choices=sorted(WORLDS), help="repeatable (default: Train and both "
-                   "dense worlds)")
+    p.add_argument("--world", action="append", type=_world_arg, metavar="WORLD",
+                   help=f"repeatable; a name ({', '.join(WORLDS)}) or its Gymnasium id, e.g. "
+                   "uavnav_mj/DenseStatic-v0 (default: Train and both dense worlds)")
     p.add_argument("--method", action="append", choices=METHODS, help="repeatable (default: all; rl-1hz in Train)")
     p.add_argument("--episodes", type=int, default=100, help="episodes per world and method (default 100)")
     p.add_argument("--train-episodes", type=int, default=None, help="episodes of the default Train test "
@@ -329,7 +337,10 @@ def main(argv: list[str] | None = None) -> int:
         if args.video_fps <= 0:
             p.error(f"--video-fps must be > 0, got {args.video_fps}")
     os.environ.setdefault("MUJOCO_GL", "egl")
-    policy = Policy.load(args.policy)  # fail early on a bad policy
+    try:
+        policy = Policy.load(args.policy)  # fail early on a bad policy, in one line
+    except (FileNotFoundError, ValueError) as exc:
+        p.error(f"--policy: {exc}")
     worlds = args.world or ["Train", *DENSE_WORLDS]
     tasks = plan(worlds, args.method, args.episodes, args.train_episodes or args.episodes, args.seed)
     if args.video is not None:

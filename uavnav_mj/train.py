@@ -30,6 +30,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
 from uavnav_mj import provenance
+from uavnav_mj.config import world_name
 
 TRAIN_WORLDS = ("Train", "TrainFixed")
 REWARDS = ("pbrs", "pbrs-exact", "baseline")
@@ -349,9 +350,20 @@ def train(cfg: TrainConfig, out: str | Path, resume: bool = False, progress: boo
     return policy.save(out / "policy")
 
 
+def _train_world(text: str) -> str:
+    try:
+        name = world_name(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    if name not in TRAIN_WORLDS:
+        raise argparse.ArgumentTypeError(f"world {text!r}: training runs in {TRAIN_WORLDS} only")
+    return name
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m uavnav_mj.train", description=__doc__.split("\n\n")[0])
-    p.add_argument("--world", default="Train", choices=TRAIN_WORLDS)
+    p.add_argument("--world", default="Train", type=_train_world, metavar="WORLD",
+                   help=f"one of {TRAIN_WORLDS}, or its Gymnasium id (e.g. uavnav_mj/Train-v0)")
     p.add_argument("--reward", default="pbrs", choices=REWARDS)
     p.add_argument("--buffer", default="mptd3", choices=BUFFERS)
     p.add_argument("--steps", type=int, default=TrainConfig.steps)
