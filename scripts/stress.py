@@ -55,6 +55,17 @@ def _job(args: tuple[dict, int]) -> dict:
     return row
 
 
+def markdown(table: list[dict]) -> str:
+    md = ["| world | method | stress | episodes | collisions | collision 95 % CI | success | time-outs | "
+          "out of bounds | min clearance m | unsafe decisions |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for e in table:
+        lo, hi = e["collision_rate_ci95"]
+        md.append(f"| {e['world']} | `{e['method']}` | {e['stress']} | {e['episodes']} | {e['collisions']} | "
+                  f"{100 * lo:.1f}-{100 * hi:.1f} % | {e['success']} | {e['timeout']} | {e['out_of_bounds']} | "
+                  f"{e['min_clearance_m']:.2f} | {e['shield_unsafe']} |")
+    return "\n".join(md) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--episodes", type=int, default=100, help="seeds per cell (default 100)")
@@ -62,7 +73,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--only", choices=("attack", "fault", "fast"))
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p.add_argument("--json", type=Path, default=Path("docs/results/stress.json"))
+    p.add_argument("--table-from", type=Path, default=None, metavar="JSON",
+                   help="only write the markdown table (next to JSON) of an earlier run's JSON")
     args = p.parse_args(argv)
+    if args.table_from is not None:
+        text = markdown(json.loads(args.table_from.read_text())["table"])
+        args.table_from.with_suffix(".md").write_text(text)
+        print(text)
+        return 0
     if args.episodes < 1:
         p.error(f"--episodes must be >= 1, got {args.episodes}")
     if 20000 <= args.seed + args.episodes or args.seed < 0:
@@ -94,6 +112,7 @@ def main(argv: list[str] | None = None) -> int:
         table.append(entry)
         print(f"{world:<18}{c['method']:<12}{stress:<16}{n:>5}{coll:>6}{100 * lo:>7.1f}-{100 * hi:<7.1f}"
               f"{entry['success']:>6}{entry['timeout']:>6}{entry['min_clearance_m']:>9.2f}{entry['shield_unsafe']:>8}")
+    args.json.with_suffix(".md").write_text(markdown(table))
     doc = {"meta": {"command": "python scripts/stress.py " + " ".join(argv if argv is not None else sys.argv[1:]),
                     "seed": args.seed, "episodes": args.episodes, "wall_time_s": round(time.time() - started, 1),
                     "versions": provenance.software_versions("daqp")},
