@@ -144,3 +144,27 @@ def test_trail_is_thinned_but_follows_the_uav():
     gaps = np.diff([p[0] for p in trail[:-1]])
     # a point is kept when the next one would be 0.5 m or more from the last kept point
     assert len(trail) == 22 and np.all(gaps > 0.48) and np.all(gaps < 0.5)
+
+
+def test_render_wider_than_the_default_framebuffer():
+    from uavnav_mj.env import UavNavEnv
+
+    env = UavNavEnv("DenseStatic", render_mode="rgb_array", render_size=(1440, 816))
+    env.reset(seed=0)
+    frame = env.render()
+    env.close()
+    assert frame.shape == (816, 1440, 3) and frame.std() > 0
+
+
+def test_readme_render_snippet_works_without_mujoco_gl():
+    """MuJoCo reads MUJOCO_GL at import; importing uavnav_mj first picks an offscreen backend."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("import gymnasium as gym, uavnav_mj\n"
+            "env = gym.make('uavnav_mj/DenseDynamic-v0', decision_hz=10, render_mode='rgb_array')\n"
+            "env.reset(seed=0)\nf = env.render()\nassert f.shape == (480, 640, 3) and f.std() > 0, f.shape\n")
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY")}
+    proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]

@@ -10,7 +10,30 @@ Importing the package registers the Gymnasium environments (namespace ``uavnav_m
 
 from __future__ import annotations
 
+import os
+import sys
+
 import gymnasium
+
+
+def _default_gl_backend() -> None:
+    """MuJoCo reads MUJOCO_GL once, when it is first imported, and defaults to GLFW, which needs
+    a display. On a headless machine, pick an offscreen backend before that happens (EGL if its
+    library is there, else OSMesa), unless the user chose one or MuJoCo is already imported."""
+    if os.environ.get("MUJOCO_GL") or "mujoco" in sys.modules or not sys.platform.startswith("linux"):
+        return
+    if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
+        return
+    import ctypes.util
+
+    for name, lib in (("egl", "EGL"), ("osmesa", "OSMesa")):
+        if ctypes.util.find_library(lib):
+            os.environ["MUJOCO_GL"] = name
+            os.environ.setdefault("PYOPENGL_PLATFORM", name)
+            return
+
+
+_default_gl_backend()
 
 __version__ = "0.1.0"
 

@@ -59,6 +59,9 @@ class SceneRenderer:
     """Top-down or chase-camera RGB frames of one compiled scene. Call ``close()`` when done."""
 
     def __init__(self, model: mujoco.MjModel, width: int, height: int) -> None:
+        # the offscreen framebuffer must hold the frame (the scene's default is 1280 x 960)
+        vis = model.vis.global_
+        vis.offwidth, vis.offheight = max(int(vis.offwidth), int(width)), max(int(vis.offheight), int(height))
         try:
             self._renderer = mujoco.Renderer(model, height=height, width=width, max_geom=4000)
         except Exception as exc:  # the GL backend failed to start
@@ -66,7 +69,8 @@ class SceneRenderer:
 
             raise RuntimeError(
                 f"could not start an offscreen renderer with MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}: "
-                f"{exc}. Install libosmesa6 and set MUJOCO_GL=osmesa, or use MUJOCO_GL=egl."
+                f"{exc}. Install libosmesa6 and set MUJOCO_GL=osmesa, or use MUJOCO_GL=egl, before MuJoCo is "
+                "first imported (it reads MUJOCO_GL at import; importing uavnav_mj first picks one for you)."
             ) from exc
         self._model = model
         self._quad_body = model.body(names.QUAD_BODY).id
