@@ -1,0 +1,70 @@
+"""The whole filter's cost per 10 Hz decision (perception, QP, fallback and shield), side by side.
+
+Flies ``--episodes`` seeded episodes of each filtered method in both dense worlds in this one
+process (the main policy where the method uses it) and prints p50 / p99 / max of the filter call,
+as the benchmark measures it (``SafetyFilter`` times every call), and the QP solve alone. Run it
+with nothing else on the machine: p99 is a tail, and a busy core moves it first.
+
+    .venv/bin/python scripts/bench_filter.py [--episodes 20] [--seed 5000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from uavnav_mj import provenance
+from uavnav_mj.env import UavNavEnv
+from uavnav_mj.methods import DEFAULT_METHODS, method, run_episode
+from uavnav_mj.policy import DEFAULT_POLICY, Policy
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--episodes", type=int, default=20)
+    p.add_argument("--seed", type=int, default=5000, help="first seed (default 5000: tuning seeds)")
+    p.add_argument("--method", action="append", default=None)
+    p.add_argument("--json", type=Path, default=None)
+    args = p.parse_args(argv)
+    if args.episodes < 1:
+        p.error(f"--episodes must be >= 1, got {args.episodes}")
+    names = args.method or [m for m in (*DEFAULT_METHODS, "lidar-cbf-v1") if method(m).decision_hz == 10.0
+                            and method(m).make_filter() is not None]
+    policy = Policy.load(DEFAULT_POLICY)
+    rows = []
+    print(f"{'method':<20}{'world':<14}{'decisions':>10}{'filter p50 us':>15}{'p99 us':>9}{'max us':>9}"
+          f"{'QP p50 us':>11}{'QP p99 us':>11}")
+    for name in names:
+        m = method(name)
+        for world in ("DenseStatic", "DenseDynamic"):
+            env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=m.make_filter(), track_clearance=True)
+            calls, qp = [], []
+            started = time.perf_counter()
+            for i in range(args.episodes):
+                row = run_episode(env, policy if m.uses_policy else None, args.seed + i)
+                calls += row["filter_times_us"]
+                qp += row["qp_times_us"]
+            wall = time.perf_counter() - started
+            c, q = np.asarray(calls), np.asarray(qp)
+            r = {"method": name, "world": world, "decisions": len(c), "wall_s": round(wall, 1),
+                 "filter_us_p50": round(float(np.percentile(c, 50)), 1),
+                 "filter_us_p99": round(float(np.percentile(c, 99)), 1), "filter_us_max": round(float(c.max()), 1),
+                 "qp_us_p50": round(float(np.percentile(q, 50)), 1), "qp_us_p99": round(float(np.percentile(q, 99)), 1)}
+            rows.append(r)
+            print(f"{name:<20}{world:<14}{r['decisions']:>10}{r['filter_us_p50']:>15.0f}{r['filter_us_p99']:>9.0f}"
+                  f"{r['filter_us_max']:>9.0f}{r['qp_us_p50']:>11.0f}{r['qp_us_p99']:>11.0f}")
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps({"rows": rows, "seed": args.seed, "episodes": args.episodes,
+                                         "command": "python scripts/bench_filter.py " + " ".join(argv or sys.argv[1:]),
+                                         "versions": provenance.software_versions("daqp")}, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
