@@ -108,9 +108,10 @@ def fast_cylinders_world(speed_max: float = 3.0):
 
 
 def stress_episode(world, method_name: str, seed: int, policy=None, attacker: str | None = None,
-                   fault: str | None = None, duration: float | None = None) -> dict[str, Any]:
+                   fault: str | None = None, duration: float | None = None, explain: bool = False) -> dict[str, Any]:
     """One seeded episode of ``method_name`` (one of ours) in ``world`` under an attacker or a fault.
-    ``duration`` caps the episode (s; attacks run 60 s). Returns ``run_episode``'s row plus the stress."""
+    ``duration`` caps the episode (s; attacks run 60 s); ``explain`` runs the hindsight search on a
+    collision. Returns ``run_episode``'s row plus the stress."""
     from uavnav_mj.env import UavNavEnv
     from uavnav_mj.methods import method, run_episode
 
@@ -131,7 +132,7 @@ def stress_episode(world, method_name: str, seed: int, policy=None, attacker: st
         world = dataclasses.replace(cfg, mission_time=float(duration))
     env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=filt, track_clearance=True)
     use_policy = policy if (attacker is None and m.uses_policy) else None
-    row = run_episode(env, use_policy, seed)
+    row = run_episode(env, use_policy, seed, explain=explain)
     env.close()
     row.update({"method": method_name, "attacker": attacker, "fault": fault,
                 "world": world if isinstance(world, str) else world.name})
