@@ -16,27 +16,26 @@ def fly(env, vx, vy, yaw, seconds):
     """Hold a setpoint for ``seconds``; returns per-physics-step (velocity, z, yaw) traces."""
     vel, z, yaws = [], [], []
     for _ in range(round(seconds / env.config.dt)):
-        env._simulate(vx, vy, yaw)
-        vel.append(np.array(env._qvel_uav[:2]))
-        z.append(float(env._qpos_uav[2]))
-        q = env._qpos_uav
-        yaws.append(yaw_from_quat(*q[3:7].tolist()))
+        env.fly_setpoint(vx, vy, yaw)
+        vel.append(env.velocity)
+        z.append(float(env.position[2]))
+        yaws.append(yaw_from_quat(*env.quaternion.tolist()))
     return np.array(vel), np.array(z), np.array(yaws)
 
 
 @pytest.fixture
 def env(empty_world):
-    e = UavNavEnv(empty_world, decision_hz=100.0)  # one physics step per _simulate call
+    e = UavNavEnv(empty_world, decision_hz=100.0)  # one physics step per fly_setpoint call
     e.reset(seed=0)
     return e
 
 
 def test_hover_thrust_equals_weight(env):
-    fly(env, 0.0, 0.0, env._theta_cmd, 3.0)
-    total = float(np.sum(env._ctrl_rotors))
+    fly(env, 0.0, 0.0, env.heading_command, 3.0)
+    total = float(np.sum(env.rotor_thrusts))
     mg = env.controller.params.mass * 9.81
     assert total == pytest.approx(mg, rel=0.01)
-    assert abs(env._qpos_uav[2] - env.config.altitude) < 0.01
+    assert abs(env.position[2] - env.config.altitude) < 0.01
 
 
 def test_velocity_step_response(env):

@@ -187,7 +187,7 @@ def test_success_terminates():
                                 target_region=(530.0, 499.99, 530.001, 500.0), min_start_target_distance=0.0)
     env = UavNavEnv(world)
     obs, _ = env.reset(seed=0)
-    env._theta_cmd = 0.0  # face the target, 30 m east
+    env.heading_command = 0.0  # face the target, 30 m east
     for _ in range(30):
         obs, r, term, trunc, info = env.step(np.array([1.0, 0.0]))
         if term:

@@ -27,26 +27,26 @@ def test_filter_replaces_v_des_and_resyncs_commands():
     env = UavNavEnv("DenseStatic", decision_hz=10.0, velocity_filter=rot)
     env.reset(seed=0)
     assert rot.resets == 1
-    theta0 = env._theta_cmd
+    theta0 = env.heading_command
     _, _, _, _, info = env.step(np.array([1.0, 0.0]))
     inp = rot.inputs[-1]
     assert inp.ring_ranges.shape == (24,) and inp.ring_angles.shape == (24,)
     np.testing.assert_allclose(info["v_des"], inp.v_des)
     np.testing.assert_allclose(info["v_star"], 0.5 * np.array([-inp.v_des[1], inp.v_des[0]]))
-    assert env._v_cmd == pytest.approx(0.5 * 0.2)  # |v*|: a_max * 0.1 s, halved
-    assert math.isclose((env._theta_cmd - theta0) % (2 * math.pi), math.pi / 2, abs_tol=1e-9)
+    assert env.speed_command == pytest.approx(0.5 * 0.2)  # |v*|: a_max * 0.1 s, halved
+    assert math.isclose((env.heading_command - theta0) % (2 * math.pi), math.pi / 2, abs_tol=1e-9)
 
 
 def test_zero_velocity_filter_keeps_heading_and_holds_position():
     stop = Recorder(lambda inp: np.zeros(2))
     env = UavNavEnv("DenseStatic", decision_hz=10.0, velocity_filter=stop)
     obs, _ = env.reset(seed=1)
-    theta0, p0 = env._theta_cmd, obs[:2].copy()
+    theta0, p0 = env.heading_command, obs[:2].copy()
     for _ in range(30):
         obs, *_ = env.step(np.array([1.0, 1.0]))
     # v* = 0 every time: the commanded speed stays 0; the heading integrates the turn action only
-    assert env._v_cmd == 0.0
-    assert env._theta_cmd != theta0
+    assert env.speed_command == 0.0
+    assert env.heading_command != theta0
     assert np.allclose(obs[:2], p0, atol=0.01)
 
 

@@ -28,14 +28,12 @@ def ray_circle(p, angle, centres, radii, r_cap):
 
 
 def place_uav(env, xy, yaw, roll=0.0, pitch=0.0):
-    q = env._qpos_uav
-    q[:3] = (xy[0], xy[1], env.config.altitude)
     cr, sr = math.cos(roll / 2), math.sin(roll / 2)
     cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
     cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
-    q[3:] = (cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
-             cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy)
-    env._sense()
+    env.set_pose((xy[0], xy[1], env.config.altitude),
+                 (cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+                  cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy))
 
 
 @pytest.mark.parametrize("world", [DENSE_STATIC, TRAIN])

@@ -51,12 +51,11 @@ def test_dynamic_obstacles_never_overlap_and_keep_speed():
         min_static = min(min_static, sg.min())
         min_wall = min(min_wall, (xy[:, 0] - r - x0).min(), (x1 - xy[:, 0] - r).min(),
                        (xy[:, 1] - r - y0).min(), (y1 - xy[:, 1] - r).min())
-        speeds = np.hypot(*env._obstacle_motion.vel.T)
+        speeds = np.hypot(*env.obstacle_motion.vel.T)
         np.testing.assert_allclose(speeds, speeds0, rtol=1e-12)
-        qv = env.data.qvel
-        np.testing.assert_allclose(np.hypot(qv[env._dyn_vx], qv[env._dyn_vy]), speeds0, rtol=1e-9)
+        np.testing.assert_allclose(np.hypot(*env.dynamic_joint_velocities().T), speeds0, rtol=1e-9)
     assert min_pair >= 0.0 and min_static >= 0.0 and min_wall >= 0.0
-    assert env._obstacle_motion.reflections > 50
+    assert env.obstacle_motion.reflections > 50
 
 
 def test_moving_target_stays_in_region_clear_and_turns_at_the_hazard_rate():
@@ -76,6 +75,6 @@ def test_moving_target_stays_in_region_clear_and_turns_at_the_hazard_rate():
         gaps = np.hypot(*(xy - info["target"]).T) - r
         assert gaps[:ns].min() >= 0.0  # never inside a static cylinder
         covered += bool(gaps[ns:].min() < 0.0)  # a faster moving one may pass over it briefly
-        assert abs(math.hypot(*env._target.vel) - w.target_speed) < 1e-12
+        assert abs(math.hypot(*env.target_motion.vel) - w.target_speed) < 1e-12
     assert covered < 0.02 * 5000
-    assert env._target.turns > 30  # Poisson, rate -ln(0.9)/s over 500 s: ~53 expected
+    assert env.target_motion.turns > 30  # Poisson, rate -ln(0.9)/s over 500 s: ~53 expected

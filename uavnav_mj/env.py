@@ -434,6 +434,80 @@ class UavNavEnv(gym.Env):
             **({"min_clearance": self.min_clearance} if self.track_clearance else {}),
         }
 
+    # ------------------------------------------------------------------ public read-only state
+    @property
+    def step_count(self) -> int:
+        """Physics steps since reset."""
+        return self._step_count
+
+    @property
+    def time(self) -> float:
+        """Mission time, s."""
+        return self._step_count * self.config.dt
+
+    @property
+    def quaternion(self) -> np.ndarray:
+        """The UAV's attitude (w, x, y, z), body to world."""
+        return np.array(self._qpos_uav[3:7])
+
+    @property
+    def rotor_thrusts(self) -> np.ndarray:
+        """The four rotor thrusts applied in the last physics step, N."""
+        return np.array(self._ctrl_rotors)
+
+    @property
+    def ring_azimuths(self) -> np.ndarray:
+        """World-frame azimuth of each ring ray at the latest sensing, rad."""
+        return self._ring_azimuth.copy()
+
+    @property
+    def target(self) -> np.ndarray:
+        """The target's position (x, y) now, m."""
+        return np.array(self._target_xy)
+
+    @property
+    def heading_command(self) -> float:
+        """theta_A, the commanded heading the next action changes, rad."""
+        return self._theta_cmd
+
+    @heading_command.setter
+    def heading_command(self, theta: float) -> None:
+        if not math.isfinite(theta):
+            raise ValueError(f"heading_command must be finite, got {theta!r}")
+        self._theta_cmd = _wrap(float(theta))
+
+    @property
+    def speed_command(self) -> float:
+        """v_A, the commanded speed the next action changes, m/s."""
+        return self._v_cmd
+
+    @property
+    def obstacle_motion(self) -> ObstacleMotion:
+        """The moving cylinders' kinematics (velocities, reflection count); read it, do not change it."""
+        return self._obstacle_motion
+
+    @property
+    def target_motion(self) -> TargetMotion:
+        """The target's kinematics (velocity, turn count); read it, do not change it."""
+        return self._target
+
+    def dynamic_joint_velocities(self) -> np.ndarray:
+        """The moving cylinders' slide-joint velocities in the physics, (n, 2), m/s."""
+        qv = self.data.qvel
+        return np.stack([qv[self._dyn_vx], qv[self._dyn_vy]], axis=1)
+
+    def fly_setpoint(self, vx: float, vy: float, yaw: float) -> None:
+        """Run one decision period of physics at a fixed setpoint (the controller tracks (vx, vy),
+        yaw and the altitude), with every per-step check. Not a Gymnasium step: no action
+        semantics, filter, sensing or reward (for controller studies and benchmarks)."""
+        self._simulate(float(vx), float(vy), float(yaw))
+
+    def set_pose(self, position: tuple[float, float, float], quaternion: tuple[float, float, float, float]) -> None:
+        """Place the UAV (x, y, z and attitude w, x, y, z) and sense again (for sensor tests)."""
+        self._qpos_uav[:3] = position
+        self._qpos_uav[3:] = quaternion
+        self._sense()
+
     @property
     def position(self) -> np.ndarray:
         """The UAV's position (x, y, z) now, m (ground truth)."""

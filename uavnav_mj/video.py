@@ -98,11 +98,11 @@ class EpisodeRecorder:
         self._writer = imageio.get_writer(self.path, fps=self.playback_fps, codec="libx264", pixelformat="yuv420p",
                                           macro_block_size=16, ffmpeg_params=["-crf", str(self.crf)])
         env.substep_callback = self._on_substep
-        self._next = env._step_count * env.config.dt
+        self._next = env.time
         self._on_substep(env)
 
     def _on_substep(self, env) -> None:
-        t = env._step_count * env.config.dt
+        t = env.time
         while t + 1e-9 >= self._next:
             self._frame(env)
             self._next += 1.0 / self.fps
@@ -110,9 +110,9 @@ class EpisodeRecorder:
     def _frame(self, env) -> None:
         from uavnav_mj.render import Overlay, extend_trail
 
-        pos = env._qpos_uav
+        pos = env.position
         extend_trail(self._trail, (float(pos[0]), float(pos[1])), self._trail_step)
-        ranges, az = env._ring, env._ring_azimuth
+        ranges, az = env.ring_ranges, env.ring_azimuths
         hit = ranges < env.config.r_cap
         origin = (float(pos[0]), float(pos[1]))
         points = np.stack([origin[0] + ranges[hit] * np.cos(az[hit]), origin[1] + ranges[hit] * np.sin(az[hit])], 1)
@@ -124,7 +124,7 @@ class EpisodeRecorder:
             circles = [((float(c.centre[0]), float(c.centre[1])), float(c.radius + params.d_safe))
                        for c in getattr(filt, "last_circles", [])]
         overlay = Overlay(trail=self._trail, ring_origin=origin, ring_points=points, ring_active=active,
-                          circles=circles, target=tuple(env._target_xy))
+                          circles=circles, target=(float(env.target[0]), float(env.target[1])))
         frame = self._renderer.render(env.data, self.camera, env.config, overlay)
         self._writer.append_data(frame)
         self._last_frame = frame
