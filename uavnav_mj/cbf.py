@@ -186,8 +186,6 @@ class Circle:
     key: tuple = ()
     age: int = 0
     """clusters source: consecutive decisions this circle was matched to the previous step's"""
-    still: int = 0
-    """clusters source: consecutive matched decisions with an estimated speed below ``v_still``"""
     points: int = 0
     """clusters source: ring returns on the circle (1: a point, 2: a chord, >= 3: a fit)"""
 
@@ -305,7 +303,8 @@ class SafetyFilter:
       shield: optional :class:`uavnav_mj.shield.Shield` that checks every command last.
       lidar_speed_margin: added to a fitted LiDAR circle's speed once it is seen moving, in the
         shield's obstacle sets, m/s.
-      v_still: a tracked circle slower than this counts as still, m/s.
+      v_still: a fitted circle at least this fast counts as moving (its set then grows at its
+        speed plus ``lidar_speed_margin``), m/s.
       widen_partial: widen a point or chord circle to the next ray for the shield.
       snap_speed: commands slower than this fly as hover, m/s.
     """
@@ -404,7 +403,6 @@ class SafetyFilter:
                 raw = _clip_norm((circle.centre - match.centre) / dt, p.c_dot_max)
                 circle.velocity = raw if match.age == 0 else 0.5 * (raw + match.velocity)
                 circle.age = match.age + 1
-                circle.still = match.still + 1 if math.hypot(*circle.velocity) < self.v_still else 0
         self._prev = {"clusters": circles}
         return circles
 

@@ -33,7 +33,7 @@ class ReplayFilter:
         return self.log[k].copy() if k < self.switch else self.command.copy()
 
 
-def collision_record(env, events: list[tuple], period: float) -> dict[str, Any]:
+def collision_record(env, events: list[tuple]) -> dict[str, Any]:
     """What was hit (ground truth at the end of the episode) and the filter's last 2 s."""
     xy, radii, vel = env.obstacles()
     p = env.position[:2]

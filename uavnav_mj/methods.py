@@ -158,7 +158,7 @@ def run_episode(env, policy, seed: int, frame_hook=None, explain: bool = False) 
         from uavnav_mj import forensics
 
         events = getattr(st, "events", [])
-        report = forensics.collision_record(env, events, 1.0 / env.config.decision_hz)
+        report = forensics.collision_record(env, events)
         report["hindsight"] = (forensics.hindsight(env.config.world, seed, np.array(v_stars), len(v_stars),
                                                    env.config.decision_hz) if explain else None)
         row["collision_report"] = report

@@ -124,12 +124,9 @@ def stress_episode(world, method_name: str, seed: int, policy=None, attacker: st
     if attacker is not None:
         filt = Attacker(filt, attacker, seed=seed)
     if duration is not None:
-        cfg = world if not isinstance(world, str) else None
-        if cfg is None:
-            from uavnav_mj.config import WORLDS
+        from uavnav_mj.config import WORLDS
 
-            cfg = WORLDS[world]
-        world = dataclasses.replace(cfg, mission_time=float(duration))
+        world = dataclasses.replace(WORLDS[world] if isinstance(world, str) else world, mission_time=float(duration))
     env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=filt, track_clearance=True)
     use_policy = policy if (attacker is None and m.uses_policy) else None
     row = run_episode(env, use_policy, seed, explain=explain)
