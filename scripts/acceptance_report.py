@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from uavnav_mj.outcomes import count as count_outcomes
+from uavnav_mj.readme import replace_block
 from uavnav_mj.stats import wilson
 
 ORDER = ("oracle-cbf", "lidar-cbf", "goal-cbf", "lidar-cbf-v1")
@@ -59,8 +61,7 @@ def main(argv: list[str] | None = None) -> int:
     for key in keys:
         eps = list(episodes[key].values())
         n = len(eps)
-        count = {o: sum(e["outcome"] == o for e in eps) for o in ("success", "collision", "timeout", "out_of_bounds",
-                                                                  "error")}
+        count = count_outcomes((e["outcome"] for e in eps), errors=True)
         seeds = sorted(episodes[key])
         row = {"world": key[0], "method": key[1], "episodes": n, "seeds": [seeds[0], seeds[-1]], **count,
                "success_ci95": [round(v, 5) for v in wilson(count["success"], n)],
@@ -130,9 +131,6 @@ def main(argv: list[str] | None = None) -> int:
     print(text)
     args.out.with_suffix(".md").write_text(text + "\n")
     if args.readme:
-        sys.path.insert(0, str(Path(__file__).resolve().parent))
-        from train_report import replace_block
-
         replace_block(Path(__file__).resolve().parents[1] / "README.md", "acceptance", text + "\n")
     args.out.with_suffix(".json").write_text(json.dumps({"rows": rows, "paired_times": paired, "collisions": collisions,
                                                          "runs": meta}, indent=1) + "\n")

@@ -13,16 +13,12 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import linprog, nnls
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from uavnav_mj.cbf import BACKENDS, CBFParams, Circle, SafetyFilter, solve_qp  # noqa: E402
-from uavnav_mj.filters import FilterInput  # noqa: E402
+from uavnav_mj.cbf import BACKENDS, CBFParams, Circle, SafetyFilter, solve_qp
+from uavnav_mj.filters import FilterInput
 
 
 def instance(rng: np.random.Generator):

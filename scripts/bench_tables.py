@@ -11,15 +11,12 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
-import sys
 from pathlib import Path
 
+from uavnav_mj.eval import PAPER
+from uavnav_mj.readme import replace_block
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-from train_report import replace_block  # noqa: E402
-
-from uavnav_mj.eval import PAPER  # noqa: E402
 
 TITLES = {"Train": "Train-v0 (the main policy at 1 Hz, its training world; paper: per 100 of its 1000 test episodes)",
           "DenseStatic": "DenseStatic-v0 (paper Table III, static target)",

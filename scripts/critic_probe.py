@@ -13,13 +13,9 @@ model file is a training run's (``runs/<name>/model.zip``; runs are not committe
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
-
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
 
 def main() -> None:

@@ -13,11 +13,6 @@ from __future__ import annotations
 import argparse
 import cProfile
 import pstats
-import sys
-from pathlib import Path
-
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
 PARTS = (  # label, (file suffix, function name)
     ("update (FastTD3.train)", ("uavnav_mj/td3.py", "train")),

@@ -13,14 +13,12 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
-import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from uavnav_mj.config import WORLDS, EnvConfig
+from uavnav_mj.policy import META_FILE, WEIGHTS_FILE, Policy
 
-from uavnav_mj.config import WORLDS, EnvConfig  # noqa: E402
-from uavnav_mj.policy import META_FILE, WEIGHTS_FILE, Policy  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 NAMES = ("mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random")
 

@@ -26,11 +26,12 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from uavnav_mj.eval import DEFAULT_SEED, evaluate, software_versions  # noqa: E402
+from uavnav_mj.outcomes import count as count_outcomes  # noqa: E402
 from uavnav_mj.policy import Policy, shipped_policies  # noqa: E402
+from uavnav_mj.readme import replace_block  # noqa: E402,F401  (make_videos.py imports it from here)
 
 POLICIES = ("mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random")
 SEED_RUNS = ("mptd3-pbrs-random-seed1",)
@@ -50,8 +51,7 @@ def test_policy(name: str, episodes: int, workers: int) -> dict:
     succ = [r for r in ok if r["outcome"] == "success"]
     return {
         "policy": name, "episodes": len(rows), "errors": len(rows) - len(ok),
-        "outcomes": {k: sum(r["outcome"] == k for r in ok) for k in ("success", "collision", "out_of_bounds",
-                                                                     "timeout")},
+        "outcomes": count_outcomes(r["outcome"] for r in ok),
         "success": len(succ), "mean_steps": float(np.mean([r["decisions"] for r in ok])),
         "mean_steps_success": float(np.mean([r["decisions"] for r in succ])) if succ else None,
         "time_over_lower_bound": float(np.mean([r["mission_time"] / (r["start_distance"] / v_max) for r in succ]))
@@ -151,16 +151,6 @@ def markdown(tests: dict[str, dict], train: dict[str, dict], episodes: int) -> s
                          f"{'-' if 'success_rate' not in tr else format(tr['success_rate'] * 100, '.2f') + '%'} | "
                          f"{'-' if wall is None else f'{wall / 60:.0f} min'} |")
     return "\n".join(lines) + "\n"
-
-
-def replace_block(path: Path, marker: str, text: str) -> None:
-    src = path.read_text()
-    start, end = f"<!-- {marker} -->", f"<!-- /{marker} -->"
-    if start not in src or end not in src:
-        raise ValueError(f"{path} has no {start} ... {end} block")
-    head, rest = src.split(start, 1)
-    _, tail = rest.split(end, 1)
-    path.write_text(f"{head}{start}\n{text}{end}{tail}")
 
 
 def main() -> None:
