@@ -94,14 +94,27 @@ class CBFParams:
     lag_lookahead: float = 0.0
     """Obstacle and boundary barriers are evaluated at p + lag_lookahead * v_measured, where the
     UAV will be if its velocity lags the command by that long, s (0: at p, the paper's)."""
+    # deadlock escape (``SafetyFilter(escape=True)``)
+    escape_speed: float = 0.3
+    """The UAV counts as stuck while its measured speed is below this, m/s ..."""
+    escape_min_distance: float = 3.0
+    """... it is farther than this from the target, m, and some obstacle circle is in the QP."""
+    escape_after: float = 2.0
+    """Stuck this long starts an escape, s."""
+    escape_speed_fraction: float = 0.5
+    """An escape adds a tangential velocity of this fraction of v_max around the nearest circle,
+    toward the target's side."""
+    escape_duration: float = 2.0
+    """How long an escape's tangential velocity is added, s."""
 
     def __post_init__(self) -> None:
         for name in ("k_clf", "lambda_slack", "k_cbf", "a_b", "d_act", "soften_penalty", "cluster_gap",
-                     "fit_tolerance", "max_fit_radius"):
+                     "fit_tolerance", "max_fit_radius", "escape_speed_fraction", "escape_duration"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-        for name in ("margin", "d_safe", "c_dot_max", "r_dot_max", "lag_lookahead", "moving_margin"):
+        for name in ("margin", "d_safe", "c_dot_max", "r_dot_max", "lag_lookahead", "moving_margin", "escape_speed",
+                     "escape_min_distance", "escape_after"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
@@ -298,7 +311,8 @@ class SafetyFilter:
       source: where obstacle circles come from (``SOURCES``).
       fallback: the answer to an infeasible QP (``FALLBACKS``); ``"shield"`` needs ``shield``.
       backend: the QP solver (``BACKENDS``).
-      escape: the deadlock escape (tangential velocity after 2 s stuck in front of an obstacle).
+      escape: the deadlock escape (a tangential velocity once stuck in front of an obstacle; its
+        thresholds are the ``escape_*`` fields of ``params``).
       use_clf: the tracking CLF row.
       shield: optional :class:`uavnav_mj.shield.Shield` that checks every command last.
       lidar_speed_margin: added to a fitted LiDAR circle's speed once it is seen moving, in the
@@ -573,25 +587,28 @@ class SafetyFilter:
         return np.zeros(2)
 
     def _escape(self, inp: FilterInput, v_des: np.ndarray, circles: list[Circle]) -> np.ndarray:
-        """Deadlock escape: stuck (slow for 2 s, target not reached) in front of an obstacle ->
-        add a tangential velocity around the nearest circle, toward the target's side, for 2 s."""
+        """Deadlock escape: stuck (slower than ``escape_speed`` for ``escape_after`` s, farther than
+        ``escape_min_distance`` from the target) in front of an obstacle -> add a tangential velocity
+        of ``escape_speed_fraction * v_max`` around the nearest circle, toward the target's side, for
+        ``escape_duration`` s (defaults: 0.3 m/s, 2 s, 3 m, 0.5, 2 s)."""
+        p = self.params
         t = inp.time
         if t < self._escape_until:
             return v_des + self._escape_dir
         speed = float(np.linalg.norm(inp.velocity))
-        far = float(np.linalg.norm(inp.target - inp.position)) > 3.0
-        if speed < 0.3 and far and circles:
+        far = float(np.linalg.norm(inp.target - inp.position)) > p.escape_min_distance
+        if speed < p.escape_speed and far and circles:
             if self._slow_since is None:
                 self._slow_since = t
-            elif t - self._slow_since >= 2.0:
+            elif t - self._slow_since >= p.escape_after:
                 near = min(circles, key=lambda c: np.linalg.norm(inp.position - c.centre) - c.radius)
                 n = inp.position - near.centre
                 n /= max(np.linalg.norm(n), 1e-9)
                 tangent = np.array([-n[1], n[0]])
                 if tangent @ (inp.target - inp.position) < 0:
                     tangent = -tangent
-                self._escape_dir = 0.5 * inp.v_max * tangent
-                self._escape_until = t + 2.0
+                self._escape_dir = p.escape_speed_fraction * inp.v_max * tangent
+                self._escape_until = t + p.escape_duration
                 self._slow_since = None
                 self.stats.escapes += 1
                 return v_des + self._escape_dir
