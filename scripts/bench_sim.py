@@ -34,11 +34,11 @@ def bench(world: str, hz: float, decisions: int, seed: int) -> dict[str, float]:
         a = np.array([1.0, rng.uniform(-0.3, 0.3)], dtype=np.float32)
         m, d = env.model, env.data
         mujoco.mj_copyData(shadow, m, d)
-        n0 = env.step_count
+        n0 = env.sim.step_count
         t0 = time.perf_counter()
         _, _, term, trunc, _ = env.step(a)
         step_time += time.perf_counter() - t0
-        n = env.step_count - n0
+        n = env.sim.step_count - n0
         t0 = time.perf_counter()
         for _ in range(n):
             mujoco.mj_step(m, shadow)

@@ -24,22 +24,22 @@ def main() -> None:
         DENSE_STATIC, name="Empty", n_static=0, n_dynamic=0, width=2000.0, height=2000.0,
         obstacle_region=(0.0, 0.0, 2000.0, 2000.0), start_region=(999.0, 999.0, 1001.0, 1001.0),
         target_region=(10.0, 10.0, 20.0, 20.0))
-    env = UavNavEnv(world, decision_hz=100.0)  # one physics step per fly_setpoint call
+    env = UavNavEnv(world, decision_hz=100.0)  # one physics step per fly() call
     env.reset(seed=0)
     dt, z_ref = env.config.dt, env.config.altitude
 
     def fly(vx, vy, yaw, seconds):
         v, z, yaws = [], [], []
         for _ in range(round(seconds / dt)):
-            env.fly_setpoint(vx, vy, yaw)
+            env.sim.fly(vx, vy, yaw)
             v.append(env.velocity)
             z.append(float(env.position[2]))
-            yaws.append(yaw_from_quat(*env.quaternion.tolist()))
+            yaws.append(yaw_from_quat(*env.sim.quaternion.tolist()))
         return np.array(v), np.array(z), np.array(yaws)
 
     fly(0.0, 0.0, 0.0, 3.0)
-    total = float(np.sum(env.rotor_thrusts))
-    mg = env.controller.hover_thrust
+    total = float(np.sum(env.sim.rotor_thrusts))
+    mg = env.sim.controller.hover_thrust
     print(f"hover: sum of thrusts {total:.4f} N, m g {mg:.4f} N, error {100 * (total - mg) / mg:+.3f} %")
     v, z, _ = fly(5.0, 0.0, 0.0, 4.0)
     t = np.arange(1, len(v) + 1) * dt

@@ -16,24 +16,24 @@ def fly(env, vx, vy, yaw, seconds):
     """Hold a setpoint for ``seconds``; returns per-physics-step (velocity, z, yaw) traces."""
     vel, z, yaws = [], [], []
     for _ in range(round(seconds / env.config.dt)):
-        env.fly_setpoint(vx, vy, yaw)
+        env.sim.fly(vx, vy, yaw)
         vel.append(env.velocity)
         z.append(float(env.position[2]))
-        yaws.append(yaw_from_quat(*env.quaternion.tolist()))
+        yaws.append(yaw_from_quat(*env.sim.quaternion.tolist()))
     return np.array(vel), np.array(z), np.array(yaws)
 
 
 @pytest.fixture
 def env(empty_world):
-    e = UavNavEnv(empty_world, decision_hz=100.0)  # one physics step per fly_setpoint call
+    e = UavNavEnv(empty_world, decision_hz=100.0)  # one physics step per fly() call
     e.reset(seed=0)
     return e
 
 
 def test_hover_thrust_equals_weight(env):
     fly(env, 0.0, 0.0, env.heading_command, 3.0)
-    total = float(np.sum(env.rotor_thrusts))
-    mg = env.controller.params.mass * 9.81
+    total = float(np.sum(env.sim.rotor_thrusts))
+    mg = env.sim.controller.params.mass * 9.81
     assert total == pytest.approx(mg, rel=0.01)
     assert abs(env.position[2] - env.config.altitude) < 0.01
 
@@ -70,7 +70,7 @@ def test_controller_never_imports_the_simulator():
 
 
 def test_thrusts_within_limits_under_extreme_setpoints(env):
-    c = env.controller
+    c = env.sim.controller
     rng = np.random.default_rng(0)
     for _ in range(2000):
         q = rng.normal(size=4)

@@ -8,7 +8,7 @@ import pytest
 
 from uavnav_mj.config import DENSE_STATIC, TRAIN
 from uavnav_mj.env import UavNavEnv
-from uavnav_mj.scene import FAN_ANGLES, RING_ANGLES
+from uavnav_mj.config import FAN_ANGLES, RING_ANGLES
 
 
 def ray_circle(p, angle, centres, radii, r_cap):
@@ -31,7 +31,7 @@ def place_uav(env, xy, yaw, roll=0.0, pitch=0.0):
     cr, sr = math.cos(roll / 2), math.sin(roll / 2)
     cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
     cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
-    env.set_pose((xy[0], xy[1], env.config.altitude),
+    env.sim.set_pose((xy[0], xy[1], env.config.altitude),
                  (cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
                   cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy))
 

@@ -44,18 +44,18 @@ def test_dynamic_obstacles_never_overlap_and_keep_speed():
     for _ in range(6000):  # 600 s; the UAV hovers below the obstacle band
         *_, term, trunc, _ = env.step(np.array([-1.0, 0.0]))
         assert not term
-        xy, r = env.dynamic_xy(), lay.dynamic_r
+        xy, r = env.sim.dynamic_xy(), lay.dynamic_r
         gaps = np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1)) - r[:, None] - r[None]
         min_pair = min(min_pair, gaps[np.triu_indices(len(r), 1)].min())
         sg = np.hypot(*(xy[:, None] - lay.static_xy[None]).transpose(2, 0, 1)) - r[:, None] - lay.static_r[None]
         min_static = min(min_static, sg.min())
         min_wall = min(min_wall, (xy[:, 0] - r - x0).min(), (x1 - xy[:, 0] - r).min(),
                        (xy[:, 1] - r - y0).min(), (y1 - xy[:, 1] - r).min())
-        speeds = np.hypot(*env.obstacle_motion.vel.T)
+        speeds = np.hypot(*env.sim.obstacle_motion.vel.T)
         np.testing.assert_allclose(speeds, speeds0, rtol=1e-12)
-        np.testing.assert_allclose(np.hypot(*env.dynamic_joint_velocities().T), speeds0, rtol=1e-9)
+        np.testing.assert_allclose(np.hypot(*env.sim.dynamic_joint_velocities().T), speeds0, rtol=1e-9)
     assert min_pair >= 0.0 and min_static >= 0.0 and min_wall >= 0.0
-    assert env.obstacle_motion.reflections > 50
+    assert env.sim.obstacle_motion.reflections > 50
 
 
 def test_moving_target_stays_in_region_clear_and_turns_at_the_hazard_rate():
@@ -75,6 +75,6 @@ def test_moving_target_stays_in_region_clear_and_turns_at_the_hazard_rate():
         gaps = np.hypot(*(xy - info["target"]).T) - r
         assert gaps[:ns].min() >= 0.0  # never inside a static cylinder
         covered += bool(gaps[ns:].min() < 0.0)  # a faster moving one may pass over it briefly
-        assert abs(math.hypot(*env.target_motion.vel) - w.target_speed) < 1e-12
+        assert abs(math.hypot(*env.sim.target_motion.vel) - w.target_speed) < 1e-12
     assert covered < 0.02 * 5000
-    assert env.target_motion.turns > 30  # Poisson, rate -ln(0.9)/s over 500 s: ~53 expected
+    assert env.sim.target_motion.turns > 30  # Poisson, rate -ln(0.9)/s over 500 s: ~53 expected

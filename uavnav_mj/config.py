@@ -27,6 +27,11 @@ from dataclasses import dataclass, field
 
 Rect = tuple[float, float, float, float]  # (x_min, y_min, x_max, y_max), m
 
+FAN_ANGLES = tuple(math.radians(-60.0 + 15.0 * k) for k in range(9))
+"""Forward fan: 9 rays over [-60, +60] deg around the body x axis (policy input), rad."""
+RING_ANGLES = tuple(math.radians(15.0 * k) for k in range(24))
+"""Ring: 24 rays every 15 deg (safety filter), rad."""
+
 
 def _check_rect(name: str, rect: Rect, width: float, height: float) -> None:
     if len(rect) != 4:

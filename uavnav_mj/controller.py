@@ -107,6 +107,15 @@ class VelocityController:
     def hover_thrust(self) -> float:
         return self._m * self._g
 
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["thrusts"]  # a closure: rebuilt from the constants on unpickling
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self.thrusts = _make_thrust_law(self)
+
 
 def _make_thrust_law(c: VelocityController):
     """The control law as a closure over plain-float constants (local lookups are the cheapest

@@ -18,13 +18,14 @@ import numpy as np
 
 from uavnav_mj.config import WORLDS
 from uavnav_mj.env import OUTCOMES, UavNavEnv
+from uavnav_mj.geometry import wrap_angle
+from uavnav_mj.observation import BETA
 
 
 def goal_seeking_action(obs: np.ndarray) -> np.ndarray:
     """Full speed; heading rate proportional to the signed angle to the target (from the obs)."""
     yaw = obs[2] * math.pi
-    beta = obs[15] * math.pi
-    err = (beta - yaw + math.pi) % (2 * math.pi) - math.pi
+    err = wrap_angle(obs[BETA] * math.pi - yaw)
     return np.array([1.0, float(np.clip(err / math.radians(45.0), -1.0, 1.0))], dtype=np.float32)
 
 

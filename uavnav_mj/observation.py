@@ -18,10 +18,14 @@ import math
 
 import numpy as np
 
-OBS_DIM = 18
-OBS_LOW = np.array([-0.05, -0.05, 0.0, 0.0, 0.0, 0.0] + [0.0] * 9 + [-1.0, 0.0, 0.0], dtype=np.float32)
-OBS_HIGH = np.array([1.05, 1.05, 2.0, 1.5, 1.0, 1.0] + [1.0] * 9 + [1.0, 1.05, 1.0], dtype=np.float32)
-FAN = slice(6, 15)
+from uavnav_mj.config import FAN_ANGLES
+
+FAN = slice(6, 6 + len(FAN_ANGLES))
+"""The fan ranges' entries, one per ray of ``config.FAN_ANGLES``."""
+BETA, DISTANCE, ALPHA = FAN.stop, FAN.stop + 1, FAN.stop + 2
+OBS_DIM = ALPHA + 1
+OBS_LOW = np.array([-0.05, -0.05, 0.0, 0.0, 0.0, 0.0] + [0.0] * len(FAN_ANGLES) + [-1.0, 0.0, 0.0], dtype=np.float32)
+OBS_HIGH = np.array([1.05, 1.05, 2.0, 1.5, 1.0, 1.0] + [1.0] * len(FAN_ANGLES) + [1.0, 1.05, 1.0], dtype=np.float32)
 
 
 def target_geometry(x: float, y: float, yaw: float, xt: float, yt: float) -> tuple[float, float, float]:
@@ -48,7 +52,7 @@ def observation(x: float, y: float, yaw: float, speed: float, xt: float, yt: flo
     obs[4] = xt / width
     obs[5] = yt / height
     obs[FAN] = np.asarray(fan) / r_cap
-    obs[15] = beta / math.pi
-    obs[16] = d_t / math.hypot(width, height)
-    obs[17] = alpha / math.pi
+    obs[BETA] = beta / math.pi
+    obs[DISTANCE] = d_t / math.hypot(width, height)
+    obs[ALPHA] = alpha / math.pi
     return np.clip(obs, OBS_LOW, OBS_HIGH, out=obs)

@@ -1,7 +1,7 @@
 """Scene composition with ``dm_control.mjcf``: arena, obstacles, target, quadrotor and its LiDAR.
 
-A new obstacle layout is a new model (``Scene.compile``); setting the state is the environment's
-job. Collision filtering: the UAV's collision sphere has ``contype=1, conaffinity=0`` and every
+``Scene.compile`` gives the model of one obstacle layout; the simulator (``uavnav_mj.simulator``)
+copies its layout-dependent fields into the one model it keeps, and sets the state. Collision filtering: the UAV's collision sphere has ``contype=1, conaffinity=0`` and every
 obstacle ``contype=0, conaffinity=1``, so the only pairs MuJoCo ever checks are UAV-vs-obstacle
 (obstacles never collide with each other; their motion is kinematic, see ``uavnav_mj.motion``).
 
@@ -25,14 +25,9 @@ import mujoco  # noqa: E402
 from dm_control import mjcf  # noqa: E402
 
 from uavnav_mj import names  # noqa: E402
-from uavnav_mj.config import EnvConfig  # noqa: E402
+from uavnav_mj.config import FAN_ANGLES, RING_ANGLES, EnvConfig  # noqa: E402
 from uavnav_mj.layout import Layout  # noqa: E402
 from uavnav_mj.paths import asset_path  # noqa: E402
-
-FAN_ANGLES = tuple(math.radians(a) for a in np.linspace(-60.0, 60.0, 9))
-"""Forward fan: 9 rays over [-60, +60] deg around the body x axis (policy input)."""
-RING_ANGLES = tuple(math.radians(15.0 * k) for k in range(24))
-"""Ring: 24 rays every 15 deg (safety filter)."""
 
 DYNAMIC_MASS = 1000.0  # kg; the obstacles' motion is prescribed, the mass only scales the servo
 DYNAMIC_KV = 1.0e4  # N s / m velocity servo gain (kv dt / m = 0.1: stable with explicit Euler)
@@ -111,7 +106,7 @@ def _add_ray(quad: mjcf.RootElement, body: mjcf.Element, site: str, sensor: str,
 
 
 class Scene:
-    """The composed scene of one configuration, recompiled cheaply for each obstacle layout.
+    """The composed scene of one configuration, compiled cheaply for each obstacle layout.
 
     ``dm_control.mjcf`` composes the structure once (it is the slow part, ~20 ms); a new layout
     then only writes the obstacles' positions and radii into a ``mujoco.MjSpec`` and compiles it

@@ -1,0 +1,107 @@
+"""The simulator: one model for the env's life, equal to a fresh compile; copy and pickle mid-episode."""
+
+import copy
+import pickle
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+
+import uavnav_mj  # noqa: F401  (registers the ids)
+from uavnav_mj.config import WORLDS, EnvConfig
+from uavnav_mj.env import UavNavEnv
+from uavnav_mj.layout import sample_layout, sample_start_target
+from uavnav_mj.methods import method
+from uavnav_mj.scene import Scene
+from uavnav_mj.simulator import LAYOUT_FIELDS, Simulator
+
+
+def _arrays(m: mujoco.MjModel) -> dict[str, np.ndarray]:
+    out = {}
+    for name in dir(m):
+        if not name.startswith("_"):
+            v = getattr(m, name, None)
+            if isinstance(v, np.ndarray):
+                out[name] = v
+    return out
+
+
+@pytest.mark.parametrize("world", ["Train", "DenseDynamic"])
+def test_model_keeps_its_identity_and_equals_a_fresh_compile(world):
+    env = UavNavEnv(world)
+    model, data = env.model, env.data
+    for seed in (1, 2, 3):
+        env.reset(seed=seed)
+        assert env.model is model and env.data is data
+        fresh = Scene(env.config).compile(env.layout)
+        ours, theirs = _arrays(model), _arrays(fresh)
+        assert ours.keys() == theirs.keys()
+        for name in theirs:
+            if name == "opt_disableflags":
+                continue
+            assert np.array_equal(ours[name], theirs[name]), name
+        assert model.stat.meansize == fresh.stat.meansize
+    # every field that moved is one the simulator knows to copy
+    assert set(LAYOUT_FIELDS) >= {"geom_pos", "geom_size", "body_pos", "bvh_aabb"}
+
+
+def test_physics_and_lidar_equal_a_freshly_compiled_model():
+    cfg = EnvConfig(world=WORLDS["DenseStatic"])
+    sim = Simulator(cfg)
+    rng = np.random.default_rng(4)
+    for _ in range(2):  # a layout written over another one
+        layout = sample_layout(cfg.world, rng)
+        sim.reset(layout, sample_start_target(cfg.world, layout, rng), np.random.default_rng(0))
+    fm = Scene(cfg).compile(layout)
+    fm.opt.disableflags = sim.model.opt.disableflags
+    fd = mujoco.MjData(fm)
+    mujoco.mj_copyData(fd, fm, sim.data)
+    m, d = sim.model, sim.data
+    for k in range(300):
+        f = sim.controller.thrusts(d.qpos[:7].tolist(), d.qvel[:6].tolist(), 3.0, 1.0, 0.3, cfg.altitude)
+        d.ctrl[:4] = fd.ctrl[:4] = f
+        mujoco.mj_step(m, d)
+        mujoco.mj_step(fm, fd)
+        assert np.array_equal(d.qpos, fd.qpos) and d.ncon == fd.ncon, k
+    for model, dat in ((m, d), (fm, fd)):
+        model.opt.disableflags &= ~int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
+        mujoco.mj_forward(model, dat)
+    assert np.any(d.sensordata < cfg.r_cap)  # the rays see cylinders
+    assert np.array_equal(d.sensordata, fd.sensordata)
+
+
+def _continue(env, actions):
+    out = []
+    for a in actions:
+        obs, r, term, trunc, info = env.step(a)
+        out.append(np.concatenate([obs, [r, info["mission_time"]], info["position"], info["v_star"]]))
+        if term or trunc:
+            obs, _ = env.reset()
+            out.append(obs)
+    return np.concatenate(out)
+
+
+@pytest.mark.parametrize("how", ["deepcopy", "pickle"])
+def test_copy_mid_episode_continues_bit_identically(how):
+    env = gym.make("uavnav_mj/DenseDynamic-v0", decision_hz=10.0)
+    env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(30):
+        env.step(rng.uniform(-1, 1, 2))
+    twin = copy.deepcopy(env) if how == "deepcopy" else pickle.loads(pickle.dumps(env))
+    assert twin.unwrapped.model is not env.unwrapped.model
+    actions = rng.uniform(-0.2, 1, (400, 2))  # long enough to end an episode and reset in both
+    a, b = _continue(env, actions), _continue(twin, actions)
+    assert np.array_equal(a, b)
+
+
+def test_copy_with_our_filter_continues_bit_identically():
+    env = UavNavEnv("DenseStatic", decision_hz=10.0, velocity_filter=method("lidar-cbf").make_filter(),
+                    track_clearance=True)
+    env.reset(seed=8)
+    for _ in range(40):
+        env.step(np.array([1.0, 0.0]))
+    twin = pickle.loads(pickle.dumps(env))
+    actions = np.tile([1.0, 0.1], (100, 1))
+    assert np.array_equal(_continue(env, actions), _continue(twin, actions))
