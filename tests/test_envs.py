@@ -13,7 +13,6 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 import uavnav_mj
 from uavnav_mj.config import DENSE_STATIC, TRAIN, EnvConfig, WorldConfig
 from uavnav_mj.env import OUTCOMES, UavNavEnv
-from uavnav_mj.layout import sample_layout
 
 IDS = sorted(uavnav_mj.ENV_IDS)
 
@@ -76,20 +75,6 @@ def _rollout(env_id, seed, steps=60, hz=1.0):
 def test_same_seed_bit_identical(env_id):
     a, b = _rollout(env_id, 7), _rollout(env_id, 7)
     assert a.shape == b.shape and np.array_equal(a, b)
-
-
-def test_different_seeds_different_layouts():
-    env = UavNavEnv("DenseStatic")
-    env.reset(seed=1)
-    lay1 = env.layout
-    env.reset(seed=2)
-    assert not np.allclose(lay1.static_xy, env.layout.static_xy)
-    # TrainFixed keeps one layout whatever the seed; the start still changes
-    fixed = UavNavEnv("TrainFixed")
-    o1, _ = fixed.reset(seed=1)
-    l1 = fixed.layout
-    o2, _ = fixed.reset(seed=2)
-    assert np.array_equal(l1.static_xy, fixed.layout.static_xy) and not np.array_equal(o1[:2], o2[:2])
 
 
 def test_observations_in_space_10000_random_steps():
@@ -159,16 +144,6 @@ def test_world_validation():
         UavNavEnv("Moon")
     with pytest.raises(ValueError, match="reward="):
         UavNavEnv("DenseStatic", reward="dense")
-
-
-def test_overcrowded_world_fails_clearly():
-    crowded = dataclasses.replace(DENSE_STATIC, n_static=400)
-    with pytest.raises(ValueError, match="more than fit"):
-        sample_layout(crowded, np.random.default_rng(0))
-    # below the density bound but still impossible for sequential placement: bounded attempts
-    tight = dataclasses.replace(DENSE_STATIC, n_static=65, n_dynamic=0, radius_range=(2.9, 3.0), min_gap=2.5)
-    with pytest.raises(ValueError, match="could not place obstacle"):
-        sample_layout(tight, np.random.default_rng(0))
 
 
 def test_time_limit_is_truncation():

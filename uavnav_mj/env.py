@@ -19,10 +19,10 @@ from uavnav_mj.filters import FilterInput, VelocityFilter
 from uavnav_mj.geometry import wrap_angle
 from uavnav_mj.layout import sample_layout, sample_start_target
 from uavnav_mj.observation import OBS_HIGH, OBS_LOW, observation, target_geometry
+from uavnav_mj.outcomes import OUTCOMES, RUNNING
 from uavnav_mj.rewards import RewardState, baseline_terms, pbrs_terms, potential_terms
 from uavnav_mj.simulator import Simulator
 
-OUTCOMES = ("success", "collision", "out_of_bounds", "timeout")
 REWARDS = {"pbrs": PBRSReward(), "pbrs-exact": PBRSReward(gamma=0.99), "baseline": BaselineReward()}
 """The reward names ``UavNavEnv(reward=...)`` accepts."""
 
@@ -215,7 +215,7 @@ class UavNavEnv(gym.Env):
         outcome, sim = self._outcome, self.sim
         return {
             **terms,
-            "outcome": outcome if outcome is not None else "running",
+            "outcome": outcome if outcome is not None else RUNNING,
             "is_success": outcome == "success",
             "crash": sim.crash,
             "mission_time": sim.time,
