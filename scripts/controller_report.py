@@ -17,6 +17,7 @@ import numpy as np
 from uavnav_mj.config import DENSE_STATIC
 from uavnav_mj.controller import yaw_from_quat
 from uavnav_mj.env import UavNavEnv
+from uavnav_mj.geometry import wrap_angle
 
 
 def main() -> None:
@@ -61,7 +62,7 @@ def main() -> None:
                     yy.append(y1[0])
                 zz, yy = np.array(zz), np.array(yy)
             zs.append(zz)
-            errs.append(abs((yy[-1] - yaw + math.pi) % (2 * math.pi) - math.pi))
+            errs.append(abs(wrap_angle(yy[-1] - yaw)))
         print(f"{name} at v_max: max |z - z_ref| {np.abs(np.concatenate(zs) - z_ref).max() * 100:.2f} cm, "
               f"heading error after each second <= {math.degrees(max(errs)):.2f} deg")
 

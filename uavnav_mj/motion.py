@@ -16,7 +16,8 @@ import math
 
 import numpy as np
 
-Rect = tuple[float, float, float, float]
+from uavnav_mj.config import Rect
+
 _PASSES = 8
 
 
