@@ -1,39 +1,39 @@
 """The benchmark's methods (paper Tables III-IV plus ours) and one seeded episode of any of them.
 
 Every method drives the same environment; the filtered ones query the policy at 10 Hz (physically
-the same rates as at 1 Hz, see the env's action semantics) and pass its v_des through a filter:
+the same rates as at 1 Hz, see the env's action semantics) and pass its v_des through a filter.
 
-=====================  ==========  ============================================================
-method                 decisions   velocity filter
-=====================  ==========  ============================================================
-``rl-1hz``             1 Hz        none (the policy alone, as trained)
-``rl-10hz``            10 Hz       none
-``clf-qp``             10 Hz       CLF + boundary CBFs + speed polygon, no obstacle CBF
-``clf-cbf-qp``         10 Hz       the paper's filter as written (one circle; hover fallback)
-``clf-cbf-qp-novmax``  10 Hz       the same without the speed polygon
-``lidar-cbf``          10 Hz       ours: fitted circle per cluster, velocities, deadlock escape
-                                   (``LIDAR_PARAMS``); every command through the model-predictive
-                                   shield (``uavnav_mj.shield``), which also answers infeasible QPs
-``goal-cbf``           10 Hz       no learning: v_des straight at the target at v_max, through
-                                   ``lidar-cbf``
-``oracle-cbf``         10 Hz       ``lidar-cbf``'s QP and shield on ground-truth circles and speeds
-``lidar-cbf-v1``       10 Hz       ``lidar-cbf`` before the shield: the QP with the softened fallback
-=====================  ==========  ============================================================
+There is one registry of methods (:func:`register_method`, :func:`method`, :func:`method_names`);
+``METHODS``, ``DEFAULT_METHODS``, ``PAPER_METHODS`` and ``SAFETY_METHODS`` are derived from it, and
+so are the table below and the README's (:func:`methods_table`). A method of your own::
+
+    from uavnav_mj.methods import register_method
+    register_method("my-filter", factory=lambda backend: MyFilter(), summary="my filter on the policy's v_des")
+
+and then ``uavnav_mj.eval.benchmark(filter="my-filter")``. The filter presets of ours and of the
+paper's variants (``PAPER_PARAMS``, ``LIDAR_PARAMS``, ``SHIELD_PARAMS``, ``LIDAR_SPEED_MARGIN``,
+``SNAP_SPEED``) are in this module's presets section.
+
+The built-in methods:
+
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import textwrap
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from uavnav_mj.cbf import CBFParams, FilterStats, GoalSeeker, SafetyFilter
-from uavnav_mj.filters import FilterInput, FilterWrapper
+from uavnav_mj.filters import FilterInput, FilterWrapper, VelocityFilter
 from uavnav_mj.shield import Shield, ShieldParams
 
+# ---------------------------------------------------------------------------------- presets
 PAPER_PARAMS = CBFParams()
 """The paper's variants. The paper gives no gains; these are ours, fixed before any comparison."""
 
@@ -55,10 +55,12 @@ LIDAR_PARAMS = CBFParams(
     r_dot_max=0.0,  # fitted radii do not grow; only chord circles change, and they are re-fitted
 )
 """Ours. Tuned on seeds 5000-5059 of the dense worlds (the benchmark uses 1000-1099) with the main
-policy at 150k training steps, then fixed."""
+policy at 150k training steps, then fixed. The deadlock escape keeps ``CBFParams``' defaults
+(``escape_*``: stuck below 0.3 m/s for 2 s more than 3 m from the target -> 2 s at 0.5 v_max)."""
 
 SHIELD_PARAMS = ShieldParams()
 """The model-predictive shield of our filters (``uavnav_mj.shield``); fixed before tuning."""
+
 LIDAR_SPEED_MARGIN = 0.3
 """Added to the estimated speed of a LiDAR circle seen moving (>= 0.25 m/s) in the shield's
 obstacle sets, m/s. Tuned on seeds 5100-5159 of both dense worlds: 0.5 left 15 and 2 of 60
@@ -67,11 +69,13 @@ deadlock time-outs, 0.3 none."""
 SNAP_SPEED = 0.3
 """Our filters fly commands slower than this as hover (``SafetyFilter.snap_speed``), m/s."""
 
-METHODS = ("rl-1hz", "rl-10hz", "clf-qp", "clf-cbf-qp", "clf-cbf-qp-novmax", "lidar-cbf", "goal-cbf", "oracle-cbf",
-           "lidar-cbf-v1")
-PAPER_METHODS = METHODS[:5]
-DEFAULT_METHODS = METHODS[:8]
-"""The benchmark's default rows (``lidar-cbf-v1`` is run on request, for comparisons)."""
+
+def ours(backend: str = "daqp", **changes: Any) -> dict[str, Any]:
+    """The keyword arguments of :class:`SafetyFilter` that make our filter (with ``LIDAR_PARAMS``):
+    clustered LiDAR circles, the deadlock escape and the shield; ``changes`` override any of them."""
+    return {"source": "clusters", "fallback": "shield", "escape": True, "backend": backend,
+            "shield": Shield(SHIELD_PARAMS), "lidar_speed_margin": LIDAR_SPEED_MARGIN, "snap_speed": SNAP_SPEED,
+            **changes}
 
 
 class GoalFilter(FilterWrapper):
@@ -85,53 +89,231 @@ class GoalFilter(FilterWrapper):
         return dataclasses.replace(inp, v_des=self.seek(inp.position, inp.target, inp.v_max))
 
 
+# ---------------------------------------------------------------------------------- registry
+FilterFactory = Callable[[str], "VelocityFilter | None"]
+"""``factory(backend) -> a fresh velocity filter`` (``None``: the policy alone); ``backend`` is the
+QP solver's name (``uavnav_mj.cbf.BACKENDS``), which a filter without a QP ignores."""
+
+
 @dataclass(frozen=True)
 class Method:
+    """One benchmark method: a name, a decision rate, whether the policy drives it, and its filter."""
+
     name: str
     decision_hz: float
     uses_policy: bool
+    factory: FilterFactory
+    summary: str
+    """One line: what the filter does (the module's table)."""
+    details: str = ""
+    """The README's description (one line of Markdown; empty: ``summary``)."""
+    default: bool = False
+    """In the default benchmark run (``DEFAULT_METHODS``)."""
+    paper: bool = False
+    """One of the paper's variants (``PAPER_METHODS``)."""
+    safety: bool = False
+    """Claims safety: every collision gets a hindsight search (``SAFETY_METHODS``, ``uavnav_mj.forensics``)."""
 
-    def make_filter(self, backend: str = "daqp"):
-        n = self.name
-        if n in ("rl-1hz", "rl-10hz"):
-            return None
-        if n == "clf-qp":
-            return SafetyFilter(PAPER_PARAMS, source="none", fallback="hover", backend=backend)
-        if n == "clf-cbf-qp":
-            return SafetyFilter(PAPER_PARAMS, source="paper", fallback="hover", backend=backend)
-        if n == "clf-cbf-qp-novmax":
-            return SafetyFilter(dataclasses.replace(PAPER_PARAMS, speed_polygon=False), source="paper",
-                                fallback="hover", backend=backend)
-        ours = {"source": "clusters", "fallback": "shield", "escape": True, "backend": backend,
-                "shield": Shield(SHIELD_PARAMS), "lidar_speed_margin": LIDAR_SPEED_MARGIN,
-                "snap_speed": SNAP_SPEED}
-        if n == "lidar-cbf":
-            return SafetyFilter(LIDAR_PARAMS, **ours)
-        if n == "goal-cbf":
-            return GoalFilter(SafetyFilter(LIDAR_PARAMS, **ours))
-        if n == "oracle-cbf":
-            return SafetyFilter(LIDAR_PARAMS, **{**ours, "source": "oracle"})
-        if n == "lidar-cbf-v1":  # the design before the shield, for the comparison of mission times
-            return SafetyFilter(LIDAR_PARAMS, source="clusters", fallback="soften", escape=True, backend=backend)
-        raise AssertionError(n)
+    def make_filter(self, backend: str = "daqp") -> VelocityFilter | None:
+        """A fresh filter of this method (``None`` for the policy alone)."""
+        filt = self.factory(backend)
+        if filt is not None and not isinstance(filt, VelocityFilter):
+            raise TypeError(f"method {self.name!r}: its factory returned {type(filt).__name__}, expected a "
+                            "VelocityFilter (reset() and __call__(FilterInput)) or None")
+        return filt
+
+
+_REGISTRY: dict[str, Method] = {}
+
+
+def register_method(name: str, factory: FilterFactory, summary: str, *, decision_hz: float = 10.0,
+                    uses_policy: bool = True, details: str = "", default: bool = False, paper: bool = False,
+                    safety: bool = False, replace: bool = False) -> Method:
+    """Add a method to the registry (``replace``: overwrite one of that name) and return it.
+
+    ``factory(backend)`` builds a fresh filter (or returns ``None``: the policy alone). To run in
+    ``uavnav_mj.eval``'s worker processes (``workers > 1``) the factory must be picklable (a
+    module-level function, not a lambda) and the registration must happen on import of a module
+    the workers import; with one worker anything goes."""
+    if not isinstance(name, str) or not name or name != name.strip() or any(c.isspace() for c in name):
+        raise ValueError(f"method name {name!r}: expected a non-empty string without whitespace")
+    if name in _REGISTRY and not replace:
+        raise ValueError(f"method {name!r} is already registered (pass replace=True to overwrite it)")
+    if not callable(factory):
+        raise TypeError(f"method {name!r}: factory={factory!r} is not callable; expected factory(backend) -> filter")
+    for field, text in (("summary", summary), ("details", details)):
+        if not isinstance(text, str) or "\n" in text or (field == "summary" and not text.strip()):
+            raise ValueError(f"method {name!r}: {field}={text!r} must be one line of text"
+                             + (" (non-empty)" if field == "summary" else ""))
+    if isinstance(decision_hz, bool) or not isinstance(decision_hz, (int, float)) or not (
+            math.isfinite(decision_hz) and decision_hz > 0):
+        raise ValueError(f"method {name!r}: decision_hz={decision_hz!r} must be a finite number > 0")
+    m = Method(name, float(decision_hz), bool(uses_policy), factory, summary, details, bool(default), bool(paper),
+               bool(safety))
+    _REGISTRY[name] = m
+    return m
+
+
+def unregister_method(name: str) -> None:
+    """Remove a method added by :func:`register_method` (the built-in ones stay)."""
+    if name in METHODS:
+        raise ValueError(f"method {name!r} is built in and cannot be removed")
+    if name not in _REGISTRY:
+        raise ValueError(f"method {name!r} is not registered (registered: {method_names()})")
+    del _REGISTRY[name]
+
+
+def method_names() -> tuple[str, ...]:
+    """Every registered method, built-in ones first, in registration order."""
+    return tuple(_REGISTRY)
 
 
 def method(name: str) -> Method:
-    if name not in METHODS:
-        raise ValueError(f"method={name!r} is not one of {METHODS}")
-    return Method(name, 1.0 if name == "rl-1hz" else 10.0, name != "goal-cbf")
+    """The registered method ``name``; ``ValueError`` naming it and the choices otherwise."""
+    try:
+        return _REGISTRY[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"method={name!r} is not one of {method_names()}") from None
 
 
-SAFETY_METHODS = ("lidar-cbf", "goal-cbf", "oracle-cbf")
+def _policy_alone(backend: str) -> None:
+    return None
+
+
+def _clf_qp(backend: str) -> SafetyFilter:
+    return SafetyFilter(PAPER_PARAMS, source="none", fallback="hover", backend=backend)
+
+
+def _clf_cbf_qp(backend: str) -> SafetyFilter:
+    return SafetyFilter(PAPER_PARAMS, source="paper", fallback="hover", backend=backend)
+
+
+def _clf_cbf_qp_novmax(backend: str) -> SafetyFilter:
+    return SafetyFilter(dataclasses.replace(PAPER_PARAMS, speed_polygon=False), source="paper", fallback="hover",
+                        backend=backend)
+
+
+def _lidar_cbf(backend: str) -> SafetyFilter:
+    return SafetyFilter(LIDAR_PARAMS, **ours(backend))
+
+
+def _goal_cbf(backend: str) -> GoalFilter:
+    return GoalFilter(SafetyFilter(LIDAR_PARAMS, **ours(backend)))
+
+
+def _oracle_cbf(backend: str) -> SafetyFilter:
+    return SafetyFilter(LIDAR_PARAMS, **ours(backend, source="oracle"))
+
+
+def _lidar_cbf_v1(backend: str) -> SafetyFilter:  # the design before the shield, for the comparison of mission times
+    return SafetyFilter(LIDAR_PARAMS, source="clusters", fallback="soften", escape=True, backend=backend)
+
+
+register_method(
+    "rl-1hz", _policy_alone, "none (the policy alone, as trained)", decision_hz=1.0, default=True, paper=True,
+    details="the policy alone, queried at 1 Hz, as trained")
+register_method(
+    "rl-10hz", _policy_alone, "none", default=True, paper=True,
+    details="the policy alone, queried at 10 Hz (the same physical rates, see the env's action semantics)")
+register_method(
+    "clf-qp", _clf_qp, "CLF + boundary CBFs + speed polygon, no obstacle CBF", default=True, paper=True)
+register_method(
+    "clf-cbf-qp", _clf_cbf_qp, "the paper's filter as written (one circle; hover fallback)", default=True,
+    paper=True,
+    details="**the paper's filter exactly as written**: one circle around every ring return closer than 6 m "
+            "(centre = mean, R = max distance + 0.5 m), c_dot and R_dot by finite differences zeroed when the set of "
+            "active rays changes and clipped to 2 m/s; an infeasible QP falls back to hover (v* = 0)")
+register_method(
+    "clf-cbf-qp-novmax", _clf_cbf_qp_novmax, "the same without the speed polygon", default=True, paper=True)
+register_method(
+    "lidar-cbf", _lidar_cbf,
+    "ours: fitted circle per cluster, velocities, deadlock escape (``LIDAR_PARAMS``); every command through the "
+    "model-predictive shield (``uavnav_mj.shield``), which also answers infeasible QPs", default=True, safety=True,
+    details="**ours**: the QP of `lidar-cbf-v1` below on tracked LiDAR circles, and every command it gives (or its "
+            "fallback gives) checked by the **model-predictive shield** (below) on the identified vehicle model; an "
+            "infeasible QP is answered by the shield, from the command being flown; commands under 0.3 m/s fly as "
+            "hover")
+register_method(
+    "goal-cbf", _goal_cbf, "no learning: v_des straight at the target at v_max, through ``lidar-cbf``",
+    uses_policy=False, default=True, safety=True,
+    details="no learning: v_des straight at the target at v_max, through `lidar-cbf`")
+register_method(
+    "oracle-cbf", _oracle_cbf, "``lidar-cbf``'s QP and shield on ground-truth circles and speeds", default=True,
+    safety=True,
+    details="`lidar-cbf` (QP and shield) on ground-truth circles and speeds: the upper bound for any LiDAR filter")
+register_method(
+    "lidar-cbf-v1", _lidar_cbf_v1, "``lidar-cbf`` before the shield: the QP with the softened fallback",
+    details="the design before the shield, kept for comparisons (not in the default run): the returns split into "
+            "clusters of adjacent, close points; a circle fitted to each (Kasa least squares, exact on noise-free"
+            " hits; split where the fit is poor; the chord's circle for two points, a point for one); cluster "
+            "velocities from the matched centres of the previous step; d_safe = 0.8 m; k_cbf = 0.4 /s (k tau < "
+            "1/4 for the quadrotor's velocity lag); a soft CLF (lambda = 10, k_clf = 2.5); an infeasible QP "
+            "re-solved with one slack on all obstacle rows at a penalty of 1e6 (the least violation); a deadlock "
+            "escape (slow for 2 s: 2 s of tangential velocity around the nearest circle, toward the target's "
+            "side)")
+
+METHODS: tuple[str, ...] = method_names()
+"""The built-in methods, in table order (:func:`method_names` adds any registered later)."""
+PAPER_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].paper)
+DEFAULT_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].default)
+"""The benchmark's default rows (``lidar-cbf-v1`` is run on request, for comparisons)."""
+SAFETY_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].safety)
 """The methods that claim safety: each of their collisions gets a hindsight search (``uavnav_mj.forensics``)."""
 
 
+# ---------------------------------------------------------------------------------- tables
+def methods_table(fmt: str = "rst", names: tuple[str, ...] | None = None) -> str:
+    """The table of ``names`` (default: the built-in ``METHODS``): ``"rst"`` (this module's
+    docstring: name, decision rate, the one-line summary) or ``"markdown"`` (the README's: name,
+    decision rate, whether the policy drives it, the description). Ends with a newline."""
+    ms = [method(n) for n in (METHODS if names is None else names)]
+    if fmt == "markdown":
+        lines = ["| method | decisions | policy | what it is |", "|---|---|---|---|"]
+        lines += [f"| `{m.name}` | {m.decision_hz:g} Hz | {'yes' if m.uses_policy else 'no'} | "
+                  f"{m.details or _markdown(m.summary)} |" for m in ms]
+        return "\n".join(lines) + "\n"
+    if fmt != "rst":
+        raise ValueError(f"fmt={fmt!r} is not one of ('rst', 'markdown')")
+    w_name = max(len("method"), *(len(m.name) + 4 for m in ms))
+    w_rate, w_text = len("decisions"), 60
+    rule = f"{'=' * w_name}  {'=' * w_rate}  {'=' * w_text}"
+    lines = [rule, f"{'method':<{w_name}}  {'decisions':<{w_rate}}  velocity filter", rule]
+    for m in ms:
+        text = textwrap.wrap(m.summary, w_text, break_long_words=False, break_on_hyphens=False)
+        lines.append(f"{'``' + m.name + '``':<{w_name}}  {f'{m.decision_hz:g} Hz':<{w_rate}}  {text[0]}".rstrip())
+        lines += [f"{'':<{w_name}}  {'':<{w_rate}}  {t}" for t in text[1:]]
+    lines.append(rule)
+    return "\n".join(lines) + "\n"
+
+
+def _markdown(rst: str) -> str:
+    return rst.replace("``", "`")
+
+
+README_MARKER = "methods"
+"""The README block that holds :func:`methods_table` in Markdown (``uavnav_mj.readme``)."""
+
+
+def write_readme_table(path: str = "README.md") -> None:
+    """Rewrite the README's methods block from the registry (``tests/test_methods.py`` checks it)."""
+    from uavnav_mj.readme import replace_block
+
+    replace_block(path, README_MARKER, methods_table("markdown"))
+
+
+__doc__ = (__doc__ or "") + methods_table("rst")
+
+
+# ---------------------------------------------------------------------------------- episodes
 def run_episode(env, policy, seed: int, frame_hook=None, explain: bool = False) -> dict[str, Any]:
     """One seeded episode of ``env`` (a ``UavNavEnv`` built for a method) driven by ``policy``
     (``None``: zero actions, for methods whose filter ignores v_des). ``frame_hook(env, info)``
     is called after reset and after every decision (video). A collision row gets a
     ``collision_report`` (what was hit, the filter's last 2 s) and, with ``explain``, the hindsight
-    search for an escape on the real physics. Returns the result row."""
+    search for an escape on the real physics. Returns the result row.
+
+    Of ``env.velocity_filter`` (whatever object it is) only ``stats`` is read, and it is optional:
+    see ``uavnav_mj.filters`` for what a filter must and may provide."""
     obs, info = env.reset(seed=seed)
     start_distance = float(np.linalg.norm(info["position"][:2] - info["target"]))
     if frame_hook is not None:
@@ -157,8 +339,8 @@ def run_episode(env, policy, seed: int, frame_hook=None, explain: bool = False) 
     if info["outcome"] == "collision":
         from uavnav_mj import forensics
 
-        events = getattr(st, "events", [])
-        report = forensics.collision_record(env, events)
+        events = getattr(st, "events", None)
+        report = forensics.collision_record(env, events if isinstance(events, list) else [])
         report["hindsight"] = (forensics.hindsight(env.config.world, seed, np.array(v_stars), len(v_stars),
                                                    env.config.decision_hz) if explain else None)
         row["collision_report"] = report
