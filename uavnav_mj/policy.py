@@ -1,7 +1,10 @@
 """Shipped policies: an actor's weights as a plain ``.npz`` plus JSON metadata, evaluated in NumPy.
 
 Loading never unpickles anything (``np.load(..., allow_pickle=False)`` and ``json``), so a policy
-file from a stranger cannot run code. The metadata records the environment configuration the
+file from a stranger cannot run code. :meth:`Policy.load` also reads the actor of a
+Stable-Baselines3 TD3 or SAC model ``.zip`` the same way (:func:`load_sb3_zip`): only the weights
+(``policy.pth`` through ``torch.load(..., weights_only=True)``) and the readable JSON entries of the
+zip's ``data`` file; its pickled entries are never decoded. The metadata records the environment configuration the
 policy was trained in; :meth:`Policy.check_env` compares the parts of it that define what the
 policy's observation and action *mean* (speed, rate and sensing limits, quadrotor, controller)
 with the environment it is about to drive, and raises on any mismatch. The world (arena size,
@@ -12,8 +15,11 @@ and the 10 Hz query are what the benchmark measures.
 from __future__ import annotations
 
 import dataclasses
+import io
 import json
 import math
+import re
+import zipfile
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
@@ -22,14 +28,36 @@ from typing import Any
 import numpy as np
 
 from uavnav_mj.config import EnvConfig
+from uavnav_mj.observation import OBS_DIM
 
 FORMAT = "uavnav_mj.policy/1"
 WEIGHTS_FILE = "actor.npz"
 META_FILE = "policy.json"
 DEFAULT_POLICY = "mptd3-pbrs-random"
 
+SB3_FORMAT = "sb3-zip"
+"""``metadata["format"]`` of a policy read from a Stable-Baselines3 model zip."""
+
 # EnvConfig fields that fix what the observation and the action mean.
 INTERFACE_FIELDS = ("dt", "v_max", "a_max", "omega_max", "r_cap", "altitude", "r_uav", "gains")
+
+ACTION_DIM = 2
+"""The environment's action size (``OBS_DIM`` is the observation's, from ``uavnav_mj.observation``)."""
+
+
+def _leaky_relu(x: np.ndarray) -> np.ndarray:
+    return np.where(x >= 0.0, x, 0.01 * x)
+
+
+ACTIVATIONS = {
+    "relu": lambda x: np.maximum(x, 0.0),
+    "tanh": np.tanh,
+    "elu": lambda x: np.where(x > 0.0, x, np.expm1(np.minimum(x, 0.0))),
+    "leaky_relu": _leaky_relu,
+    "sigmoid": lambda x: 0.5 * (1.0 + np.tanh(0.5 * x)),
+    "silu": lambda x: x * 0.5 * (1.0 + np.tanh(0.5 * x)),
+}
+"""Hidden-layer activations a policy may use (torch's defaults: LeakyReLU slope 0.01, ELU alpha 1)."""
 
 
 def config_to_dict(cfg: Any) -> Any:
@@ -67,9 +95,14 @@ def _values_differ(a: Any, b: Any) -> bool:
 
 
 class Policy:
-    """A deterministic MLP actor ``obs (18,) -> action in [-1, 1]^2`` (ReLU hidden layers, tanh out)."""
+    """A deterministic MLP actor ``obs (18,) -> action in [-1, 1]^2`` (hidden layers with
+    ``activation``, ReLU unless the metadata says otherwise; tanh out)."""
 
-    def __init__(self, weights: list[np.ndarray], biases: list[np.ndarray], metadata: dict[str, Any]) -> None:
+    def __init__(self, weights: list[np.ndarray], biases: list[np.ndarray], metadata: dict[str, Any],
+                 activation: str | None = None) -> None:
+        activation = activation or str(metadata.get("activation", "relu"))
+        if activation not in ACTIVATIONS:
+            raise ValueError(f"activation {activation!r} is not one of {sorted(ACTIVATIONS)}")
         if len(weights) != len(biases) or not weights:
             raise ValueError(f"a policy needs matching weight and bias lists, got {len(weights)} and {len(biases)}")
         for i, (w, b) in enumerate(zip(weights, biases)):
@@ -81,6 +114,8 @@ class Policy:
         self.weights = [np.ascontiguousarray(w, dtype=np.float64) for w in weights]
         self.biases = [np.ascontiguousarray(b, dtype=np.float64) for b in biases]
         self.metadata = metadata
+        self.activation = activation
+        self._act = ACTIVATIONS[activation]
         self.obs_dim = self.weights[0].shape[0]
         self.action_dim = self.weights[-1].shape[1]
 
@@ -95,8 +130,15 @@ class Policy:
         last = len(self.weights) - 1
         for i, (w, b) in enumerate(zip(self.weights, self.biases)):
             x = x @ w + b
-            x = np.maximum(x, 0.0) if i < last else np.tanh(x)
+            x = self._act(x) if i < last else np.tanh(x)
         return x
+
+    def __getstate__(self) -> dict[str, Any]:  # the activation function is looked up again on unpickling
+        return {k: v for k, v in self.__dict__.items() if k != "_act"}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._act = ACTIVATIONS[self.activation]
 
     # -- files -----------------------------------------------------------------------------------
     def save(self, directory: str | Path) -> Path:
@@ -107,14 +149,22 @@ class Policy:
             arrays[f"w{i}"] = w.astype(np.float32)
             arrays[f"b{i}"] = b.astype(np.float32)
         np.savez(directory / WEIGHTS_FILE, **arrays)
-        meta = {**self.metadata, "format": FORMAT, "layers": [list(w.shape) for w in self.weights]}
+        meta = {**self.metadata, "format": FORMAT, "layers": [list(w.shape) for w in self.weights],
+                "activation": self.activation}
         (directory / META_FILE).write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
         return directory
 
     @classmethod
     def load(cls, path: str | Path) -> Policy:
-        """Load from a directory holding ``actor.npz`` and ``policy.json``, or a shipped policy's name."""
+        """Load from a directory holding ``actor.npz`` and ``policy.json``, a shipped policy's name, or a
+        Stable-Baselines3 TD3 / SAC model ``.zip`` (:func:`load_sb3_zip`). A missing policy raises
+        ``FileNotFoundError``, a malformed one ``ValueError``, each in one line naming the file."""
         directory = Path(path)
+        if directory.suffix == ".zip" or zipfile.is_zipfile(directory):
+            return load_sb3_zip(directory)
+        if directory.is_file():
+            raise ValueError(f"policy {str(path)!r} is a file but not a zip; expected a policy directory "
+                             f"({META_FILE} + {WEIGHTS_FILE}), a shipped policy's name or {_SB3_EXPECTED}")
         if not (directory / META_FILE).is_file():
             shipped = shipped_policy_dir(str(path))
             if not (shipped / META_FILE).is_file():
@@ -123,14 +173,27 @@ class Policy:
                     f"(shipped: {shipped_policies()})"
                 )
             directory = shipped
-        meta = json.loads((directory / META_FILE).read_text())
-        if meta.get("format") != FORMAT:
-            raise ValueError(f"{directory / META_FILE}: format {meta.get('format')!r}, expected {FORMAT!r}")
-        with np.load(directory / WEIGHTS_FILE, allow_pickle=False) as npz:
-            n = len(meta["layers"])
-            weights = [npz[f"w{i}"] for i in range(n)]
-            biases = [npz[f"b{i}"] for i in range(n)]
-        return cls(weights, biases, meta)
+        try:
+            meta = json.loads((directory / META_FILE).read_text())
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise ValueError(f"{directory / META_FILE}: not readable JSON ({exc})") from None
+        if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+            got = meta.get("format") if isinstance(meta, dict) else type(meta).__name__
+            raise ValueError(f"{directory / META_FILE}: format {got!r}, expected {FORMAT!r}")
+        try:
+            with np.load(directory / WEIGHTS_FILE, allow_pickle=False) as npz:
+                n = len(meta["layers"])
+                weights = [npz[f"w{i}"] for i in range(n)]
+                biases = [npz[f"b{i}"] for i in range(n)]
+        except FileNotFoundError:
+            raise FileNotFoundError(f"policy {str(path)!r}: {directory / WEIGHTS_FILE} is missing") from None
+        except (OSError, KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"{directory / WEIGHTS_FILE}: expected arrays w0, b0, ... for the layers of "
+                             f"{META_FILE} ({type(exc).__name__}: {exc})") from None
+        try:
+            return cls(weights, biases, meta)
+        except ValueError as exc:
+            raise ValueError(f"{directory}: {exc}") from None
 
     @classmethod
     def from_sb3(cls, model: Any, metadata: dict[str, Any]) -> Policy:
@@ -144,7 +207,15 @@ class Policy:
 
     # -- compatibility ---------------------------------------------------------------------------
     def check_env(self, config: EnvConfig) -> None:
-        """Raise ``ValueError`` if ``config`` gives the observation or action another meaning."""
+        """Raise ``ValueError`` if ``config`` gives the observation or action another meaning.
+
+        A policy read from an SB3 zip records no environment configuration: only its observation
+        and action sizes are checked (they were checked against the zip's spaces on loading)."""
+        if self.obs_dim != OBS_DIM or self.action_dim != ACTION_DIM:
+            raise ValueError(f"policy {self.name!r} maps {self.obs_dim} observations to {self.action_dim} actions; "
+                             f"the environment has {OBS_DIM} and {ACTION_DIM}")
+        if self.metadata.get("format") == SB3_FORMAT:
+            return
         trained = self.metadata.get("env_config")
         if not isinstance(trained, Mapping):
             raise ValueError(f"policy {self.name!r} has no env_config in its metadata")
@@ -156,3 +227,137 @@ class Policy:
         ]
         if diffs:
             raise ValueError(f"policy {self.name!r} was trained for another environment interface: " + "; ".join(diffs))
+
+
+# ---------------------------------------------------------------------------------- SB3 zips
+_SB3_EXPECTED = ("a Stable-Baselines3 TD3 or SAC model zip (policy.pth with actor.mu.* (TD3) or actor.latent_pi.* "
+                 "and actor.mu.* (SAC) weights, and its JSON data file)")
+_TORCH_ACTIVATION = re.compile(r"torch\.nn\.modules\.activation\.(\w+)")
+_SB3_ACTIVATIONS = {"ReLU": "relu", "Tanh": "tanh", "ELU": "elu", "LeakyReLU": "leaky_relu", "Sigmoid": "sigmoid",
+                    "SiLU": "silu"}
+
+
+def _readable(entry: Any) -> Any:
+    """An SB3 ``data`` entry as JSON gives it; a pickled entry (``":serialized:"``) keeps only its
+    readable fields (SB3 writes them beside the pickle), never the pickle itself."""
+    if isinstance(entry, dict) and ":serialized:" in entry:
+        return {k: v for k, v in entry.items() if k != ":serialized:"}
+    return entry
+
+
+def _box(entry: Any) -> tuple[list[int] | None, np.ndarray | None, np.ndarray | None]:
+    """(shape, low, high) of a gymnasium Box from its readable fields (None where not given)."""
+    entry = _readable(entry)
+    if not isinstance(entry, dict):
+        return None, None, None
+    shape = entry.get("_shape")
+
+    def array(text: Any) -> np.ndarray | None:
+        if not isinstance(text, str):
+            return None
+        try:
+            return np.array(text.replace("[", " ").replace("]", " ").split(), dtype=np.float64)
+        except ValueError:
+            return None
+
+    return (list(shape) if isinstance(shape, list) else None), array(entry.get("low")), array(entry.get("high"))
+
+
+def _layers(sd: dict[str, Any], prefix: str) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The Linear layers ``{prefix}{i}.weight/bias`` of an ``nn.Sequential`` in index order."""
+    pattern = re.compile(re.escape(prefix) + r"(\d+)\.weight$")
+    idx = sorted(int(m.group(1)) for k in sd if (m := pattern.match(k)))
+    return [(sd[f"{prefix}{i}.weight"], sd[f"{prefix}{i}.bias"]) for i in idx]
+
+
+def load_sb3_zip(path: str | Path) -> Policy:
+    """The deterministic actor of a Stable-Baselines3 TD3 or SAC model zip as a :class:`Policy`.
+
+    TD3: ``actor.mu`` (Linear layers with the hidden activation, tanh out). SAC: ``actor.latent_pi``
+    then ``actor.mu``, and the tanh of that mean (``predict(..., deterministic=True)``). The hidden
+    activation is read from the readable ``policy_kwargs`` in the zip's ``data`` (ReLU, SB3's
+    default, when it names none); layer sizes come from the weights' shapes. The zip's spaces must
+    be the environment's: Box(18,) observations and Box(2,) actions in [-1, 1]. Raises
+    ``FileNotFoundError`` / ``ValueError`` in one line naming the file and what was expected."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"policy {str(path)!r}: no such file (expected {_SB3_EXPECTED})")
+    try:
+        with zipfile.ZipFile(path) as zf:
+            names = set(zf.namelist())
+            missing = [n for n in ("policy.pth", "data") if n not in names]
+            if missing:
+                raise ValueError(f"{path}: no {' or '.join(missing)} in the zip; expected {_SB3_EXPECTED}")
+            weights_bytes, data_bytes = zf.read("policy.pth"), zf.read("data")
+            version = zf.read("_stable_baselines3_version").decode(errors="replace").strip() if (
+                "_stable_baselines3_version" in names) else None
+    except (zipfile.BadZipFile, OSError) as exc:
+        raise ValueError(f"{path}: not a readable zip ({exc}); expected {_SB3_EXPECTED}") from None
+    try:
+        data = json.loads(data_bytes)
+        if not isinstance(data, dict):
+            raise ValueError("not a JSON object")
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: its data file is not SB3's JSON ({exc}); expected {_SB3_EXPECTED}") from None
+    import torch
+
+    try:
+        sd = torch.load(io.BytesIO(weights_bytes), map_location="cpu", weights_only=True)
+    except Exception as exc:  # torch raises UnpicklingError, RuntimeError, EOFError, ... on a bad file
+        msg = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+        raise ValueError(f"{path}: policy.pth is not a weights-only state dict ({type(exc).__name__}: {msg}); "
+                         f"expected {_SB3_EXPECTED}") from None
+    if not isinstance(sd, dict):
+        raise ValueError(f"{path}: policy.pth holds a {type(sd).__name__}, not a state dict; expected {_SB3_EXPECTED}")
+    sd = {k: v.detach().cpu().numpy().astype(np.float64) for k, v in sd.items() if isinstance(v, torch.Tensor)}
+
+    if any(k.startswith("actor.latent_pi.") for k in sd):
+        algorithm = "SAC"
+        if data.get("use_sde") or "actor.log_std" in sd:
+            raise ValueError(f"{path}: a SAC actor with gSDE (use_sde=True) is not supported; expected "
+                             f"{_SB3_EXPECTED}")
+        if "actor.mu.weight" not in sd or "actor.mu.bias" not in sd:
+            raise ValueError(f"{path}: SAC weights without actor.mu.weight / actor.mu.bias; expected {_SB3_EXPECTED}")
+        layers = [*_layers(sd, "actor.latent_pi."), (sd["actor.mu.weight"], sd["actor.mu.bias"])]
+    elif any(k.startswith("actor.mu.") for k in sd):
+        algorithm = "TD3"
+        layers = _layers(sd, "actor.mu.")
+    else:
+        raise ValueError(f"{path}: policy.pth has no actor weights ({len(sd)} tensors, e.g. "
+                         f"{sorted(sd)[:3]}); expected {_SB3_EXPECTED}")
+    extractor = [k for k in sd if k.startswith("actor.features_extractor.")]
+    if extractor:
+        raise ValueError(f"{path}: the actor has a features extractor with weights ({extractor[0]}); expected "
+                         "a flat-observation MLP actor")
+
+    kwargs = _readable(data.get("policy_kwargs") or {})
+    activation = "relu"
+    if isinstance(kwargs, dict) and "activation_fn" in kwargs:
+        found = _TORCH_ACTIVATION.search(str(kwargs["activation_fn"]))
+        if found is None or found.group(1) not in _SB3_ACTIVATIONS:
+            raise ValueError(f"{path}: activation_fn {kwargs['activation_fn']!r} is not supported; expected one of "
+                             f"torch.nn.{', torch.nn.'.join(_SB3_ACTIVATIONS)}")
+        activation = _SB3_ACTIVATIONS[found.group(1)]
+
+    for key, size, bounds in (("observation_space", OBS_DIM, None), ("action_space", ACTION_DIM, (-1.0, 1.0))):
+        shape, low, high = _box(data.get(key))
+        if shape is not None and shape != [size]:
+            raise ValueError(f"{path}: {key} has shape {tuple(shape)}, the environment's is ({size},)")
+        if bounds is not None and low is not None and high is not None and not (
+                np.allclose(low, bounds[0]) and np.allclose(high, bounds[1])):
+            raise ValueError(f"{path}: {key} bounds {low.tolist()} .. {high.tolist()}, expected "
+                             f"[{bounds[0]:g}, {bounds[1]:g}] like the environment's")
+
+    num_timesteps = data.get("num_timesteps")
+    meta = {"name": path.stem, "format": SB3_FORMAT, "algorithm": algorithm, "source": str(path),
+            "sb3_version": version, "activation": activation,
+            "num_timesteps": num_timesteps if isinstance(num_timesteps, int) else None}
+    try:
+        policy = Policy([w.T for w, _ in layers], [b for _, b in layers], meta, activation=activation)
+    except ValueError as exc:
+        raise ValueError(f"{path}: the {algorithm} actor's layers do not chain ({exc}); expected {_SB3_EXPECTED}"
+                         ) from None
+    if policy.obs_dim != OBS_DIM or policy.action_dim != ACTION_DIM:
+        raise ValueError(f"{path}: the {algorithm} actor maps {policy.obs_dim} observations to {policy.action_dim} "
+                         f"actions; the environment has {OBS_DIM} and {ACTION_DIM}")
+    return policy
