@@ -5,6 +5,24 @@ shape (2,), m/s, world frame). The environment calls ``reset`` at every episode 
 filter once per decision, after the policy's action has produced v_des and before the
 low-level controller runs. Everything a filter may use is in ``FilterInput``; the ground-truth
 obstacle fields exist for oracle baselines only and must not be read by a LiDAR-based filter.
+
+What the benchmark uses of a filter, exactly (``UavNavEnv``, ``uavnav_mj.methods.run_episode``,
+``uavnav_mj.eval``):
+
+* required: ``reset()`` and ``__call__(FilterInput)`` (``UavNavEnv(velocity_filter=...)`` checks
+  both exist, :class:`VelocityFilter`); the answer goes through ``np.asarray(..., float64)`` and
+  must be finite with shape (2,), else the step raises ``ValueError`` (an error row in ``eval``).
+* optional, ``stats``: read once, after the episode, with ``getattr(filter, "stats", None)``. Only
+  a :class:`uavnav_mj.cbf.FilterStats` adds anything to the row (QP solves, infeasible QPs,
+  fallbacks, escapes, shield overrides, mean intervention and the per-decision ``qp_times_us`` /
+  ``filter_times_us``); of any other object nothing is read, and a filter without ``stats`` gives
+  a row with the episode's outcome, mission time, decisions, start distance and ground-truth
+  clearance only. On a collision, ``stats.events`` (when it is a list of the ``FilterStats.events``
+  tuples) fills the collision record's last-2-s fields; without it the record names only what was
+  hit. Nothing else of the filter is read and it is never copied, pickled or re-created during
+  an episode (``eval`` builds one per worker process, world and method, from the factory).
+* optional, for video overlays only (``uavnav_mj.video``): ``inner`` (a wrapper's filter), and on
+  that ``params.d_act``, ``params.d_safe`` and ``last_circles``.
 """
 
 from __future__ import annotations
