@@ -6,6 +6,13 @@ import copy
 import csv
 import dataclasses
 import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -13,9 +20,10 @@ import torch as th
 from stable_baselines3 import TD3
 
 from uavnav_mj.config import DENSE_STATIC, TRAIN, EnvConfig
+from uavnav_mj.outcomes import OUTCOMES
 from uavnav_mj.policy import INTERFACE_FIELDS, Policy, config_to_dict
 from uavnav_mj.td3 import BatchedTwinCritic, FastTD3
-from uavnav_mj.train import TrainConfig, main, train
+from uavnav_mj.train import TrainConfig, TrainingInterrupted, main, rng_state, set_rng_state, train
 
 
 def _spaces():
@@ -161,12 +169,17 @@ def test_tiny_training_run_checkpoints_resumes_and_exports(tmp_path):
     cfg = TrainConfig(steps=300, learning_starts=100, checkpoint_every=120, net_arch=(16, 16), temp_size=20)
     train(cfg, out, progress=False)
     state = json.loads((out / "checkpoint" / "state.json").read_text())
-    assert state["num_timesteps"] == 240  # the last checkpoint before the end
+    assert state["num_timesteps"] == 300 and state["reason"] == "final"  # the end is a checkpoint too
+    assert {p.name for p in (out / "checkpoint").iterdir()} == {"model.zip", "buffer.pkl", "rng.json", "state.json"}
     with pytest.raises(FileExistsError, match="--resume"):
         train(cfg, out, progress=False)
-    with pytest.raises(ValueError, match="only --steps may change"):
+    with pytest.raises(ValueError, match=r"seed=0, not 5 \(only --steps may change\)"):
         train(dataclasses.replace(cfg, seed=5), out, resume=True, progress=False)
+    # a save cut between its two renames leaves checkpoint.old: resume falls back to it
+    (out / "checkpoint").rename(out / "checkpoint.old")
     policy_dir = train(dataclasses.replace(cfg, steps=400), out, resume=True, progress=False)
+    assert json.loads((out / "checkpoint" / "state.json").read_text())["num_timesteps"] == 400
+    assert not (out / "checkpoint.old").exists()
     meta = json.loads((out / "metadata.json").read_text())
     assert meta["num_timesteps"] == 400 and meta["resumed"] is True
     assert meta["env_config"]["world"]["name"] == "Train" and meta["versions"]["mujoco"] == "4.0.1"
@@ -174,16 +187,172 @@ def test_tiny_training_run_checkpoints_resumes_and_exports(tmp_path):
     with (out / "episodes.csv").open() as f:
         rows = list(csv.DictReader(f))
     steps = [int(r["step"]) for r in rows]
-    assert steps == sorted(steps) and all(r["outcome"] in ("success", "collision", "out_of_bounds", "timeout")
-                                          for r in rows)
+    assert steps == sorted(steps) and all(r["outcome"] in OUTCOMES for r in rows)
     policy = Policy.load(policy_dir)
     policy.check_env(EnvConfig(world=TRAIN))
     assert policy(np.zeros(18)).shape == (2,)
 
 
-def test_cli_resume_without_checkpoint_fails(tmp_path):
-    with pytest.raises(FileNotFoundError, match="no checkpoint"):
-        main(["--steps", "10", "--out", str(tmp_path / "none"), "--resume", "--no-progress"])
+class _StopAfter:
+    """A stop flag that is set from the ``n + 1``-th rollout boundary on (one every ``train_freq`` steps)."""
+
+    def __init__(self, n: int):
+        self.n, self.calls = n, 0
+
+    def is_set(self) -> bool:
+        self.calls += 1
+        return self.calls > self.n
+
+
+def _episode_log(out):
+    with (out / "episodes.csv").open() as f:
+        return list(csv.DictReader(f))
+
+
+def _tensorboard_steps(out) -> dict[str, list[int]]:
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    acc = EventAccumulator(str(out / "tb" / "run_1"))
+    acc.Reload()
+    return {tag: [e.step for e in acc.Scalars(tag)] for tag in acc.Tags()["scalars"]}
+
+
+def test_stopped_run_resumes_to_the_planned_steps_without_duplicate_logs(tmp_path):
+    """A run stopped at step 40 checkpoints there; resuming reaches the planned 300 steps. Resuming
+    again from that step-40 checkpoint (as after a hard kill at step 300) redoes the same 260 steps:
+    the episode log and TensorBoard hold each episode once, and the run is the same as the first resume."""
+    out = tmp_path / "run"
+    # seed 1: episodes end at steps 36 (before the stop), 212 and 239 (after it)
+    cfg = TrainConfig(steps=300, seed=1, learning_starts=100, checkpoint_every=1000, net_arch=(16, 16), temp_size=20)
+    with pytest.raises(TrainingInterrupted, match=r"stopped at step 40 of 300; checkpoint saved to .*checkpoint"):
+        train(cfg, out, progress=False, stop=_StopAfter(10))
+    state = json.loads((out / "checkpoint" / "state.json").read_text())
+    assert state["num_timesteps"] == 40 and state["reason"] == "interrupted"
+    early = tmp_path / "checkpoint-40"
+    shutil.copytree(out / "checkpoint", early)
+    rows_40 = _episode_log(out)
+    assert all(int(r["step"]) <= 40 for r in rows_40)
+
+    train(cfg, out, resume=True, progress=False)
+    assert json.loads((out / "metadata.json").read_text())["num_timesteps"] == 300
+    first = _episode_log(out)
+    assert len(first) > len(rows_40), "no episode ended after the checkpoint: the test would prove nothing"
+    first_actor = np.load(out / "policy" / "actor.npz")["w0"]
+
+    shutil.rmtree(out / "checkpoint")
+    shutil.copytree(early, out / "checkpoint")  # the last checkpoint a killed run left
+    train(cfg, out, resume=True, progress=False)
+    meta = json.loads((out / "metadata.json").read_text())
+    assert meta["num_timesteps"] == 300 and meta["training"]["episodes"] == len(first)
+    rows = _episode_log(out)
+    assert [int(r["episode"]) for r in rows] == list(range(1, len(rows) + 1))
+    assert rows == first  # deterministic from the checkpoint: generators restored, env re-seeded
+    np.testing.assert_array_equal(np.load(out / "policy" / "actor.npz")["w0"], first_actor)
+    tb = _tensorboard_steps(out)
+    assert tb["rollout/success_rate_100"] == [int(r["step"]) for r in rows]  # each episode once
+    assert all(steps == sorted(set(steps)) for steps in tb.values())
+
+
+def test_generator_states_round_trip_through_json():
+    import random
+
+    model = FastTD3("MlpPolicy", _Toy.env(), policy_kwargs={"net_arch": [8]}, seed=4, device="cpu")
+
+    def draw():
+        return (random.random(), np.random.rand(3).tolist(), th.rand(3).tolist(), model.action_space.sample().tolist())
+
+    saved = json.loads(json.dumps(rng_state(model)))
+    expected = draw()
+    assert draw() != expected
+    set_rng_state(model, saved)
+    assert draw() == expected
+
+
+def _run_cmd(out, *extra):
+    return [sys.executable, "-m", "uavnav_mj.train", "--steps", "600", "--learning-starts", "200",
+            "--checkpoint-every", "100", "--out", str(out), "--no-progress", *extra]
+
+
+def _wait_for_checkpoint(out, proc=None, timeout=60.0):
+    deadline = time.monotonic() + timeout
+    while not (out / "checkpoint" / "state.json").is_file():
+        if proc is not None and proc.poll() is not None:
+            raise AssertionError(f"the run ended (status {proc.returncode}) before its first checkpoint: "
+                                 f"{proc.communicate()[1][-2000:]}")
+        if time.monotonic() > deadline:
+            raise AssertionError(f"no checkpoint in {out} after {timeout} s")
+        time.sleep(0.01)
+
+
+def test_sigterm_saves_a_checkpoint_exits_cleanly_and_resume_completes(tmp_path):
+    out = tmp_path / "run"
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "osmesa")}
+    proc = subprocess.Popen(_run_cmd(out), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        _wait_for_checkpoint(out, proc)  # the first periodic checkpoint, at step 100 of 600
+        proc.send_signal(signal.SIGTERM)
+        stdout, stderr = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 143, (proc.returncode, stderr)
+    assert "Traceback" not in stderr and stdout == ""
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("SIGTERM: stopped at step "), stderr
+    assert f"checkpoint saved to {out / 'checkpoint'}" in lines[0] and "--resume" in lines[0]
+    state = json.loads((out / "checkpoint" / "state.json").read_text())
+    assert state["reason"] == "interrupted" and 100 <= state["num_timesteps"] < 600
+    assert f"step {state['num_timesteps']:,} of 600" in lines[0]
+    assert not (out / "metadata.json").exists()
+
+    done = subprocess.run(_run_cmd(out, "--resume"), capture_output=True, text=True, env=env, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == f"policy written to {out / 'policy'}"
+    meta = json.loads((out / "metadata.json").read_text())
+    assert meta["num_timesteps"] == 600 and meta["resumed"] is True
+    rows = _episode_log(out)
+    assert [int(r["episode"]) for r in rows] == list(range(1, len(rows) + 1))
+    assert meta["training"]["episodes"] == len(rows)
+
+
+def test_sigint_in_main_checkpoints_returns_130_and_restores_the_handlers(tmp_path, capsys):
+    out = tmp_path / "run"
+    before = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    running = threading.Event()
+
+    def interrupt():
+        _wait_for_checkpoint(out)
+        if running.is_set():
+            os.kill(os.getpid(), signal.SIGINT)
+
+    running.set()
+    sender = threading.Thread(target=interrupt, daemon=True)
+    sender.start()
+    try:  # 100,000 steps: the run is far from done when the signal comes
+        code = main(["--steps", "100000", "--checkpoint-every", "50", "--out", str(out), "--no-progress"])
+    finally:
+        running.clear()
+        sender.join(timeout=60)
+    assert code == 130
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("SIGINT: stopped at step ") and f"checkpoint saved to {out / 'checkpoint'}" in err
+    assert "\n" not in err
+    assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
+    state = json.loads((out / "checkpoint" / "state.json").read_text())
+    assert state["reason"] == "interrupted" and 50 <= state["num_timesteps"] < 100_000
+
+
+def test_cli_user_errors_are_one_line(tmp_path, capsys):
+    def error(argv):
+        with pytest.raises(SystemExit) as exc:
+            main([*argv, "--no-progress"])
+        assert exc.value.code == 2
+        return capsys.readouterr().err.strip().splitlines()[-1]
+
+    assert "no checkpoint at" in error(["--steps", "10", "--out", str(tmp_path / "none"), "--resume"])
+    assert "steps must be an integer >= 1, got 0" in error(["--steps", "0", "--out", str(tmp_path / "x")])
+    (tmp_path / "old").mkdir()
+    (tmp_path / "old" / "episodes.csv").write_text("step\n")
+    assert "already holds a run; pass --resume" in error(["--steps", "10", "--out", str(tmp_path / "old")])
 
 
 def test_shipped_policies_load_fit_their_world_and_fly():

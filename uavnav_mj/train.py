@@ -4,30 +4,49 @@ Every hyperparameter lives in :class:`TrainConfig`, with the reason for each cho
 is silent. A run writes into ``--out``:
 
 * ``episodes.csv``: one row per finished training episode (step, length, outcome, return, ...);
-* ``tb/``: TensorBoard logs (SB3's and ours: ``rollout/success_rate_100``);
-* ``checkpoint/``: model and replay buffer every ``--checkpoint-every`` steps (``--resume`` picks it up);
+* ``tb/run_1/``: TensorBoard logs (SB3's, dumped after every episode, and ours: ``rollout/success_rate_100``);
+* ``checkpoint/``: everything ``--resume`` needs (``model.zip``: weights, optimisers and SB3's counters;
+  ``buffer.pkl``: the replay pools with their sampling generator; ``rng.json``: the Python, NumPy,
+  torch and action-space generators; ``state.json``: step, episode count, configuration, wall
+  time and why it was written), every ``--checkpoint-every`` steps, at the end, and on SIGINT
+  (Ctrl-C) or SIGTERM;
 * at the end ``model.zip`` (SB3), ``policy/`` (the shippable weights + JSON, see :mod:`uavnav_mj.policy`)
   and ``metadata.json`` (environment configuration, hyperparameters, versions, seed, wall time, commit).
+
+**Stopping and resuming.** On SIGINT or SIGTERM the CLI finishes the current rollout and its
+updates, saves a checkpoint and exits with one line naming it and status 130 (SIGINT) or 143
+(SIGTERM); a second signal stops at once, without a checkpoint. ``--resume`` continues from the
+checkpoint to ``--steps``: the episode in flight at the checkpoint is dropped (its transitions
+are routed as a failure), the episode log and TensorBoard drop what a killed run wrote after the
+checkpoint, and the generators continue from their saved states, so a resumed run is
+deterministic, though not identical to an uninterrupted one (the environment restarts with a new
+episode). Training needs the ``train`` extra (torch, Stable-Baselines3): ``pip install 'uavnav_mj[train]'``;
+this module itself imports without it.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import dataclasses
+import functools
 import json
 import os
 import platform
+import random
 import shutil
+import signal
 import subprocess
 import sys
+import threading
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
-from stable_baselines3.common.callbacks import BaseCallback
 
 from uavnav_mj import provenance
 from uavnav_mj.config import world_name
@@ -36,6 +55,9 @@ TRAIN_WORLDS = ("Train", "TrainFixed")
 REWARDS = ("pbrs", "pbrs-exact", "baseline")
 BUFFERS = ("mptd3", "plain")
 EPISODE_FIELDS = ("step", "episode", "length", "outcome", "success", "return", "mission_time")
+TB_RUN = "run_1"
+"""TensorBoard sub-folder of ``tb/`` (SB3's name for the first run): a resumed run writes into it too."""
+TRAIN_EXTRA = "pip install 'uavnav_mj[train]'"
 
 
 @dataclass(frozen=True)
@@ -163,11 +185,38 @@ def build_model(cfg: TrainConfig, env, tensorboard_log: str | None):
     )
 
 
+def require_train_extra() -> None:
+    """Raise ``ModuleNotFoundError`` naming the ``train`` extra when torch or Stable-Baselines3 is missing."""
+    for module in ("torch", "stable_baselines3"):
+        try:
+            __import__(module)
+        except ImportError as exc:
+            raise ModuleNotFoundError(f"training needs {module}, which is not installed ({exc}); "
+                                      f"install the train extra: {TRAIN_EXTRA}", name=module) from None
+
+
+class StopFlag(Protocol):
+    """What :func:`train` polls to stop early: a ``threading.Event`` will do."""
+
+    def is_set(self) -> bool: ...
+
+
+class TrainingInterrupted(Exception):
+    """:func:`train` stopped early because ``stop`` was set; ``checkpoint`` holds the state at ``step``."""
+
+    def __init__(self, step: int, total: int, checkpoint: Path):
+        super().__init__(f"stopped at step {step:,} of {total:,}; checkpoint saved to {checkpoint}")
+        self.step, self.total, self.checkpoint = step, total, checkpoint
+
+
+# ---------------------------------------------------------------------------------- episode log
 def read_episodes(path: Path) -> list[dict[str, Any]]:
+    """The rows of ``episodes.csv``; a torn last row (a run killed while writing it) is left out."""
     if not path.is_file():
         return []
     with path.open(newline="") as f:
-        return list(csv.DictReader(f))
+        rows = list(csv.DictReader(f))
+    return [r for r in rows if all(r.get(k) not in (None, "") for k in EPISODE_FIELDS)]
 
 
 def training_summary(rows: list[dict[str, Any]]) -> dict[str, Any]:
@@ -186,168 +235,341 @@ def training_summary(rows: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
-class Progress(BaseCallback):
-    """Episode log, live progress bar, TensorBoard success rate and checkpoints."""
-
-    def __init__(self, cfg: TrainConfig, out: Path, start_step: int, episodes_done: int, show_bar: bool,
-                 wall_before: float = 0.0):
-        super().__init__()
-        self.wall_origin = time.time() - wall_before
-        self.cfg, self.out = cfg, out
-        self.episode = episodes_done
-        self.returns = np.zeros(cfg.n_envs)
-        self.recent: list[int] = []
-        self.next_checkpoint = (start_step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
-        self.start_step = start_step
-        self.bar = None
-        self.show_bar = show_bar
-        self.csv_file = None
-        self.writer = None
-
-    def _on_training_start(self) -> None:
-        path = self.out / "episodes.csv"
-        new = not path.is_file()
-        self.csv_file = path.open("a", newline="")
-        self.writer = csv.DictWriter(self.csv_file, fieldnames=EPISODE_FIELDS)
-        if new:
-            self.writer.writeheader()
-        if self.show_bar:
-            from tqdm import tqdm
-
-            self.bar = tqdm(total=self.cfg.steps, initial=self.start_step, unit="step",
-                            desc=self.cfg.name, smoothing=0.05, mininterval=2.0)
-
-    def _on_step(self) -> bool:
-        rewards, dones, infos = self.locals["rewards"], self.locals["dones"], self.locals["infos"]
-        self.returns += rewards
-        for i, done in enumerate(dones):
-            if not done:
-                continue
-            info = infos[i]
-            self.episode += 1
-            success = int(bool(info.get("is_success", False)))
-            self.writer.writerow({
-                "step": self.num_timesteps, "episode": self.episode, "length": info["decisions"],
-                "outcome": info["outcome"], "success": success, "return": f"{self.returns[i]:.4f}",
-                "mission_time": f"{info['mission_time']:.2f}",
-            })
-            self.returns[i] = 0.0
-            self.recent = (self.recent + [success])[-100:]
-            self.logger.record("rollout/success_rate_100", float(np.mean(self.recent)))
-        if self.bar is not None:
-            self.bar.n = self.num_timesteps
-            if self.recent:
-                self.bar.set_postfix(episodes=self.episode, success100=f"{np.mean(self.recent):.0%}",
-                                     refresh=False)
-            if self.num_timesteps % 1000 < self.cfg.n_envs:
-                self.bar.refresh()
-        return True
-
-    def _on_rollout_end(self) -> None:
-        # After the rollout's transitions are stored (on_step runs before SB3 stores the current one).
-        if self.num_timesteps >= self.next_checkpoint:
-            self.csv_file.flush()
-            save_checkpoint(self.model, self.out, self.cfg, self.episode, time.time() - self.wall_origin)
-            while self.next_checkpoint <= self.num_timesteps:
-                self.next_checkpoint += self.cfg.checkpoint_every
-
-    def _on_training_end(self) -> None:
-        if self.bar is not None:
-            self.bar.close()
-        if self.csv_file is not None:
-            self.csv_file.close()
+def _truncate_episode_log(path: Path, step: int) -> list[dict[str, Any]]:
+    """Drop log rows written after the checkpoint at ``step`` (that part of the run is redone);
+    returns the rows kept."""
+    rows = [r for r in read_episodes(path) if int(r["step"]) <= step]
+    tmp = path.with_name(path.name + ".tmp")
+    with tmp.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=EPISODE_FIELDS)
+        writer.writeheader()
+        writer.writerows(rows)
+    os.replace(tmp, path)
+    return rows
 
 
-def save_checkpoint(model, out: Path, cfg: TrainConfig, episodes: int, wall_time_s: float) -> None:
-    """Write model, buffer and state into ``checkpoint.tmp`` and swap it in: a crash mid-save
-    leaves the previous checkpoint intact."""
-    tmp, final = out / "checkpoint.tmp", out / "checkpoint"
+# ---------------------------------------------------------------------------------- generators
+def rng_state(model) -> dict[str, Any]:
+    """The generators a training run draws from, as JSON: Python's and NumPy's global ones (SB3's
+    action noise), torch's (target-policy smoothing) and the action space's (the warm-up's uniform
+    actions). The replay buffer's sampling generator is saved with the buffer."""
+    import torch
+
+    py = random.getstate()
+    name, keys, pos, has_gauss, cached = np.random.get_state()
+    return {
+        "python": [py[0], list(py[1]), py[2]],
+        "numpy": [name, keys.tolist(), int(pos), int(has_gauss), float(cached)],
+        "torch": torch.get_rng_state().tolist(),
+        "action_space": model.action_space.np_random.bit_generator.state,
+    }
+
+
+def set_rng_state(model, state: dict[str, Any]) -> None:
+    """Restore the generators saved by :func:`rng_state`."""
+    import torch
+
+    version, internal, gauss = state["python"]
+    random.setstate((version, tuple(internal), gauss))
+    name, keys, pos, has_gauss, cached = state["numpy"]
+    np.random.set_state((name, np.asarray(keys, dtype=np.uint32), pos, has_gauss, cached))
+    torch.set_rng_state(torch.tensor(state["torch"], dtype=torch.uint8))
+    model.action_space.np_random.bit_generator.state = state["action_space"]
+
+
+# ---------------------------------------------------------------------------------- checkpoints
+def save_checkpoint(model, out: Path, cfg: TrainConfig, episodes: int, wall_time_s: float,
+                    reason: str = "periodic") -> Path:
+    """Write model, buffer, generators and state into ``checkpoint.tmp`` and swap it in: a crash
+    mid-save leaves the previous checkpoint intact (as ``checkpoint`` or, between the two renames,
+    ``checkpoint.old``, which :func:`find_checkpoint` falls back to)."""
+    tmp, final, old = out / "checkpoint.tmp", out / "checkpoint", out / "checkpoint.old"
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
     model.save(tmp / "model.zip")
     model.save_replay_buffer(tmp / "buffer.pkl")
+    (tmp / "rng.json").write_text(json.dumps(rng_state(model)) + "\n")
     state = {"num_timesteps": int(model.num_timesteps), "episodes": episodes, "config": dataclasses.asdict(cfg),
-             "wall_time_s": round(wall_time_s, 1), "saved_at": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
-    (tmp / "state.json").write_text(json.dumps(state, indent=2) + "\n")
-    old = out / "checkpoint.old"
-    shutil.rmtree(old, ignore_errors=True)
+             "wall_time_s": round(wall_time_s, 1), "reason": reason,
+             "saved_at": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+    (tmp / "state.json").write_text(json.dumps(state, indent=2) + "\n")  # last: marks the folder complete
     if final.exists():
+        shutil.rmtree(old, ignore_errors=True)
         final.rename(old)
     tmp.rename(final)
     shutil.rmtree(old, ignore_errors=True)
+    return final
 
 
-def _truncate_episode_log(path: Path, step: int) -> int:
-    """Drop log rows written after the checkpoint at ``step`` (that part of the run is redone)."""
-    rows = [r for r in read_episodes(path) if int(r["step"]) <= step]
-    with path.open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=EPISODE_FIELDS)
-        writer.writeheader()
-        writer.writerows(rows)
-    return len(rows)
+def find_checkpoint(out: Path) -> Path | None:
+    """``out/checkpoint``, or ``out/checkpoint.old`` when a save was cut between its two renames."""
+    for folder in (out / "checkpoint", out / "checkpoint.old"):
+        if (folder / "state.json").is_file():
+            return folder
+    return None
 
 
-def train(cfg: TrainConfig, out: str | Path, resume: bool = False, progress: bool = True) -> Path:
-    """Run (or resume) one training run into ``out``; returns the exported policy directory."""
+def _config_from_dict(d: dict[str, Any]) -> TrainConfig:
+    return TrainConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
+
+
+def check_out(cfg: TrainConfig, out: str | Path, resume: bool) -> dict[str, Any] | None:
+    """Check that ``out`` fits the request before anything is built: with ``resume``, it holds a
+    checkpoint of the same configuration (only ``steps`` may differ), returned as its state;
+    without, it holds no run. Raises ``FileNotFoundError`` / ``FileExistsError`` / ``ValueError``
+    with a one-line message."""
+    out = Path(out)
+    if not resume:
+        if find_checkpoint(out) is not None or (out / "episodes.csv").exists():
+            raise FileExistsError(f"{out} already holds a run; pass --resume to continue it or choose another --out")
+        return None
+    ckpt = find_checkpoint(out)
+    if ckpt is None:
+        raise FileNotFoundError(f"--resume: no checkpoint at {out / 'checkpoint'} "
+                                f"(expected {out / 'checkpoint' / 'state.json'})")
+    state = json.loads((ckpt / "state.json").read_text())
+    saved = _config_from_dict(state["config"])
+    if dataclasses.replace(saved, steps=cfg.steps) != cfg:
+        diffs = [f"{f.name}={getattr(saved, f.name)!r}, not {getattr(cfg, f.name)!r}" for f in dataclasses.fields(cfg)
+                 if f.name != "steps" and getattr(saved, f.name) != getattr(cfg, f.name)]
+        raise ValueError(f"--resume: the checkpoint in {ckpt} was made with {'; '.join(diffs)} "
+                         "(only --steps may change)")
+    return {**state, "folder": str(ckpt)}
+
+
+# ---------------------------------------------------------------------------------- SB3 pieces
+@functools.cache
+def _sb3_classes() -> tuple[type, type]:
+    """The classes built on SB3, defined on first use so that the module imports without it."""
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.logger import TensorBoardOutputFormat
+
+    class TensorBoard(TensorBoardOutputFormat):
+        """SB3's TensorBoard writer with ``purge_step``: TensorBoard hides the events a killed run
+        wrote at or after it, so a resumed curve has no doubled stretch."""
+
+        def __init__(self, folder: str, purge_step: int | None = None):
+            from torch.utils.tensorboard import SummaryWriter
+
+            self.writer = SummaryWriter(log_dir=folder, purge_step=purge_step)
+            self._is_closed = False
+
+    class Progress(BaseCallback):
+        """Episode log, live progress bar, TensorBoard success rate, checkpoints and the stop flag."""
+
+        def __init__(self, cfg: TrainConfig, out: Path, start_step: int, episodes_done: int, show_bar: bool,
+                     wall_before: float = 0.0, stop: StopFlag | None = None, recent: list[int] | None = None,
+                     checkpointed: bool = False):
+            super().__init__()
+            self.wall_origin = time.time() - wall_before
+            self.cfg, self.out, self.stop = cfg, out, stop
+            self.episode = episodes_done
+            self.returns = np.zeros(cfg.n_envs)
+            self.recent: list[int] = list(recent or [])[-100:]
+            self.next_checkpoint = (start_step // cfg.checkpoint_every + 1) * cfg.checkpoint_every
+            self.start_step = start_step
+            self.saved_step = start_step if checkpointed else None
+            """the step of the checkpoint on disk, when it is this run's current state"""
+            self.bar = None
+            self.show_bar = show_bar
+            self.csv_file = None
+            self.writer = None
+
+        def _on_training_start(self) -> None:
+            path = self.out / "episodes.csv"
+            new = not path.is_file()
+            self.csv_file = path.open("a", newline="")
+            self.writer = csv.DictWriter(self.csv_file, fieldnames=EPISODE_FIELDS)
+            if new:
+                self.writer.writeheader()
+            if self.show_bar:
+                from tqdm import tqdm
+
+                self.bar = tqdm(total=self.cfg.steps, initial=self.start_step, unit="step",
+                                desc=self.cfg.name, smoothing=0.05, mininterval=2.0)
+
+        def _on_rollout_start(self) -> None:
+            # A rollout boundary: the last rollout's transitions are stored and its updates done, so
+            # a checkpoint here is a state that learn() can continue from as if never stopped.
+            if self.stop is not None and self.stop.is_set():
+                path = self.checkpoint("interrupted")
+                raise TrainingInterrupted(int(self.num_timesteps), self.cfg.steps, path)
+            if self.num_timesteps >= self.next_checkpoint:
+                self.checkpoint("periodic")
+                while self.next_checkpoint <= self.num_timesteps:
+                    self.next_checkpoint += self.cfg.checkpoint_every
+
+        def _on_step(self) -> bool:
+            rewards, dones, infos = self.locals["rewards"], self.locals["dones"], self.locals["infos"]
+            self.returns += rewards
+            for i, done in enumerate(dones):
+                if not done:
+                    continue
+                info = infos[i]
+                self.episode += 1
+                success = int(bool(info.get("is_success", False)))
+                self.writer.writerow({
+                    "step": self.num_timesteps, "episode": self.episode, "length": info["decisions"],
+                    "outcome": info["outcome"], "success": success, "return": f"{self.returns[i]:.4f}",
+                    "mission_time": f"{info['mission_time']:.2f}",
+                })
+                self.returns[i] = 0.0
+                self.recent = (self.recent + [success])[-100:]
+                self.logger.record("rollout/success_rate_100", float(np.mean(self.recent)))
+            if self.bar is not None:
+                self.bar.n = self.num_timesteps
+                if self.recent:
+                    self.bar.set_postfix(episodes=self.episode, success100=f"{np.mean(self.recent):.0%}",
+                                         refresh=False)
+                if self.num_timesteps % 1000 < self.cfg.n_envs:
+                    self.bar.refresh()
+            return True
+
+        def checkpoint(self, reason: str) -> Path:
+            """Save the run's state now, unless the checkpoint on disk already is it."""
+            path = self.out / "checkpoint"
+            if self.saved_step == self.num_timesteps:
+                return path
+            if self.csv_file is not None:  # (closed at the end of learn(): flushed)
+                self.csv_file.flush()
+            for fmt in self.logger.output_formats:
+                if hasattr(fmt, "writer") and hasattr(fmt.writer, "flush"):
+                    fmt.writer.flush()
+            path = save_checkpoint(self.model, self.out, self.cfg, self.episode, time.time() - self.wall_origin,
+                                   reason)
+            self.saved_step = int(self.num_timesteps)
+            return path
+
+        def close(self) -> None:
+            if self.bar is not None:
+                self.bar.close()
+                self.bar = None
+            if self.csv_file is not None:
+                self.csv_file.close()
+                self.csv_file = None
+
+        def _on_training_end(self) -> None:
+            self.close()
+
+    return Progress, TensorBoard
+
+
+def _tensorboard_logger(folder: Path, purge_step: int | None):
+    from stable_baselines3.common.logger import Logger
+
+    _, tensorboard = _sb3_classes()
+    folder.mkdir(parents=True, exist_ok=True)
+    return Logger(str(folder), [tensorboard(str(folder), purge_step)])
+
+
+# ---------------------------------------------------------------------------------- training
+def train(cfg: TrainConfig, out: str | Path, resume: bool = False, progress: bool = True,
+          stop: StopFlag | None = None) -> Path:
+    """Run (or resume) one training run into ``out``; returns the exported policy directory.
+
+    ``stop`` (e.g. a ``threading.Event``) is polled at every rollout boundary (every
+    ``train_freq`` steps): once set, the run saves a checkpoint and raises
+    :class:`TrainingInterrupted`. Installs no signal handler (:func:`main` does).
+    """
+    require_train_extra()
     from uavnav_mj.policy import Policy, config_to_dict
     from uavnav_mj.td3 import FastTD3
 
     out = Path(out)
-    ckpt = out / "checkpoint"
-    if resume:
-        if not (ckpt / "state.json").is_file():
-            raise FileNotFoundError(f"--resume: no checkpoint at {ckpt} (expected {ckpt / 'state.json'})")
-        state = json.loads((ckpt / "state.json").read_text())
-        saved = TrainConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in state["config"].items()})
-        if dataclasses.replace(saved, steps=cfg.steps) != cfg:
-            raise ValueError(f"--resume: the checkpoint was made with {saved}, not {cfg} (only --steps may change)")
-    elif ckpt.exists() or (out / "episodes.csv").exists():
-        raise FileExistsError(f"{out} already holds a run; pass --resume to continue it or choose another --out")
+    state = check_out(cfg, out, resume)
     out.mkdir(parents=True, exist_ok=True)
     (out / "config.json").write_text(json.dumps(dataclasses.asdict(cfg), indent=2) + "\n")
 
-    env = make_vec_env(cfg)
-    tb = str(out / "tb")
     started = time.time()
-    wall_before = 0.0
-    if resume:
-        import torch
+    env = make_vec_env(cfg)
+    callback = model = None
+    try:
+        wall_before, rows = 0.0, []
+        if state is not None:
+            import torch
 
-        torch.set_num_threads(cfg.torch_threads)
-        model = FastTD3.load(ckpt / "model.zip", env=env, device="cpu", tensorboard_log=tb)
-        model.load_replay_buffer(ckpt / "buffer.pkl")
-        if hasattr(model.replay_buffer, "end_pending_episodes"):
-            model.replay_buffer.end_pending_episodes()
-        start_step = int(model.num_timesteps)
-        episodes = _truncate_episode_log(out / "episodes.csv", start_step)
-        # A resumed run is deterministic too, but not identical to an uninterrupted one.
-        model.set_random_seed(cfg.seed + start_step)
-        wall_before = float(state.get("wall_time_s", 0.0))
-    else:
-        model = build_model(cfg, env, tb)
-        start_step, episodes = 0, 0
-    remaining = cfg.steps - start_step
-    if remaining > 0:
-        callback = Progress(cfg, out, start_step, episodes, progress, wall_before)
-        model.learn(total_timesteps=remaining, callback=callback, reset_num_timesteps=not resume,
-                    tb_log_name="run", log_interval=None)
-    wall = wall_before + time.time() - started
-    model.save(out / "model.zip")
-    env_cfg = env.envs[0].unwrapped.config
-    meta = {
-        "name": cfg.name, "algorithm": "MPTD3" if cfg.buffer == "mptd3" else "TD3",
-        "train_config": dataclasses.asdict(cfg), "env_id": f"uavnav_mj/{cfg.world}-v0",
-        "env_config": config_to_dict(env_cfg), "versions": software_versions(), "git_commit": git_commit(),
-        "num_timesteps": int(model.num_timesteps), "wall_time_s": round(wall, 1), "resumed": resume,
-        "training": training_summary(read_episodes(out / "episodes.csv")),
-        "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "host": platform.node(),
-        "command": " ".join([Path(sys.executable).name, "-m", "uavnav_mj.train", *sys.argv[1:]]),
-    }
-    (out / "metadata.json").write_text(json.dumps(meta, indent=2) + "\n")
-    policy = Policy.from_sb3(model, meta)
-    policy.check_env(env_cfg)
-    env.close()
-    return policy.save(out / "policy")
+            ckpt = Path(state["folder"])
+            torch.set_num_threads(cfg.torch_threads)
+            model = FastTD3.load(ckpt / "model.zip", env=env, device="cpu")
+            model.load_replay_buffer(ckpt / "buffer.pkl")
+            if hasattr(model.replay_buffer, "end_pending_episodes"):
+                model.replay_buffer.end_pending_episodes()
+            start_step = int(model.num_timesteps)
+            rows = _truncate_episode_log(out / "episodes.csv", start_step)
+            if (ckpt / "rng.json").is_file():
+                set_rng_state(model, json.loads((ckpt / "rng.json").read_text()))
+                env.seed(cfg.seed + start_step)  # the episode in flight is lost; a new one starts
+            else:  # a checkpoint from before generator states were saved
+                model.set_random_seed(cfg.seed + start_step)
+            wall_before = float(state.get("wall_time_s", 0.0))
+            model.set_logger(_tensorboard_logger(out / "tb" / TB_RUN, purge_step=start_step + 1))
+        else:
+            model = build_model(cfg, env, None)
+            start_step = 0
+            model.set_logger(_tensorboard_logger(out / "tb" / TB_RUN, purge_step=None))
+        remaining = cfg.steps - start_step
+        if remaining > 0:
+            progress_type, _ = _sb3_classes()
+            callback = progress_type(cfg, out, start_step, len(rows), progress, wall_before, stop,
+                                     recent=[int(r["success"]) for r in rows[-100:]],
+                                     checkpointed=state is not None and Path(state["folder"]) == out / "checkpoint")
+            model.learn(total_timesteps=remaining, callback=callback, reset_num_timesteps=state is None,
+                        log_interval=1)
+            callback.checkpoint("final")
+            callback.close()
+        wall = wall_before + time.time() - started
+        model.save(out / "model.zip")
+        env_cfg = env.envs[0].unwrapped.config
+        meta = {
+            "name": cfg.name, "algorithm": "MPTD3" if cfg.buffer == "mptd3" else "TD3",
+            "train_config": dataclasses.asdict(cfg), "env_id": f"uavnav_mj/{cfg.world}-v0",
+            "env_config": config_to_dict(env_cfg), "versions": software_versions(), "git_commit": git_commit(),
+            "num_timesteps": int(model.num_timesteps), "wall_time_s": round(wall, 1), "resumed": resume,
+            "training": training_summary(read_episodes(out / "episodes.csv")),
+            "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "host": platform.node(),
+            "command": " ".join([Path(sys.executable).name, "-m", "uavnav_mj.train", *sys.argv[1:]]),
+        }
+        (out / "metadata.json").write_text(json.dumps(meta, indent=2) + "\n")
+        policy = Policy.from_sb3(model, meta)
+        policy.check_env(env_cfg)
+        return policy.save(out / "policy")
+    finally:
+        if callback is not None:
+            callback.close()
+        if model is not None and getattr(model, "_custom_logger", False):
+            model.logger.close()
+        env.close()
+
+
+# ---------------------------------------------------------------------------------- CLI
+@contextlib.contextmanager
+def stop_on_signals(stop: threading.Event, received: list[int]) -> Iterator[None]:
+    """Within the block, SIGINT and SIGTERM set ``stop`` (and append their number to ``received``)
+    instead of ending the process; a second one ends it at once, by the signal's default action.
+    The previous handlers are restored on exit. Outside the main thread, installs nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum: int, frame) -> None:
+        if stop.is_set():
+            signal.signal(signum, signal.SIG_DFL)
+            signal.raise_signal(signum)
+            return
+        received.append(signum)
+        stop.set()
+        if sys.stderr.isatty():
+            print(f"{signal.Signals(signum).name}: saving a checkpoint after this rollout "
+                  "(again to stop at once, without one)", file=sys.stderr, flush=True)
+
+    previous = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    for s in previous:
+        signal.signal(s, handler)
+    try:
+        yield
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h if h is not None else signal.SIG_DFL)
 
 
 def _train_world(text: str) -> str:
@@ -369,6 +591,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--steps", type=int, default=TrainConfig.steps)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--n-envs", type=int, default=1)
+    p.add_argument("--learning-starts", type=int, default=TrainConfig.learning_starts,
+                   help="uniform random actions for this many steps before the first update")
     p.add_argument("--checkpoint-every", type=int, default=TrainConfig.checkpoint_every)
     p.add_argument("--threads", type=int, default=TrainConfig.torch_threads, help="torch threads")
     p.add_argument("--out", type=Path, default=None,
@@ -376,11 +600,28 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--resume", action="store_true", help="continue from <out>/checkpoint")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
-    cfg = TrainConfig(world=args.world, reward=args.reward, buffer=args.buffer, steps=args.steps, seed=args.seed,
-                      n_envs=args.n_envs, checkpoint_every=args.checkpoint_every, torch_threads=args.threads)
-    out = args.out or Path("runs") / cfg.name
+    try:
+        cfg = TrainConfig(world=args.world, reward=args.reward, buffer=args.buffer, steps=args.steps,
+                          seed=args.seed, n_envs=args.n_envs, learning_starts=args.learning_starts,
+                          checkpoint_every=args.checkpoint_every, torch_threads=args.threads)
+        out = args.out or Path("runs") / cfg.name
+        check_out(cfg, out, args.resume)
+        require_train_extra()
+    except (ValueError, FileNotFoundError, FileExistsError, ModuleNotFoundError) as exc:
+        p.error(str(exc))
     os.environ.setdefault("MUJOCO_GL", "egl")
-    policy_dir = train(cfg, out, resume=args.resume, progress=not args.no_progress)
+    stop, received = threading.Event(), []
+    try:
+        with stop_on_signals(stop, received):
+            policy_dir = train(cfg, out, resume=args.resume, progress=not args.no_progress, stop=stop)
+    except TrainingInterrupted as exc:
+        name = signal.Signals(received[0]).name if received else "stop"
+        print(f"{name}: {exc} (continue with --resume)", file=sys.stderr)
+        return 128 + received[0] if received else 1
+    if received:  # the signal came after the last rollout: the run is complete all the same
+        name = signal.Signals(received[0]).name
+        print(f"{name} during the export, which finished: policy written to {policy_dir}", file=sys.stderr)
+        return 128 + received[0]
     print(f"policy written to {policy_dir}")
     return 0
 
