@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Set up uavnav_mj on a fresh Debian/Ubuntu machine: system packages, a virtual environment in
 # .venv, the CPU build of torch first (a plain install would pull a multi-GB CUDA build), then the
-# package itself (editable) with its test tools.
+# package itself (editable) with every extra (train, video) and its test tools (dev).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -19,5 +19,5 @@ PY=${PYTHON:-python3}
 python -m pip install -q --upgrade pip "setuptools>=69" wheel
 # torch first, CPU build: 2.13.0 lies on the project machines' disk; elsewhere take PyTorch's CPU index
 pip install -q torch==2.13.0 || pip install -q torch==2.13.0 --index-url https://download.pytorch.org/whl/cpu
-pip install -q -e ".[dev]"
+pip install -q -e ".[all,dev]"
 python -c "import torch, mujoco, dm_control, gymnasium, stable_baselines3, proxsuite; print('torch', torch.__version__, '| mujoco', mujoco.__version__)"

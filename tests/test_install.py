@@ -1,0 +1,55 @@
+"""The light core install: the environments, the NumPy policy, the filters and eval need neither torch
+nor Stable-Baselines3; the extras (train, video, all, dev) bring the rest."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+EXTRA_PACKAGES = ("torch", "stable-baselines3", "tensorboard", "matplotlib", "imageio", "imageio-ffmpeg")
+
+
+def _run(*args: str) -> subprocess.CompletedProcess:
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "osmesa")}
+    return subprocess.run([sys.executable, *args], capture_output=True, text=True, env=env, timeout=300, cwd=ROOT)
+
+
+def test_core_works_with_torch_and_sb3_unimportable():
+    """Every module but td3/buffers imports, DenseStatic-v0 steps through the lidar-cbf filter with
+    the shipped NumPy policy, one eval episode runs, and training refuses in one line."""
+    done = _run("scripts/check_core.py", "--block-extras")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert done.stdout.startswith("core install OK: "), done.stdout
+
+
+def test_the_block_is_real():
+    """The check above could pass by accident if blocking did nothing: the training modules fail under it."""
+    code = "import sys; sys.modules['torch'] = None; import uavnav_mj.td3"
+    done = _run("-c", code)
+    assert done.returncode != 0 and "ModuleNotFoundError" in done.stderr and "torch" in done.stderr
+
+
+def _name(requirement: str) -> str:
+    for sep in "=<>![;~ ":
+        requirement = requirement.split(sep)[0]
+    return requirement.lower()
+
+
+def test_core_dependencies_leave_the_extras_out():
+    tomllib = pytest.importorskip("tomllib")
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    core = {_name(r) for r in project["dependencies"]}
+    assert core == {"mujoco", "dm-control", "gymnasium", "numpy", "proxsuite", "daqp", "tqdm"}
+    extras = project["optional-dependencies"]
+    assert set(extras) == {"train", "video", "all", "dev"}
+    assert {_name(r) for r in extras["train"]} == {"torch", "stable-baselines3", "tensorboard", "matplotlib"}
+    assert {_name(r) for r in extras["video"]} == {"imageio", "imageio-ffmpeg"}
+    assert extras["all"] == ["uavnav_mj[train,video]"]
+    assert not core & set(EXTRA_PACKAGES)
+    setup = (ROOT / "scripts" / "setup.sh").read_text()
+    assert 'pip install -q -e ".[all,dev]"' in setup  # the README's setup installs everything
