@@ -609,6 +609,9 @@ def main(argv: list[str] | None = None) -> int:
         require_train_extra()
     except (ValueError, FileNotFoundError, FileExistsError, ModuleNotFoundError) as exc:
         p.error(str(exc))
+    except KeyboardInterrupt:  # while torch imports, before the handlers are in place
+        print("SIGINT: stopped before training started; nothing written", file=sys.stderr)
+        return 128 + signal.SIGINT
     os.environ.setdefault("MUJOCO_GL", "egl")
     stop, received = threading.Event(), []
     try:
