@@ -53,3 +53,16 @@ def test_core_dependencies_leave_the_extras_out():
     assert not core & set(EXTRA_PACKAGES)
     setup = (ROOT / "scripts" / "setup.sh").read_text()
     assert 'pip install -q -e ".[all,dev]"' in setup  # the README's setup installs everything
+
+
+def test_core_modules_do_not_import_the_extras_when_they_are_installed():
+    """Blocking hides an optional ``try: import torch``; here the extras are installed and must stay unloaded."""
+    code = ("import importlib, pkgutil, sys, uavnav_mj\n"
+            "for m in pkgutil.iter_modules(uavnav_mj.__path__, 'uavnav_mj.'):\n"
+            "    if m.name not in ('uavnav_mj.td3', 'uavnav_mj.buffers', 'uavnav_mj.__main__'):\n"
+            "        importlib.import_module(m.name)\n"
+            "print(sorted(n for n in ('torch', 'stable_baselines3', 'tensorboard', 'matplotlib', 'imageio')"
+            " if n in sys.modules))\n")
+    done = _run("-c", code)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"
