@@ -8,37 +8,66 @@ JSON (``results/benchmark.json`` unless ``--json`` says otherwise).
 Episode ``i`` of every (world, method) uses seed ``--seed + i``: all methods meet the same worlds,
 starts and targets. Episodes run in ``--workers`` processes and are collected by index, so the
 results do not depend on the number of workers. An exception inside an episode becomes an error
-row; Ctrl-C (or any crash of the run) still writes every finished episode, marked ``interrupted``.
-Collisions and clearance are ground truth from the physics (``UavNavEnv(track_clearance=True)``),
-never what a filter believes.
+row. Every finished episode's row is appended to ``<json>.episodes.jsonl`` (one JSON line each,
+flushed) as it finishes; Ctrl-C or SIGTERM (or any crash of the run) still writes the JSON of every
+finished episode, marked ``interrupted``, and even a SIGKILL loses only the running episodes:
+``--resume`` reads the stream (or the JSON), skips the finished (world, method, seed) tasks, runs
+the rest and writes the JSON an uninterrupted run would have written (wall time and the other
+``meta`` timings aside). Collisions and clearance are ground truth from the physics
+(``UavNavEnv(track_clearance=True)``), never what a filter believes.
+
+Your own pieces: ``--filter module:factory`` benchmarks ``factory()`` (any
+:class:`uavnav_mj.filters.VelocityFilter`) as the method ``user:module:factory`` (or
+``--filter-name``); ``--policy`` takes a shipped policy's name, a policy directory or a
+Stable-Baselines3 TD3 / SAC model ``.zip``; from Python, :func:`benchmark` runs any callable
+policy and any filter factory or method name.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
+import importlib
 import json
+import logging
 import math
 import os
+import pickle
 import platform
+import signal
 import sys
+import threading
 import time
 import traceback
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from multiprocessing import get_context
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from uavnav_mj import provenance
 from uavnav_mj.config import WORLDS, world_name
-from uavnav_mj.methods import DEFAULT_METHODS, METHODS, SAFETY_METHODS, method, run_episode
+from uavnav_mj.filters import VelocityFilter
+from uavnav_mj.methods import DEFAULT_METHODS, Method, method, method_names, run_episode
+from uavnav_mj.outcomes import OUTCOMES
 from uavnav_mj.policy import DEFAULT_POLICY, Policy
 from uavnav_mj.stats import wilson
 
-OUTCOME_KEYS = ("success", "collision", "out_of_bounds", "timeout")
+log = logging.getLogger(__name__)
+
+OUTCOME_KEYS = OUTCOMES
+"""The outcomes counted per table row (``uavnav_mj.outcomes.OUTCOMES``)."""
 DENSE_WORLDS = ("DenseStatic", "DenseDynamic")
 DEFAULT_SEED = 1000
+STREAM_SUFFIX = ".episodes.jsonl"
+"""The stream of finished rows beside the JSON: ``results/benchmark.json.episodes.jsonl``."""
+TIMING_KEYS = ("qp_times_us", "filter_times_us")
+"""Per-decision timings of a row: in the stream and the rows :func:`evaluate` returns, not in the JSON."""
+
+Task = tuple[str, str, int]
+"""(world, method, seed)"""
 
 # The paper's Tables III (static target) and IV (dynamic target): success, collision, out of
 # bounds, time-out (of 100) and mean steps.
@@ -56,40 +85,221 @@ PAPER = {
     "Train": {"rl-1hz": (96.2, None, None, None, 267.29)},
 }
 
+
+# ---------------------------------------------------------------------------------- user filters
+def resolve_factory(spec: str) -> Callable[[], Any]:
+    """The callable named by ``"module:attribute"`` (the attribute may be dotted, ``mod:Class.make``).
+    Raises ``ValueError`` in one line: a malformed spec, a module that is not found or fails to
+    import, a missing attribute, or one that is not callable."""
+    if not isinstance(spec, str) or spec.count(":") != 1 or not all(spec.split(":")):
+        raise ValueError(f"{spec!r} is not MODULE:FACTORY (e.g. mypkg.filters:make_filter)")
+    module_name, attr = spec.split(":")
+    try:
+        obj: Any = importlib.import_module(module_name)
+    except ModuleNotFoundError as exc:
+        if exc.name and (module_name == exc.name or module_name.startswith(exc.name + ".")):
+            raise ValueError(f"module {module_name!r} not found (not installed, not in the working directory "
+                             "and not on PYTHONPATH)") from None
+        raise ValueError(f"importing {module_name!r} failed: {type(exc).__name__}: {exc}") from None
+    except Exception as exc:
+        raise ValueError(f"importing {module_name!r} failed: {type(exc).__name__}: {exc}") from None
+    path = module_name
+    for part in attr.split("."):
+        if not hasattr(obj, part):
+            raise ValueError(f"{path!r} has no attribute {part!r}")
+        obj, path = getattr(obj, part), f"{path}.{part}"
+    if not callable(obj):
+        raise ValueError(f"{path} is a {type(obj).__name__}, not callable; expected a factory: "
+                         "factory() -> VelocityFilter")
+    return obj
+
+
+class UserFilterFactory:
+    """A method's ``factory(backend)`` made of a user's ``factory() -> VelocityFilter``: the callable
+    itself or its import spec ``"module:factory"`` (imported again in each worker process, so a
+    spec needs nothing picklable). The backend is ignored. A factory that raises, or returns
+    something without ``reset()`` and ``__call__``, raises ``ValueError`` in one line."""
+
+    def __init__(self, factory: str | Callable[[], Any]) -> None:
+        if isinstance(factory, str):
+            self.spec: str | None = factory
+            self._factory: Callable[[], Any] | None = resolve_factory(factory)
+        elif callable(factory):
+            self.spec, self._factory = None, factory
+        else:
+            raise ValueError(f"filter factory {factory!r} is neither callable nor a MODULE:FACTORY string")
+
+    @property
+    def label(self) -> str:
+        if self.spec is not None:
+            return self.spec
+        f = self._factory
+        return f"{getattr(f, '__module__', '?')}:{getattr(f, '__qualname__', type(f).__name__)}"
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {"spec": self.spec, "_factory": None if self.spec is not None else self._factory}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.spec, self._factory = state["spec"], state["_factory"]
+
+    def __call__(self, backend: str = "daqp") -> VelocityFilter:
+        if self._factory is None:
+            self._factory = resolve_factory(self.spec)
+        try:
+            filt = self._factory()
+        except Exception as exc:
+            raise ValueError(f"factory() raised {type(exc).__name__}: {exc}") from None
+        if not isinstance(filt, VelocityFilter):
+            raise ValueError(f"factory() returned {type(filt).__name__}; expected a VelocityFilter: an object "
+                             "with reset() and __call__(FilterInput) -> v* of shape (2,)")
+        return filt
+
+
+def filter_method(factory: str | Callable[[], Any], name: str | None = None, decision_hz: float = 10.0) -> Method:
+    """The benchmark method of a user's filter: ``factory()`` (or the ``"module:factory"`` it names)
+    filters the policy's v_des at ``decision_hz``. Its name is ``name`` or ``user:<module>:<factory>``.
+    Not registered: pass it to :func:`evaluate` in ``methods`` (:func:`benchmark` does)."""
+    fac = UserFilterFactory(factory)
+    name = name or f"user:{fac.label}"
+    if not name or any(c.isspace() for c in name):
+        raise ValueError(f"filter name {name!r}: expected a non-empty name without whitespace")
+    if name in method_names():
+        raise ValueError(f"filter name {name!r} is a registered method's; choose another")
+    if not (isinstance(decision_hz, (int, float)) and math.isfinite(decision_hz) and decision_hz > 0):
+        raise ValueError(f"decision_hz={decision_hz!r} must be a finite number > 0")
+    return Method(name, float(decision_hz), True, fac, f"user filter {fac.label}")
+
+
+# ---------------------------------------------------------------------------------- the pool
+def _pool_init(initializer: Callable[..., None] | None, initargs: tuple) -> None:
+    # Ctrl-C reaches the whole process group: the parent alone handles it (and stops the workers)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if initializer is not None:
+        initializer(*initargs)
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """Stop the running episodes at once: an interrupted run keeps only what has finished."""
+    terminate = getattr(pool, "terminate_workers", None)  # Python >= 3.14
+    if terminate is not None:
+        terminate()
+    else:
+        for proc in list((getattr(pool, "_processes", None) or {}).values()):
+            proc.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
+
+
+def run_pool(fn: Callable[[Any], Any], items: Iterable[Any], *, workers: int = 1, processes: bool | None = None,
+             initializer: Callable[..., None] | None = None, initargs: tuple = (), progress: bool = False,
+             on_result: Callable[[int, Any], None] | None = None) -> tuple[list[Any], bool]:
+    """``fn(item)`` for every item: in this process, or in ``workers`` spawned processes (with
+    ``processes``; default: when ``workers > 1``), each set up once by ``initializer(*initargs)``.
+
+    Returns ``(results, interrupted)``: the results in item order, ``None`` for an item that did not
+    finish. ``on_result(index, result)`` runs here as each finishes (e.g. to stream it to disk).
+    ``KeyboardInterrupt`` (Ctrl-C; in :func:`main` also SIGTERM) or a failure of the pool (a worker
+    killed) stops the run: running items are abandoned (their workers terminated), the finished ones
+    are kept, ``interrupted`` is true. ``fn``, ``initializer`` and ``initargs`` must be picklable to
+    run in processes (module-level functions)."""
+    items = list(items)
+    results: list[Any] = [None] * len(items)
+    interrupted = False
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(items), unit="ep", mininterval=1.0, file=sys.stderr)
+
+    def finish(i: int, result: Any) -> None:
+        results[i] = result
+        if on_result is not None:
+            on_result(i, result)
+        if bar is not None:
+            bar.update()
+
+    try:
+        if not (workers > 1 if processes is None else processes):
+            if initializer is not None:
+                initializer(*initargs)
+            for i, item in enumerate(items):
+                finish(i, fn(item))
+        else:
+            pool = ProcessPoolExecutor(max(1, workers), mp_context=get_context("spawn"), initializer=_pool_init,
+                                       initargs=(initializer, initargs))
+            try:
+                index = {pool.submit(fn, item): i for i, item in enumerate(items)}
+                pending = set(index)
+                try:
+                    while pending:
+                        finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                        for fut in finished:
+                            finish(index[fut], fut.result())
+                except BaseException:
+                    for fut in pending:  # finished while we were stopping: keep them
+                        if fut.done() and not fut.cancelled() and fut.exception() is None:
+                            finish(index[fut], fut.result())
+                    raise
+            except BaseException:
+                _stop_workers(pool)
+                raise
+            pool.shutdown(wait=True)
+    except KeyboardInterrupt:
+        interrupted = True
+    except Exception as exc:  # e.g. a worker process killed: keep what finished
+        interrupted = True
+        log.error("run stopped by %s: %s", type(exc).__name__, exc)
+    finally:
+        if bar is not None:
+            bar.close()
+    return results, interrupted
+
+
 # ---------------------------------------------------------------------------------- workers
 _WORKER: dict[str, Any] = {}
 
 
-def _init_worker(policy_path: str | None, video_dir: str | None, video_options: dict[str, Any] | None = None) -> None:
+def _init_worker(policy: Any, methods: Mapping[str, Method], video_dir: str | None,
+                 video_options: dict[str, Any] | None = None) -> None:
     os.environ.setdefault("MUJOCO_GL", "egl")
     _WORKER.clear()
-    _WORKER["policy"] = Policy.load(policy_path) if policy_path else None
+    _WORKER["policy"] = Policy.load(policy) if isinstance(policy, (str, Path)) else policy
+    _WORKER["methods"] = dict(methods)
     _WORKER["envs"] = {}
     _WORKER["video_dir"] = video_dir
     _WORKER["video_options"] = dict(video_options or {})
 
 
-def _env_for(world: str, name: str):
+def make_env(world: str, m: Method | str, policy: Any = None, track_clearance: bool = True):
+    """The benchmark's environment of method ``m`` in ``world``: its decision rate, a fresh filter of
+    it and ground-truth clearance tracking (which doubles the cost of a policy-only episode; turn
+    it off where ``min_clearance`` is not wanted). A ``policy`` with ``check_env`` is checked
+    against it when the method uses the policy."""
     from uavnav_mj.env import UavNavEnv
 
-    key = (world, name)
+    m = method(m) if isinstance(m, str) else m
+    env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=m.make_filter(),
+                    track_clearance=track_clearance)
+    if policy is not None and m.uses_policy and hasattr(policy, "check_env"):
+        policy.check_env(env.config)
+    return env
+
+
+def _env_for(world: str, m: Method):
+    key = (world, m.name)
     envs = _WORKER["envs"]
     if key not in envs:
-        m = method(name)
-        env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=m.make_filter(), track_clearance=True)
-        if _WORKER["policy"] is not None and m.uses_policy:
-            _WORKER["policy"].check_env(env.config)
-        envs[key] = env
+        envs[key] = make_env(world, m, _WORKER["policy"])
     return envs[key]
 
 
-def _run_task(task: tuple[int, str, str, int, bool]) -> tuple[int, dict[str, Any]]:
-    index, world, name, seed, record = task
+def _run_task(job: tuple[str, str, int, bool]) -> dict[str, Any]:
+    world, name, seed, record = job
     row: dict[str, Any] = {"world": world, "method": name, "seed": seed}
     try:
-        env = _env_for(world, name)
-        policy = _WORKER["policy"] if method(name).uses_policy else None
-        if policy is None and method(name).uses_policy:
+        m = _WORKER["methods"][name]
+        env = _env_for(world, m)
+        policy = _WORKER["policy"] if m.uses_policy else None
+        if policy is None and m.uses_policy:
             raise ValueError(f"method {name!r} needs a policy")
         if record:
             from uavnav_mj.video import EpisodeRecorder
@@ -97,15 +307,15 @@ def _run_task(task: tuple[int, str, str, int, bool]) -> tuple[int, dict[str, Any
             rec = EpisodeRecorder(Path(_WORKER["video_dir"]) / f"{world}-{name}-seed{seed}.mp4",
                                   **_WORKER["video_options"])
             try:
-                row.update(run_episode(env, policy, seed, frame_hook=rec, explain=name in SAFETY_METHODS))
+                row.update(run_episode(env, policy, seed, frame_hook=rec, explain=m.safety))
             finally:
                 row["video"] = str(rec.finish())
         else:
-            row.update(run_episode(env, policy, seed, explain=name in SAFETY_METHODS))
+            row.update(run_episode(env, policy, seed, explain=m.safety))
     except Exception as exc:  # one episode's failure is a row, not the end of the run
         row.update({"outcome": "error", "error": f"{type(exc).__name__}: {exc}",
                     "traceback": traceback.format_exc(limit=5)})
-    return index, row
+    return row
 
 
 # ---------------------------------------------------------------------------------- summary
@@ -150,6 +360,16 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
+def summaries(rows: list[dict[str, Any]], policy: str | None = None,
+              versions: dict[str, str] | None = None) -> list[dict[str, Any]]:
+    """:func:`summarise` of every (world, method) group of ``rows``, in order of first appearance,
+    each with ``policy`` and ``versions`` added."""
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault((r["world"], r["method"]), []).append(r)
+    return [{**summarise(g), "policy": policy, "versions": versions} for g in groups.values()]
+
+
 def _mean(values: list[float]) -> float | None:
     return float(np.mean(values)) if values else None
 
@@ -160,14 +380,16 @@ def _fmt(v, spec: str) -> str:
 
 def format_table(world: str, groups: list[dict[str, Any]]) -> str:
     paper = PAPER.get(world, {})
+    width = max([19, *(len(g["method"]) + 1 for g in groups)])
     lines = [f"{world}  (ours | paper)",
-             f"{'method':<19}{'succ':>6}{'coll':>6}{'oob':>5}{'t.o.':>6}{'err':>4}"
+             f"{'method':<{width}}{'succ':>6}{'coll':>6}{'oob':>5}{'t.o.':>6}{'err':>4}"
              f"{'succ 95% CI':>14}{'coll 95% CI':>14}"
              f"{'time s':>8}{'steps':>8}{'clear m':>8}{'infeas':>7} | {'succ':>5}{'coll':>5}{'oob':>5}{'t.o.':>5}"
              f"{'steps':>8}"]
     for g in groups:
         p = paper.get(g["method"])
-        ours = (f"{g['method']:<19}{g['success']:>6}{g['collision']:>6}{g['out_of_bounds']:>5}{g['timeout']:>6}"
+        ours = (f"{g['method']:<{width}}{g['success']:>6}{g['collision']:>6}{g['out_of_bounds']:>5}"
+                f"{g['timeout']:>6}"
                 f"{g['errors']:>4}{_ci(g.get('success_rate_ci95')):>14}{_ci(g.get('collision_rate_ci95')):>14}"
                 f"{_fmt(g['mean_mission_time_s'], '.1f'):>8}{_fmt(g.get('mean_steps_1hz'), '.1f'):>8}"
                 f"{_fmt(g['min_clearance_m'], '.2f'):>8}{g['qp_infeasible']:>7}")
@@ -189,7 +411,7 @@ def software_versions() -> dict[str, str]:
 
 # ---------------------------------------------------------------------------------- run
 def plan(worlds: list[str], methods: list[str] | None, episodes: int, train_episodes: int,
-         seed: int) -> list[tuple[str, str, int]]:
+         seed: int) -> list[Task]:
     tasks = []
     for world in worlds:
         names = methods or (["rl-1hz"] if world in ("Train", "TrainFixed") else list(DEFAULT_METHODS))
@@ -198,10 +420,30 @@ def plan(worlds: list[str], methods: list[str] | None, episodes: int, train_epis
     return tasks
 
 
-def evaluate(tasks: list[tuple[str, str, int]], policy: str | None, workers: int = 1,
-             video_dir: str | None = None, video_episodes: int = 1, video_options: dict[str, Any] | None = None,
-             progress: bool = False) -> tuple[list[dict[str, Any]], bool]:
+def _load_policy(policy: Any) -> Any:
+    return Policy.load(policy) if isinstance(policy, (str, Path)) else policy
+
+
+def _picklable(obj: Any, what: str) -> None:
+    try:
+        pickle.dumps(obj)
+    except Exception as exc:
+        raise ValueError(f"{what} cannot be sent to worker processes ({type(exc).__name__}: {exc}); use "
+                         "workers=1, or a module-level function or class instead of a lambda or closure") from None
+
+
+def evaluate(tasks: list[Task], policy: Any, workers: int = 1, video_dir: str | None = None,
+             video_episodes: int = 1, video_options: dict[str, Any] | None = None, progress: bool = False, *,
+             methods: Mapping[str, Method] | None = None, done: Mapping[Task, dict[str, Any]] | None = None,
+             on_row: Callable[[dict[str, Any]], None] | None = None) -> tuple[list[dict[str, Any]], bool]:
     """Run the tasks; returns (rows in task order, interrupted).
+
+    ``policy``: a shipped name or path (:meth:`Policy.load`), a loaded :class:`Policy`, any callable
+    ``obs -> action``, or ``None`` (only methods that ignore the policy then run). ``methods``: the
+    :class:`Method` of any task's method that is not registered (a user filter,
+    :func:`filter_method`). ``done``: rows of tasks that already finished (a resumed run): they are
+    not run again and come back in their place. ``on_row(row)`` is called here with each new row as
+    it finishes.
 
     With ``video_dir``, the first ``video_episodes`` episodes of each (world, method) are filmed
     into ``video_dir`` as ``{world}-{method}-seed{seed}.mp4`` (their rows gain ``"video"``);
@@ -209,65 +451,101 @@ def evaluate(tasks: list[tuple[str, str, int]], policy: str | None, workers: int
     size, fps, ...). Filming only reads the simulation: every row is what it would be without it."""
     if video_episodes < 0:
         raise ValueError(f"video_episodes={video_episodes!r} must be >= 0")
+    methods = dict(methods or {})
+    table = {name: methods[name] if name in methods else method(name) for name in dict.fromkeys(t[1] for t in tasks)}
+    policy = _load_policy(policy)
+    done = done or {}
     filmed: dict[tuple[str, str], int] = {}
     jobs = []
-    for i, (world, name, seed) in enumerate(tasks):
+    for world, name, seed in tasks:
         film = video_dir is not None and filmed.get((world, name), 0) < video_episodes
         if film:
             filmed[(world, name)] = filmed.get((world, name), 0) + 1
-        jobs.append((i, world, name, seed, film))
-    rows: list[dict[str, Any] | None] = [None] * len(jobs)
-    interrupted = False
-    bar = None
-    if progress:
-        from tqdm import tqdm
+        if (world, name, seed) not in done:
+            jobs.append((world, name, seed, film))
+    # Recording runs in worker processes even with one worker: they import MuJoCo with the GL
+    # backend chosen for them, whatever this process imported.
+    processes = workers > 1 or video_dir is not None
+    if processes and jobs:
+        _picklable(policy, f"policy {policy!r}")
+        for m in table.values():
+            _picklable(m, f"method {m.name!r} (its filter factory)")
+    new, interrupted = run_pool(
+        _run_task, jobs, workers=workers, processes=processes, initializer=_init_worker,
+        initargs=(policy, table, video_dir, video_options), progress=progress,
+        on_result=None if on_row is None else (lambda _, row: on_row(row)))
+    finished = {(j[0], j[1], j[2]): row for j, row in zip(jobs, new) if row is not None}
+    rows = []
+    for task in tasks:
+        row = done.get(task, finished.get(task))
+        if row is not None:
+            rows.append(row)
+    return rows, interrupted
 
-        bar = tqdm(total=len(jobs), unit="ep", mininterval=1.0, file=sys.stderr)
-    try:
-        # Recording runs in worker processes even with one worker: they import MuJoCo with the GL
-        # backend chosen for them, whatever this process imported.
-        if workers <= 1 and video_dir is None:
-            _init_worker(policy, video_dir)
-            for job in jobs:
-                i, row = _run_task(job)
-                rows[i] = row
-                if bar:
-                    bar.update()
+
+class BenchmarkResult(NamedTuple):
+    rows: list[dict[str, Any]]
+    """One per episode, in (world, method, seed) order (with the per-decision timings)."""
+    summaries: list[dict[str, Any]]
+    """One per (world, method): the JSON's ``results`` (:func:`summarise`)."""
+    interrupted: bool
+
+
+def benchmark(policy: Any = None, filter: Any = None, worlds: Sequence[str] | None = None, episodes: int = 100,
+              seed: int = DEFAULT_SEED, workers: int = 1, *, filter_name: str | None = None,
+              decision_hz: float = 10.0, progress: bool = False) -> BenchmarkResult:
+    """The benchmark from Python: ``episodes`` seeded episodes (seeds ``seed``, ``seed + 1``, ...) of
+    every world and filter. Returns ``(rows, summaries, interrupted)``.
+
+    * ``policy``: any callable ``obs (18,) -> action (2,)`` in [-1, 1], a :class:`Policy`, a shipped
+      policy's name, a policy directory or an SB3 TD3 / SAC ``.zip`` (``None``: the main shipped policy).
+    * ``filter``: a method name (``uavnav_mj.methods.method_names()``), a factory ``factory() ->
+      VelocityFilter`` (its rows are named ``filter_name`` or ``user:<module>:<factory>`` and it runs at
+      ``decision_hz``), or a list of these (``None``: the default methods).
+    * ``worlds``: names or Gymnasium ids (``None``: both dense worlds).
+    * ``workers > 1`` runs episodes in spawned processes: the policy and factories must then be
+      picklable (module-level, not lambdas). Results do not depend on ``workers``.
+
+    Example (in a notebook)::
+
+        import numpy as np
+        from uavnav_mj.eval import benchmark
+
+        def straight_ahead(obs):
+            return np.array([1.0, 0.0])
+
+        res = benchmark(policy=straight_ahead, filter="lidar-cbf", worlds=["DenseStatic"], episodes=5)
+        print(res.summaries[0]["success"], [r["outcome"] for r in res.rows])
+    """
+    if not isinstance(episodes, int) or episodes < 1:
+        raise ValueError(f"episodes={episodes!r} must be an integer >= 1")
+    if not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers={workers!r} must be an integer >= 1")
+    worlds = [world_name(w) for w in (DENSE_WORLDS if worlds is None else ([worlds] if isinstance(worlds, str)
+                                                                          else worlds))]
+    policy = _load_policy(DEFAULT_POLICY if policy is None else policy)
+    if not callable(policy):
+        raise ValueError(f"policy={policy!r} is not callable; expected obs -> action, a Policy or a path")
+    items = list(DEFAULT_METHODS) if filter is None else (
+        list(filter) if isinstance(filter, (list, tuple)) else [filter])
+    names, extra = [], {}
+    for item in items:
+        if isinstance(item, str) and (item in method_names() or ":" not in item):
+            names.append(method(item).name)
         else:
-            ctx = get_context("spawn")
-            with ProcessPoolExecutor(max(1, workers), mp_context=ctx, initializer=_init_worker,
-                                     initargs=(policy, video_dir, video_options)) as pool:
-                pending = {pool.submit(_run_task, job) for job in jobs}
-                try:
-                    while pending:
-                        finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                        for fut in finished:
-                            i, row = fut.result()
-                            rows[i] = row
-                            if bar:
-                                bar.update()
-                except BaseException:
-                    for fut in pending:
-                        fut.cancel()
-                    raise
-    except KeyboardInterrupt:
-        interrupted = True
-    except Exception as exc:  # e.g. a worker process killed: keep what finished
-        interrupted = True
-        print(f"evaluation stopped by {type(exc).__name__}: {exc}", file=sys.stderr)
-    finally:
-        if bar:
-            bar.close()
-    return [r for r in rows if r is not None], interrupted
+            m = filter_method(item, filter_name if len(items) == 1 else None, decision_hz)
+            extra[m.name] = m
+            names.append(m.name)
+    tasks = plan(worlds, names, episodes, episodes, seed)
+    rows, interrupted = evaluate(tasks, policy, workers, progress=progress, methods=extra)
+    name = policy.name if isinstance(policy, Policy) else getattr(policy, "__qualname__", type(policy).__name__)
+    return BenchmarkResult(rows, summaries(rows, name, software_versions()), interrupted)
 
 
+# ---------------------------------------------------------------------------------- files
 def write_json(path: Path, rows: list[dict[str, Any]], meta: dict[str, Any]) -> dict[str, Any]:
-    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
-    for r in rows:
-        groups.setdefault((r["world"], r["method"]), []).append(r)
-    versions = meta["versions"]
-    results = [{**summarise(g), "policy": meta["policy"], "versions": versions} for g in groups.values()]
-    episodes = [{k: v for k, v in r.items() if k not in ("qp_times_us", "filter_times_us")} for r in rows]
+    results = summaries(rows, meta["policy"], meta["versions"])
+    episodes = [{k: v for k, v in r.items() if k not in TIMING_KEYS} for r in rows]
     doc = {"meta": meta, "results": results, "episodes": episodes}
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + ".tmp")
@@ -284,9 +562,113 @@ def _json_default(o):
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
 
+def stream_path(json_path: Path | str) -> Path:
+    """Where the rows of the run writing ``json_path`` are streamed: ``<json_path>.episodes.jsonl``."""
+    return Path(str(json_path) + STREAM_SUFFIX)
+
+
+class EpisodeStream:
+    """The finished rows of a run, one JSON line each, flushed as each arrives: a header line
+    ``{"plan": ...}`` and then the rows. Opening it writes the header and ``rows`` (the rows kept
+    from before, on a resume) to a fresh file that replaces any old one."""
+
+    def __init__(self, path: Path, plan: dict[str, Any], rows: Iterable[dict[str, Any]] = ()) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = self.path.with_name(self.path.name + ".tmp")
+        with tmp.open("w") as f:
+            f.write(json.dumps({"plan": plan}, default=_json_default) + "\n")
+            for row in rows:
+                f.write(json.dumps(row, default=_json_default) + "\n")
+        tmp.replace(self.path)
+        self._file = self.path.open("a")
+
+    def write(self, row: dict[str, Any]) -> None:
+        self._file.write(json.dumps(row, default=_json_default) + "\n")
+        self._file.flush()
+
+    def close(self) -> None:
+        self._file.close()
+
+
+def read_stream(path: Path) -> tuple[dict[str, Any] | None, list[dict[str, Any]], int]:
+    """(plan, rows, lines skipped) of a stream; a line cut short by a kill is skipped."""
+    plan_doc, rows, skipped = None, [], 0
+    with Path(path).open() as f:
+        for k, line in enumerate(f):
+            try:
+                item = json.loads(line)
+            except ValueError:
+                skipped += 1
+                continue
+            if k == 0 and isinstance(item, dict) and "plan" in item:
+                plan_doc = item["plan"]
+            elif isinstance(item, dict) and {"world", "method", "seed", "outcome"} <= item.keys():
+                rows.append(item)
+            else:
+                skipped += 1
+    return plan_doc, rows, skipped
+
+
+def previous_run(json_path: Path) -> tuple[dict[str, Any] | None, dict[Task, dict[str, Any]], str]:
+    """What an earlier run writing ``json_path`` left: (its plan, its finished rows by task, a note
+    on where they came from). Rows of the stream win over the JSON's (they keep their timings).
+    Raises ``ValueError`` in one line for a JSON that cannot be read."""
+    plan_doc, rows, notes = None, {}, []
+    if json_path.is_file():
+        try:
+            doc = json.loads(json_path.read_text())
+            plan_doc = doc["meta"]["plan"]
+            episodes = doc["episodes"]
+        except (ValueError, KeyError, TypeError) as exc:
+            raise ValueError(f"{json_path} is not a benchmark JSON with meta.plan and episodes "
+                             f"({type(exc).__name__}: {exc})") from None
+        rows.update({(r["world"], r["method"], r["seed"]): r for r in episodes})
+        notes.append(f"{len(episodes)} rows in {json_path}")
+    stream = stream_path(json_path)
+    if stream.is_file():
+        s_plan, s_rows, skipped = read_stream(stream)
+        plan_doc = s_plan if s_plan is not None else plan_doc
+        rows.update({(r["world"], r["method"], r["seed"]): r for r in s_rows})
+        notes.append(f"{len(s_rows)} rows in {stream}" + (f" ({skipped} unreadable lines skipped)" if skipped else ""))
+    return plan_doc, rows, "; ".join(notes)
+
+
+def _stream_rows(path: Path, tasks: list[Task]) -> dict[int, dict[str, Any]]:
+    """The stream's rows of ``tasks`` by task index."""
+    order = {t: i for i, t in enumerate(tasks)}
+    _, rows, _ = read_stream(path)
+    return {order[key]: r for r in rows if (key := (r["world"], r["method"], r["seed"])) in order}
+
+
+def plan_differences(before: Mapping[str, Any], now: Mapping[str, Any]) -> list[str]:
+    """What differs between two plans, one ``key: before vs now`` string each."""
+    return [f"{k} {before.get(k)!r} there, {now.get(k)!r} here" for k in dict.fromkeys([*before, *now])
+            if before.get(k) != now.get(k)]
+
+
+def policy_digest(policy: Any) -> str | None:
+    """sha256 of a :class:`Policy`'s weights and activation (``None`` for another callable)."""
+    if not isinstance(policy, Policy):
+        return None
+    h = hashlib.sha256(policy.activation.encode())
+    for w, b in zip(policy.weights, policy.biases):
+        h.update(np.ascontiguousarray(w, dtype=np.float64).tobytes())
+        h.update(np.ascontiguousarray(b, dtype=np.float64).tobytes())
+    return h.hexdigest()
+
+
+# ---------------------------------------------------------------------------------- CLI
 def _world_arg(text: str) -> str:
     try:
         return world_name(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _method_arg(text: str) -> str:
+    try:
+        return method(text).name
     except ValueError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
@@ -306,14 +688,25 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--world", action="append", type=_world_arg, metavar="WORLD",
                    help=f"repeatable; a name ({', '.join(WORLDS)}) or its Gymnasium id, e.g. "
                    "uavnav_mj/DenseStatic-v0 (default: Train and both dense worlds)")
-    p.add_argument("--method", action="append", choices=METHODS, help="repeatable (default: all; rl-1hz in Train)")
+    p.add_argument("--method", action="append", type=_method_arg, metavar="METHOD",
+                   help=f"repeatable, one of {', '.join(method_names())} (default: all but lidar-cbf-v1; rl-1hz "
+                   "in Train; none with --filter)")
+    p.add_argument("--filter", action="append", metavar="MODULE:FACTORY",
+                   help="repeatable; benchmark FACTORY() of MODULE (any VelocityFilter, see uavnav_mj.filters) on "
+                   "the policy's v_des at 10 Hz, as the method user:MODULE:FACTORY")
+    p.add_argument("--filter-name", action="append", metavar="NAME",
+                   help="repeatable; the method name of the n-th --filter in the results")
     p.add_argument("--episodes", type=int, default=100, help="episodes per world and method (default 100)")
     p.add_argument("--train-episodes", type=int, default=None, help="episodes of the default Train test "
                    "(default: --episodes)")
     p.add_argument("--seed", type=int, default=DEFAULT_SEED, help=f"seed of episode 0 (default {DEFAULT_SEED})")
-    p.add_argument("--policy", default=DEFAULT_POLICY, help="shipped policy name or a policy directory")
+    p.add_argument("--policy", default=DEFAULT_POLICY,
+                   help="shipped policy name, a policy directory, or a Stable-Baselines3 TD3 / SAC model .zip")
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    p.add_argument("--json", type=Path, default=Path("results/benchmark.json"))
+    p.add_argument("--json", type=Path, default=Path("results/benchmark.json"),
+                   help=f"the results (default results/benchmark.json); finished rows stream to JSON{STREAM_SUFFIX}")
+    p.add_argument("--resume", action="store_true",
+                   help="run only the tasks the stream (or the JSON) of an earlier run of the same plan lacks")
     p.add_argument("--video", type=Path, default=None, metavar="DIR",
                    help="record the first episode(s) of each world and method as mp4 into DIR")
     p.add_argument("--video-episodes", type=int, default=1, metavar="N",
@@ -327,6 +720,8 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     if args.episodes < 1:
         p.error(f"--episodes must be >= 1, got {args.episodes}")
+    if args.train_episodes is not None and args.train_episodes < 1:
+        p.error(f"--train-episodes must be >= 1, got {args.train_episodes}")
     if args.workers < 1:
         p.error(f"--workers must be >= 1, got {args.workers}")
     video_options = None
@@ -336,32 +731,97 @@ def main(argv: list[str] | None = None) -> int:
             p.error(f"--video-episodes must be >= 1, got {args.video_episodes}")
         if args.video_fps <= 0:
             p.error(f"--video-fps must be > 0, got {args.video_fps}")
+    filter_names = args.filter_name or []
+    if len(filter_names) > len(args.filter or []):
+        p.error(f"{len(filter_names)} --filter-name for {len(args.filter or [])} --filter: one name per filter")
+    user_methods: dict[str, Method] = {}
+    if args.filter:
+        if os.getcwd() not in sys.path:
+            sys.path.append(os.getcwd())  # a filter module in the working directory (the workers inherit it)
+        for k, spec in enumerate(args.filter):
+            try:
+                m = filter_method(spec, filter_names[k] if k < len(filter_names) else None)
+                m.make_filter()  # a factory that fails, fails now, in one line
+            except ValueError as exc:
+                p.error(f"--filter {spec!r}: {exc}")
+            if m.name in user_methods:
+                p.error(f"--filter {spec!r}: the name {m.name!r} is taken by another --filter")
+            user_methods[m.name] = m
     os.environ.setdefault("MUJOCO_GL", "egl")
     try:
         policy = Policy.load(args.policy)  # fail early on a bad policy, in one line
-    except (FileNotFoundError, ValueError) as exc:
+    except (FileNotFoundError, ValueError, OSError) as exc:
         p.error(f"--policy: {exc}")
     worlds = args.world or ["Train", *DENSE_WORLDS]
-    tasks = plan(worlds, args.method, args.episodes, args.train_episodes or args.episodes, args.seed)
+    names = [*(args.method or []), *user_methods]
+    train_episodes = args.train_episodes or args.episodes
+    tasks = plan(worlds, names or None, args.episodes, train_episodes, args.seed)
+    plan_doc = {"worlds": worlds, "methods": list(dict.fromkeys(t[1] for t in tasks)),
+                "filters": {n: m.factory.label for n, m in user_methods.items()}, "episodes": args.episodes,
+                "train_episodes": train_episodes, "seed": args.seed, "tasks": len(tasks), "policy": policy.name,
+                "policy_sha256": policy_digest(policy)}
+    stream_file = stream_path(args.json)
+    done: dict[Task, dict[str, Any]] = {}
+    if args.resume:
+        try:
+            before, rows_before, note = previous_run(args.json)
+        except (ValueError, OSError) as exc:
+            p.error(f"--resume: {exc}")
+        if before is None:
+            print(f"--resume: nothing to resume at {args.json} or {stream_file}; running every task", file=sys.stderr)
+        else:
+            diffs = plan_differences(before, plan_doc)
+            if diffs:
+                p.error(f"--resume: {args.json} is from another plan: {'; '.join(diffs)}")
+            wanted = set(tasks)
+            done = {t: r for t, r in rows_before.items() if t in wanted}
+            print(f"--resume: {len(done)} of {len(tasks)} tasks done ({note})", file=sys.stderr)
+    try:
+        stream = EpisodeStream(stream_file, plan_doc, (done[t] for t in tasks if t in done))
+    except OSError as exc:
+        p.error(f"--json: cannot write {stream_file}: {exc}")
     if args.video is not None:
         from uavnav_mj.video import choose_backend
 
         os.environ["MUJOCO_GL"] = choose_backend()  # the workers import MuJoCo with it
     started = time.time()
-    rows, interrupted = evaluate(tasks, args.policy, args.workers, str(args.video) if args.video else None,
-                                 video_episodes=args.video_episodes, video_options=video_options,
-                                 progress=not args.no_progress)
-    meta = {
-        "command": " ".join(["python -m uavnav_mj.eval", *(argv if argv is not None else sys.argv[1:])]),
-        "policy": policy.name, "policy_trained": {k: policy.metadata.get(k) for k in ("num_timesteps", "git_commit")},
-        "seed": args.seed, "episodes": args.episodes, "workers": args.workers,
-        "wall_time_s": round(time.time() - started, 1),
-        "interrupted": interrupted, "tasks_planned": len(tasks), "tasks_done": len(rows),
-        "video": None if args.video is None else {"dir": str(args.video), "episodes": args.video_episodes,
-                                                  **video_options, "backend": os.environ["MUJOCO_GL"]},
-        "versions": software_versions(), "host": platform.node(), "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-    }
-    doc = write_json(args.json, rows, meta)
+    got: dict[str, Any] = {"signal": None, "raise": True}
+
+    def on_sigterm(signum, frame):  # SIGTERM stops the run like Ctrl-C: finished episodes are kept
+        got["signal"] = signum
+        if got["raise"]:
+            raise KeyboardInterrupt
+
+    handler = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, on_sigterm) if handler else None
+    try:
+        try:
+            rows, interrupted = evaluate(tasks, policy, args.workers, str(args.video) if args.video else None,
+                                         video_episodes=args.video_episodes, video_options=video_options,
+                                         progress=not args.no_progress, methods=user_methods, done=done,
+                                         on_row=stream.write)
+        except KeyboardInterrupt:  # before or after the episodes ran: what finished is in the stream
+            rows, interrupted = [r for _, r in sorted(_stream_rows(stream_file, tasks).items())], True
+        got["raise"] = False
+        stream.close()
+        meta = {
+            "command": " ".join(["python -m uavnav_mj.eval", *(argv if argv is not None else sys.argv[1:])]),
+            "policy": policy.name,
+            "policy_trained": {k: policy.metadata.get(k) for k in ("num_timesteps", "git_commit")},
+            "seed": args.seed, "episodes": args.episodes, "workers": args.workers,
+            "wall_time_s": round(time.time() - started, 1),
+            "interrupted": interrupted, "tasks_planned": len(tasks), "tasks_done": len(rows),
+            "tasks_resumed": len(done), "plan": plan_doc, "stream": str(stream_file),
+            "video": None if args.video is None else {"dir": str(args.video), "episodes": args.video_episodes,
+                                                      **video_options, "backend": os.environ["MUJOCO_GL"]},
+            "versions": software_versions(), "host": platform.node(),
+            "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        }
+        doc = write_json(args.json, rows, meta)
+    finally:
+        got["raise"] = False
+        if handler:
+            signal.signal(signal.SIGTERM, previous)
     by_world: dict[str, list[dict[str, Any]]] = {}
     for g in doc["results"]:
         by_world.setdefault(g["world"], []).append(g)
@@ -369,7 +829,10 @@ def main(argv: list[str] | None = None) -> int:
         print(format_table(world, groups))
         print()
     print(f"{len(rows)}/{len(tasks)} episodes in {meta['wall_time_s']} s with {args.workers} workers -> {args.json}"
-          + ("  (INTERRUPTED: partial results)" if interrupted else ""))
+          + (f" (resumed: {len(done)} from before)" if done else "")
+          + ("  (INTERRUPTED: partial results; --resume runs the rest)" if interrupted else ""))
+    if got["signal"] == signal.SIGTERM:
+        return 128 + signal.SIGTERM
     return 130 if interrupted else 0
 
 
