@@ -26,31 +26,25 @@ import os
 import sys
 import time
 from collections import Counter
-from concurrent.futures import ProcessPoolExecutor
-from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from uavnav_mj.eval import make_env, run_pool
+from uavnav_mj.methods import run_episode
+from uavnav_mj.policy import Policy
 
 _W: dict = {}
 
 
 def _init(policy_name: str, world: str) -> None:
-    from uavnav_mj.env import UavNavEnv
-    from uavnav_mj.policy import Policy
-
     _W["policy"] = Policy.load(policy_name)
-    _W["env"] = UavNavEnv(world, decision_hz=1.0)
-    _W["policy"].check_env(_W["env"].config)
+    # the benchmark's 1 Hz environment, the policy checked against it; no clearance tracking (not reported)
+    _W["env"] = make_env(world, "rl-1hz", _W["policy"], track_clearance=False)
 
 
 def _episode(task: tuple[int, float, int]) -> dict:
     """(seed, noise std, noise seed) -> outcome, mission time, end distance, last-60 displacement."""
-    from uavnav_mj.methods import run_episode
-
     seed, sigma, noise_seed = task
     env, policy = _W["env"], _W["policy"]
     rng = np.random.default_rng([seed, noise_seed])
@@ -92,10 +86,16 @@ def main() -> None:
         p.error("--episodes, --noise-seeds and --workers must be >= 1 and --noise >= 0")
     seeds = range(args.seed, args.seed + args.episodes)
     tasks = [(s, 0.0, 0) for s in seeds] + [(s, args.noise, k) for s in seeds for k in range(args.noise_seeds)]
+    try:
+        Policy.load(args.policy)
+    except (FileNotFoundError, ValueError, OSError) as exc:
+        p.error(f"--policy: {exc}")
     t0 = time.time()
-    with ProcessPoolExecutor(args.workers, mp_context=get_context("spawn"), initializer=_init,
-                             initargs=(args.policy, args.world)) as pool:
-        rows = list(pool.map(_episode, tasks, chunksize=8))
+    results, interrupted = run_pool(_episode, tasks, workers=args.workers, initializer=_init,
+                                    initargs=(args.policy, args.world), progress=True)
+    if interrupted:  # a report of part of the seeds would read as the whole test's
+        sys.exit(f"interrupted after {sum(r is not None for r in results)} of {len(tasks)} episodes; nothing written")
+    rows = results
     det = [r for r in rows if r["noise"] == 0]
     noisy = [r for r in rows if r["noise"] > 0]
     fails = [r for r in det if r["outcome"] != "success"]
