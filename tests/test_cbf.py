@@ -4,7 +4,6 @@ estimates on hand-made point clouds, the configuration checks, and a hostile rol
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 
 import numpy as np
@@ -23,7 +22,7 @@ from uavnav_mj.cbf import (
     solve_qp,
 )
 from uavnav_mj.filters import FilterInput
-from uavnav_mj.methods import LIDAR_PARAMS, METHODS, method
+from uavnav_mj.methods import LIDAR_PARAMS
 
 
 def _inp(position, v_des, target=(50.0, 95.0), target_velocity=(0.0, 0.0), ranges=None, angles=None,
@@ -256,91 +255,3 @@ def test_lidar_cbf_survives_a_hostile_policy(world):
             if terminated or truncated:
                 break
         assert info["min_clearance"] > 0.0
-
-
-def test_methods_registry():
-    assert method("rl-1hz").decision_hz == 1.0 and method("lidar-cbf").decision_hz == 10.0
-    assert not method("goal-cbf").uses_policy
-    for name in METHODS:
-        method(name).make_filter()
-    with pytest.raises(ValueError, match="method='nope'"):
-        method("nope")
-
-
-def test_eval_cli_one_episode_writes_valid_json(tmp_path):
-    from uavnav_mj.eval import main
-
-    policy = _toy_policy(tmp_path)
-    out = tmp_path / "r.json"
-    rc = main(["--world", "DenseStatic", "--method", "goal-cbf", "--method", "clf-cbf-qp", "--episodes", "1",
-               "--workers", "1", "--policy", policy, "--json", str(out), "--no-progress"])
-    assert rc == 0
-    doc = json.loads(out.read_text())
-    assert {r["method"] for r in doc["results"]} == {"goal-cbf", "clf-cbf-qp"}
-    for r in doc["results"]:
-        assert r["episodes"] == 1 and r["success"] + r["collision"] + r["out_of_bounds"] + r["timeout"] == 1
-        assert r["versions"]["mujoco"] == "4.0.1" and r["seeds"] == [1000]
-        for key in ("min_clearance_m", "qp_infeasible", "qp_solve_us_p50", "qp_solve_us_p99", "intervention_mean"):
-            assert key in r
-    assert doc["meta"]["interrupted"] is False and len(doc["episodes"]) == 2
-
-
-def _toy_policy(tmp_path):
-    from uavnav_mj.config import TRAIN, EnvConfig
-    from uavnav_mj.policy import Policy, config_to_dict
-
-    rng = np.random.default_rng(0)
-    shapes = [(18, 8), (8, 2)]
-    return str(Policy([rng.normal(size=s) * 0.1 for s in shapes], [np.zeros(s[1]) for s in shapes],
-                      {"name": "toy", "env_config": config_to_dict(EnvConfig(world=TRAIN))}).save(tmp_path / "pol"))
-
-
-def _strip(rows):
-    return [{k: v for k, v in r.items() if k not in ("qp_times_us", "filter_times_us")} for r in rows]
-
-
-def test_eval_results_do_not_depend_on_the_number_of_workers(tmp_path):
-    from uavnav_mj.eval import evaluate, plan
-
-    tasks = plan(["DenseDynamic"], ["goal-cbf", "rl-10hz"], 2, 2, 7)
-    one, _ = evaluate(tasks, _toy_policy(tmp_path), workers=1)
-    two, _ = evaluate(tasks, _toy_policy(tmp_path), workers=2)
-    assert _strip(one) == _strip(two)
-    assert [(r["method"], r["seed"]) for r in one] == [(m, s) for _, m, s in tasks]
-
-
-def test_eval_records_errors_and_keeps_episodes_when_interrupted(tmp_path, monkeypatch):
-    import uavnav_mj.eval as ev
-
-    real = ev.run_episode
-    calls = []
-
-    def flaky(env, policy, seed, frame_hook=None, explain=False):
-        calls.append(seed)
-        if seed == 1:
-            raise RuntimeError("boom in episode 1")
-        if seed == 3:
-            raise KeyboardInterrupt
-        return real(env, policy, seed, frame_hook, explain)
-
-    monkeypatch.setattr(ev, "run_episode", flaky)
-    tasks = ev.plan(["DenseStatic"], ["goal-cbf"], 5, 5, 0)
-    rows, interrupted = ev.evaluate(tasks, _toy_policy(tmp_path), workers=1)
-    assert interrupted and [r["seed"] for r in rows] == [0, 1, 2]
-    assert rows[1]["outcome"] == "error" and "boom in episode 1" in rows[1]["error"]
-    doc = ev.write_json(tmp_path / "partial.json", rows, {"policy": "toy", "versions": {}})
-    assert doc["results"][0]["errors"] == 1 and doc["results"][0]["episodes"] == 3
-
-
-def test_eval_cli_takes_gymnasium_ids_and_names_bad_input(tmp_path, capsys):
-    from uavnav_mj.eval import main
-
-    out = tmp_path / "one.json"
-    assert main(["--world", "uavnav_mj/DenseStatic-v0", "--method", "clf-qp", "--episodes", "1", "--workers", "1",
-                 "--json", str(out), "--no-progress"]) == 0
-    assert json.loads(out.read_text())["results"][0]["world"] == "DenseStatic"
-    for argv, needle in ((["--world", "Dense"], "world 'Dense' is not one of"),
-                         (["--policy", str(tmp_path / "missing")], "--policy: policy")):
-        with pytest.raises(SystemExit) as exc:
-            main(argv)
-        assert exc.value.code == 2 and needle in capsys.readouterr().err

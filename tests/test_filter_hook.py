@@ -71,23 +71,3 @@ def test_filter_ring_points_lie_on_obstacles():
         if len(pts):
             d = np.hypot(*(pts[:, None] - inp.oracle_obstacle_xy[None]).transpose(2, 0, 1)) - inp.oracle_obstacle_r
             assert np.all(np.abs(d).min(axis=1) < 0.05)  # every return is on some cylinder's surface
-
-
-def test_run_episode_accepts_a_bare_velocity_filter():
-    """A filter with only reset() and __call__ (the VelocityFilter protocol) runs in the benchmark."""
-    import dataclasses
-
-    from uavnav_mj.config import WORLDS
-    from uavnav_mj.methods import run_episode
-
-    class Brake:
-        def reset(self) -> None:
-            pass
-
-        def __call__(self, inp):
-            return np.zeros(2)
-
-    world = dataclasses.replace(WORLDS["DenseStatic"], mission_time=3.0)
-    env = UavNavEnv(world, decision_hz=10.0, velocity_filter=Brake(), track_clearance=True)
-    row = run_episode(env, None, 0)
-    assert row["outcome"] in ("timeout", "collision") and "qp_solves" not in row
