@@ -105,3 +105,11 @@ def test_copy_with_our_filter_continues_bit_identically():
     twin = pickle.loads(pickle.dumps(env))
     actions = np.tile([1.0, 0.1], (100, 1))
     assert np.array_equal(_continue(env, actions), _continue(twin, actions))
+
+
+def test_no_class_keeps_more_than_25_attributes():
+    env = UavNavEnv("DenseDynamic", decision_hz=10.0, track_clearance=True, render_mode="rgb_array")
+    env.reset(seed=0)
+    env.step(np.zeros(2))
+    for obj in (env, env.sim):
+        assert len(vars(obj)) <= 25, (type(obj).__name__, sorted(vars(obj)))

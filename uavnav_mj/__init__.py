@@ -16,7 +16,7 @@ layer      modules
 =========  ======================================================================================
 core       names paths outcomes geometry stats provenance readme config layout motion observation
            rewards controller filters
-physics    scene simulator render
+physics    scene fastloop simulator render
 task       env
 control    vehicle shield cbf forensics methods policy stress
 benchmark  video eval demo td3 buffers train

@@ -107,6 +107,19 @@ class VelocityController:
     def hover_thrust(self) -> float:
         return self._m * self._g
 
+    LAW_CONSTANTS = ("k_vel", "accel_max", "k_z", "k_vz", "accel_z_max", "mass", "gravity", "tan_tilt",
+                     "kr_x", "kr_y", "kr_z", "kw_x", "kw_y", "kw_z", "tau_z_max", "thrust_max", "yaw_error_max",
+                     *(f"mix_{i}{j}" for i in range(4) for j in range(4)))
+    """The order of :meth:`law_constants` (a compiled copy of the law reads them by position)."""
+
+    def law_constants(self) -> np.ndarray:
+        """Every constant of the control law as float64, in the order of ``LAW_CONSTANTS``."""
+        g = self.gains
+        values = (g.k_vel, g.accel_max, g.k_z, g.k_vz, g.accel_z_max, self._m, self._g, self._tan_tilt,
+                  *self._kr, *self._kw, self._tau_z_max, self.params.thrust_max, YAW_ERROR_MAX,
+                  *(v for row in self._mix for v in row))
+        return np.array(values, dtype=np.float64)
+
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
         del state["thrusts"]  # a closure: rebuilt from the constants on unpickling

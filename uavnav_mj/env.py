@@ -69,39 +69,12 @@ class UavNavEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
-    def __init__(
-        self,
-        world: str | WorldConfig = "Train",
-        *,
-        decision_hz: float = 1.0,
-        reward: str | PBRSReward | BaselineReward = "pbrs",
-        velocity_filter: VelocityFilter | None = None,
-        render_mode: str | None = None,
-        render_size: tuple[int, int] = (640, 480),
-        camera: str = "top",
-        track_clearance: bool = False,
-        **overrides: Any,
-    ) -> None:
-        if isinstance(world, str):
-            if world not in WORLDS:
-                raise ValueError(f"world={world!r} is not one of {sorted(WORLDS)}")
-            world = WORLDS[world]
-        if isinstance(reward, str):
-            if reward not in REWARDS:
-                raise ValueError(f"reward={reward!r} must be one of {sorted(REWARDS)} (or a reward config)")
-            reward = REWARDS[reward]
-        unknown = set(overrides) - {f.name for f in dataclasses.fields(EnvConfig)}
-        if unknown:
-            raise ValueError(f"unknown EnvConfig fields {sorted(unknown)}")
-        self.config = EnvConfig(world=world, decision_hz=decision_hz, reward=reward, **overrides)
-        if velocity_filter is not None and not isinstance(velocity_filter, VelocityFilter):
-            raise ValueError(f"velocity_filter={velocity_filter!r} must have reset() and __call__(FilterInput)")
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode={render_mode!r} must be None or 'rgb_array'")
-        if camera not in ("top", "chase"):
-            raise ValueError(f"camera={camera!r} must be 'top' or 'chase'")
-        if len(render_size) != 2 or min(render_size) <= 0:
-            raise ValueError(f"render_size={render_size!r} must be (width, height) > 0")
+    def __init__(self, world: str | WorldConfig = "Train", *, decision_hz: float = 1.0,
+                 reward: str | PBRSReward | BaselineReward = "pbrs", velocity_filter: VelocityFilter | None = None,
+                 render_mode: str | None = None, render_size: tuple[int, int] = (640, 480), camera: str = "top",
+                 track_clearance: bool = False, **overrides: Any) -> None:
+        self.config = make_config(world, decision_hz, reward, overrides)
+        _check_options(velocity_filter, render_mode, camera, render_size)
         self.velocity_filter = velocity_filter
         self.render_mode = render_mode
         self.render_size = (int(render_size[0]), int(render_size[1]))
@@ -112,8 +85,8 @@ class UavNavEnv(gym.Env):
         self._renderer = None
         self._substep_callback = None
         self._fixed_layout = (
-            sample_layout(world, np.random.default_rng(world.fixed_layout_seed))
-            if world.fixed_layout_seed is not None else None
+            sample_layout(self.config.world, np.random.default_rng(self.config.world.fixed_layout_seed))
+            if self.config.world.fixed_layout_seed is not None else None
         )
         self._v_cmd, self._theta_cmd, self._v_star, self._decisions = 0.0, 0.0, np.zeros(2), 0
         self._outcome: str | None = None
@@ -285,4 +258,32 @@ class UavNavEnv(gym.Env):
         return state
 
 
-__all__ = ["UavNavEnv", "OUTCOMES"]
+def make_config(world: str | WorldConfig, decision_hz: float, reward: str | PBRSReward | BaselineReward,
+                overrides: dict[str, Any]) -> EnvConfig:
+    """The ``EnvConfig`` of ``UavNavEnv(world, decision_hz=..., reward=..., **overrides)``."""
+    if isinstance(world, str):
+        if world not in WORLDS:
+            raise ValueError(f"world={world!r} is not one of {sorted(WORLDS)}")
+        world = WORLDS[world]
+    if isinstance(reward, str):
+        if reward not in REWARDS:
+            raise ValueError(f"reward={reward!r} must be one of {sorted(REWARDS)} (or a reward config)")
+        reward = REWARDS[reward]
+    unknown = set(overrides) - {f.name for f in dataclasses.fields(EnvConfig)}
+    if unknown:
+        raise ValueError(f"unknown EnvConfig fields {sorted(unknown)}")
+    return EnvConfig(world=world, decision_hz=decision_hz, reward=reward, **overrides)
+
+
+def _check_options(velocity_filter, render_mode, camera, render_size) -> None:
+    if velocity_filter is not None and not isinstance(velocity_filter, VelocityFilter):
+        raise ValueError(f"velocity_filter={velocity_filter!r} must have reset() and __call__(FilterInput)")
+    if render_mode not in (None, "rgb_array"):
+        raise ValueError(f"render_mode={render_mode!r} must be None or 'rgb_array'")
+    if camera not in ("top", "chase"):
+        raise ValueError(f"camera={camera!r} must be 'top' or 'chase'")
+    if len(render_size) != 2 or min(render_size) <= 0:
+        raise ValueError(f"render_size={render_size!r} must be (width, height) > 0")
+
+
+__all__ = ["OUTCOMES", "UavNavEnv", "make_config"]

@@ -21,7 +21,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from uavnav_mj import names
+from uavnav_mj import fastloop, names
 from uavnav_mj.config import FAN_ANGLES, RING_ANGLES, EnvConfig
 from uavnav_mj.controller import QuadrotorParams, VelocityController, yaw_from_quat
 from uavnav_mj.layout import Layout, StartTarget
@@ -98,6 +98,17 @@ def quadrotor_params(m: mujoco.MjModel) -> QuadrotorParams:
     )
 
 
+def horizontal_ranges(ranges: np.ndarray, xmat: np.ndarray, r_cap: float) -> tuple[np.ndarray, np.ndarray]:
+    """Rangefinder slant ranges (k,) along their sites' z axes (site_xmat (k, 9)) as horizontal
+    ranges, r_cap where nothing is hit, and the world azimuth of each ray (with the body tilted it
+    differs from yaw + the ray's body angle)."""
+    ez = xmat[:, 8]  # the world z component of a ray's direction
+    horiz = ranges * np.sqrt(np.maximum(0.0, 1.0 - ez * ez))
+    # no hit reads -1, and the sensor clamps slant ranges at its cutoff r_cap: both are no return
+    horiz[(ranges < 0) | (ranges >= r_cap)] = r_cap
+    return horiz, np.arctan2(xmat[:, 5], xmat[:, 2])
+
+
 class Simulator:
     """The physics of one world configuration (``EnvConfig``), one model for its whole life.
 
@@ -118,6 +129,13 @@ class Simulator:
         self.data = mujoco.MjData(self.model)
         self._b = _bind(self.model, self.data, self.config.world.n_dynamic)
         self.controller = VelocityController(quadrotor_params(self.model), config.gains)
+        self.compiled = fastloop.AVAILABLE
+        """Run the substeps compiled (``uavnav_mj.fastloop``); False: the reference loop only."""
+        self._law = self.controller.law_constants()
+        w = config.world
+        self._task = np.array([0.0, 0.0, 0.0, config.altitude, config.crash_altitude_error, w.width, w.height,
+                               0.0, 0.0, w.success_radius**2, config.r_uav, math.inf])
+        self._obstacle_arrays: tuple[np.ndarray, ...] = ()
         self.layout: Layout | None = None
         self.obstacle_motion: ObstacleMotion | None = None
         self.target_motion: TargetMotion | None = None
@@ -169,6 +187,9 @@ class Simulator:
         self.obstacle_motion = ObstacleMotion(layout.dynamic_vel, layout.dynamic_r, layout.static_xy,
                                               layout.static_r, world.obstacle_region, tick)
         self._set_dynamic_velocity(self.obstacle_motion.vel)
+        self._obstacle_arrays = (np.column_stack([layout.static_xy, layout.static_r]).reshape(-1, 3),
+                                 b.dyn_qpos.astype(np.int64), self.model.body_pos[b.dyn_body, :2].copy(),
+                                 np.array(layout.dynamic_r, dtype=np.float64))
         self.target_motion = TargetMotion(start.target_xy, start.target_vel, world.target_region,
                                           world.target_turn_prob, world.target_clearance, tick, target_rng)
         d.mocap_pos[b.target_mocap] = (start.target_xy[0], start.target_xy[1], cfg.altitude)
@@ -190,68 +211,92 @@ class Simulator:
 
     # ------------------------------------------------------------------ physics
     def fly(self, vx: float, vy: float, yaw: float, nsteps: int | None = None) -> str | None:
-        """Run ``nsteps`` physics steps (default: one decision period) with the controller tracking
-        the setpoint (vx, vy), yaw and the altitude; stops at the first terminal event and returns
-        ``event``. Does not sense (call :meth:`sense`)."""
-        cfg, world, b = self.config, self.config.world, self._b
-        m, d = self.model, self.data
-        qpos, qvel, ctrl = b.qpos_uav, b.qvel_uav, b.ctrl_rotors
-        thrusts, step = self.controller.thrusts, mujoco.mj_step
+        """Run ``nsteps`` physics steps (default: one decision period) tracking the setpoint (vx, vy),
+        yaw and the altitude; stops at the first terminal event and returns ``event``; no sensing.
+        Chunks between world ticks run compiled (``uavnav_mj.fastloop``) unless ``compiled`` is off or
+        a ``substep_callback`` is set; where that stops early, the reference loop (:meth:`_steps`)
+        goes on from the same state: both give the same episode bit for bit."""
+        cfg, d = self.config, self.data
         tick_sub, dt = cfg.tick_substeps, cfg.dt
-        z_ref, zmax_err = cfg.altitude, cfg.crash_altitude_error
-        w, h, r2 = world.width, world.height, world.success_radius**2
+        end = self._step_count + (cfg.substeps if nsteps is None else int(nsteps))
         omotion, target = self.obstacle_motion, self.target_motion
-        xt, yt = self._target_xy
-        callback = self.substep_callback
-        for _ in range(cfg.substeps if nsteps is None else int(nsteps)):
+        fast = self.compiled and self.substep_callback is None
+        while self._step_count < end:
             n = self._step_count
             if n % tick_sub == 0:
-                t = n * dt
-                if omotion.due(t) and omotion.update(t, self.dynamic_xy()):
-                    self._set_dynamic_velocity(omotion.vel)
-                    target.next_event = t
-                if target.moving:
-                    if target.due(t):
-                        target.update(t, *self.obstacles())
-                    xt, yt = target.position(t)
-                    d.mocap_pos[b.target_mocap, :2] = (xt, yt)
-                    self._target_xy = (xt, yt)
+                self._tick(n * dt)
+            stop = min(end, (n // tick_sub + 1) * tick_sub)
+            if fast:
+                while not target.moving and stop < end and not omotion.due(stop * dt):
+                    stop = min(end, stop + tick_sub)  # a tick with nothing to do
+                task, (obst, dyn_q, dyn_base, dyn_r) = self._task, self._obstacle_arrays
+                task[:3] = (vx, vy, yaw)
+                task[7:9] = self._target_xy
+                task[11] = self.min_clearance
+                b = self._b
+                done = fastloop.run_steps(fastloop.MJ_STEP, self.model._address, d._address, d.qpos, b.qpos_uav,
+                                          b.qvel_uav, b.ctrl_rotors, self._law, task, obst, dyn_q, dyn_base, dyn_r,
+                                          stop - n, d.ncon > 0, self.track_clearance)
+                self._step_count = n + done
+                if self.track_clearance:
+                    self.min_clearance = float(task[11])
+            if self._steps(vx, vy, yaw, stop):
+                return self.event
+        # the state after the last step: contacts are evaluated by the sensing pass
+        if target.moving:
+            self._move_target(self._step_count * dt)
+        p = self._b.qpos_uav.tolist()
+        self._check(p[0], p[1], p[2])
+        return self.event
+
+    def _tick(self, t: float) -> None:
+        omotion, target = self.obstacle_motion, self.target_motion
+        if omotion.due(t) and omotion.update(t, self.dynamic_xy()):
+            self._set_dynamic_velocity(omotion.vel)
+            target.next_event = t
+        if target.moving:
+            if target.due(t):
+                target.update(t, *self.obstacles())
+            self._move_target(t)
+
+    def _move_target(self, t: float) -> None:
+        xt, yt = self.target_motion.position(t)
+        self.data.mocap_pos[self._b.target_mocap, :2] = (xt, yt)
+        self._target_xy = (xt, yt)
+
+    def _check(self, x: float, y: float, z: float) -> bool:
+        """Set ``event`` if the UAV at (x, y, z) is out of the arena, crashed or at the target."""
+        cfg, world = self.config, self.config.world
+        xt, yt = self._target_xy
+        if not (0.0 <= x <= world.width and 0.0 <= y <= world.height):
+            self.event = "out_of_bounds"
+        elif abs(z - cfg.altitude) > cfg.crash_altitude_error:
+            self.event, self.crash = "collision", True
+        elif (x - xt) ** 2 + (y - yt) ** 2 <= world.success_radius**2:
+            self.event = "success"
+        return self.event is not None
+
+    def _steps(self, vx: float, vy: float, yaw: float, stop: int) -> bool:
+        """The reference loop: physics steps up to step ``stop`` (no world tick falls inside), the
+        terminal checks before each; True if the episode ended."""
+        m, d, b = self.model, self.data, self._b
+        qpos, qvel, ctrl = b.qpos_uav, b.qvel_uav, b.ctrl_rotors
+        thrusts, z_ref, callback = self.controller.thrusts, self.config.altitude, self.substep_callback
+        for n in range(self._step_count, stop):
             p = qpos.tolist()
-            x, y, z = p[0], p[1], p[2]
             if d.ncon:
                 self.event = "collision"
-                return self.event
-            if not (0.0 <= x <= w and 0.0 <= y <= h):
-                self.event = "out_of_bounds"
-                return self.event
-            if abs(z - z_ref) > zmax_err:
-                self.event, self.crash = "collision", True
-                return self.event
-            if (x - xt) ** 2 + (y - yt) ** 2 <= r2:
-                self.event = "success"
-                return self.event
-            f = thrusts(p, qvel.tolist(), vx, vy, yaw, z_ref)
-            ctrl[0], ctrl[1], ctrl[2], ctrl[3] = f
-            step(m, d)
+                return True
+            if self._check(p[0], p[1], p[2]):
+                return True
+            ctrl[0], ctrl[1], ctrl[2], ctrl[3] = thrusts(p, qvel.tolist(), vx, vy, yaw, z_ref)
+            mujoco.mj_step(m, d)
             self._step_count = n + 1
             if self.track_clearance:
                 self._update_clearance()
             if callback is not None:
                 callback()
-        # the state after the last step: contacts are evaluated by the sensing pass
-        if target.moving:
-            xt, yt = target.position(self._step_count * dt)
-            d.mocap_pos[b.target_mocap, :2] = (xt, yt)
-            self._target_xy = (xt, yt)
-        p = qpos.tolist()
-        x, y, z = p[0], p[1], p[2]
-        if not (0.0 <= x <= w and 0.0 <= y <= h):
-            self.event = "out_of_bounds"
-        elif abs(z - z_ref) > zmax_err:
-            self.event, self.crash = "collision", True
-        elif (x - xt) ** 2 + (y - yt) ** 2 <= r2:
-            self.event = "success"
-        return self.event
+        return False
 
     def _update_clearance(self) -> None:
         # cylinders are vertical and span every altitude the UAV can reach: the clearance is the
@@ -273,19 +318,9 @@ class Simulator:
             mujoco.mj_collision(m, d)
             if d.ncon:
                 self.event = "collision"
-        # Slant range -> horizontal range: a ray runs along its site's z axis, whose world z
-        # component is site_xmat[..., 8]. No hit (-1) reads r_cap.
-        r_cap = self.config.r_cap
-        ranges = d.sensordata[b.ray_sensors]
-        xmat = d.site_xmat[b.ray_sites]
-        ez = xmat[:, 8]
-        horiz = ranges * np.sqrt(np.maximum(0.0, 1.0 - ez * ez))
-        # the sensor clamps slant ranges at its cutoff r_cap: a clamped reading is no return
-        horiz[(ranges < 0) | (ranges >= r_cap)] = r_cap
         nfan = len(FAN_ANGLES)
-        self._fan, self._ring = horiz[:nfan], horiz[nfan:]
-        # world azimuth of each ring ray: with the body tilted it differs from yaw + body angle
-        self._ring_azimuth = np.arctan2(xmat[nfan:, 5], xmat[nfan:, 2])
+        horiz, azimuth = horizontal_ranges(d.sensordata[b.ray_sensors], d.site_xmat[b.ray_sites], self.config.r_cap)
+        self._fan, self._ring, self._ring_azimuth = horiz[:nfan], horiz[nfan:], azimuth[nfan:]
         self._yaw = yaw_from_quat(*b.qpos_uav[3:7].tolist())
 
     def set_pose(self, position: tuple[float, float, float], quaternion: tuple[float, float, float, float]) -> None:

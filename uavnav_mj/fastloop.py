@@ -1,0 +1,211 @@
+"""The substep loop compiled with numba: the control law and ``mj_step`` for many physics steps
+in one call, stopping before any step at which the reference loop might end the episode.
+
+The reference is the pure-Python loop in :meth:`uavnav_mj.simulator.Simulator.fly` with
+``uavnav_mj.controller``'s law. :func:`run_steps` does the same arithmetic in the same order
+(``tests/test_fastloop.py`` checks the law bit for bit and whole episodes against the reference)
+and calls MuJoCo's C ``mj_step`` through its address, so one decision costs one call from Python.
+
+It decides no outcome itself. Before each step it checks, with margins, every condition that
+could end the episode in the reference loop: a possible contact (the UAV sphere within
+``NEAR_CONTACT`` of a cylinder in the state whose contacts the reference loop reads), leaving the
+arena, the altitude error, the target radius. If any might hold it returns, and the caller runs
+the reference loop from exactly that state, which decides with MuJoCo's own contacts. The margins
+make the stop early, never late: MuJoCo reports a sphere-cylinder contact only at negative
+distance (geom margin 0), and the other checks are the reference's comparisons, loosened.
+
+Without numba (``import numba`` fails) or with ``UAVNAV_MJ_COMPILED=0`` in the environment,
+``AVAILABLE`` is false and the simulator runs the reference loop.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import os
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+NEAR_CONTACT = 1e-3
+"""m: a surface distance under this stops the compiled loop (MuJoCo's contacts need < 0)."""
+SLACK = 1e-9
+"""m: how much earlier than the reference the arena, altitude and target checks stop the loop."""
+
+try:
+    if os.environ.get("UAVNAV_MJ_COMPILED", "1") == "0":
+        raise ImportError("disabled by UAVNAV_MJ_COMPILED=0")
+    import numba
+    import numba.experimental.function_type  # noqa: F401  (first-class function arguments)
+    from numba import njit, types
+except ImportError as exc:  # the reference loop serves
+    AVAILABLE, REASON = False, str(exc)
+else:
+    AVAILABLE, REASON = True, ""
+
+
+def _mj_step_address() -> int:
+    lib = next(Path(mujoco.__file__).parent.glob("libmujoco.so*"), None)
+    if lib is None:
+        raise ImportError(f"no libmujoco.so next to {mujoco.__file__}")
+    return ctypes.cast(ctypes.CDLL(str(lib)).mj_step, ctypes.c_void_p).value
+
+
+if AVAILABLE:
+    _STEP_SIG = types.void(types.intp, types.intp)
+
+    class _MjStep(types.WrapperAddressProtocol):
+        """``mj_step(const mjModel*, mjData*)`` as a first-class function for numba (the address is
+        an argument, so the compiled code caches across processes)."""
+
+        def __init__(self, address: int) -> None:
+            self._address = address
+
+        def __wrapper_address__(self) -> int:
+            return self._address
+
+        def signature(self):
+            return _STEP_SIG
+
+    try:
+        MJ_STEP = _MjStep(_mj_step_address())
+    except (ImportError, OSError, AttributeError) as exc:
+        AVAILABLE, REASON = False, f"mj_step not found: {exc}"
+
+    @njit(cache=True, nogil=True)
+    def thrust_law(c, qpos, qvel, vx_sp, vy_sp, yaw_sp, z_ref, out):
+        """``uavnav_mj.controller``'s law, the same operations in the same order; ``c`` is
+        ``VelocityController.law_constants()``, the four thrusts go into ``out``."""
+        k_vel, a_max, k_z, k_vz, az_max, m, grav, tan_tilt = c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]
+        krx, kry, krz, kwx, kwy, kwz, tz_max, tmax, yaw_err_max = c[8], c[9], c[10], c[11], c[12], c[13], c[14], \
+            c[15], c[16]
+        pi = math.pi
+        two_pi = 2.0 * math.pi
+        z, qw, qx, qy, qz = qpos[2], qpos[3], qpos[4], qpos[5], qpos[6]
+        vx, vy, vz, wx, wy, wz = qvel[0], qvel[1], qvel[2], qvel[3], qvel[4], qvel[5]
+        ax = k_vel * (vx_sp - vx)
+        ay = k_vel * (vy_sp - vy)
+        a_xy = math.sqrt(ax * ax + ay * ay)
+        if a_xy > a_max:
+            s = a_max / a_xy
+            ax *= s
+            ay *= s
+        az = k_z * (z_ref - z) - k_vz * vz
+        if az > az_max:
+            az = az_max
+        elif az < -az_max:
+            az = -az_max
+        fx, fy, fz = m * ax, m * ay, m * (az + grav)
+        f_xy = math.sqrt(fx * fx + fy * fy)
+        f_xy_max = fz * tan_tilt
+        if f_xy > f_xy_max:
+            s = f_xy_max / f_xy
+            fx *= s
+            fy *= s
+        inv = 1.0 / math.sqrt(fx * fx + fy * fy + fz * fz)
+        b3x, b3y, b3z = fx * inv, fy * inv, fz * inv
+        r11 = 1 - 2 * (qy * qy + qz * qz)
+        r21 = 2 * (qx * qy + qw * qz)
+        r31 = 2 * (qx * qz - qw * qy)
+        r12 = 2 * (qx * qy - qw * qz)
+        r22 = 1 - 2 * (qx * qx + qz * qz)
+        r32 = 2 * (qy * qz + qw * qx)
+        r13 = 2 * (qx * qz + qw * qy)
+        r23 = 2 * (qy * qz - qw * qx)
+        r33 = 1 - 2 * (qx * qx + qy * qy)
+        thrust = fx * r13 + fy * r23 + fz * r33
+        if thrust < 0.0:
+            thrust = 0.0
+        yaw = math.atan2(r21, r11)
+        err = (yaw_sp - yaw + pi) % two_pi - pi
+        if err > yaw_err_max:
+            yaw_sp = yaw + yaw_err_max
+        elif err < -yaw_err_max:
+            yaw_sp = yaw - yaw_err_max
+        cx, cy = math.cos(yaw_sp), math.sin(yaw_sp)
+        b2x, b2y, b2z = -b3z * cy, b3z * cx, b3x * cy - b3y * cx
+        inv = 1.0 / math.sqrt(b2x * b2x + b2y * b2y + b2z * b2z)
+        b2x, b2y, b2z = b2x * inv, b2y * inv, b2z * inv
+        b1x = b2y * b3z - b2z * b3y
+        b1y = b2z * b3x - b2x * b3z
+        b1z = b2x * b3y - b2y * b3x
+        e1 = 0.5 * ((b3x * r12 + b3y * r22 + b3z * r32) - (b2x * r13 + b2y * r23 + b2z * r33))
+        e2 = 0.5 * ((b1x * r13 + b1y * r23 + b1z * r33) - (b3x * r11 + b3y * r21 + b3z * r31))
+        e3 = 0.5 * ((b2x * r11 + b2y * r21 + b2z * r31) - (b1x * r12 + b1y * r22 + b1z * r32))
+        tx = -krx * e1 - kwx * wx
+        ty = -kry * e2 - kwy * wy
+        tz = -krz * e3 - kwz * wz
+        if tz > tz_max:
+            tz = tz_max
+        elif tz < -tz_max:
+            tz = -tz_max
+        for i in range(4):
+            a0, a1, a2, a3 = c[17 + 4 * i], c[18 + 4 * i], c[19 + 4 * i], c[20 + 4 * i]
+            out[i] = a0 * thrust + a1 * tx + a2 * ty + a3 * tz
+        if min(out[0], out[1], out[2], out[3]) < 0.0 or max(out[0], out[1], out[2], out[3]) > tmax:
+            for i in range(4):
+                out[i] = c[17 + 4 * i] * thrust + c[18 + 4 * i] * tx + c[19 + 4 * i] * ty
+        for i in range(4):
+            out[i] = 0.0 if out[i] < 0.0 else (tmax if out[i] > tmax else out[i])
+
+    @njit(cache=True, nogil=True)
+    def _near(x, y, qpos_all, obst, dyn_q, dyn_base, dyn_r, r_uav, eps):
+        for j in range(obst.shape[0]):
+            if math.hypot(obst[j, 0] - x, obst[j, 1] - y) - obst[j, 2] - r_uav < eps:
+                return True
+        for j in range(dyn_r.shape[0]):
+            ox = dyn_base[j, 0] + qpos_all[dyn_q[j, 0]]
+            oy = dyn_base[j, 1] + qpos_all[dyn_q[j, 1]]
+            if math.hypot(ox - x, oy - y) - dyn_r[j] - r_uav < eps:
+                return True
+        return False
+
+    @njit(cache=True, nogil=True)
+    def _clearance(x, y, qpos_all, obst, dyn_q, dyn_base, dyn_r, r_uav, current):
+        # as Simulator._update_clearance: hypot(obstacle - uav) - r - r_uav, static ones first
+        for j in range(obst.shape[0]):
+            gap = math.hypot(obst[j, 0] - x, obst[j, 1] - y) - obst[j, 2] - r_uav
+            if gap < current:
+                current = gap
+        for j in range(dyn_r.shape[0]):
+            ox = dyn_base[j, 0] + qpos_all[dyn_q[j, 0]]
+            oy = dyn_base[j, 1] + qpos_all[dyn_q[j, 1]]
+            gap = math.hypot(ox - x, oy - y) - dyn_r[j] - r_uav
+            if gap < current:
+                current = gap
+        return current
+
+    @njit(cache=True, nogil=True)
+    def run_steps(step, m_addr, d_addr, qpos_all, qpos, qvel, ctrl, law, task, obst, dyn_q, dyn_base, dyn_r,
+                  nsteps, contact0, track):
+        """Up to ``nsteps`` physics steps; returns how many ran. ``task`` = [vx, vy, yaw, z_ref,
+        zmax_err, width, height, xt, yt, success_radius^2, r_uav, min_clearance] (the last entry is
+        updated when ``track``). ``contact0``: MuJoCo reported a contact in the latest forward pass."""
+        vx_sp, vy_sp, yaw_sp, z_ref, zmax_err = task[0], task[1], task[2], task[3], task[4]
+        w, h, xt, yt, r2, r_uav = task[5], task[6], task[7], task[8], task[9], task[10]
+        slack = SLACK
+        r_stop = (math.sqrt(r2) + slack) ** 2
+        f = np.empty(4)
+        near_prev = contact0
+        for i in range(nsteps):
+            x, y, z = qpos[0], qpos[1], qpos[2]
+            if near_prev:
+                return i
+            if not (slack <= x <= w - slack and slack <= y <= h - slack):
+                return i
+            if abs(z - z_ref) > zmax_err - slack:
+                return i
+            if (x - xt) ** 2 + (y - yt) ** 2 <= r_stop:
+                return i
+            # the contacts this step's forward pass finds are those of the state now
+            near_prev = _near(x, y, qpos_all, obst, dyn_q, dyn_base, dyn_r, r_uav, NEAR_CONTACT)
+            thrust_law(law, qpos, qvel, vx_sp, vy_sp, yaw_sp, z_ref, f)
+            ctrl[0], ctrl[1], ctrl[2], ctrl[3] = f[0], f[1], f[2], f[3]
+            step(m_addr, d_addr)
+            if track:
+                task[11] = _clearance(qpos[0], qpos[1], qpos_all, obst, dyn_q, dyn_base, dyn_r, r_uav, task[11])
+        return nsteps
+
+
+__all__ = ["AVAILABLE", "MJ_STEP", "NEAR_CONTACT", "REASON", "run_steps", "thrust_law"]
