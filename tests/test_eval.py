@@ -336,7 +336,7 @@ def test_sb3_zip_policy_acts_like_predict(tmp_path, algo):
         assert doc["meta"]["policy"] == "td3" and doc["episodes"][0]["outcome"] != "error"
 
 
-def test_malformed_policy_zips_are_one_line_errors(tmp_path, capsys):
+def test_malformed_policy_zips_are_one_line_errors(tmp_path, capsys, monkeypatch):
     import io
 
     import torch
@@ -387,4 +387,11 @@ def test_malformed_policy_zips_are_one_line_errors(tmp_path, capsys):
     (tmp_path / "file.txt").write_text("x")
     with pytest.raises(ValueError, match="is a file but not a zip"):
         Policy.load(tmp_path / "file.txt")
+    # the core install has no torch: a zip is then one line too
+    good = zip_with("good.zip", data=good_data, **{"policy.pth": state({
+        "actor.mu.0.weight": torch.zeros(2, 18), "actor.mu.0.bias": torch.zeros(2)})})
+    assert Policy.load(good)(np.zeros(18)).shape == (2,)
+    monkeypatch.setitem(sys.modules, "torch", None)
+    with pytest.raises(ValueError, match=r"good\.zip: reading a Stable-Baselines3 zip needs torch"):
+        Policy.load(good)
 

@@ -299,8 +299,11 @@ def load_sb3_zip(path: str | Path) -> Policy:
             raise ValueError("not a JSON object")
     except (ValueError, UnicodeDecodeError) as exc:
         raise ValueError(f"{path}: its data file is not SB3's JSON ({exc}); expected {_SB3_EXPECTED}") from None
-    import torch
-
+    try:
+        import torch
+    except ImportError:
+        raise ValueError(f"{path}: reading a Stable-Baselines3 zip needs torch, which is not installed "
+                         "(pip install 'uavnav_mj[train]')") from None
     try:
         sd = torch.load(io.BytesIO(weights_bytes), map_location="cpu", weights_only=True)
     except Exception as exc:  # torch raises UnpicklingError, RuntimeError, EOFError, ... on a bad file
