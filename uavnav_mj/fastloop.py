@@ -36,8 +36,7 @@ SLACK = 1e-9
 try:
     if os.environ.get("UAVNAV_MJ_COMPILED", "1") == "0":
         raise ImportError("disabled by UAVNAV_MJ_COMPILED=0")
-    import numba
-    import numba.experimental.function_type  # noqa: F401  (first-class function arguments)
+    import numba  # noqa: F401
     from numba import njit, types
 except ImportError as exc:  # the reference loop serves
     AVAILABLE, REASON = False, str(exc)
@@ -53,25 +52,30 @@ def _mj_step_address() -> int:
 
 
 if AVAILABLE:
-    _STEP_SIG = types.void(types.intp, types.intp)
-
-    class _MjStep(types.WrapperAddressProtocol):
-        """``mj_step(const mjModel*, mjData*)`` as a first-class function for numba (the address is
-        an argument, so the compiled code caches across processes)."""
-
-        def __init__(self, address: int) -> None:
-            self._address = address
-
-        def __wrapper_address__(self) -> int:
-            return self._address
-
-        def signature(self):
-            return _STEP_SIG
+    from llvmlite import ir
+    from numba.extending import intrinsic
 
     try:
-        MJ_STEP = _MjStep(_mj_step_address())
+        MJ_STEP = _mj_step_address()
+        """The address of MuJoCo's C ``mj_step(const mjModel*, mjData*)``."""
     except (ImportError, OSError, AttributeError) as exc:
         AVAILABLE, REASON = False, f"mj_step not found: {exc}"
+
+    @intrinsic
+    def _call_step(typingctx, fn, m, d):
+        """``fn(m, d)`` for a C function ``void(void*, void*)`` at the address ``fn`` (all three
+        are integers at run time, so the compiled code caches across processes)."""
+        if not all(isinstance(t, types.Integer) for t in (fn, m, d)):
+            return None
+
+        def codegen(context, builder, signature, args):
+            ptr = ir.IntType(8).as_pointer()
+            fnty = ir.FunctionType(ir.VoidType(), [ptr, ptr])
+            f = builder.inttoptr(args[0], fnty.as_pointer())
+            builder.call(f, [builder.inttoptr(args[1], ptr), builder.inttoptr(args[2], ptr)])
+            return context.get_dummy_value()
+
+        return types.void(fn, m, d), codegen
 
     @njit(cache=True, nogil=True)
     def thrust_law(c, qpos, qvel, vx_sp, vy_sp, yaw_sp, z_ref, out):
@@ -202,7 +206,7 @@ if AVAILABLE:
             near_prev = _near(x, y, qpos_all, obst, dyn_q, dyn_base, dyn_r, r_uav, NEAR_CONTACT)
             thrust_law(law, qpos, qvel, vx_sp, vy_sp, yaw_sp, z_ref, f)
             ctrl[0], ctrl[1], ctrl[2], ctrl[3] = f[0], f[1], f[2], f[3]
-            step(m_addr, d_addr)
+            _call_step(step, m_addr, d_addr)
             if track:
                 task[11] = _clearance(qpos[0], qpos[1], qpos_all, obst, dyn_q, dyn_base, dyn_r, r_uav, task[11])
         return nsteps
