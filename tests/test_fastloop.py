@@ -49,7 +49,8 @@ def _episodes(world, hz, seeds, compiled, filt=None, max_decisions=400):
 
 
 @pytest.mark.parametrize("world,hz,filt", [("Train", 1.0, None), ("DenseStatic", 1.0, None),
-                                            ("DenseDynamic", 10.0, None), ("DenseDynamic", 10.0, "oracle-cbf")])
+                                            ("DenseDynamic", 1.0, None), ("DenseDynamic", 10.0, None),
+                                            ("DenseDynamic", 10.0, "oracle-cbf")])
 def test_episodes_are_bit_identical_to_the_reference_loop(world, hz, filt):
     seeds, n = (range(3), 150) if world == "Train" else (range(8), 400) if filt is None else (range(2), 400)
     ref, fast = _episodes(world, hz, seeds, False, filt, n), _episodes(world, hz, seeds, True, filt, n)

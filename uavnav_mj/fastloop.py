@@ -181,18 +181,32 @@ if AVAILABLE:
         return current
 
     @njit(cache=True, nogil=True)
-    def run_steps(step, m_addr, d_addr, qpos_all, qpos, qvel, ctrl, law, task, obst, dyn_q, dyn_base, dyn_r,
-                  nsteps, contact0, track):
-        """Up to ``nsteps`` physics steps; returns how many ran. ``task`` = [vx, vy, yaw, z_ref,
-        zmax_err, width, height, xt, yt, success_radius^2, r_uav, min_clearance] (the last entry is
-        updated when ``track``). ``contact0``: MuJoCo reported a contact in the latest forward pass."""
+    def run_steps(step, m_addr, d_addr, qpos_all, qpos, qvel, ctrl, mocap_pos, law, task, obst, dyn_q, dyn_base,
+                  dyn_r, n0, nsteps, tick_sub, contact0, track):
+        """Physics steps ``n0`` ... ``n0 + nsteps - 1``; returns how many ran.
+
+        ``task`` = [vx, vy, yaw, z_ref, zmax_err, width, height, xt, yt, success_radius^2, r_uav,
+        min_clearance, target_moving, x0, y0, vx_t, vy_t, t0, dt, mocap_id]: a moving target is at
+        (x0, y0) + (vx_t, vy_t) (t - t0), set at every world tick inside the chunk (every
+        ``tick_sub`` steps; the caller did the tick at ``n0``); entries 7, 8 (the target) and 11
+        (the clearance, when ``track``) are written back. ``contact0``: MuJoCo reported a contact in
+        the latest forward pass."""
         vx_sp, vy_sp, yaw_sp, z_ref, zmax_err = task[0], task[1], task[2], task[3], task[4]
         w, h, xt, yt, r2, r_uav = task[5], task[6], task[7], task[8], task[9], task[10]
+        moving, dt, mocap = task[12] > 0.0, task[18], int(task[19])
         slack = SLACK
         r_stop = (math.sqrt(r2) + slack) ** 2
         f = np.empty(4)
         near_prev = contact0
         for i in range(nsteps):
+            n = n0 + i
+            if moving and i > 0 and n % tick_sub == 0:  # as Simulator._move_target(n * dt)
+                t = n * dt - task[17]
+                xt = task[13] + task[15] * t
+                yt = task[14] + task[16] * t
+                mocap_pos[mocap, 0] = xt
+                mocap_pos[mocap, 1] = yt
+                task[7], task[8] = xt, yt
             x, y, z = qpos[0], qpos[1], qpos[2]
             if near_prev:
                 return i
@@ -210,6 +224,5 @@ if AVAILABLE:
             if track:
                 task[11] = _clearance(qpos[0], qpos[1], qpos_all, obst, dyn_q, dyn_base, dyn_r, r_uav, task[11])
         return nsteps
-
 
 __all__ = ["AVAILABLE", "MJ_STEP", "NEAR_CONTACT", "REASON", "run_steps", "thrust_law"]

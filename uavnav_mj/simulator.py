@@ -134,7 +134,8 @@ class Simulator:
         self._law = self.controller.law_constants()
         w = config.world
         self._task = np.array([0.0, 0.0, 0.0, config.altitude, config.crash_altitude_error, w.width, w.height,
-                               0.0, 0.0, w.success_radius**2, config.r_uav, math.inf])
+                               0.0, 0.0, w.success_radius**2, config.r_uav, math.inf, 0, 0, 0, 0, 0, 0, config.dt,
+                               self._b.target_mocap], dtype=np.float64)
         self._obstacle_arrays: tuple[np.ndarray, ...] = ()
         self.layout: Layout | None = None
         self.obstacle_motion: ObstacleMotion | None = None
@@ -216,7 +217,7 @@ class Simulator:
         Chunks between world ticks run compiled (``uavnav_mj.fastloop``) unless ``compiled`` is off or
         a ``substep_callback`` is set; where that stops early, the reference loop (:meth:`_steps`)
         goes on from the same state: both give the same episode bit for bit."""
-        cfg, d = self.config, self.data
+        cfg = self.config
         tick_sub, dt = cfg.tick_substeps, cfg.dt
         end = self._step_count + (cfg.substeps if nsteps is None else int(nsteps))
         omotion, target = self.obstacle_motion, self.target_motion
@@ -227,19 +228,16 @@ class Simulator:
                 self._tick(n * dt)
             stop = min(end, (n // tick_sub + 1) * tick_sub)
             if fast:
-                while not target.moving and stop < end and not omotion.due(stop * dt):
-                    stop = min(end, stop + tick_sub)  # a tick with nothing to do
-                task, (obst, dyn_q, dyn_base, dyn_r) = self._task, self._obstacle_arrays
-                task[:3] = (vx, vy, yaw)
-                task[7:9] = self._target_xy
-                task[11] = self.min_clearance
-                b = self._b
-                done = fastloop.run_steps(fastloop.MJ_STEP, self.model._address, d._address, d.qpos, b.qpos_uav,
-                                          b.qvel_uav, b.ctrl_rotors, self._law, task, obst, dyn_q, dyn_base, dyn_r,
-                                          stop - n, d.ncon > 0, self.track_clearance)
-                self._step_count = n + done
-                if self.track_clearance:
-                    self.min_clearance = float(task[11])
+                # chunks span the ticks at which nothing is due (a moving target's position aside)
+                while stop < end and not (omotion.due(stop * dt) or (target.moving and target.due(stop * dt))):
+                    stop = min(end, stop + tick_sub)
+                done = self._run_compiled(vx, vy, yaw, n, stop)
+                if done == stop - n:
+                    continue
+                n = self._step_count  # stopped early: the reference loop goes on, to the next tick
+                if done and n % tick_sub == 0:
+                    self._tick(n * dt)  # as the compiled loop did it: only the target's position
+                stop = min(end, (n // tick_sub + 1) * tick_sub)
             if self._steps(vx, vy, yaw, stop):
                 return self.event
         # the state after the last step: contacts are evaluated by the sensing pass
@@ -248,6 +246,22 @@ class Simulator:
         p = self._b.qpos_uav.tolist()
         self._check(p[0], p[1], p[2])
         return self.event
+
+    def _run_compiled(self, vx: float, vy: float, yaw: float, n: int, stop: int) -> int:
+        d, b, task, target = self.data, self._b, self._task, self.target_motion
+        obst, dyn_q, dyn_base, dyn_r = self._obstacle_arrays
+        task[:3] = (vx, vy, yaw)
+        task[7:9] = self._target_xy
+        task[11] = self.min_clearance
+        task[12:18] = (float(target.moving), target.xy0[0], target.xy0[1], target.vel[0], target.vel[1], target.t0)
+        done = fastloop.run_steps(fastloop.MJ_STEP, self.model._address, d._address, d.qpos, b.qpos_uav, b.qvel_uav,
+                                  b.ctrl_rotors, d.mocap_pos, self._law, task, obst, dyn_q, dyn_base, dyn_r, n,
+                                  stop - n, self.config.tick_substeps, d.ncon > 0, self.track_clearance)
+        self._step_count = n + done
+        self._target_xy = (float(task[7]), float(task[8]))
+        if self.track_clearance:
+            self.min_clearance = float(task[11])
+        return done
 
     def _tick(self, t: float) -> None:
         omotion, target = self.obstacle_motion, self.target_motion
