@@ -204,6 +204,8 @@ def run_pool(fn: Callable[[Any], Any], items: Iterable[Any], *, workers: int = 1
     items = list(items)
     results: list[Any] = [None] * len(items)
     interrupted = False
+    if not items:
+        return results, interrupted
     bar = None
     if progress:
         from tqdm import tqdm
@@ -790,6 +792,7 @@ def main(argv: list[str] | None = None) -> int:
     def on_sigterm(signum, frame):  # SIGTERM stops the run like Ctrl-C: finished episodes are kept
         got["signal"] = signum
         if got["raise"]:
+            got["raise"] = False  # once: a second SIGTERM does not cut the clean-up short
             raise KeyboardInterrupt
 
     handler = threading.current_thread() is threading.main_thread()
