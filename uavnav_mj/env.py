@@ -20,11 +20,8 @@ from uavnav_mj.geometry import wrap_angle
 from uavnav_mj.layout import sample_layout, sample_start_target
 from uavnav_mj.observation import OBS_HIGH, OBS_LOW, observation, target_geometry
 from uavnav_mj.outcomes import OUTCOMES, RUNNING
-from uavnav_mj.rewards import RewardState, baseline_terms, pbrs_terms, potential_terms
+from uavnav_mj.rewards import REWARDS, RewardState, baseline_terms, pbrs_terms, potential_terms
 from uavnav_mj.simulator import Simulator
-
-REWARDS = {"pbrs": PBRSReward(), "pbrs-exact": PBRSReward(gamma=0.99), "baseline": BaselineReward()}
-"""The reward names ``UavNavEnv(reward=...)`` accepts."""
 
 
 class UavNavEnv(gym.Env):

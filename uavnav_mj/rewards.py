@@ -10,6 +10,9 @@ import numpy as np
 
 from uavnav_mj.config import BaselineReward, PBRSReward
 
+REWARDS = {"pbrs": PBRSReward(), "pbrs-exact": PBRSReward(gamma=0.99), "baseline": BaselineReward()}
+"""The reward names the environment (``UavNavEnv(reward=...)``) and ``train --reward`` accept."""
+
 FAILURES = ("collision", "out_of_bounds")
 
 

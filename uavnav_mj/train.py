@@ -50,9 +50,10 @@ import numpy as np
 
 from uavnav_mj import provenance
 from uavnav_mj.config import world_name
+from uavnav_mj.rewards import REWARDS as reward_configs
 
 TRAIN_WORLDS = ("Train", "TrainFixed")
-REWARDS = ("pbrs", "pbrs-exact", "baseline")
+REWARDS = tuple(reward_configs)
 BUFFERS = ("mptd3", "plain")
 EPISODE_FIELDS = ("step", "episode", "length", "outcome", "success", "return", "mission_time")
 TB_RUN = "run_1"
