@@ -32,19 +32,28 @@ import gymnasium
 
 
 def _default_gl_backend() -> None:
-    """MuJoCo reads MUJOCO_GL once, when it is first imported, and defaults to GLFW, which needs
-    a display. On a headless machine, pick an offscreen backend before that happens (EGL if its
-    library is there, else OSMesa), unless the user chose one or MuJoCo is already imported."""
-    if os.environ.get("MUJOCO_GL") or "mujoco" in sys.modules or not sys.platform.startswith("linux"):
+    """On a headless Linux machine with no ``MUJOCO_GL`` set, set it to an offscreen backend:
+    ``osmesa`` if libOSMesa is there, else ``egl`` (and ``PYOPENGL_PLATFORM`` to match while
+    PyOpenGL is not loaded yet). MuJoCo reads ``MUJOCO_GL`` when it is first imported and defaults
+    to GLFW, which needs a display; ``uavnav_mj.render`` reads it again when it opens a context,
+    and falls back to the other backends, so this also helps when MuJoCo was imported first."""
+    if os.environ.get("MUJOCO_GL") or not sys.platform.startswith("linux"):
         return
     if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
         return
     import ctypes.util
 
-    for name, lib in (("egl", "EGL"), ("osmesa", "OSMesa")):
+    order = [("osmesa", "OSMesa"), ("egl", "EGL")]
+    loaded = getattr(sys.modules.get("OpenGL.platform"), "PLATFORM", None)
+    if loaded is not None:  # PyOpenGL is loaded already, for one platform only (MuJoCo's import fails on another)
+        order = order[:1] if type(loaded).__name__ == "OSMesaPlatform" else order[1:]
+    elif os.environ.get("PYOPENGL_PLATFORM", "").strip().lower() == "egl":  # PyOpenGL is told to use EGL
+        order.reverse()
+    for name, lib in order:
         if ctypes.util.find_library(lib):
             os.environ["MUJOCO_GL"] = name
-            os.environ.setdefault("PYOPENGL_PLATFORM", name)
+            if "OpenGL.platform" not in sys.modules:
+                os.environ.setdefault("PYOPENGL_PLATFORM", name)
             return
 
 

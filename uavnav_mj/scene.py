@@ -17,17 +17,29 @@ import math
 import os
 from functools import lru_cache
 
+import mujoco
 import numpy as np
 
-os.environ.setdefault("MUJOCO_GL", "egl")  # dm_control otherwise imports GLFW, which warns headless
+from uavnav_mj import names
+from uavnav_mj.config import FAN_ANGLES, RING_ANGLES, EnvConfig
+from uavnav_mj.layout import Layout
+from uavnav_mj.paths import asset_path
+from uavnav_mj.render import MOVING_RGBA, STATIC_RGBA, TARGET_RGBA
 
-import mujoco  # noqa: E402
-from dm_control import mjcf  # noqa: E402
-
-from uavnav_mj import names  # noqa: E402
-from uavnav_mj.config import FAN_ANGLES, RING_ANGLES, EnvConfig  # noqa: E402
-from uavnav_mj.layout import Layout  # noqa: E402
-from uavnav_mj.paths import asset_path  # noqa: E402
+# dm_control.mjcf imports dm_control's renderer, which reads MUJOCO_GL: with egl or osmesa it loads
+# that GL library (and raises where it is missing), and it fixes PyOpenGL's platform for the whole
+# process; unset, it tries GLFW, which warns headless. Composing a scene needs no rendering, so
+# import it with dm_control's rendering off and put MUJOCO_GL back: the physics never depends on a
+# GL library, and uavnav_mj.render (which reads MUJOCO_GL when it opens a context) is free to pick.
+_MUJOCO_GL = os.environ.get("MUJOCO_GL")
+os.environ["MUJOCO_GL"] = "disable"
+try:
+    from dm_control import mjcf
+finally:
+    if _MUJOCO_GL is None:
+        os.environ.pop("MUJOCO_GL", None)
+    else:
+        os.environ["MUJOCO_GL"] = _MUJOCO_GL
 
 DYNAMIC_MASS = 1000.0  # kg; the obstacles' motion is prescribed, the mass only scales the servo
 DYNAMIC_KV = 1.0e4  # N s / m velocity servo gain (kv dt / m = 0.1: stable with explicit Euler)
@@ -52,8 +64,8 @@ def build_mjcf(cfg: EnvConfig, layout: Layout) -> mjcf.RootElement:
     root.statistic.center = (world.width / 2, world.height / 2, 0.0)
     root.statistic.extent = max(world.width, world.height)
 
-    root.asset.add("material", name="static_obstacle", rgba=(0.25, 0.25, 0.28, 1.0))
-    root.asset.add("material", name="dynamic_obstacle", rgba=(0.15, 0.65, 0.25, 1.0))
+    root.asset.add("material", name="static_obstacle", rgba=STATIC_RGBA)
+    root.asset.add("material", name="dynamic_obstacle", rgba=MOVING_RGBA)
     root.worldbody.add("light", name="sun", directional=True, castshadow=False,
                        pos=(world.width / 2, world.height / 2, 100.0), dir=(0.0, 0.0, -1.0))
 
@@ -79,7 +91,7 @@ def build_mjcf(cfg: EnvConfig, layout: Layout) -> mjcf.RootElement:
     target = root.worldbody.add("body", name=names.TARGET_BODY, mocap=True,
                                 pos=(world.width / 2, world.height / 2, cfg.altitude))
     target.add("site", name=names.TARGET_SITE, type="sphere",
-               size=(max(0.5, 0.25 * world.success_radius),), rgba=(0.9, 0.1, 0.1, 0.8))
+               size=(max(0.5, 0.25 * world.success_radius),), rgba=(*TARGET_RGBA[:3], 0.8))
 
     quad = mjcf.from_xml_string(_quadrotor_xml(), escape_separators=True)
     body = quad.find("body", names.QUAD_BODY.removeprefix(names.QUAD_PREFIX))
