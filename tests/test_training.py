@@ -217,13 +217,15 @@ def _tensorboard_steps(out) -> dict[str, list[int]]:
     return {tag: [e.step for e in acc.Scalars(tag)] for tag in acc.Tags()["scalars"]}
 
 
-def test_stopped_run_resumes_to_the_planned_steps_without_duplicate_logs(tmp_path):
+@pytest.mark.parametrize("collector,seed", [("inline", 1), ("process", 3)])
+def test_stopped_run_resumes_to_the_planned_steps_without_duplicate_logs(tmp_path, collector, seed):
     """A run stopped at step 40 checkpoints there; resuming reaches the planned 300 steps. Resuming
     again from that step-40 checkpoint (as after a hard kill at step 300) redoes the same 260 steps:
     the episode log and TensorBoard hold each episode once, and the run is the same as the first resume."""
     out = tmp_path / "run"
-    # seed 1: episodes end at steps 36 (before the stop), 212 and 239 (after it)
-    cfg = TrainConfig(steps=300, seed=1, learning_starts=100, checkpoint_every=1000, net_arch=(16, 16), temp_size=20)
+    # the seeds' episodes end before the stop (inline seed 1: step 36; process seed 3: 31) and after it
+    cfg = TrainConfig(steps=300, seed=seed, learning_starts=100, checkpoint_every=1000, net_arch=(16, 16),
+                      temp_size=20, collector=collector)
     with pytest.raises(TrainingInterrupted, match=r"stopped at step 40 of 300; checkpoint saved to .*checkpoint"):
         train(cfg, out, progress=False, stop=_StopAfter(10))
     state = json.loads((out / "checkpoint" / "state.json").read_text())

@@ -55,6 +55,7 @@ from uavnav_mj.rewards import REWARDS as reward_configs
 TRAIN_WORLDS = ("Train", "TrainFixed")
 REWARDS = tuple(reward_configs)
 BUFFERS = ("mptd3", "plain")
+COLLECTORS = ("process", "inline")
 EPISODE_FIELDS = ("step", "episode", "length", "outcome", "success", "return", "mission_time")
 TB_RUN = "run_1"
 """TensorBoard sub-folder of ``tb/`` (SB3's name for the first run): a resumed run writes into it too."""
@@ -105,9 +106,12 @@ class TrainConfig:
     checkpoint_every: int = 50_000
     torch_threads: int = 1
     """1 thread per run: on 2 cores two runs in parallel beat one run on two threads."""
+    collector: str = "process"
+    """``process``: a collector process steps the environment while the learner updates
+    (:mod:`uavnav_mj.pipeline`); ``inline``: SB3's own loop, collection and updates in turn."""
 
     def __post_init__(self) -> None:
-        choices = {"world": TRAIN_WORLDS, "reward": REWARDS, "buffer": BUFFERS}
+        choices = {"world": TRAIN_WORLDS, "reward": REWARDS, "buffer": BUFFERS, "collector": COLLECTORS}
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be one of {allowed}")
@@ -149,16 +153,40 @@ def git_commit() -> str | None:
 
 
 def make_vec_env(cfg: TrainConfig):
+    """The training vector env: ``DummyVecEnv`` of ``Monitor``-wrapped envs, in this process
+    (``inline``) or in a collector process (``process``, see :mod:`uavnav_mj.pipeline`)."""
     import gymnasium as gym
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv
 
     import uavnav_mj  # noqa: F401  (registers the ids)
 
+    env_id, kwargs = f"uavnav_mj/{cfg.world}-v0", {"reward": cfg.reward}
+    if cfg.collector == "process":
+        from uavnav_mj.pipeline import pipelined_env
+
+        probe = gym.make(env_id, **kwargs)
+        spaces = probe.observation_space, probe.action_space
+        probe.close()
+        spec = {"env_id": env_id, "env_kwargs": kwargs, "n_envs": cfg.n_envs, "train_freq": cfg.train_freq,
+                "noise": cfg.action_noise, "learning_starts": cfg.learning_starts, "seed": cfg.seed}
+        return pipelined_env(spec, *spaces)
+
     def factory():
-        return Monitor(gym.make(f"uavnav_mj/{cfg.world}-v0", reward=cfg.reward))
+        return Monitor(gym.make(env_id, **kwargs))
 
     return DummyVecEnv([factory for _ in range(cfg.n_envs)])
+
+
+def algorithm(cfg: TrainConfig) -> type:
+    """The SB3 algorithm class of a run: ``FastTD3``, or ``PipelinedTD3`` with a collector process."""
+    if cfg.collector == "process":
+        from uavnav_mj.pipeline import pipelined_td3_class
+
+        return pipelined_td3_class()
+    from uavnav_mj.td3 import FastTD3
+
+    return FastTD3
 
 
 def build_model(cfg: TrainConfig, env, tensorboard_log: str | None):
@@ -166,7 +194,6 @@ def build_model(cfg: TrainConfig, env, tensorboard_log: str | None):
     from stable_baselines3.common.noise import NormalActionNoise
 
     from uavnav_mj.buffers import MultiPoolReplayBuffer
-    from uavnav_mj.td3 import FastTD3
 
     buffer_kwargs: dict[str, Any] = {}
     buffer_class = None
@@ -174,7 +201,7 @@ def build_model(cfg: TrainConfig, env, tensorboard_log: str | None):
         buffer_class = MultiPoolReplayBuffer
         buffer_kwargs = {"temp_size": cfg.temp_size, "eta": cfg.eta}
     torch.set_num_threads(cfg.torch_threads)
-    return FastTD3(
+    return algorithm(cfg)(
         "MlpPolicy", env, learning_rate=cfg.learning_rate, buffer_size=cfg.buffer_size,
         learning_starts=cfg.learning_starts, batch_size=cfg.batch_size, tau=cfg.tau, gamma=cfg.gamma,
         train_freq=cfg.train_freq, gradient_steps=cfg.gradient_steps, policy_delay=cfg.policy_delay,
@@ -473,8 +500,8 @@ def train(cfg: TrainConfig, out: str | Path, resume: bool = False, progress: boo
     :class:`TrainingInterrupted`. Installs no signal handler (:func:`main` does).
     """
     require_train_extra()
+    from uavnav_mj.env import make_config
     from uavnav_mj.policy import Policy, config_to_dict
-    from uavnav_mj.td3 import FastTD3
 
     out = Path(out)
     state = check_out(cfg, out, resume)
@@ -491,7 +518,7 @@ def train(cfg: TrainConfig, out: str | Path, resume: bool = False, progress: boo
 
             ckpt = Path(state["folder"])
             torch.set_num_threads(cfg.torch_threads)
-            model = FastTD3.load(ckpt / "model.zip", env=env, device="cpu")
+            model = algorithm(cfg).load(ckpt / "model.zip", env=env, device="cpu")
             model.load_replay_buffer(ckpt / "buffer.pkl")
             if hasattr(model.replay_buffer, "end_pending_episodes"):
                 model.replay_buffer.end_pending_episodes()
@@ -500,6 +527,7 @@ def train(cfg: TrainConfig, out: str | Path, resume: bool = False, progress: boo
             if (ckpt / "rng.json").is_file():
                 set_rng_state(model, json.loads((ckpt / "rng.json").read_text()))
                 env.seed(cfg.seed + start_step)  # the episode in flight is lost; a new one starts
+                env.start_step = start_step  # (a collector process seeds itself from seed and step)
             else:  # a checkpoint from before generator states were saved
                 model.set_random_seed(cfg.seed + start_step)
             wall_before = float(state.get("wall_time_s", 0.0))
@@ -520,7 +548,7 @@ def train(cfg: TrainConfig, out: str | Path, resume: bool = False, progress: boo
             callback.close()
         wall = wall_before + time.time() - started
         model.save(out / "model.zip")
-        env_cfg = env.envs[0].unwrapped.config
+        env_cfg = make_config(cfg.world, 1.0, cfg.reward, {})
         meta = {
             "name": cfg.name, "algorithm": "MPTD3" if cfg.buffer == "mptd3" else "TD3",
             "train_config": dataclasses.asdict(cfg), "env_id": f"uavnav_mj/{cfg.world}-v0",
@@ -596,6 +624,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="uniform random actions for this many steps before the first update")
     p.add_argument("--checkpoint-every", type=int, default=TrainConfig.checkpoint_every)
     p.add_argument("--threads", type=int, default=TrainConfig.torch_threads, help="torch threads")
+    p.add_argument("--collector", default=TrainConfig.collector, choices=COLLECTORS,
+                   help="process (default): the environment steps in a second process while the learner updates; "
+                   "inline: SB3's loop, one after the other")
     p.add_argument("--out", type=Path, default=None,
                    help="output folder (default runs/<name>, e.g. runs/mptd3-pbrs-random-seed1)")
     p.add_argument("--resume", action="store_true", help="continue from <out>/checkpoint")
@@ -604,7 +635,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         cfg = TrainConfig(world=args.world, reward=args.reward, buffer=args.buffer, steps=args.steps,
                           seed=args.seed, n_envs=args.n_envs, learning_starts=args.learning_starts,
-                          checkpoint_every=args.checkpoint_every, torch_threads=args.threads)
+                          checkpoint_every=args.checkpoint_every, torch_threads=args.threads,
+                          collector=args.collector)
         out = args.out or Path("runs") / cfg.name
         check_out(cfg, out, args.resume)
         require_train_extra()
