@@ -88,6 +88,7 @@ class UavNavEnv(gym.Env):
         self._v_cmd, self._theta_cmd, self._v_star, self._decisions = 0.0, 0.0, np.zeros(2), 0
         self._outcome: str | None = None
         self._prev_reward_state: RewardState | None = None
+        self._prev_potential: dict[str, float] | None = None
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -102,11 +103,13 @@ class UavNavEnv(gym.Env):
         self._outcome = None
         if self.velocity_filter is not None:
             self.velocity_filter.reset()
-        self._prev_reward_state = self._reward_state()
+        obs, self._prev_reward_state = self._sensed()
         info = self._info(0.0, {})
+        self._prev_potential = None
         if isinstance(self.config.reward, PBRSReward):
-            info["potential"] = potential_terms(self.config.reward, self._prev_reward_state)
-        return self._observation(), info
+            self._prev_potential = potential_terms(self.config.reward, self._prev_reward_state)
+            info["potential"] = dict(self._prev_potential)
+        return obs, info
 
     def step(self, action):
         if self._outcome is not None:
@@ -140,9 +143,12 @@ class UavNavEnv(gym.Env):
         truncated = not terminated and self._decisions >= cfg.max_decisions
         if truncated:
             self._outcome = "timeout"
-        cur = self._reward_state()
+        obs, cur = self._sensed()
         if isinstance(cfg.reward, PBRSReward):
-            terms = pbrs_terms(cfg.reward, self._prev_reward_state, cur, self._outcome, self._v_cmd)
+            p_cur = potential_terms(cfg.reward, cur)
+            terms = pbrs_terms(cfg.reward, self._prev_reward_state, cur, self._outcome, self._v_cmd,
+                               (self._prev_potential, p_cur))
+            self._prev_potential = p_cur
         else:
             terms = baseline_terms(cfg.reward, cur, self._outcome, self._v_cmd, cfg.world.diagonal, cfg.r_cap)
         self._prev_reward_state = cur
@@ -150,21 +156,19 @@ class UavNavEnv(gym.Env):
         info = self._info(reward, terms)
         info["v_des"] = v_des
         if isinstance(cfg.reward, PBRSReward):
-            info["potential"] = potential_terms(cfg.reward, cur)
-        return self._observation(), reward, terminated, truncated, info
+            info["potential"] = dict(p_cur)
+        return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ task
-    def _reward_state(self) -> RewardState:
-        sim = self.sim
-        p, t = sim.position, sim.target
-        _, d_t, alpha = target_geometry(float(p[0]), float(p[1]), sim.yaw, float(t[0]), float(t[1]))
-        return RewardState(d_t=d_t, alpha=alpha, fan=sim.fan_ranges / self.config.r_cap)
-
-    def _observation(self) -> np.ndarray:
+    def _sensed(self) -> tuple[np.ndarray, RewardState]:
+        """The observation and what the reward reads, from the latest sensing."""
         cfg, sim = self.config, self.sim
-        p, v, t = sim.position, sim.velocity, sim.target
-        return observation(float(p[0]), float(p[1]), sim.yaw, math.hypot(v[0], v[1]), float(t[0]), float(t[1]),
-                           sim.fan_ranges, cfg.world.width, cfg.world.height, cfg.v_max, cfg.r_cap)
+        p, v, t, fan = sim.position, sim.velocity, sim.target, sim.fan_ranges
+        x, y, xt, yt = float(p[0]), float(p[1]), float(t[0]), float(t[1])
+        geometry = target_geometry(x, y, sim.yaw, xt, yt)
+        obs = observation(x, y, sim.yaw, math.hypot(v[0], v[1]), xt, yt, fan, cfg.world.width, cfg.world.height,
+                          cfg.v_max, cfg.r_cap, geometry)
+        return obs, RewardState(d_t=geometry[1], alpha=geometry[2], fan=fan / cfg.r_cap)
 
     def filter_input(self, v_des: np.ndarray) -> FilterInput:
         """What the velocity filter sees at this decision, for the velocity ``v_des`` (m/s)."""

@@ -41,9 +41,11 @@ def target_geometry(x: float, y: float, yaw: float, xt: float, yt: float) -> tup
 
 
 def observation(x: float, y: float, yaw: float, speed: float, xt: float, yt: float, fan: np.ndarray,
-                width: float, height: float, v_max: float, r_cap: float) -> np.ndarray:
-    """Build the observation (float32, a fresh array) from measured state; ``fan`` in m."""
-    beta, d_t, alpha = target_geometry(x, y, yaw, xt, yt)
+                width: float, height: float, v_max: float, r_cap: float,
+                geometry: tuple[float, float, float] | None = None) -> np.ndarray:
+    """Build the observation (float32, a fresh array) from measured state; ``fan`` in m.
+    ``geometry``: ``target_geometry(x, y, yaw, xt, yt)`` when the caller has it already."""
+    beta, d_t, alpha = geometry if geometry is not None else target_geometry(x, y, yaw, xt, yt)
     obs = np.empty(OBS_DIM, dtype=np.float32)
     obs[0] = x / width
     obs[1] = y / height

@@ -40,15 +40,16 @@ def potential_terms(cfg: PBRSReward, s: RewardState) -> dict[str, float]:
 
 
 def pbrs_terms(cfg: PBRSReward, prev: RewardState, cur: RewardState, outcome: str | None,
-               v_cmd: float) -> dict[str, float]:
+               v_cmd: float, potentials: tuple[dict[str, float], dict[str, float]] | None = None) -> dict[str, float]:
     """Terms of the paper's reward for the transition prev -> cur.
 
     ``outcome`` is None while the episode runs, else "success", "collision", "out_of_bounds" or
     "timeout". Exact PBRS (``cfg.gamma`` set): F = gamma Phi(s') - Phi(s) with Phi(s') = 0 when
     s' is terminal (a time-out is not terminal). Paper form (``gamma=None``): F = Phi(s') - Phi(s).
+    ``potentials``: ``(potential_terms(cfg, prev), potential_terms(cfg, cur))`` if already computed.
     """
     terminal = outcome in ("success",) + FAILURES
-    p_prev, p_cur = potential_terms(cfg, prev), potential_terms(cfg, cur)
+    p_prev, p_cur = potentials if potentials is not None else (potential_terms(cfg, prev), potential_terms(cfg, cur))
     gamma = 1.0 if cfg.gamma is None else cfg.gamma
     zero_next = terminal and cfg.gamma is not None
     shaping = {k: (0.0 if zero_next else gamma * p_cur[k]) - p_prev[k] for k in p_prev}
