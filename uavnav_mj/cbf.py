@@ -45,6 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from uavnav_mj.filters import FilterInput
+from uavnav_mj.geometry import range_points
 from uavnav_mj.shield import Obstacles, Shield, oracle_obstacles
 
 BACKENDS = ("daqp", "proxsuite")
@@ -386,8 +387,8 @@ class SafetyFilter:
         if len(idx) == 0:
             self._prev = {}
             return []
-        r, a = inp.ring_ranges[idx], inp.ring_angles[idx]
-        pts = inp.position + np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
+        r = inp.ring_ranges[idx]
+        pts = range_points(inp.position, inp.ring_ranges, inp.ring_angles, min(reach, inp.r_cap))
         if self.source == "paper":
             c, rad = paper_circle(pts)
             key = tuple(int(i) for i in idx)

@@ -32,6 +32,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from uavnav_mj.geometry import range_points
+
 
 @dataclass(frozen=True)
 class FilterInput:
@@ -70,9 +72,7 @@ class FilterInput:
     @property
     def ring_points(self) -> np.ndarray:
         """World-frame points of the ring's returns that hit something, (k, 2)."""
-        hit = self.ring_ranges < self.r_cap
-        r, a = self.ring_ranges[hit], self.ring_angles[hit]
-        return self.position + np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
+        return range_points(self.position, self.ring_ranges, self.ring_angles, self.r_cap)
 
 
 class FilterWrapper:
