@@ -1,8 +1,10 @@
 """The showcase videos of the README, from seeded episodes anyone can reproduce.
 
-    MUJOCO_GL=osmesa .venv/bin/python scripts/make_videos.py [--out videos] [--policy mptd3-pbrs-random]
+    .venv/bin/python scripts/make_videos.py [--out videos] [--policy mptd3-pbrs-random]
 
-Writes (640 x 480 H.264, a few MB at most each):
+(The GL backend is picked by itself: ``MUJOCO_GL`` if set, then osmesa, then egl.) Writes (640 x 480
+H.264, a few MB at most each; a heads-up line names world, method and seed, the last frame is held
+with the outcome):
 
 * ``train-flight.mp4``: the main policy alone at 1 Hz in ``Train-v0`` (seed 1000), 2 frames per simulated
   second played at 20 fps (10x);
@@ -18,15 +20,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "scripts"))
+from uavnav_mj.readme import replace_block
 
-from uavnav_mj.video import choose_backend  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 CLIPS = (
     # file, world, method, seed, frames per simulated s, playback fps
@@ -42,7 +40,6 @@ def main() -> None:
     p.add_argument("--out", type=Path, default=ROOT / "videos")
     p.add_argument("--policy", default="mptd3-pbrs-random")
     args = p.parse_args()
-    os.environ["MUJOCO_GL"] = os.environ.get("MUJOCO_GL") or choose_backend()
     from uavnav_mj.env import UavNavEnv
     from uavnav_mj.methods import method
     from uavnav_mj.policy import Policy
@@ -55,7 +52,7 @@ def main() -> None:
         env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=m.make_filter(), track_clearance=True)
         policy.check_env(env.config)
         row, path, frames = record_episode(env, policy if m.uses_policy else None, seed, args.out / name,
-                                           fps=fps, playback_fps=playback)
+                                           fps=fps, playback_fps=playback, method=meth)
         size = path.stat().st_size / 1e6
         summary[name] = {"world": world, "method": meth, "seed": seed, "outcome": row["outcome"],
                          "mission_time_s": round(row["mission_time"], 1), "frames": frames, "MB": round(size, 2)}
@@ -64,8 +61,6 @@ def main() -> None:
         env.close()
     (args.out / "videos.json").write_text(json.dumps({"policy": policy.name, "clips": summary}, indent=1) + "\n")
     if args.out.resolve() == (ROOT / "videos").resolve():
-        from train_report import replace_block
-
         lines = ["| video | world | method | seed | outcome | mission time | size |", "|---|---|---|---|---|---|---|"]
         for name, c in summary.items():
             lines.append(f"| [{name}](videos/{name}) | {c['world']} | `{c['method']}` | {c['seed']} | {c['outcome']} | "
