@@ -75,9 +75,11 @@ class _Pool:
         idx = (self.start + np.arange(self.size)) % len(self.rows)
         return self.rows[idx]
 
-    def take(self, idx: np.ndarray) -> np.ndarray:
-        """Rows at logical positions ``idx`` (0 = oldest)."""
-        return self.rows[(self.start + idx) % len(self.rows)]
+    def take(self, idx: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Rows at logical positions ``idx`` (0 = oldest), into ``out`` if given."""
+        if self.start:
+            idx = (self.start + idx) % len(self.rows)
+        return np.take(self.rows, idx, axis=0, out=out, mode="clip" if out is not None else "raise")
 
     def __getstate__(self) -> dict[str, Any]:
         # Pickle only the stored rows, oldest first.
@@ -229,16 +231,29 @@ class MultiPoolReplayBuffer(ReplayBuffer):
 
     def sample_rows(self, batch_size: int) -> np.ndarray:
         """``batch_size`` rows by the pool rule: success rows first, then failure rows."""
+        return self.sample_rows_many(batch_size, 1)[0]
+
+    def sample_rows_many(self, batch_size: int, n_batches: int) -> np.ndarray:
+        """``n_batches`` batches, shape ``(n_batches, n_s + n_f, width)``: the rows that as many
+        successive :meth:`sample_rows` calls draw (the same generator calls, in the same order), gathered
+        with one indexing per pool."""
         if self.size() == 0:
             raise RuntimeError("cannot sample: the success and failure pools are both empty "
                                "(no episode has finished and no transition has overflowed)")
         n_s, n_f = self.sample_counts(batch_size)
-        parts = []
+        idx_s = np.empty((n_batches, n_s), dtype=np.int64)
+        idx_f = np.empty((n_batches, n_f), dtype=np.int64)
+        for k in range(n_batches):
+            if n_s:
+                idx_s[k] = self.rng.integers(0, self.success.size, n_s)
+            if n_f:
+                idx_f[k] = self.rng.integers(0, self.failure.size, n_f)
+        out = np.empty((n_batches, n_s + n_f, self.width), dtype=np.float32)
         if n_s:
-            parts.append(self.success.take(self.rng.integers(0, self.success.size, n_s)))
+            self.success.take(idx_s, out=out[:, :n_s])
         if n_f:
-            parts.append(self.failure.take(self.rng.integers(0, self.failure.size, n_f)))
-        return np.concatenate(parts) if len(parts) > 1 else parts[0]
+            self.failure.take(idx_f, out=out[:, n_s:])
+        return out
 
     def sample(self, batch_size: int, env: VecNormalize | None = None) -> ReplayBufferSamples:
         rows = self.sample_rows(batch_size)
