@@ -99,7 +99,9 @@ def test_chase_view_legend_lets_the_scene_through():
 
     env = UavNavEnv(SHORT, decision_hz=10.0)
     env.reset(seed=2)
+    samples = int(env.model.vis.quality.offsamples)
     r = SceneRenderer(env.model, 640, 480)
+    assert env.model.vis.quality.offsamples == samples  # the renderer's choice (none in software) is its own
     try:
         plain = r.render(env.data, "chase", env.config).astype(int)
         with_legend = r.render(env.data, "chase", env.config, hud=Hud(line="")).astype(int)

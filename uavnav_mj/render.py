@@ -189,6 +189,19 @@ def _describe_failure(name: str, exc: BaseException) -> str:
     return text if isinstance(exc, RuntimeError) and any(k in text for k in ours) else f"{type(exc).__name__}: {text}"
 
 
+def _software_gl(backend: str) -> bool:
+    """Whether the current GL context rasterises on the CPU: always for OSMesa; for EGL when the
+    driver says so (Mesa's llvmpipe, softpipe or swrast)."""
+    if backend == "osmesa":
+        return True
+    if backend != "egl":
+        return False
+    from OpenGL import GL
+
+    name = (GL.glGetString(GL.GL_RENDERER) or b"").decode(errors="replace").lower()
+    return any(k in name for k in ("llvmpipe", "softpipe", "swrast", "software"))
+
+
 def _release(gl, con) -> None:
     """Free a MuJoCo render context and then its GL context (also run at interpreter exit)."""
     if con is not None:
@@ -231,7 +244,16 @@ def _open_context(model: mujoco.MjModel, width: int, height: int, font_scale: in
             except Exception as exc:  # the backend itself cannot work in this process: not retried
                 _GL_FAILURES[name] = _describe_failure(name, exc)
                 raise
-            con = mujoco.MjrContext(model, font_scale)
+            quality = model.vis.quality
+            samples = int(quality.offsamples)
+            if _software_gl(name):
+                # multisampling doubles a software rasteriser's time per frame (llvmpipe at 640 x 480:
+                # ~30 -> ~15 ms of CPU); MjrContext reads this render-only field once, when it is made
+                quality.offsamples = 0
+            try:
+                con = mujoco.MjrContext(model, font_scale)
+            finally:
+                quality.offsamples = samples
             mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, con)
             if con.currentBuffer != mujoco.mjtFramebuffer.mjFB_OFFSCREEN:
                 raise RuntimeError("the offscreen framebuffer is not available")
