@@ -114,7 +114,7 @@ def test_when_every_backend_fails_the_error_names_each_cause():
     msg = proc.stdout
     # uavnav_mj saw PyOpenGL loaded for GLX/EGL and chose egl first; osmesa is still tried
     assert "MUJOCO_GL='egl'; tried egl, osmesa" in msg, msg
-    assert "osmesa: RuntimeError: PyOpenGL is already loaded in this process for its 'linux' platform" in msg, msg
+    assert "osmesa: PyOpenGL is already loaded in this process for its 'linux' platform" in msg, msg
     assert "egl: RuntimeError: The MUJOCO_EGL_DEVICE_ID environment variable must be an integer" in msg, msg
     assert "could not start an offscreen renderer" not in msg  # the old generic message
 

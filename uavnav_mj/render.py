@@ -1,9 +1,11 @@
 """Offscreen rendering that picks a working GL backend by itself.
 
 The physics has no ground geom (a tilted LiDAR ray must never see the ground), so the renderer
-adds a floor plane and the arena outline to the scene for the eye only, a UAV marker in the top
-view, optionally an :class:`Overlay` (trail, LiDAR ring, the filter's obstacle circles, the
-target) and a :class:`Hud` (a text line, an outcome banner, a legend).
+adds a floor plane and the arena outline to the scene for the eye only; in the top view it marks
+the UAV (a disc with a heading line) and the target, a few pixels wide in any arena; optionally it
+draws an :class:`Overlay` (trail, LiDAR ring, the filter's obstacle circles) and a :class:`Hud` (a
+heads-up line, an outcome banner, a legend). The palette gives each kind of thing its own colour
+(static cylinders grey, moving ones blue, the target magenta, the UAV yellow, its trail green).
 
 **GL backend.** MuJoCo's own ``mujoco.Renderer`` takes its GL context from the backend that
 ``MUJOCO_GL`` named when MuJoCo was *first imported* (GLFW by default, which needs a display).
@@ -15,7 +17,9 @@ the OSMesa and EGL contexts use) fixes its platform at its first import in a pro
 of ``osmesa`` and ``egl`` can work in a process once either has been loaded.
 
 Rendering only reads the simulation: it writes render-only fields of the model (the offscreen
-framebuffer size, the free camera's field of view), never the state.
+framebuffer size, the free camera's field of view), never the state. On a software rasteriser
+(OSMesa, or EGL on Mesa's llvmpipe) the offscreen buffer is not multisampled, which halves the
+time per frame.
 """
 
 from __future__ import annotations
@@ -57,7 +61,8 @@ class Hud:
     line: str = ""
     """the heads-up line, top left"""
     banner: str | None = None
-    """large text in the middle of the frame (the outcome, at the end of an episode)"""
+    """large text across the frame, a quarter of the way from the edge away from the UAV (the
+    outcome, at the end of an episode)"""
     banner_rgba: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.6)
     legend: bool = True
     """draw the legend (bottom left) of what the frame shows"""
@@ -105,6 +110,10 @@ GL_BACKENDS = ("osmesa", "egl")
 _KNOWN_BACKENDS = {"osmesa": "osmesa", "egl": "egl", "glfw": "glfw", "glx": "glfw"}
 _GL_FAILURES: dict[str, str] = {}
 """backend -> why its GL context could not be made in this process (such a backend is not retried)"""
+
+
+class _Unavailable(RuntimeError):
+    """A backend ruled out by a check of ours (the message is the whole cause)."""
 
 
 class GLBackendError(RuntimeError):
@@ -166,11 +175,11 @@ def _context_class(name: str) -> type:
         if not _library_present(lib):
             # checked before PyOpenGL loads: its OSMesa platform loads without the library (and
             # then fixes the process to OSMesa), which would rule out EGL for nothing
-            raise RuntimeError(f"lib{lib}.so not found (Debian/Ubuntu: apt-get install {_PACKAGES[lib]})")
+            raise _Unavailable(f"lib{lib}.so not found (Debian/Ubuntu: apt-get install {_PACKAGES[lib]})")
         loaded = _pyopengl_platform()
         needed = "osmesa" if name == "osmesa" else "linux"
         if loaded is not None and loaded != needed:
-            raise RuntimeError(
+            raise _Unavailable(
                 f"PyOpenGL is already loaded in this process for its {loaded!r} platform, and {name} needs "
                 f"{needed!r} (PyOpenGL reads PYOPENGL_PLATFORM once, at its first import: set MUJOCO_GL={name} "
                 "before anything imports OpenGL)"
@@ -182,11 +191,10 @@ def _context_class(name: str) -> type:
     return type(f"_Owned{cls.__name__}", (cls,), {"__del__": lambda self: None})
 
 
-def _describe_failure(name: str, exc: BaseException) -> str:
+def _describe_failure(exc: BaseException) -> str:
     """The cause of a backend's failure, in one line."""
     text = " ".join(str(exc).split()).rstrip(".") or type(exc).__name__
-    ours = ("not found (Debian", "no display (", "GLFW could not create a window")
-    return text if isinstance(exc, RuntimeError) and any(k in text for k in ours) else f"{type(exc).__name__}: {text}"
+    return text if isinstance(exc, _Unavailable) else f"{type(exc).__name__}: {text}"
 
 
 def _software_gl(backend: str) -> bool:
@@ -231,7 +239,7 @@ def _open_context(model: mujoco.MjModel, width: int, height: int, font_scale: in
             try:
                 if name == "glfw" and sys.platform.startswith("linux") and not (
                         os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-                    raise RuntimeError("no display (DISPLAY and WAYLAND_DISPLAY are unset)")
+                    raise _Unavailable("no display (DISPLAY and WAYLAND_DISPLAY are unset)")
                 gl = _context_class(name)(width, height)
                 gl.make_current()
                 if name == "glfw":
@@ -240,9 +248,9 @@ def _open_context(model: mujoco.MjModel, width: int, height: int, font_scale: in
                     # GLFW only warns when it cannot make a window; MuJoCo would then abort the
                     # process on the missing context
                     if not glfw.get_current_context():
-                        raise RuntimeError("GLFW could not create a window (see its warnings)")
+                        raise _Unavailable("GLFW could not create a window (see its warnings)")
             except Exception as exc:  # the backend itself cannot work in this process: not retried
-                _GL_FAILURES[name] = _describe_failure(name, exc)
+                _GL_FAILURES[name] = _describe_failure(exc)
                 raise
             quality = model.vis.quality
             samples = int(quality.offsamples)
@@ -256,14 +264,14 @@ def _open_context(model: mujoco.MjModel, width: int, height: int, font_scale: in
                 quality.offsamples = samples
             mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, con)
             if con.currentBuffer != mujoco.mjtFramebuffer.mjFB_OFFSCREEN:
-                raise RuntimeError("the offscreen framebuffer is not available")
+                raise _Unavailable("the offscreen framebuffer is not available")
             return gl, con, name
         except Exception as exc:  # a backend that fails is reported with its cause, the next one is tried
             try:
                 _release(gl, con)
             except Exception:  # the context is half made; the failure to report is the first one
                 pass
-            causes[name] = _GL_FAILURES.get(name) or _describe_failure(name, exc)
+            causes[name] = _GL_FAILURES.get(name) or _describe_failure(exc)
     raise GLBackendError(
         f"no offscreen GL backend could start (MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}; tried "
         f"{', '.join(backends)}): " + "; ".join(f"{k}: {v}" for k, v in causes.items())
@@ -342,7 +350,7 @@ class SceneRenderer:
             # is the visible height in m (a render-only field: physics never reads it)
             self._model.vis.global_.fovy = TOP_VIEW_MARGIN * max(w, h)
         elif camera == "chase":
-            self._uav_row = 0.5 * self.height  # the tracking camera keeps the UAV in the middle
+            self._uav_row = 0.5 * self.height  # the camera looks at the UAV
             # behind and above the quadrotor, looking along its heading: a free camera on the body's
             # position (a tracking camera follows the subtree's centre of mass, which MuJoCo has not
             # computed yet in a freshly reset episode)
