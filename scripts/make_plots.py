@@ -13,13 +13,11 @@
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 from uavnav_mj.env import UavNavEnv  # noqa: E402
 from uavnav_mj.methods import METHODS, method  # noqa: E402

@@ -26,7 +26,6 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-os.environ.setdefault("MUJOCO_GL", "egl")
 
 from uavnav_mj.eval import DEFAULT_SEED, evaluate, software_versions  # noqa: E402
 from uavnav_mj.outcomes import count as count_outcomes  # noqa: E402

@@ -1,11 +1,8 @@
 import dataclasses
-import os
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import pytest
 
-import pytest  # noqa: E402
-
-from uavnav_mj.config import DENSE_STATIC, WorldConfig  # noqa: E402
+from uavnav_mj.config import DENSE_STATIC, WorldConfig
 
 
 @pytest.fixture

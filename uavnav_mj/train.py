@@ -645,7 +645,6 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:  # while torch imports, before the handlers are in place
         print("SIGINT: stopped before training started; nothing written", file=sys.stderr)
         return 128 + signal.SIGINT
-    os.environ.setdefault("MUJOCO_GL", "egl")
     stop, received = threading.Event(), []
     try:
         with stop_on_signals(stop, received):
