@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from uavnav_mj.geometry import range_points
 from uavnav_mj.outcomes import RUNNING
 
 BACKENDS = ("osmesa", "egl")
@@ -166,7 +167,7 @@ class EpisodeRecorder:
         ranges, az = env.ring_ranges, env.ring_azimuths
         hit = ranges < env.config.r_cap
         origin = (float(pos[0]), float(pos[1]))
-        points = np.stack([origin[0] + ranges[hit] * np.cos(az[hit]), origin[1] + ranges[hit] * np.sin(az[hit])], 1)
+        points = range_points(np.array(origin), ranges, az, env.config.r_cap)
         filt = _inner_filter(env)
         active, circles = None, []
         params = getattr(filt, "params", None)
