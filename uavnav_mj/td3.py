@@ -252,6 +252,7 @@ class _ManualUpdate:
                              for sl in (slice(0, self.n_critic_params), slice(self.n_critic_params, None))]
         self.batch: dict[int, SimpleNamespace] = {}
         self.inputs: dict[tuple[int, int], SimpleNamespace] = {}
+        self.target_batch: dict[int, SimpleNamespace] = {}
 
     def valid(self, model: FastTD3) -> bool:
         """Whether the modules, their storage and the optimizers' state are still the ones built on."""
@@ -277,13 +278,24 @@ class _ManualUpdate:
             buf.dHa = [th.empty(n, d, device=device) for d in self.actor_dims[1:]]  # last: at the pre-tanh
             buf.dHaT = [g.t() for g in buf.dHa]
             buf.g_act = th.empty(n, self.act_dim, device=device)
-            buf.y, buf.next_q = th.empty(n, 1, device=device), th.empty(n, 1, device=device)
             self.batch[n] = buf
         return buf
 
+    def _target_buffers(self, m: int) -> SimpleNamespace:
+        """Preallocated activations of the target networks for ``m`` rows (the batches of one or more updates)."""
+        tb = self.target_batch.get(m)
+        if tb is None:
+            device = self.P.device
+            tb = SimpleNamespace()
+            tb.Ha = [th.empty(m, d, device=device) for d in self.actor_dims[1:]]
+            tb.H = [th.empty(self.n_critics, m, d, device=device) for d in self.critic_dims]
+            tb.y, tb.next_q = th.empty(m, 1, device=device), th.empty(m, 1, device=device)
+            self.target_batch[m] = tb
+        return tb
+
     def _inputs(self, s: int, n: int) -> SimpleNamespace:
         """Preallocated critic inputs of ``s`` updates of ``n`` rows: ``X[k]`` = (obs, action) of update k,
-        ``Xn[k]`` = (next obs, smoothed target action), ``noise[k]``; and the per-update views of them."""
+        ``Xn[k]`` = (next obs, smoothed target action), ``noise[k]``; and per-update views of ``X``."""
         key = (s, n)
         inp = self.inputs.get(key)
         if inp is None:
@@ -292,10 +304,9 @@ class _ManualUpdate:
             inp = SimpleNamespace()
             inp.X, inp.Xn = th.empty(s, n, d_in, device=device), th.empty(s, n, d_in, device=device)
             inp.noise = th.empty(s, n, self.act_dim, device=device)
-            inp.X_act, inp.Xn_act = [x[:, o:] for x in inp.X], [x[:, o:] for x in inp.Xn]
+            inp.X_act = [x[:, o:] for x in inp.X]
             inp.Xe = [x.expand(k, n, d_in) for x in inp.X]
             inp.XeT = [x.transpose(1, 2) for x in inp.Xe]
-            inp.Xne = [x.expand(k, n, d_in) for x in inp.Xn]
             inp.one_draw = _one_normal_draw_is_many(s, (n, self.act_dim))
             self.inputs[key] = inp
         return inp
@@ -345,42 +356,57 @@ class _ManualUpdate:
             inp.Xn[..., :o].copy_(next_obs)
             # (1 - done) * gamma (or the n-step discounts), then target = reward + that * min_k Q'_k
             discount = (1.0 - done).mul_(model.gamma if discounts is None else discounts)
-            for k in range(s):
-                model._n_updates += 1
-                diffs.append(self._critic_step(buf, inp, k, next_obs[k], rew[k], discount[k]))
-                self._adam(0, critic_opt)
-                if model._n_updates % model.policy_delay == 0:
-                    q1s.append(self._actor_step(buf, inp, k, obs[k]))
-                    self._adam(1, actor_opt)
-                    self.T.lerp_(self.P, model.tau)
+            k = 0
+            while k < s:
+                # The target networks stay as they are up to and including the next update that averages
+                # them (every policy_delay-th): those updates' targets are computed together.
+                g = min(s - k, (-(model._n_updates + 1)) % model.policy_delay + 1)
+                y = self._targets(self._target_buffers(g * n), inp, k, g, next_obs[k:k + g], rew[k:k + g],
+                                  discount[k:k + g])
+                for j in range(k, k + g):
+                    model._n_updates += 1
+                    diffs.append(self._critic_step(buf, inp, j, y[j - k]))
+                    self._adam(0, critic_opt)
+                    if model._n_updates % model.policy_delay == 0:
+                        q1s.append(self._actor_step(buf, inp, j, obs[j]))
+                        self._adam(1, actor_opt)
+                        self.T.lerp_(self.P, model.tau)
+                k += g
             for steps in self.steps:
                 th._foreach_copy_(steps[1:], steps[:1] * (len(steps) - 1))
         return diffs, q1s
 
-    def _critic_step(self, buf: SimpleNamespace, inp: SimpleNamespace, k: int, next_obs: th.Tensor,
-                     rew: th.Tensor, discount: th.Tensor) -> th.Tensor:
-        n = next_obs.shape[0]
-        last = len(self.W) - 1
-        # Target: the target actor's action plus the clipped noise, clipped; the least of the target critics.
-        x = next_obs
+    def _targets(self, tb: SimpleNamespace, inp: SimpleNamespace, k: int, g: int, next_obs: th.Tensor,
+                 rew: th.Tensor, discount: th.Tensor) -> th.Tensor:
+        """The critics' targets of updates ``k .. k + g - 1`` (shape ``(g, n, 1)``), as one batch: the target
+        actor's action plus the clipped noise, clipped; reward + discount * the least of the target critics."""
+        m = g * next_obs.shape[1]
+        last = len(self.Wt) - 1
+        x = next_obs.reshape(m, -1)
         for j, (wT, c) in enumerate(zip(self.AtT, self.ct)):
-            th.addmm(c, x, wT, out=buf.Ha[j])
-            x = buf.Ha[j].relu_() if j < len(self.AtT) - 1 else buf.Ha[j].tanh_()
-        th.add(x, inp.noise[k], out=inp.Xn_act[k]).clamp_(-1.0, 1.0)
-        x = inp.Xne[k]
+            th.addmm(c, x, wT, out=tb.Ha[j])
+            x = tb.Ha[j].relu_() if j < len(self.AtT) - 1 else tb.Ha[j].tanh_()
+        xn = inp.Xn[k:k + g].view(m, -1)
+        th.add(x, inp.noise[k:k + g].view(m, -1), out=xn[:, self.obs_dim:]).clamp_(-1.0, 1.0)
+        x = xn.expand(self.n_critics, *xn.shape)
         for i, (w, b) in enumerate(zip(self.Wt, self.bt)):
-            x = th.baddbmm(b, x, w, out=buf.H[i])
+            x = th.baddbmm(b, x, w, out=tb.H[i])
             if i < last:
                 x.relu_()
-        th.amin(x, dim=0, out=buf.next_q)
-        th.addcmul(rew, discount, buf.next_q, out=buf.y)
+        th.amin(x, dim=0, out=tb.next_q)
+        th.addcmul(rew.reshape(m, 1), discount.reshape(m, 1), tb.next_q, out=tb.y)
+        return tb.y.view(g, -1, 1)
+
+    def _critic_step(self, buf: SimpleNamespace, inp: SimpleNamespace, k: int, y: th.Tensor) -> th.Tensor:
+        n = y.shape[0]
+        last = len(self.W) - 1
         # The critics on the batch, and the gradient of sum_k mean_b (Q_k - y)^2.
         x = inp.Xe[k]
         for i, (w, b) in enumerate(zip(self.W, self.b)):
             x = th.baddbmm(b, x, w, out=buf.H[i])
             if i < last:
                 x.relu_()
-        diff = x - buf.y
+        diff = x - y
         g = th.mul(diff, 2.0 / n, out=buf.gQ)
         for i in range(last, -1, -1):
             th.bmm(buf.HT[i - 1] if i else inp.XeT[k], g, out=self.gW[i])
