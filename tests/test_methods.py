@@ -155,7 +155,7 @@ def test_the_deadlock_escape_thresholds_are_cbf_params():
                         escape=True)
     for k in range(21):
         filt(_stuck_input(k / 10))
-    assert filt.stats.escapes == 1 and np.isclose(np.linalg.norm(filt._escape_dir), 0.2 * 5.0)
+    assert filt.stats.escapes == 1 and np.isclose(np.linalg.norm(filt.escape_velocity), 0.2 * 5.0)
     with pytest.raises(ValueError, match="escape_duration must be a finite number > 0"):
         CBFParams(escape_duration=0.0)
 

@@ -29,7 +29,7 @@ env.reset(seed=0)
 frame = env.render()
 colours = len(np.unique(frame.reshape(-1, 3), axis=0))
 print(json.dumps({{"shape": list(frame.shape), "std": float(frame.std()), "colours": colours,
-                  "backend": env.unwrapped._renderer.backend, "mujoco_gl": __import__("os").environ.get("MUJOCO_GL"),
+                  "backend": env.unwrapped.render_backend, "mujoco_gl": __import__("os").environ.get("MUJOCO_GL"),
                   "mujoco_default": mujoco_default}}))
 """
 # env is deliberately not closed: the renderer must also let go cleanly at interpreter exit

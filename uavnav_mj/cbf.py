@@ -357,6 +357,11 @@ class SafetyFilter:
         self._polygon: dict[tuple[float, int], tuple[np.ndarray, np.ndarray]] = {}
         self.reset()
 
+    @property
+    def escape_velocity(self) -> np.ndarray:
+        """The velocity the latest deadlock escape adds to v_des, m/s (zero before any escape)."""
+        return self._escape_dir.copy()
+
     def reset(self) -> None:
         self.stats = FilterStats()
         if self.shield is not None:

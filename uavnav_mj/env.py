@@ -248,6 +248,11 @@ class UavNavEnv(gym.Env):
             self._renderer = SceneRenderer(self.model, *self.render_size)
         return self._renderer.render(self.data, self.camera, self.config)
 
+    @property
+    def render_backend(self) -> str | None:
+        """The GL backend the renderer runs on ("osmesa", "egl", ...), None before the first render."""
+        return None if self._renderer is None else self._renderer.backend
+
     def close(self) -> None:
         if self._renderer is not None:
             self._renderer.close()
