@@ -44,6 +44,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from uavnav_mj.config import CBFParams
 from uavnav_mj.filters import FilterInput
 from uavnav_mj.geometry import range_points
 from uavnav_mj.shield import Obstacles, Shield, oracle_obstacles
@@ -51,92 +52,6 @@ from uavnav_mj.shield import Obstacles, Shield, oracle_obstacles
 BACKENDS = ("daqp", "proxsuite")
 SOURCES = ("none", "paper", "clusters", "oracle")
 FALLBACKS = ("hover", "soften", "shield")
-
-
-@dataclass(frozen=True)
-class CBFParams:
-    """Filter gains and limits. Defaults are the paper variants' (the paper gives no values)."""
-
-    k_clf: float = 1.0
-    """CLF rate, 0 < k_clf <= sqrt(2) (v_max - v_T,max)."""
-    lambda_slack: float = 1e3
-    """Penalty on the CLF and boundary slacks (paper: 'heavy')."""
-    lambda_boundary: float | None = None
-    """Penalty on the boundary slack alone (None: ``lambda_slack``, the paper's single lambda)."""
-    k_cbf: float = 1.0
-    """Obstacle CBF gain, 1/s."""
-    a_b: float = 1.0
-    """Boundary CBF gain, 1/s."""
-    margin: float = 1.0
-    """Boundary margin m, m."""
-    d_act: float = 6.0
-    """Activation distance: ring returns (or oracle surfaces) closer than this form constraints, m."""
-    d_safe: float = 0.5
-    """Added to each obstacle radius, m (>= r_uav)."""
-    c_dot_max: float = 2.0
-    """Bound on an estimated obstacle-centre speed, m/s (the worlds' fastest cylinder moves at 2)."""
-    r_dot_max: float = 2.0
-    """Bound on an estimated radius rate, m/s."""
-    n_polygon: int = 16
-    speed_polygon: bool = True
-    soften_penalty: float = 1e6
-    # clusters source only
-    cluster_gap: float = 1.2
-    """Adjacent returns farther apart than this (plus 30 % of the range) start a new cluster, m."""
-    fit_tolerance: float = 0.05
-    """RMS residual below which a circle fit is accepted, m."""
-    max_fit_radius: float = 20.0
-    moving_margin: float = 0.0
-    """Extra radius per m/s of a circle's estimated speed, s: a moving cylinder can reverse at once
-    (an elastic reflection), and the UAV needs about this long to reverse too (0: the paper's)."""
-    d_perceive: float | None = None
-    """clusters source: returns closer than this are clustered and tracked (None: ``d_act``); only
-    circles whose surface is closer than ``d_act`` form QP constraints, the shield sees them all, m"""
-    lag_lookahead: float = 0.0
-    """Obstacle and boundary barriers are evaluated at p + lag_lookahead * v_measured, where the
-    UAV will be if its velocity lags the command by that long, s (0: at p, the paper's)."""
-    # deadlock escape (``SafetyFilter(escape=True)``)
-    escape_speed: float = 0.3
-    """The UAV counts as stuck while its measured speed is below this, m/s ..."""
-    escape_min_distance: float = 3.0
-    """... it is farther than this from the target, m, and some obstacle circle is in the QP."""
-    escape_after: float = 2.0
-    """Stuck this long starts an escape, s."""
-    escape_speed_fraction: float = 0.5
-    """An escape adds a tangential velocity of this fraction of v_max around the nearest circle,
-    toward the target's side."""
-    escape_duration: float = 2.0
-    """How long an escape's tangential velocity is added, s."""
-
-    def __post_init__(self) -> None:
-        for name in ("k_clf", "lambda_slack", "k_cbf", "a_b", "d_act", "soften_penalty", "cluster_gap",
-                     "fit_tolerance", "max_fit_radius", "escape_speed_fraction", "escape_duration"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-        for name in ("margin", "d_safe", "c_dot_max", "r_dot_max", "lag_lookahead", "moving_margin", "escape_speed",
-                     "escape_min_distance", "escape_after"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-        if self.lambda_boundary is not None and not (math.isfinite(self.lambda_boundary) and self.lambda_boundary > 0):
-            raise ValueError(f"lambda_boundary must be None or a finite number > 0, got {self.lambda_boundary!r}")
-        if not isinstance(self.n_polygon, int) or self.n_polygon < 3:
-            raise ValueError(f"n_polygon must be an integer >= 3, got {self.n_polygon!r}")
-
-    def check(self, v_max: float, target_speed_max: float) -> None:
-        """The paper's feasibility conditions, with both sides in the message."""
-        if self.speed_polygon and v_max < self.c_dot_max + self.r_dot_max:
-            raise ValueError(
-                f"v_max = {v_max} m/s must be >= c_dot_max + R_dot_max = {self.c_dot_max} + {self.r_dot_max} "
-                f"= {self.c_dot_max + self.r_dot_max} m/s for the obstacle CBF to stay feasible"
-            )
-        bound = math.sqrt(2.0) * (v_max - target_speed_max)
-        if self.k_clf > bound:
-            raise ValueError(
-                f"k_clf = {self.k_clf} must be <= sqrt(2) (v_max - v_T,max) = sqrt(2) ({v_max} - "
-                f"{target_speed_max}) = {bound:.4f} for the CLF to stay feasible"
-            )
 
 
 # ---------------------------------------------------------------------------------- solvers

@@ -29,45 +29,14 @@ from typing import Any
 
 import numpy as np
 
-from uavnav_mj.cbf import CBFParams, FilterStats, GoalSeeker, SafetyFilter
+from uavnav_mj.cbf import FilterStats, GoalSeeker, SafetyFilter
+from uavnav_mj.config import LIDAR_PARAMS, LIDAR_SPEED_MARGIN, PAPER_PARAMS, SHIELD_PARAMS, SNAP_SPEED
 from uavnav_mj.filters import FilterInput, FilterWrapper, VelocityFilter
-from uavnav_mj.shield import Shield, ShieldParams
+from uavnav_mj.shield import Shield
 
 # ---------------------------------------------------------------------------------- presets
-PAPER_PARAMS = CBFParams()
-"""The paper's variants. The paper gives no gains; these are ours, fixed before any comparison."""
-
-LIDAR_PARAMS = CBFParams(
-    k_clf=2.5,  # the CLF asks for >= k_clf / sqrt(2) = 1.8 m/s toward the target: the policy, trained in
-    #             1 km worlds, crawls among dense cylinders, and this pulls it through
-    lambda_slack=10.0,  # the CLF stays soft against the policy's wishes near the target ...
-    lambda_boundary=1e7,  # ... the walls are as hard as the obstacles: squeezed between a cylinder and a
-    #                       wall, the softened fallback eats into the cylinder's margin, not the arena
-    a_b=0.4,  # the same k tau < 1/4 argument as k_cbf
-    margin=1.5,
-    k_cbf=0.4,  # k * tau < 1/4 for the quadrotor's velocity lag tau ~ 0.55 s (no overshoot of h = 0)
-    d_act=8.0,
-    d_perceive=12.0,  # the shield looks farther than the QP: braking from 5 m/s takes 3.7 m, and a
-    #                   2 m/s cylinder closes 4 m in 2 s
-    d_safe=0.35 + 0.2 + 0.25,  # r_uav + one 0.1 s period at 2 m/s + tracking margin
-    moving_margin=0.6,  # +0.6 m per m/s of a cluster's speed: a cylinder can reverse at once (reflection)
-    lag_lookahead=0.5,  # barriers at p + 0.5 s * v: where the lagging quadrotor will be
-    r_dot_max=0.0,  # fitted radii do not grow; only chord circles change, and they are re-fitted
-)
-"""Ours. Tuned on seeds 5000-5059 of the dense worlds (the benchmark uses 1000-1099) with the main
-policy at 150k training steps, then fixed. The deadlock escape keeps ``CBFParams``' defaults
-(``escape_*``: stuck below 0.3 m/s for 2 s more than 3 m from the target -> 2 s at 0.5 v_max)."""
-
-SHIELD_PARAMS = ShieldParams()
-"""The model-predictive shield of our filters (``uavnav_mj.shield``); fixed before tuning."""
-
-LIDAR_SPEED_MARGIN = 0.3
-"""Added to the estimated speed of a LiDAR circle seen moving (>= 0.25 m/s) in the shield's
-obstacle sets, m/s. Tuned on seeds 5100-5159 of both dense worlds: 0.5 left 15 and 2 of 60
-deadlock time-outs, 0.3 none."""
-
-SNAP_SPEED = 0.3
-"""Our filters fly commands slower than this as hover (``SafetyFilter.snap_speed``), m/s."""
+# PAPER_PARAMS, LIDAR_PARAMS, SHIELD_PARAMS, LIDAR_SPEED_MARGIN, SNAP_SPEED: in uavnav_mj.config, with
+# every other value and the reasons for them; imported above and re-exported here.
 
 
 def ours(backend: str = "daqp", **changes: Any) -> dict[str, Any]:

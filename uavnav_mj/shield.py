@@ -35,50 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uavnav_mj.config import ShieldParams
 from uavnav_mj.vehicle import IDENTIFIED, VehicleModel
-
-
-@dataclass(frozen=True)
-class ShieldParams:
-    """Horizon, margins and candidate set of :class:`Shield`."""
-
-    horizon: float = 2.0
-    """prediction horizon, s (covers braking from v_max plus the delay)"""
-    step: float = 0.1
-    """time grid of the check, s (at 7 m/s of closing speed the chord between two samples sags
-    0.7^2 / (8 * 1.6) = 0.04 m into the smallest disc, r = 1 + 0.35 + 0.25 m; part of ``clearance``)"""
-    clearance: float = 0.25
-    """kept beyond r_uav + R at every instant, m"""
-    wall_clearance: float = 0.5
-    """kept between the UAV's centre and the arena's walls, m (the episode ends when it leaves)"""
-    speeds: tuple[float, ...] = (0.25, 0.5, 0.75, 1.0)
-    """candidate speeds as fractions of v_max"""
-    n_headings: int = 24
-    reversal_speed: float = 0.3
-    """a nominal that reverses the command being flown (both at least this fast, m/s, and more
-    than 90 degrees apart) is flown as braking first: a yaw setpoint flipped back and forth every
-    decision makes the attitude loop drift off both commands (measured), which no vehicle model
-    of this kind predicts; 0 disables"""
-    urgency: float = 1.0
-    """when no command is admissible, violations at time t weigh exp(-t / urgency) (s)"""
-    reach_margin: float = 1.0
-    """obstacles farther than the UAV can get in the horizon (plus this) are not checked, m"""
-
-    def __post_init__(self) -> None:
-        for name in ("horizon", "step"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-        if self.step > self.horizon:
-            raise ValueError(f"step={self.step} must be <= horizon={self.horizon}")
-        for name in ("clearance", "wall_clearance", "reach_margin"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
-        if not self.speeds or not all(0 < s <= 1 for s in self.speeds):
-            raise ValueError(f"speeds={self.speeds!r} must be fractions of v_max in (0, 1]")
-        if not isinstance(self.n_headings, int) or self.n_headings < 4:
-            raise ValueError(f"n_headings must be an integer >= 4, got {self.n_headings!r}")
 
 
 @dataclass(frozen=True)
