@@ -311,13 +311,10 @@ class _ManualUpdate:
             self.inputs[key] = inp
         return inp
 
-    def _adam(self, which: int, opt: th.optim.Optimizer) -> None:
-        """One Adam step of the critic (0) or the actor (1) on its flat slice: torch's fused CPU kernel,
-        which ``Adam(fused=True).step()`` runs on each parameter tensor. The step count is the first
-        parameter's ``state["step"]``; :meth:`run` copies it to the others' when it returns."""
+    def _adam(self, which: int, opt: th.optim.Optimizer, step: th.Tensor) -> None:
+        """One Adam step (number ``step``) of the critic (0) or the actor (1) on its flat slice: torch's fused
+        CPU kernel, which ``Adam(fused=True).step()`` runs on each parameter tensor."""
         group = opt.param_groups[0]
-        step = self.steps[which][0]
-        step.add_(1.0)
         th._fused_adam_(*self.adam_tensors[which], [step], lr=group["lr"], beta1=group["betas"][0],
                         beta2=group["betas"][1], weight_decay=0.0, eps=group["eps"], amsgrad=False,
                         maximize=False, grad_scale=None, found_inf=None)
@@ -356,6 +353,11 @@ class _ManualUpdate:
             inp.Xn[..., :o].copy_(next_obs)
             # (1 - done) * gamma (or the n-step discounts), then target = reward + that * min_k Q'_k
             discount = (1.0 - done).mul_(model.gamma if discounts is None else discounts)
+            # Adam's step numbers for this call's updates; the parameters' state["step"] get the last at the end
+            first, delay = model._n_updates + 1, model.policy_delay
+            n_actor = (first + s - 1) // delay - (first - 1) // delay
+            critic_steps = (self.steps[0][0] + th.arange(1, s + 1)).unbind()
+            actor_steps = (self.steps[1][0] + th.arange(1, n_actor + 1)).unbind()
             k = 0
             while k < s:
                 # The target networks stay as they are up to and including the next update that averages
@@ -366,14 +368,15 @@ class _ManualUpdate:
                 for j in range(k, k + g):
                     model._n_updates += 1
                     diffs.append(self._critic_step(buf, inp, j, y[j - k]))
-                    self._adam(0, critic_opt)
-                    if model._n_updates % model.policy_delay == 0:
+                    self._adam(0, critic_opt, critic_steps[j])
+                    if model._n_updates % delay == 0:
                         q1s.append(self._actor_step(buf, inp, j, obs[j]))
-                        self._adam(1, actor_opt)
+                        self._adam(1, actor_opt, actor_steps[len(q1s) - 1])
                         self.T.lerp_(self.P, model.tau)
                 k += g
-            for steps in self.steps:
-                th._foreach_copy_(steps[1:], steps[:1] * (len(steps) - 1))
+            for steps, done_steps in zip(self.steps, (critic_steps, actor_steps)):
+                if done_steps:
+                    th._foreach_copy_(steps, [done_steps[-1]] * len(steps))
         return diffs, q1s
 
     def _targets(self, tb: SimpleNamespace, inp: SimpleNamespace, k: int, g: int, next_obs: th.Tensor,
