@@ -228,6 +228,8 @@ class _ManualUpdate:
         self.params = online + target
         self.ptrs = [p.data_ptr() for p in self.params]
         self.m_probe = ((critic.optimizer, c_params[0], M[0]), (actor.optimizer, a_params[0], M[len(c_params)]))
+        # what policy.set_training_mode(True) sets: the actor's and the critic's modules and the policy's flag
+        self.train_flags = [*actor.modules(), *critic.modules(), model.policy]
 
         n_layers = len(critic.weights)
         self.n_critics = critic.n_critics
@@ -258,7 +260,7 @@ class _ManualUpdate:
         """Whether the modules, their storage and the optimizers' state are still the ones built on."""
         mods = (model.critic, model.actor, model.critic_target, model.actor_target)
         return (all(a is b for a, b in zip(mods, self.modules))
-                and all(p.data_ptr() == q for p, q in zip(self.params, self.ptrs))
+                and [p.data_ptr() for p in self.params] == self.ptrs
                 and all(opt is mod.optimizer and opt.state.get(p, {}).get("exp_avg") is m
                         for (opt, p, m), mod in zip(self.m_probe, mods)))
 
@@ -308,6 +310,8 @@ class _ManualUpdate:
             inp.Xe = [x.expand(k, n, d_in) for x in inp.X]
             inp.XeT = [x.transpose(1, 2) for x in inp.Xe]
             inp.one_draw = _one_normal_draw_is_many(s, (n, self.act_dim))
+            inp.diff = th.empty(s, k, n, 1, device=device)  # the TD errors Q_k - y and Q1 at the actor's
+            inp.q1 = th.empty(s, n, 1, device=device)  # actions, for the log
             self.inputs[key] = inp
         return inp
 
@@ -319,8 +323,9 @@ class _ManualUpdate:
                         beta2=group["betas"][1], weight_decay=0.0, eps=group["eps"], amsgrad=False,
                         maximize=False, grad_scale=None, found_inf=None)
 
-    def run(self, model: FastTD3, gradient_steps: int, batch_size: int) -> tuple[list[th.Tensor], list[th.Tensor]]:
-        """``gradient_steps`` updates; returns the critics' TD errors and Q1 at the actor's actions (for the log).
+    def run(self, model: FastTD3, gradient_steps: int, batch_size: int) -> tuple[float, float | None]:
+        """``gradient_steps`` updates; returns the mean critic loss and actor loss (None without an actor update)
+        over them, for the log.
 
         The updates' batches and target-smoothing noise are drawn first, all of them (the same generator
         calls in the same order as one ``sample()`` and one ``randn`` per update: nothing else draws from
@@ -341,7 +346,6 @@ class _ManualUpdate:
         n = obs.shape[1]  # the pools may hold fewer rows than a batch
         buf, inp = self._buffers(n), self._inputs(s, n)
         critic_opt, actor_opt = model.critic.optimizer, model.actor.optimizer
-        diffs, q1s = [], []
         with th.inference_mode():
             if inp.one_draw:
                 th.randn(inp.noise.shape, out=inp.noise)
@@ -358,7 +362,7 @@ class _ManualUpdate:
             n_actor = (first + s - 1) // delay - (first - 1) // delay
             critic_steps = (self.steps[0][0] + th.arange(1, s + 1)).unbind()
             actor_steps = (self.steps[1][0] + th.arange(1, n_actor + 1)).unbind()
-            k = 0
+            k = n_done = 0  # updates done, actor updates done
             while k < s:
                 # The target networks stay as they are up to and including the next update that averages
                 # them (every policy_delay-th): those updates' targets are computed together.
@@ -367,17 +371,22 @@ class _ManualUpdate:
                                   discount[k:k + g])
                 for j in range(k, k + g):
                     model._n_updates += 1
-                    diffs.append(self._critic_step(buf, inp, j, y[j - k]))
+                    self._critic_step(buf, inp, j, y[j - k])
                     self._adam(0, critic_opt, critic_steps[j])
                     if model._n_updates % delay == 0:
-                        q1s.append(self._actor_step(buf, inp, j, obs[j]))
-                        self._adam(1, actor_opt, actor_steps[len(q1s) - 1])
+                        self._actor_step(buf, inp, j, obs[j], n_done)
+                        self._adam(1, actor_opt, actor_steps[n_done])
+                        n_done += 1
                         self.T.lerp_(self.P, model.tau)
                 k += g
             for steps, done_steps in zip(self.steps, (critic_steps, actor_steps)):
                 if done_steps:
                     th._foreach_copy_(steps, [done_steps[-1]] * len(steps))
-        return diffs, q1s
+            # sum over critics of F.mse_loss(Q_k, target), and -Q1.mean(), as in SB3, averaged over the updates
+            diff, q1 = inp.diff.view(-1), inp.q1[:n_done].view(-1)
+            sums = th.stack((th.dot(diff, diff), q1.sum())).tolist()
+        critic_loss = sums[0] / diff.numel() * self.n_critics
+        return critic_loss, (-sums[1] / q1.numel() if n_done else None)
 
     def _targets(self, tb: SimpleNamespace, inp: SimpleNamespace, k: int, g: int, next_obs: th.Tensor,
                  rew: th.Tensor, discount: th.Tensor) -> th.Tensor:
@@ -400,7 +409,7 @@ class _ManualUpdate:
         th.addcmul(rew.reshape(m, 1), discount.reshape(m, 1), tb.next_q, out=tb.y)
         return tb.y.view(g, -1, 1)
 
-    def _critic_step(self, buf: SimpleNamespace, inp: SimpleNamespace, k: int, y: th.Tensor) -> th.Tensor:
+    def _critic_step(self, buf: SimpleNamespace, inp: SimpleNamespace, k: int, y: th.Tensor) -> None:
         n = y.shape[0]
         last = len(self.W) - 1
         # The critics on the batch, and the gradient of sum_k mean_b (Q_k - y)^2.
@@ -409,7 +418,7 @@ class _ManualUpdate:
             x = th.baddbmm(b, x, w, out=buf.H[i])
             if i < last:
                 x.relu_()
-        diff = x - y
+        diff = th.sub(x, y, out=inp.diff[k])
         g = th.mul(diff, 2.0 / n, out=buf.gQ)
         for i in range(last, -1, -1):
             th.bmm(buf.HT[i - 1] if i else inp.XeT[k], g, out=self.gW[i])
@@ -417,9 +426,8 @@ class _ManualUpdate:
             if i:
                 th.bmm(g, self.WT[i], out=buf.dH[i - 1])
                 g = _threshold_backward(buf.dH[i - 1], buf.H[i - 1], 0, grad_input=buf.dH[i - 1])
-        return diff
 
-    def _actor_step(self, buf: SimpleNamespace, inp: SimpleNamespace, k: int, obs: th.Tensor) -> th.Tensor:
+    def _actor_step(self, buf: SimpleNamespace, inp: SimpleNamespace, k: int, obs: th.Tensor, slot: int) -> None:
         n = obs.shape[0]
         la, lc = len(self.A) - 1, len(self.W) - 1
         # The actor's action, written next to the observation in X (the critic's backward is done with X).
@@ -430,7 +438,7 @@ class _ManualUpdate:
         action, x = inp.X_act[k], inp.X[k]
         for i in range(lc):
             x = th.addmm(self.b0[i], x, self.W0[i], out=buf.H0[i]).relu_()
-        q1 = th.addmm(self.b0[lc], x, self.W0[lc])
+        th.addmm(self.b0[lc], x, self.W0[lc], out=inp.q1[slot])
         # d(-mean Q1)/d(action) through the (fixed) first critic, then through the actor.
         th.mul(self.W0T[lc], -1.0 / n, out=buf.gw)
         g = _threshold_backward(buf.gw.expand(n, -1), buf.H0[lc - 1], 0, grad_input=buf.dH0[lc - 1])
@@ -445,7 +453,6 @@ class _ManualUpdate:
             if j:
                 th.mm(g, self.A[j], out=buf.dHa[j - 1])
                 g = _threshold_backward(buf.dHa[j - 1], buf.Ha[j - 1], 0, grad_input=buf.dHa[j - 1])
-        return q1
 
 
 class FastTD3(TD3):
@@ -497,14 +504,14 @@ class FastTD3(TD3):
         if manual is None:
             self._train_autograd(gradient_steps, batch_size)
             return
-        self.policy.set_training_mode(True)
+        for module in manual.train_flags:  # = self.policy.set_training_mode(True), without its recursion
+            module.training = True
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
-        diffs, q1s = manual.run(self, gradient_steps, batch_size)
+        critic_loss, actor_loss = manual.run(self, gradient_steps, batch_size)
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        if q1s:
-            self.logger.record("train/actor_loss", -th.stack(q1s).mean().item())
-        # = the mean over the updates of sum over critics of F.mse_loss(Q_k, target), as in SB3
-        self.logger.record("train/critic_loss", (th.stack(diffs).square().mean() * self.critic.n_critics).item())
+        if actor_loss is not None:
+            self.logger.record("train/actor_loss", actor_loss)
+        self.logger.record("train/critic_loss", critic_loss)
 
     def _train_autograd(self, gradient_steps: int, batch_size: int) -> None:
         """The update with autograd and the optimizers' ``step`` (the reference for :class:`_ManualUpdate`)."""
