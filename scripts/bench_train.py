@@ -9,7 +9,8 @@ projected wall time of a 1e6-step run; then the ratios against stock SB3.
 
 * ``sb3-default``: stock ``TD3`` with its defaults ([400, 300] networks, batch 256, one update per step)
 * ``sb3-lean``: stock ``TD3`` with our network and batch ([128, 128], batch 128), 4 updates every 4 steps
-* ``fast``: ``FastTD3`` (batched twin critic, fused Adam, leaner loop) with the shipped settings
+* ``fast-autograd``: ``FastTD3(update_impl="autograd")`` (batched twin critic, fused Adam, autograd)
+* ``fast``: ``FastTD3`` with its default, hand-written update (no autograd; flat Adam), the shipped settings
 """
 
 from __future__ import annotations
@@ -71,13 +72,14 @@ def main() -> None:
     results = [
         run("sb3-default", TD3, args.steps),
         run("sb3-lean", TD3, args.steps, **lean),
+        run("fast-autograd", FastTD3, args.steps, update_impl="autograd", **lean),
         run("fast", FastTD3, args.steps, **lean),
     ]
     base = results[0]
     print(f"torch threads {args.threads}, {args.steps} steps each after {WARMUP} warm-up steps")
-    print(f"{'config':<12} {'updates/s':>10} {'env steps/s':>12} {'h per 1e6':>10} {'upd ratio':>10} {'e2e ratio':>10}")
+    print(f"{'config':<14} {'updates/s':>10} {'env steps/s':>12} {'h per 1e6':>10} {'upd ratio':>10} {'e2e ratio':>10}")
     for r in results:
-        print(f"{r['name']:<12} {r['updates_per_s']:>10.0f} {r['steps_per_s']:>12.0f} {r['hours_per_1e6']:>10.2f} "
+        print(f"{r['name']:<14} {r['updates_per_s']:>10.0f} {r['steps_per_s']:>12.0f} {r['hours_per_1e6']:>10.2f} "
               f"{r['updates_per_s'] / base['updates_per_s']:>10.2f} {r['steps_per_s'] / base['steps_per_s']:>10.2f}")
 
 

@@ -1,18 +1,54 @@
-"""A leaner TD3 update for Stable-Baselines3: the twin critics as one batched module.
+"""A leaner TD3 update for Stable-Baselines3: the twin critics as one batched module, and the update written out.
 
 :class:`FastTD3` *is* SB3's ``TD3`` (same collection loop, callbacks, logger, save / load, replay
-buffers) with two changes that cut the cost of an update on a CPU without changing the algorithm:
+buffers) with changes that cut the cost of an update on a CPU without changing the algorithm:
 
 * :class:`BatchedTwinCritic` holds the ``n_critics`` Q-networks as stacked weight tensors and
   evaluates all of them with one ``baddbmm`` per layer instead of one ``Linear`` per critic per
   layer. Each critic is initialised exactly like ``nn.Linear`` (uniform in +-1/sqrt(fan_in)).
-* :meth:`FastTD3.train` computes the same losses as SB3's TD3 (clipped double-Q target with
-  target-policy smoothing; the sum of the critics' MSE; the delayed actor loss on Q1; Polyak
-  averaging), but freezes the critic's parameters during the actor's backward pass (SB3
-  computes, then discards, those gradients), averages the targets with one fused ``lerp`` and
-  never synchronises on a Python float inside the loop.
+* The update (:class:`_ManualUpdate`, the default ``update_impl="auto"``) computes SB3's TD3 losses
+  (clipped double-Q target with target-policy smoothing; the sum of the critics' MSE; the delayed
+  actor loss on Q1 with the critic held fixed; Polyak averaging; Adam) with their gradients written
+  out as matmuls, ``threshold_backward`` / ``tanh_backward`` and bias sums, no autograd:
+  preallocated buffers and ``out=`` kernels under ``torch.inference_mode``; the parameters, gradients
+  and Adam moments as views into flat tensors, so that Adam is one fused kernel per network and
+  Polyak averaging one ``lerp``; a ``train()`` call's batches drawn with one gather per pool and its
+  target noise with one ``randn`` (the same numbers as one draw per update); the targets of the
+  updates between two Polyak steps (the target networks do not change in between) as one batch;
+  the logged losses with one synchronisation per call. Its parameters match the autograd update's
+  to float32 rounding (tests/test_td3.py); ``update_impl="autograd"`` is the previous update (autograd
+  with the critic frozen for the actor's backward, ``Adam(fused=True).step()``, one ``lerp``), which
+  also runs where the hand-written one does not apply (other activations, features extractors or
+  optimizers, batch norm, a GPU).
 
-``scripts/bench_train.py`` measures it against stock SB3 TD3 side by side.
+Measured (``scripts/bench_update.py``: the update alone, shipped networks [128, 128], batch 128, one
+thread, medians of alternated rounds on a 2-core Xeon shared with other jobs): stock SB3 TD3
+~2.7-3.1 ms per update, the autograd update ~2.0-2.4 ms, the hand-written one ~0.88-1.05 ms (3.0x
+stock, 2.3x the autograd update; a 1e6-update run ~15-17 min instead of ~35-40). Its matmuls alone
+(the same shapes, buffers and order, nothing else) take ~0.5-0.7 ms of that: the FLOPs (~55 MFLOP
+per update, 128^3 matmuls at ~150 GFLOP/s) are the floor now, not the per-op overhead.
+
+Tried and not kept (same machine, per update unless said):
+
+* ``torch.compile`` (inductor, CPU) of the whole update written functionally (one graph, Adam and
+  Polyak inside): 1.10x *slower* than the eager hand-written update ("default", compile ~20 s),
+  1.05x slower ("max-autotune-no-cudagraphs": it picks the extern ``bmm`` anyway), 4% faster with
+  ``cpp_wrapper`` (~25 s compile): inductor's fused C++ kernels save little over ATen's in-place
+  kernels when the matmuls, which it leaves to MKL, dominate. Compiling the ``out=``-style methods
+  graph-breaks: 1.4x slower, ~70 s compile.
+* Adam on the critic's 38.7k parameters: the fused kernel on one flat tensor 43-58 us; on the
+  per-tensor lists 39-60 us (same); the update as six in-place ops on the flat tensor 83-104 us;
+  ``_foreach`` ops on the lists 146-175 us; ``Adam(fused=True).step()`` 113-177 us.
+* ``torch.ops.mkldnn._linear_pointwise`` (linear + bias + ReLU in one oneDNN call) instead of
+  ``addmm`` + ``relu_``: 58 vs 39 us (fastest) for 128 x 128 x 128.
+* Folding the biases into the matmuls (a ones column in the activations): within noise (65 vs 71 us
+  fastest for a layer, and the bias sums it saves are ~4 us each).
+* One arena for the online and target activations (a smaller working set): +17 us, within noise.
+* ``torch.no_grad`` instead of ``torch.inference_mode`` around the update: 68 us slower.
+* Batching the targets was kept (95 us faster than one target pass per update), as was drawing the
+  batches with one gather per pool (``MultiPoolReplayBuffer.sample_rows_many``).
+
+``scripts/bench_train.py`` measures training end to end against stock SB3 TD3.
 """
 
 from __future__ import annotations
@@ -178,8 +214,8 @@ class _ManualUpdate:
         online, target = c_params + a_params, ct_params + at_params
         if [p.shape for p in online] != [p.shape for p in target]:
             raise _Unsupported("the target networks differ in shape from the online ones")
-        if any(p.dtype != th.float32 for p in online + target) or len({p.device for p in online + target}) != 1:
-            raise _Unsupported("parameters not all float32 on one device")
+        if any(p.dtype != th.float32 or p.device.type != "cpu" for p in online + target):
+            raise _Unsupported("parameters not all float32 on the CPU")
         _check_adam(critic.optimizer, c_params)
         _check_adam(actor.optimizer, a_params)
         device = online[0].device
@@ -333,7 +369,7 @@ class _ManualUpdate:
         rb = model.replay_buffer
         o, a, s = self.obs_dim, self.act_dim, gradient_steps
         if (isinstance(rb, MultiPoolReplayBuffer) and type(rb).sample is MultiPoolReplayBuffer.sample
-                and model._vec_normalize_env is None and self.P.device.type == "cpu"):
+                and model._vec_normalize_env is None):
             rows = th.from_numpy(rb.sample_rows_many(batch_size, s))
             obs, next_obs, act = rows[..., :o], rows[..., o:2 * o], rows[..., 2 * o:2 * o + a]
             rew, done, discounts = rows[..., 2 * o + a:2 * o + a + 1], rows[..., -1:], None
@@ -500,6 +536,8 @@ class FastTD3(TD3):
         return self._manual
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
+        if gradient_steps < 1:
+            return
         manual = self._manual_update()
         if manual is None:
             self._train_autograd(gradient_steps, batch_size)
