@@ -22,9 +22,10 @@ buffers) with changes that cut the cost of an update on a CPU without changing t
   optimizers, batch norm, a GPU).
 
 Measured (``scripts/bench_update.py``: the update alone, shipped networks [128, 128], batch 128, one
-thread, medians of alternated rounds on a 2-core Xeon shared with other jobs): stock SB3 TD3
-~2.7-3.1 ms per update, the autograd update ~2.0-2.4 ms, the hand-written one ~0.88-1.05 ms (3.0x
-stock, 2.3x the autograd update; a 1e6-update run ~15-17 min instead of ~35-40). Its matmuls alone
+thread, medians of alternated rounds on a 2-core Xeon shared with other jobs): in the quietest run
+stock SB3 TD3 2.72 ms per update, the autograd update 2.00 ms, the hand-written one 0.88 ms (3.1x
+stock, 2.3x the autograd update; a 1e6-update run ~15 min instead of ~33); under heavier load up to
+4.5 / 3.6 / 1.4 ms, the hand-written one always 2.8-3.2x stock and 2.0-2.5x autograd. Its matmuls alone
 (the same shapes, buffers and order, nothing else) take ~0.5-0.7 ms of that: the FLOPs (~55 MFLOP
 per update, 128^3 matmuls at ~150 GFLOP/s) are the floor now, not the per-op overhead.
 
