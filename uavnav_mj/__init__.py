@@ -19,7 +19,7 @@ core       names paths outcomes geometry stats provenance readme config layout m
 physics    scene fastloop simulator render
 task       env
 control    vehicle shield cbf forensics methods policy stress
-benchmark  video eval demo td3 buffers pipeline train
+benchmark  video eval demo td3 buffers pipeline train ray_backend sweep tune
 =========  ======================================================================================
 """
 

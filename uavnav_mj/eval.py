@@ -43,7 +43,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from multiprocessing import get_context
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 
@@ -189,23 +189,120 @@ def _stop_workers(pool: ProcessPoolExecutor) -> None:
     pool.shutdown(wait=False, cancel_futures=True)
 
 
+class Backend(Protocol):
+    """Where :func:`run_pool` runs its items: this process (:class:`InlineBackend`), a pool of
+    spawned processes (:class:`ProcessBackend`) or Ray tasks (``uavnav_mj.ray_backend.RayBackend``).
+
+    ``run`` calls ``fn(item)`` for every item, in workers each set up once by
+    ``initializer(*initargs)``, and ``finish(index, result)`` here, in the calling thread, as each
+    finishes (in any order). On any exception in here (``KeyboardInterrupt`` included) it stops
+    its workers at once, still hands over what finished meanwhile, and raises."""
+
+    name: str
+
+    def run(self, fn: Callable[[Any], Any], items: list[Any], initializer: Callable[..., None] | None,
+            initargs: tuple, finish: Callable[[int, Any], None]) -> None: ...
+
+    def describe(self) -> dict[str, Any]:
+        """What ran the items, for the results' ``meta`` (JSON)."""
+        ...
+
+
+class InlineBackend:
+    """Every item in this process, in order."""
+
+    name = "inline"
+
+    def run(self, fn, items, initializer, initargs, finish) -> None:
+        if initializer is not None:
+            initializer(*initargs)
+        for i, item in enumerate(items):
+            finish(i, fn(item))
+
+    def describe(self) -> dict[str, Any]:
+        return {"name": "local", "processes": 0}
+
+
+class ProcessBackend:
+    """``workers`` spawned processes (``ProcessPoolExecutor``); ``fn``, ``initializer`` and
+    ``initargs`` must be picklable (module-level functions)."""
+
+    name = "processes"
+
+    def __init__(self, workers: int) -> None:
+        self.workers = max(1, int(workers))
+
+    def run(self, fn, items, initializer, initargs, finish) -> None:
+        pool = ProcessPoolExecutor(self.workers, mp_context=get_context("spawn"), initializer=_pool_init,
+                                   initargs=(initializer, initargs))
+        try:
+            index = {pool.submit(fn, item): i for i, item in enumerate(items)}
+            pending = set(index)
+            try:
+                while pending:
+                    finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                    for fut in finished:
+                        finish(index[fut], fut.result())
+            except BaseException:
+                for fut in pending:  # finished while we were stopping: keep them
+                    if fut.done() and not fut.cancelled() and fut.exception() is None:
+                        finish(index[fut], fut.result())
+                raise
+        except BaseException:
+            _stop_workers(pool)
+            raise
+        pool.shutdown(wait=True)
+
+    def describe(self) -> dict[str, Any]:
+        return {"name": "local", "processes": self.workers}
+
+
+BACKENDS = ("local", "ray")
+"""``--backend`` choices: the process pool (default), or Ray tasks (the ``ray`` extra)."""
+RAY_EXTRA = "pip install 'uavnav_mj[ray]'"
+
+
+def make_backend(name: str, workers: int = 1, address: str | None = None) -> Backend | None:
+    """The backend called ``name`` (:data:`BACKENDS`): ``"local"`` gives ``None`` (:func:`run_pool`
+    then picks this process or a process pool by ``workers``); ``"ray"`` a
+    ``uavnav_mj.ray_backend.RayBackend`` on the cluster at ``address`` (``None``: a local Ray
+    instance of ``workers`` CPUs, started on first use). Raises ``ValueError`` for another name and
+    ``ModuleNotFoundError`` naming the ``ray`` extra when Ray is not installed, in one line."""
+    if name == "local":
+        if address is not None:
+            raise ValueError(f"a Ray address ({address!r}) needs the ray backend")
+        return None
+    if name != "ray":
+        raise ValueError(f"backend {name!r} is not one of {BACKENDS}")
+    from uavnav_mj.ray_backend import RayBackend, require_ray
+
+    require_ray()
+    return RayBackend(address=address, num_cpus=workers)
+
+
 def run_pool(fn: Callable[[Any], Any], items: Iterable[Any], *, workers: int = 1, processes: bool | None = None,
              initializer: Callable[..., None] | None = None, initargs: tuple = (), progress: bool = False,
-             on_result: Callable[[int, Any], None] | None = None) -> tuple[list[Any], bool]:
+             on_result: Callable[[int, Any], None] | None = None,
+             backend: Backend | None = None) -> tuple[list[Any], bool]:
     """``fn(item)`` for every item: in this process, or in ``workers`` spawned processes (with
-    ``processes``; default: when ``workers > 1``), each set up once by ``initializer(*initargs)``.
+    ``processes``; default: when ``workers > 1``), each set up once by ``initializer(*initargs)``;
+    or on ``backend`` (:class:`Backend`, e.g. Ray tasks), which then decides where.
 
     Returns ``(results, interrupted)``: the results in item order, ``None`` for an item that did not
-    finish. ``on_result(index, result)`` runs here as each finishes (e.g. to stream it to disk).
-    ``KeyboardInterrupt`` (Ctrl-C; in :func:`main` also SIGTERM) or a failure of the pool (a worker
-    killed) stops the run: running items are abandoned (their workers terminated), the finished ones
-    are kept, ``interrupted`` is true. ``fn``, ``initializer`` and ``initargs`` must be picklable to
-    run in processes (module-level functions)."""
+    finish. ``on_result(index, result)`` runs here as each finishes (e.g. to stream it to disk),
+    once per index: a result that a backend delivers again for an index (a retried task) is
+    dropped. ``KeyboardInterrupt`` (Ctrl-C; in :func:`main` also SIGTERM) or a failure of the pool
+    (a worker killed, past a backend's retries) stops the run: running items are abandoned (their
+    workers terminated), the finished ones are kept, ``interrupted`` is true. ``fn``,
+    ``initializer`` and ``initargs`` must be picklable to run in processes (module-level functions)."""
     items = list(items)
     results: list[Any] = [None] * len(items)
+    got = [False] * len(items)
     interrupted = False
     if not items:
         return results, interrupted
+    if backend is None:
+        backend = ProcessBackend(workers) if (workers > 1 if processes is None else processes) else InlineBackend()
     bar = None
     if progress:
         from tqdm import tqdm
@@ -213,6 +310,10 @@ def run_pool(fn: Callable[[Any], Any], items: Iterable[Any], *, workers: int = 1
         bar = tqdm(total=len(items), unit="ep", mininterval=1.0, file=sys.stderr)
 
     def finish(i: int, result: Any) -> None:
+        if got[i]:  # delivered twice (a retried task): counted once
+            log.warning("item %d delivered again; the second result is dropped", i)
+            return
+        got[i] = True
         results[i] = result
         if on_result is not None:
             on_result(i, result)
@@ -220,31 +321,7 @@ def run_pool(fn: Callable[[Any], Any], items: Iterable[Any], *, workers: int = 1
             bar.update()
 
     try:
-        if not (workers > 1 if processes is None else processes):
-            if initializer is not None:
-                initializer(*initargs)
-            for i, item in enumerate(items):
-                finish(i, fn(item))
-        else:
-            pool = ProcessPoolExecutor(max(1, workers), mp_context=get_context("spawn"), initializer=_pool_init,
-                                       initargs=(initializer, initargs))
-            try:
-                index = {pool.submit(fn, item): i for i, item in enumerate(items)}
-                pending = set(index)
-                try:
-                    while pending:
-                        finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                        for fut in finished:
-                            finish(index[fut], fut.result())
-                except BaseException:
-                    for fut in pending:  # finished while we were stopping: keep them
-                        if fut.done() and not fut.cancelled() and fut.exception() is None:
-                            finish(index[fut], fut.result())
-                    raise
-            except BaseException:
-                _stop_workers(pool)
-                raise
-            pool.shutdown(wait=True)
+        backend.run(fn, items, initializer, initargs, finish)
     except KeyboardInterrupt:
         interrupted = True
     except Exception as exc:  # e.g. a worker process killed: keep what finished
@@ -437,7 +514,8 @@ def _picklable(obj: Any, what: str) -> None:
 def evaluate(tasks: list[Task], policy: Any, workers: int = 1, video_dir: str | None = None,
              video_episodes: int = 1, video_options: dict[str, Any] | None = None, progress: bool = False, *,
              methods: Mapping[str, Method] | None = None, done: Mapping[Task, dict[str, Any]] | None = None,
-             on_row: Callable[[dict[str, Any]], None] | None = None) -> tuple[list[dict[str, Any]], bool]:
+             on_row: Callable[[dict[str, Any]], None] | None = None,
+             backend: str | Backend | None = None) -> tuple[list[dict[str, Any]], bool]:
     """Run the tasks; returns (rows in task order, interrupted).
 
     ``policy``: a shipped name or path (:meth:`Policy.load`), a loaded :class:`Policy`, any callable
@@ -445,7 +523,9 @@ def evaluate(tasks: list[Task], policy: Any, workers: int = 1, video_dir: str | 
     :class:`Method` of any task's method that is not registered (a user filter,
     :func:`filter_method`). ``done``: rows of tasks that already finished (a resumed run): they are
     not run again and come back in their place. ``on_row(row)`` is called here with each new row as
-    it finishes.
+    it finishes. ``backend``: ``None`` or ``"local"`` (this process with one worker, else a pool
+    of ``workers`` processes), ``"ray"`` (Ray tasks on a local Ray instance of ``workers`` CPUs,
+    :func:`make_backend`) or a :class:`Backend`; the rows do not depend on it.
 
     With ``video_dir``, the first ``video_episodes`` episodes of each (world, method) are filmed
     into ``video_dir`` as ``{world}-{method}-seed{seed}.mp4`` (their rows gain ``"video"``);
@@ -465,17 +545,23 @@ def evaluate(tasks: list[Task], policy: Any, workers: int = 1, video_dir: str | 
             filmed[(world, name)] = filmed.get((world, name), 0) + 1
         if (world, name, seed) not in done:
             jobs.append((world, name, seed, film))
+    if isinstance(backend, str):
+        backend = make_backend(backend, workers)
     # Recording runs in worker processes even with one worker: they import MuJoCo with the GL
     # backend chosen for them, whatever this process imported.
     processes = workers > 1 or video_dir is not None
-    if processes and jobs:
+    if backend is None and processes and jobs:
         _picklable(policy, f"policy {policy!r}")
         for m in table.values():
             _picklable(m, f"method {m.name!r} (its filter factory)")
+    # The workers find the task by name: under ``python -m uavnav_mj.eval`` this module is
+    # ``__main__``, whose functions Ray ships by value, each with globals of its own (the set-up
+    # would then fill one _WORKER and the task read another).
+    here = importlib.import_module("uavnav_mj.eval") if __name__ == "__main__" else sys.modules[__name__]
     new, interrupted = run_pool(
-        _run_task, jobs, workers=workers, processes=processes, initializer=_init_worker,
+        here._run_task, jobs, workers=workers, processes=processes, initializer=here._init_worker,
         initargs=(policy, table, video_dir, video_options), progress=progress,
-        on_result=None if on_row is None else (lambda _, row: on_row(row)))
+        on_result=None if on_row is None else (lambda _, row: on_row(row)), backend=backend)
     finished = {(j[0], j[1], j[2]): row for j, row in zip(jobs, new) if row is not None}
     rows = []
     for task in tasks:
@@ -704,7 +790,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=DEFAULT_SEED, help=f"seed of episode 0 (default {DEFAULT_SEED})")
     p.add_argument("--policy", default=DEFAULT_POLICY,
                    help="shipped policy name, a policy directory, or a Stable-Baselines3 TD3 / SAC model .zip")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                   help="worker processes (with --backend ray: the CPUs of the local Ray instance; default: all cores)")
+    p.add_argument("--backend", choices=BACKENDS, default="local",
+                   help="local: --workers processes on this machine (default); ray: one Ray task per episode, one "
+                   f"CPU each, on a local Ray instance or the cluster at --ray-address (needs {RAY_EXTRA})")
+    p.add_argument("--ray-address", default=None, metavar="ADDR",
+                   help="with --backend ray: the running cluster to use, e.g. 127.0.0.1:6379 (auto: the one that "
+                   "`ray start --head` runs on this machine); default: a new local instance, stopped at the end")
     p.add_argument("--json", type=Path, default=Path("results/benchmark.json"),
                    help=f"the results (default results/benchmark.json); finished rows stream to JSON{STREAM_SUFFIX}")
     p.add_argument("--resume", action="store_true",
@@ -726,6 +819,14 @@ def main(argv: list[str] | None = None) -> int:
         p.error(f"--train-episodes must be >= 1, got {args.train_episodes}")
     if args.workers < 1:
         p.error(f"--workers must be >= 1, got {args.workers}")
+    if args.ray_address is not None and args.backend != "ray":
+        p.error("--ray-address needs --backend ray")
+    if args.video is not None and args.ray_address is not None:
+        p.error("--video writes its files on the machine that runs each episode: use it without --ray-address")
+    try:
+        backend = make_backend(args.backend, args.workers, args.ray_address)
+    except (ValueError, ModuleNotFoundError) as exc:
+        p.error(f"--backend {args.backend}: {exc}")
     video_options = None
     if args.video is not None:
         video_options = {"camera": args.video_camera, "size": _parse_size(p, args.video_size), "fps": args.video_fps}
@@ -778,9 +879,16 @@ def main(argv: list[str] | None = None) -> int:
             wanted = set(tasks)
             done = {t: r for t, r in rows_before.items() if t in wanted}
             print(f"--resume: {len(done)} of {len(tasks)} tasks done ({note})", file=sys.stderr)
+    if backend is not None and len(done) < len(tasks):
+        try:
+            backend.start()  # a cluster that cannot be reached, or runs other versions, fails now, in one line
+        except RuntimeError as exc:
+            p.error(f"--backend {args.backend}: {exc}")
     try:
         stream = EpisodeStream(stream_file, plan_doc, (done[t] for t in tasks if t in done))
     except OSError as exc:
+        if backend is not None:
+            backend.stop()
         p.error(f"--json: cannot write {stream_file}: {exc}")
     if args.video is not None:
         from uavnav_mj.video import choose_backend
@@ -802,7 +910,7 @@ def main(argv: list[str] | None = None) -> int:
             rows, interrupted = evaluate(tasks, policy, args.workers, str(args.video) if args.video else None,
                                          video_episodes=args.video_episodes, video_options=video_options,
                                          progress=not args.no_progress, methods=user_methods, done=done,
-                                         on_row=stream.write)
+                                         on_row=stream.write, backend=backend)
         except KeyboardInterrupt:  # before or after the episodes ran: what finished is in the stream
             rows, interrupted = [r for _, r in sorted(_stream_rows(stream_file, tasks).items())], True
         got["raise"] = False
@@ -812,6 +920,8 @@ def main(argv: list[str] | None = None) -> int:
             "policy": policy.name,
             "policy_trained": {k: policy.metadata.get(k) for k in ("num_timesteps", "git_commit")},
             "seed": args.seed, "episodes": args.episodes, "workers": args.workers,
+            "backend": backend.describe() if backend is not None else (
+                ProcessBackend(args.workers) if args.workers > 1 or args.video else InlineBackend()).describe(),
             "wall_time_s": round(time.time() - started, 1),
             "interrupted": interrupted, "tasks_planned": len(tasks), "tasks_done": len(rows),
             "tasks_resumed": len(done), "plan": plan_doc, "stream": str(stream_file),
@@ -823,6 +933,8 @@ def main(argv: list[str] | None = None) -> int:
         doc = write_json(args.json, rows, meta)
     finally:
         got["raise"] = False
+        if backend is not None:
+            backend.stop()  # with the handler still in place: a SIGTERM now is only recorded
         if handler:
             signal.signal(signal.SIGTERM, previous)
     by_world: dict[str, list[dict[str, Any]]] = {}
@@ -831,7 +943,10 @@ def main(argv: list[str] | None = None) -> int:
     for world, groups in by_world.items():
         print(format_table(world, groups))
         print()
-    print(f"{len(rows)}/{len(tasks)} episodes in {meta['wall_time_s']} s with {args.workers} workers -> {args.json}"
+    info = meta["backend"]
+    where = (f"{args.workers} workers" if backend is None
+             else f"Ray tasks ({info.get('cpus')} CPUs on {len(info.get('nodes') or [])} nodes)")
+    print(f"{len(rows)}/{len(tasks)} episodes in {meta['wall_time_s']} s with {where} -> {args.json}"
           + (f" (resumed: {len(done)} from before)" if done else "")
           + ("  (INTERRUPTED: partial results; --resume runs the rest)" if interrupted else ""))
     if got["signal"] == signal.SIGTERM:

@@ -17,3 +17,45 @@ def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
     centre = (p + z * z / (2 * n)) / denom
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
     return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def iqm(values, axis: int = -1):
+    """Interquartile mean: the mean of the middle 50 % of the values (along ``axis``), the
+    aggregate that Agarwal et al. (2021, rliable) recommend over seeds: robust to one bad seed,
+    less noisy than the median. The empirical distribution's quantiles 0.25 to 0.75 exactly: a
+    value straddling a quartile counts with the part of its 1/n mass inside, so any n works (n = 3:
+    (x1 + 4 x2 + x3) / 6 of the sorted values) and n divisible by 4 gives the 25 %-trimmed mean."""
+    import numpy as np
+
+    x = np.sort(np.asarray(values, dtype=float), axis=axis)
+    n = x.shape[axis]
+    if n < 1:
+        raise ValueError("iqm of no values")
+    if not np.all(np.isfinite(x)):
+        raise ValueError("iqm needs finite values")
+    k = np.arange(n)
+    weights = np.clip(np.minimum((k + 1) / n, 0.75) - np.maximum(k / n, 0.25), 0.0, None) / 0.5
+    return np.moveaxis(x, axis, -1) @ weights
+
+
+def bootstrap_ci(values, statistic=None, level: float = 0.95, reps: int = 10_000,
+                 seed: int = 0) -> tuple[float, float]:
+    """Percentile bootstrap interval (``level``, 95 % by default) of ``statistic`` (default
+    :func:`iqm`; any ``f(array, axis=-1)``, e.g. ``numpy.mean``) over ``values`` (one per seed):
+    ``reps`` resamples with replacement, drawn from ``numpy.random.default_rng(seed)``, so the
+    interval is reproducible. With few values it is crude: 3 seeds have only 10 distinct
+    resamples, and the interval can never reach beyond the smallest and largest value."""
+    import numpy as np
+
+    statistic = iqm if statistic is None else statistic
+    x = np.asarray(values, dtype=float).ravel()
+    if x.size < 1:
+        raise ValueError("bootstrap_ci of no values")
+    if not 0.0 < level < 1.0:
+        raise ValueError(f"level={level!r} must be in (0, 1)")
+    if not isinstance(reps, int) or reps < 1:
+        raise ValueError(f"reps={reps!r} must be an integer >= 1")
+    rng = np.random.default_rng(seed)
+    stats = np.asarray(statistic(x[rng.integers(0, x.size, size=(reps, x.size))], axis=-1), dtype=float)
+    lo, hi = np.quantile(stats, [(1.0 - level) / 2.0, (1.0 + level) / 2.0])
+    return float(lo), float(hi)

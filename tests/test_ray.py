@@ -1,0 +1,366 @@
+"""The Ray backend of the benchmark (``python -m uavnav_mj.eval --backend ray``, ``uavnav_mj.ray_backend``):
+rows equal to the process pool's, a simulated two-node cluster on this machine (``ray.cluster_utils.Cluster``)
+over which the tasks spread, a killed node or worker losing no episode and counting none twice, every
+address on the loopback, SIGTERM, and the one-line errors (Ray missing, nodes with other software)."""
+
+from __future__ import annotations
+
+import os
+
+os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"  # before Ray is imported: every node on 127.0.0.1
+
+import importlib.util  # noqa: E402
+import ipaddress  # noqa: E402
+import json  # noqa: E402
+import signal  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+HAVE_RAY = importlib.util.find_spec("ray") is not None
+needs_ray = pytest.mark.skipif(not HAVE_RAY, reason="the ray extra is not installed")
+TIMING = ("qp_solve_us_p50", "qp_solve_us_p99", "filter_us_p50", "filter_us_p99")
+NODE = {"num_cpus": 1, "object_store_memory": 80 * 2**20}
+FAST_FAILURE_DETECTION = {"health_check_period_ms": 500, "health_check_timeout_ms": 500,
+                          "health_check_failure_threshold": 3}
+
+
+def _toy_policy():
+    from uavnav_mj.config import TRAIN, EnvConfig
+    from uavnav_mj.policy import Policy, config_to_dict
+
+    rng = np.random.default_rng(0)
+    shapes = [(18, 8), (8, 2)]
+    return Policy([rng.normal(size=s) * 0.1 for s in shapes], [np.zeros(s[1]) for s in shapes],
+                  {"name": "toy", "env_config": config_to_dict(EnvConfig(world=TRAIN))})
+
+
+def _strip(rows):
+    return [{k: v for k, v in r.items() if k not in ("qp_times_us", "filter_times_us")} for r in rows]
+
+
+def _untimed(doc):
+    return ([{k: v for k, v in r.items() if k not in TIMING} for r in doc["results"]], doc["episodes"])
+
+
+def _one_line_error(capsys, needle):
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    last = err.strip().splitlines()[-1]
+    assert needle in last, err
+    return last
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """Two Ray nodes of one CPU each on this machine; the driver connects through the backend."""
+    from ray.cluster_utils import Cluster
+
+    c = Cluster(initialize_head=True, head_node_args={**NODE, "include_dashboard": False,
+                                                      "_system_config": FAST_FAILURE_DETECTION})
+    c.add_node(**NODE)
+    c.wait_for_nodes()
+    yield c
+    import ray
+
+    ray.shutdown()
+    c.shutdown()
+
+
+def _descendants(roots: set[int]) -> set[int]:
+    children: dict[int, list[int]] = {}
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                ppid = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            except (OSError, IndexError, ValueError):
+                continue
+            children.setdefault(ppid, []).append(int(entry.name))
+    out, todo = set(), list(roots)
+    while todo:
+        pid = todo.pop()
+        if pid not in out:
+            out.add(pid)
+            todo += children.get(pid, [])
+    return out
+
+
+def _listening_addresses(pids: set[int]) -> list[str]:
+    """The local address of every listening TCP socket held by ``pids``."""
+    inodes = set()
+    for pid in pids:
+        try:
+            for fd in os.listdir(f"/proc/{pid}/fd"):
+                link = os.readlink(f"/proc/{pid}/fd/{fd}")
+                if link.startswith("socket:["):
+                    inodes.add(int(link[8:-1]))
+        except OSError:
+            continue
+    out = []
+    for table, width in (("/proc/net/tcp", 8), ("/proc/net/tcp6", 32)):
+        for line in Path(table).read_text().splitlines()[1:]:
+            fields = line.split()
+            if fields[3] != "0A" or int(fields[9]) not in inodes:  # 0A: LISTEN
+                continue
+            raw = bytes.fromhex(fields[1].split(":")[0])
+            # /proc prints each 32-bit word in host (little-endian) order
+            words = b"".join(raw[i:i + 4][::-1] for i in range(0, len(raw), 4))
+            ip = ipaddress.ip_address(words) if width == 8 else ipaddress.IPv6Address(words)
+            out.append(str(getattr(ip, "ipv4_mapped", None) or ip))
+    return out
+
+
+# ---------------------------------------------------------------------------------- two-node cluster
+# These come first: a process that ran a local Ray instance and then connects to another cluster gets
+# OwnerDiedError for its objects on the other nodes (Ray 2.60), so the local-instance tests come after.
+@needs_ray
+def test_every_ray_node_and_listening_socket_is_on_the_loopback(cluster):
+    import ray
+
+    from uavnav_mj.ray_backend import RayBackend
+
+    backend = RayBackend(address=cluster.address)
+    backend.start()
+    try:
+        nodes = ray.nodes()
+        assert len(nodes) == 2 and {n["NodeManagerAddress"] for n in nodes} == {"127.0.0.1"}
+        assert cluster.address.startswith("127.0.0.1:")
+        assert ray.get_runtime_context().gcs_address.startswith("127.0.0.1:")
+        assert {n["address"] for n in backend.describe()["nodes"]} == {"127.0.0.1"}
+        roots = {info.process.pid for node in [cluster.head_node, *cluster.worker_nodes]
+                 for infos in node.all_processes.values() for info in infos}
+        addresses = _listening_addresses(_descendants(roots))
+        assert len(addresses) >= 4  # GCS, raylets, object managers, ...
+        assert set(addresses) == {"127.0.0.1"}, addresses
+    finally:
+        backend.stop()
+
+
+@needs_ray
+def test_cli_on_two_nodes_spreads_the_episodes_and_writes_the_local_runs_json(cluster, tmp_path):
+    from uavnav_mj.eval import main
+
+    common = ["--world", "DenseStatic", "--method", "clf-qp", "--method", "goal-cbf", "--episodes", "3",
+              "--seed", "5000", "--no-progress"]
+    local, spread = tmp_path / "local.json", tmp_path / "ray.json"
+    assert main([*common, "--workers", "1", "--json", str(local)]) == 0
+    assert main([*common, "--backend", "ray", "--ray-address", cluster.address, "--json", str(spread)]) == 0
+    a, b = json.loads(local.read_text()), json.loads(spread.read_text())
+    assert _untimed(a) == _untimed(b)
+    info = b["meta"]["backend"]
+    assert info["name"] == "ray" and info["address"] == cluster.address and len(info["nodes"]) == 2
+    per_node = info["tasks_per_node"]
+    assert len(per_node) == 2 and all(n >= 1 for n in per_node.values()) and sum(per_node.values()) == 6
+    lines = (tmp_path / "ray.json.episodes.jsonl").read_text().splitlines()
+    assert len(lines) == 1 + 6  # the plan and each episode once
+
+
+@needs_ray
+def test_a_node_killed_mid_run_loses_no_episode_and_counts_none_twice(cluster, tmp_path):
+    from uavnav_mj.eval import EpisodeStream, evaluate, plan, read_stream
+    from uavnav_mj.ray_backend import RayBackend
+
+    doomed = cluster.add_node(**NODE)
+    cluster.wait_for_nodes()
+    tasks = plan(["DenseStatic"], ["goal-cbf"], 6, 6, 5000)  # ~1 s each
+    local, _ = evaluate(tasks, _toy_policy(), workers=1)
+    backend = RayBackend(address=cluster.address)
+    stream = EpisodeStream(tmp_path / "s.jsonl", {"plan": "test"})
+    killed = []
+
+    def on_row(row):
+        stream.write(row)
+        # the doomed node has just finished an episode and, with more queued, is running the next one
+        if not killed and backend.tasks_per_node.get(doomed.node_id, 0) >= 1:
+            cluster.remove_node(doomed, allow_graceful=False)
+            killed.append(time.time())
+
+    rows, interrupted = evaluate(tasks, _toy_policy(), workers=1, backend=backend, on_row=on_row)
+    stream.close()
+    assert killed, f"the third node ran no episode: {backend.tasks_per_node}"
+    assert not interrupted and _strip(rows) == _strip(local)
+    _, streamed, skipped = read_stream(tmp_path / "s.jsonl")
+    assert skipped == 0 and sorted(r["seed"] for r in streamed) == [s for _, _, s in tasks]  # each once
+    assert len(backend.describe()["nodes"]) == 3 and sum(backend.tasks_per_node.values()) == len(tasks)
+
+
+@needs_ray
+def test_nodes_with_other_software_are_a_one_line_error(cluster, tmp_path, monkeypatch, capsys):
+    import uavnav_mj.ray_backend as rb
+    from uavnav_mj.eval import main
+
+    assert rb.version_differences({"numpy": "2.4.6", "a": "1"}, {"numpy": "1.26.0", "a": "1"}) == [
+        "numpy 2.4.6 here, 1.26.0 there"]
+    real = rb.node_versions()
+    monkeypatch.setattr(rb, "node_versions", lambda: {**real, "mujoco": "0.0.1"})  # the driver's view only
+    with pytest.raises(SystemExit) as exc:
+        main(["--world", "DenseStatic", "--method", "clf-qp", "--episodes", "1", "--backend", "ray",
+              "--ray-address", cluster.address, "--json", str(tmp_path / "x.json"), "--no-progress"])
+    assert exc.value.code == 2
+    _one_line_error(capsys, f"runs other software: mujoco 0.0.1 here, {real['mujoco']} there")
+    assert not (tmp_path / "x.json.episodes.jsonl").exists()  # refused before anything was written
+
+
+# ---------------------------------------------------------------------------------- on a local instance
+@needs_ray
+def test_ray_rows_equal_the_process_pools_and_the_local_instance_is_loopback_and_stopped():
+    import ray
+
+    from uavnav_mj.eval import evaluate, plan
+    from uavnav_mj.ray_backend import LOOPBACK_ENV, RayBackend
+
+    tasks = plan(["DenseDynamic"], ["goal-cbf", "clf-qp", "rl-10hz"], 2, 2, 5000)
+    pool, interrupted = evaluate(tasks, _toy_policy(), workers=2)
+    assert not interrupted
+    before = os.environ.pop(LOOPBACK_ENV)
+    try:
+        backend = RayBackend(num_cpus=2)
+        streamed = []
+        rows, interrupted = evaluate(tasks, _toy_policy(), workers=2, backend=backend, on_row=streamed.append)
+        assert not interrupted and _strip(rows) == _strip(pool) and len(streamed) == len(tasks)
+        assert [(r["method"], r["seed"]) for r in rows] == [(m, s) for _, m, s in tasks]
+        info = backend.describe()
+        assert info["cpus"] == 2 and [n["address"] for n in info["nodes"]] == ["127.0.0.1"]
+        assert sum(info["tasks_per_node"].values()) == len(tasks)
+        # the instance was started for the run and stopped after it; the loopback setting undone
+        assert not ray.is_initialized() and LOOPBACK_ENV not in os.environ
+        # the string form, as the CLI and benchmark() users pass it
+        rows, _ = evaluate(tasks[:2], _toy_policy(), workers=1, backend="ray")
+        assert _strip(rows) == _strip(pool[:2])
+    finally:
+        os.environ[LOOPBACK_ENV] = before
+
+
+def _crash_once(i: int) -> int:
+    """Kills its worker process the first time it runs item 0 or 3; leaves one mark per attempt."""
+    marks = Path(os.environ["UAVNAV_TEST_MARKS"])
+    first = not any(marks.glob(f"{i}-*"))
+    (marks / f"{i}-{os.getpid()}-{time.monotonic_ns()}").touch()
+    if first and i in (0, 3):
+        os._exit(1)
+    return i * i
+
+
+@needs_ray
+def test_a_worker_killed_mid_task_is_retried_and_its_result_counted_once(tmp_path, monkeypatch):
+    import ray.cloudpickle
+
+    from uavnav_mj.eval import run_pool
+    from uavnav_mj.ray_backend import RayBackend
+
+    ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])  # the workers cannot import this file
+    marks = tmp_path / "marks"
+    marks.mkdir()
+    monkeypatch.setenv("UAVNAV_TEST_MARKS", str(marks))  # the local instance's workers inherit it
+    seen = []
+    results, interrupted = run_pool(_crash_once, range(6), backend=RayBackend(num_cpus=2),
+                                    on_result=lambda i, r: seen.append(i))
+    assert not interrupted and results == [i * i for i in range(6)] and sorted(seen) == list(range(6))
+    attempts = {i: len(list(marks.glob(f"{i}-*"))) for i in range(6)}
+    assert attempts == {0: 2, 1: 1, 2: 1, 3: 2, 4: 1, 5: 1}
+    # without retries the crash ends the run: what finished is kept, the rest is None
+    for mark in marks.iterdir():
+        mark.unlink()
+    results, interrupted = run_pool(_crash_once, range(6), backend=RayBackend(num_cpus=1, max_retries=0))
+    assert interrupted and results[0] is None and all(r in (None, i * i) for i, r in enumerate(results))
+
+
+class _Twice:
+    """A backend that delivers every result twice, the second one wrong (a retried task's late duplicate)."""
+
+    name = "twice"
+
+    def run(self, fn, items, initializer, initargs, finish):
+        for i, item in enumerate(items):
+            finish(i, fn(item))
+            finish(i, -1)
+
+    def describe(self):
+        return {"name": "twice"}
+
+
+def test_run_pool_keeps_the_first_result_of_each_index():
+    from uavnav_mj.eval import run_pool
+
+    seen = []
+    results, interrupted = run_pool(abs, [-1, -2, -3], backend=_Twice(), on_result=lambda i, r: seen.append((i, r)))
+    assert not interrupted and results == [1, 2, 3] and seen == [(0, 1), (1, 2), (2, 3)]
+
+
+def _ray_processes_of(driver_pid: int) -> list[int]:
+    """Processes of the Ray session that ``driver_pid`` started (their command lines name its session dir)."""
+    out = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                cmd = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+            except OSError:
+                continue
+            if "session_" in cmd and f"_{driver_pid} " in cmd.replace("/", " ") + " ":
+                out.append(int(entry.name))
+    return out
+
+
+@needs_ray
+def test_sigterm_on_the_ray_backend_keeps_the_finished_episodes_and_stops_the_instance(tmp_path):
+    out, stream = tmp_path / "cut.json", tmp_path / "cut.json.episodes.jsonl"
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "osmesa")}
+    proc = subprocess.Popen([sys.executable, "-m", "uavnav_mj.eval", "--world", "DenseStatic", "--method",
+                             "goal-cbf", "--episodes", "40", "--seed", "5000", "--backend", "ray", "--workers", "1",
+                             "--json", str(out), "--no-progress"], cwd=ROOT, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.time() + 180
+        while time.time() < deadline and proc.poll() is None:
+            if stream.is_file() and len(stream.read_text().splitlines()) >= 2:
+                break
+            time.sleep(0.05)
+        assert proc.poll() is None, proc.communicate()
+        assert _ray_processes_of(proc.pid), "no Ray processes found for the run: the check below would prove nothing"
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate(timeout=60)
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    doc = json.loads(out.read_text())
+    assert doc["meta"]["interrupted"] is True and 1 <= len(doc["episodes"]) < 40 and "Traceback" not in err
+    assert {r["outcome"] for r in doc["episodes"]} == {"success"}  # real episodes, not error rows
+    deadline = time.time() + 30
+    while _ray_processes_of(proc.pid) and time.time() < deadline:
+        time.sleep(0.2)
+    assert not _ray_processes_of(proc.pid)
+def test_ray_missing_and_misused_options_are_one_line_errors(tmp_path, monkeypatch, capsys):
+    from uavnav_mj.eval import main, make_backend
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # as if not installed: importing it raises ImportError
+    with pytest.raises(ModuleNotFoundError, match=r"install the ray extra: pip install 'uavnav_mj\[ray\]'"):
+        make_backend("ray")
+    for argv, needle in ((["--backend", "ray"], "--backend ray: the Ray backend needs ray, which is not installed"),
+                         (["--ray-address", "127.0.0.1:6379"], "--ray-address needs --backend ray"),
+                         (["--backend", "dask"], "invalid choice: 'dask'")):
+        with pytest.raises(SystemExit) as exc:
+            main([*argv, "--json", str(tmp_path / "x.json")])
+        assert exc.value.code == 2
+        last = _one_line_error(capsys, needle)
+        if argv[1] == "ray":
+            assert "pip install 'uavnav_mj[ray]'" in last
+
+
+def test_the_local_backend_does_not_import_ray(tmp_path):
+    code = ("import sys; from uavnav_mj.eval import main\n"
+            f"rc = main(['--world', 'DenseStatic', '--method', 'clf-qp', '--episodes', '2', '--workers', '2',"
+            f" '--json', {str(tmp_path / 'r.json')!r}, '--no-progress'])\n"
+            "print(rc, 'ray' in sys.modules)\n")
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "osmesa")}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300,
+                          cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "0 False"
+    assert json.loads((tmp_path / "r.json").read_text())["meta"]["backend"] == {"name": "local", "processes": 2}
