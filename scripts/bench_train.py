@@ -11,32 +11,32 @@ projected wall time of a 1e6-step run; then the ratios against stock SB3.
 * ``sb3-lean``: stock ``TD3`` with our network and batch ([128, 128], batch 128), 4 updates every 4 steps
 * ``fast-autograd``: ``FastTD3(update_impl="autograd")`` (batched twin critic, fused Adam, autograd)
 * ``fast``: ``FastTD3`` with its default, hand-written update (no autograd; flat Adam), the shipped settings
+* ``pipeline``: ``fast`` fed by the collector process (``train --collector process``, the default;
+  :mod:`uavnav_mj.pipeline`): the environment steps while the learner updates
 """
 
 from __future__ import annotations
 
 import argparse
-import os
 import time
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3 import TD3
+from stable_baselines3.common.noise import NormalActionNoise
 
-import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
-import torch  # noqa: E402
-from stable_baselines3 import TD3  # noqa: E402
-from stable_baselines3.common.noise import NormalActionNoise  # noqa: E402
-
-import uavnav_mj  # noqa: E402,F401
-from uavnav_mj.buffers import MultiPoolReplayBuffer  # noqa: E402
-from uavnav_mj.td3 import FastTD3  # noqa: E402
-from uavnav_mj.train import TrainConfig  # noqa: E402
+import uavnav_mj  # noqa: F401
+from uavnav_mj.buffers import MultiPoolReplayBuffer
+from uavnav_mj.pipeline import pipelined_td3_class
+from uavnav_mj.td3 import FastTD3
+from uavnav_mj.train import TrainConfig, make_vec_env
 
 WARMUP = 1000
 
 
-def run(name: str, algo, steps: int, **kw) -> dict[str, float]:
-    env = gym.make("uavnav_mj/Train-v0")
+def run(name: str, algo, steps: int, env=None, **kw) -> dict[str, float]:
+    env = gym.make("uavnav_mj/Train-v0") if env is None else env
     model = algo("MlpPolicy", env, learning_starts=WARMUP, seed=0, device="cpu",
                  action_noise=NormalActionNoise(np.zeros(2), 0.1 * np.ones(2)),
                  replay_buffer_class=MultiPoolReplayBuffer, replay_buffer_kwargs={"temp_size": 100, "eta": 0.5},
@@ -60,7 +60,7 @@ def run(name: str, algo, steps: int, **kw) -> dict[str, float]:
             "hours_per_1e6": 1e6 / (steps / wall) / 3600, "updates": updates}
 
 
-def main() -> None:
+def main() -> None:  # (spawns the collector process: keep the __main__ guard below)
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--steps", type=int, default=20_000)
     p.add_argument("--threads", type=int, default=1)
@@ -74,6 +74,8 @@ def main() -> None:
         run("sb3-lean", TD3, args.steps, **lean),
         run("fast-autograd", FastTD3, args.steps, update_impl="autograd", **lean),
         run("fast", FastTD3, args.steps, **lean),
+        run("pipeline", pipelined_td3_class(), args.steps,
+            env=make_vec_env(TrainConfig(collector="process", learning_starts=WARMUP)), **lean),
     ]
     base = results[0]
     print(f"torch threads {args.threads}, {args.steps} steps each after {WARMUP} warm-up steps")

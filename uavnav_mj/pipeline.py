@@ -204,6 +204,11 @@ def pipelined_env(spec: dict[str, Any], observation_space, action_space):
             self._rounds = 0
             return self._receive("reset")[1]
 
+        @property
+        def running(self) -> bool:
+            """The collector process is up (a further ``learn`` call continues its episodes)."""
+            return self._proc is not None and self._proc.is_alive()
+
         def _receive(self, kind: str):
             try:
                 msg = self._conn.recv()
@@ -287,7 +292,8 @@ def pipelined_td3_class():
 
         def _setup_learn(self, total_timesteps, callback=None, reset_num_timesteps=True, tb_log_name="run",
                          progress_bar=False):
-            self._last_obs = None  # SB3 then resets the env: the collector starts with the current actor
+            if not self.env.running:
+                self._last_obs = None  # SB3 then resets the env: the collector starts with the current actor
             self.env.actor_source = lambda: actor_layers(self.actor)
             return super()._setup_learn(total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar)
 
