@@ -1,11 +1,12 @@
 """Simulation speed: decisions per second per world at 1 Hz and 10 Hz, and the overhead of
 ``env.step`` over the bare ``mj_step`` cost of the same physics steps, measured side by side.
 
-    python scripts/bench_sim.py [--decisions 3000] [--seed 0]
+    python scripts/bench_sim.py [--decisions 3000] [--seed 0] [--reference]
 
-For each world and rate: a fixed seeded policy (full speed, gentle turns) is stepped; episode
-resets are excluded from the step timing (they are reported separately: a new layout is a new
-compiled model). The bare cost is measured in the same loop: before every decision the state is
+For each world and rate: a fixed seeded policy (full speed, gentle turns) is stepped, after a
+few untimed decisions that load the compiled loop; episode resets are excluded from the step
+timing (they are reported separately: a new layout is written into the model). ``--reference``
+times the pure-Python substep loop instead of the compiled one. The bare cost is measured in the same loop: before every decision the state is
 copied (untimed) and the same number of ``mj_step`` calls are timed on the copy (same model,
 sensors off as in the substeps, the rotor commands held), so both see the same scenes.
 """
@@ -19,13 +20,20 @@ import time
 import mujoco
 import numpy as np
 
+from uavnav_mj import fastloop
 from uavnav_mj.config import WORLDS
 from uavnav_mj.env import UavNavEnv
 
+WARMUP = 3
 
-def bench(world: str, hz: float, decisions: int, seed: int) -> dict[str, float]:
+
+def bench(world: str, hz: float, decisions: int, seed: int, compiled: bool = True) -> dict[str, float]:
     env = UavNavEnv(world, decision_hz=hz)
+    env.sim.compiled = compiled
     rng = np.random.default_rng(seed)
+    for k in range(WARMUP):  # untimed: the first call of the compiled loop loads it (~1 s, once a process)
+        env.reset(seed=seed + k)
+        env.step(np.array([1.0, 0.0], dtype=np.float32))
     env.reset(seed=seed)
     step_time = reset_time = bare_time = 0.0
     steps = physics = resets = 0
@@ -69,14 +77,17 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--decisions", type=int, default=3000)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--reference", action="store_true", help="the pure-Python substep loop (compiled off)")
     args = ap.parse_args()
-    print(f"# {platform.processor() or platform.machine()}, mujoco {mujoco.__version__}")
+    compiled = fastloop.AVAILABLE and not args.reference
+    print(f"# {platform.processor() or platform.machine()}, mujoco {mujoco.__version__}, substep loop "
+          f"{'compiled (numba)' if compiled else 'reference (Python)'}")
     print(f"{'world':<14}{'Hz':>4}{'decisions/s':>13}{'ms/decision':>13}{'us/step':>9}"
           f"{'bare us':>9}{'ratio':>7}{'x realtime':>12}{'ms/reset':>10}")
     for world in WORLDS:
         for hz in (1.0, 10.0):
             decisions = args.decisions if hz == 1.0 else args.decisions * 3
-            r = bench(world, hz, decisions, args.seed)
+            r = bench(world, hz, decisions, args.seed, compiled)
             print(f"{world:<14}{hz:>4.0f}{r['decisions_per_s']:>13.0f}{r['ms_per_decision']:>13.3f}"
                   f"{r['us_per_physics_step']:>9.2f}{r['bare_us_per_mj_step']:>9.2f}{r['overhead_ratio']:>7.2f}"
                   f"{r['realtime_factor']:>12.0f}{r['ms_per_reset']:>10.1f}")
