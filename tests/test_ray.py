@@ -364,3 +364,75 @@ def test_the_local_backend_does_not_import_ray(tmp_path):
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip().splitlines()[-1] == "0 False"
     assert json.loads((tmp_path / "r.json").read_text())["meta"]["backend"] == {"name": "local", "processes": 2}
+
+
+# ---------------------------------------------------------------------------------- Ray Tune
+def test_tuning_refuses_seeds_outside_the_tuning_range_in_one_line(capsys):
+    from uavnav_mj.tune import SEARCH_SPACE, check_space, evaluate_gains, main, shipped_gains
+
+    check_space()
+    for bad, needle in (({"cbf.k_cbf2": ("uniform", 0.1, 0.2)}, "expected cbf.<CBFParams field>"),
+                        ({"shield.clearance": ("normal", 0.1, 0.2)}, "expected (kind, low, high)"),
+                        ({"cbf.k_cbf": ("loguniform", 0.0, 0.2)}, "expected finite low < high")):
+        with pytest.raises(ValueError, match=needle.replace("(", r"\(").replace(")", r"\)")):
+            check_space(bad)
+    for key, (_, low, high) in SEARCH_SPACE.items():  # the shipped preset lies inside the space
+        group, _, field = key.partition(".")
+        assert low <= shipped_gains()[group][field] <= high
+    with pytest.raises(ValueError, match=r"seeds 20000-20004 are outside the tuning seeds 5000-9999 \(the benchmark"):
+        evaluate_gains(shipped_gains(), episodes=5, seed=20000)
+    for argv, needle in ((["--seed", "1000"], "--seed/--episodes: seeds 1000-1004 are outside the tuning seeds"),
+                         (["--seed", "9998", "--episodes", "3"], "seeds 9998-10000 are outside the tuning seeds")):
+        with pytest.raises(SystemExit) as exc:
+            main(argv)
+        assert exc.value.code == 2
+        _one_line_error(capsys, needle)
+
+
+def test_the_tuned_method_with_the_shipped_gains_is_lidar_cbf():
+    from uavnav_mj.eval import evaluate, plan
+    from uavnav_mj.tune import TUNED_METHOD, shipped_gains, tuned_method
+
+    m = tuned_method(shipped_gains())
+    ours, _ = evaluate(plan(["DenseDynamic"], [m.name], 2, 2, 5000), "mptd3-pbrs-random", methods={m.name: m})
+    shipped, _ = evaluate(plan(["DenseDynamic"], ["lidar-cbf"], 2, 2, 5000), "mptd3-pbrs-random")
+    assert m.name == TUNED_METHOD and [{**r, "method": "lidar-cbf"} for r in _strip(ours)] == _strip(shipped)
+    with pytest.raises(ValueError, match="unexpected keyword argument 'k_cbff'"):
+        tuned_method({"cbf": {"k_cbff": 1.0}})
+    with pytest.raises(ValueError, match="k_cbf must be a finite number > 0"):
+        tuned_method({"cbf": {"k_cbf": -1.0}})
+
+
+@pytest.mark.skipif(importlib.util.find_spec("ray.tune") is None if HAVE_RAY else True,
+                    reason="the ray extra (ray[tune]) is not installed")
+def test_a_tiny_tune_search_writes_a_labelled_preset_beside_its_search(tmp_path, monkeypatch, capsys):
+    from uavnav_mj.tune import SEARCH_SPACE, load_preset, main, preset_filter, shipped_gains
+
+    out = tmp_path / "tune"
+    assert main(["--trials", "2", "--episodes", "1", "--world", "DenseDynamic", "--seed", "5100", "--num-cpus", "2",
+                 "--out", str(out), "--storage", str(tmp_path / "ray"), "--no-progress"]) == 0
+    assert "best of 2 trials: trial" in capsys.readouterr().out
+    search = json.loads((out / "search.json").read_text())
+    preset = json.loads((out / "preset.json").read_text())
+    assert search["search_space"] == {k: list(v) for k, v in SEARCH_SPACE.items()}
+    trials = search["trials"]
+    assert len(trials) == 2 and trials[0]["shipped"] and trials[0]["gains"] == shipped_gains()
+    assert not trials[1]["shipped"] and all(t["error"] is None and t["metrics"]["episodes"] == 1 for t in trials)
+    for t in trials:
+        for key, (_, low, high) in SEARCH_SPACE.items():
+            group, _, field = key.partition(".")
+            assert low <= t["gains"][group][field] <= high
+    best = min(trials, key=lambda t: t["metrics"]["objective"])
+    assert search["best_trial"] == preset["trial"] == best["trial"]
+    assert {"cbf": preset["cbf"], "shield": preset["shield"]} == best["gains"]
+    for doc in (search, preset):
+        assert "NOT a tuned preset" in doc["label"] and doc["seeds"]["first"] == 5100 and doc["seeds"]["last"] == 5100
+        assert doc["versions"]["ray"] and doc["policy"] == "mptd3-pbrs-random"
+        assert doc["command"].startswith("python -m uavnav_mj.tune --trials 2")
+    assert "| 0 (shipped)" in (out / "search.md").read_text()
+    monkeypatch.setenv("UAVNAV_PRESET", str(out / "preset.json"))
+    filt = preset_filter()
+    assert filt.params.k_cbf == pytest.approx(preset["cbf"]["k_cbf"])
+    (tmp_path / "bad.json").write_text("{}")
+    with pytest.raises(ValueError, match="bad.json: not a tuning preset"):
+        load_preset(tmp_path / "bad.json")
