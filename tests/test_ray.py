@@ -336,6 +336,35 @@ def test_sigterm_on_the_ray_backend_keeps_the_finished_episodes_and_stops_the_in
     while _ray_processes_of(proc.pid) and time.time() < deadline:
         time.sleep(0.2)
     assert not _ray_processes_of(proc.pid)
+@needs_ray
+def test_a_loopback_address_is_connected_to_with_the_loopback_setting(monkeypatch):
+    """Ray replaces 127.0.0.1 in an address by the machine's network address unless the loopback
+    setting is in force; the backend puts it in force for loopback addresses (and only for them)."""
+    import ray
+    from ray._private import ray_constants, services
+
+    from uavnav_mj.ray_backend import LOOPBACK_ENV, RayBackend, RayBackendError, is_loopback
+
+    assert [is_loopback(a) for a in ("127.0.0.1:6379", "localhost:6379", "ray://127.0.0.1:10001", "[::1]:6379",
+                                     "10.1.2.3:6379", "auto", "head.example:6379")] == [True] * 4 + [False] * 3
+    monkeypatch.delenv(LOOPBACK_ENV)
+    monkeypatch.delenv("RAY_AUTH_MODE", raising=False)  # (a local instance started before sets it)
+    monkeypatch.setattr(ray_constants, "ENABLE_RAY_CLUSTER", True)  # as in a process that imported Ray without it
+    seen = []
+
+    def fake_init(address=None, **kwargs):  # what the connection would use, without connecting
+        seen.append((address, ray_constants.ENABLE_RAY_CLUSTER, os.environ.get(LOOPBACK_ENV),
+                     services.resolve_ip_for_localhost("127.0.0.1") if not ray_constants.ENABLE_RAY_CLUSTER else None))
+        raise ConnectionError("not really")
+
+    monkeypatch.setattr(ray, "init", fake_init)
+    for address in ("127.0.0.1:6399", "10.1.2.3:6379"):
+        with pytest.raises(RayBackendError, match="export RAY_AUTH_MODE=token"):
+            RayBackend(address=address).start()
+    assert seen == [("127.0.0.1:6399", False, "0", "127.0.0.1"), ("10.1.2.3:6379", True, None, None)]
+    assert ray_constants.ENABLE_RAY_CLUSTER is True and LOOPBACK_ENV not in os.environ  # undone
+
+
 def test_ray_missing_and_misused_options_are_one_line_errors(tmp_path, monkeypatch, capsys):
     from uavnav_mj.eval import main, make_backend
 

@@ -174,7 +174,7 @@ class RayBackend:
         :class:`RayBackendError` in one line when that fails."""
         if self._ray is not None:
             return
-        if self.address is None and not _initialized():
+        if (self.address is None or is_loopback(self.address)) and not _initialized():
             env_before = os.environ.get(LOOPBACK_ENV)
             os.environ[LOOPBACK_ENV] = "0"  # before Ray's first import, which reads it
             try:
@@ -203,7 +203,12 @@ class RayBackend:
             except Exception as exc:
                 self._restore_loopback()
                 where = "a local Ray instance" if self.address is None else f"the Ray cluster at {self.address}"
-                raise RayBackendError(f"cannot start {where}: {type(exc).__name__}: {_first_line(exc)}") from None
+                hint = ""
+                if self.address is not None and isinstance(exc, ConnectionError) and os.environ.get(
+                        "RAY_AUTH_MODE") != "token":
+                    hint = (" (a cluster that `ray start` started authenticates with a token: export "
+                            "RAY_AUTH_MODE=token, with the cluster's token in ~/.ray/auth_token)")
+                raise RayBackendError(f"cannot start {where}: {type(exc).__name__}: {_first_line(exc)}{hint}") from None
             finally:
                 if main_thread and previous is not None:
                     signal.signal(signal.SIGTERM, previous)  # ray.init puts its own (sys.exit) in place
@@ -313,6 +318,22 @@ class RayBackend:
                 "cpus": sum(n["cpus"] for n in self.nodes) or None, "task_cpus": self.task_cpus,
                 "max_retries": self.max_retries, "nodes": self.nodes,
                 "tasks_per_node": dict(self.tasks_per_node)}
+
+
+def is_loopback(address: str) -> bool:
+    """Whether a Ray address (``host:port``, ``ray://host:port``) names this machine's loopback. Ray
+    itself replaces such a host by the machine's network address unless the loopback setting is in
+    force (``ray._private.services.resolve_ip_for_localhost``), so a cluster started on 127.0.0.1
+    is connected to with it."""
+    import ipaddress
+
+    host = address.split("://", 1)[-1].rsplit(":", 1)[0].strip("[]")
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
 
 
 def _initialized() -> bool:
