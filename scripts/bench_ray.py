@@ -9,7 +9,9 @@ Each measured run is a fresh Python process (imports, worker start-up and all), 
 starts its own instance: ``ray.init`` is timed apart (a cluster pays it once, not per run), and the
 episodes' time for Ray includes starting its worker processes, as the pool's includes spawning its
 own. Prints each run, the ratio Ray / pool of the summed episode times, and the ratio with
-``ray.init`` included.
+``ray.init`` included. Ray runs its workers with ``OMP_NUM_THREADS=1`` (one per CPU it hands
+out) unless the variable is set, the pool leaves BLAS its default threads; ``--one-thread`` sets
+it for both.
 
 **Scaling** (``--scaling``): the same tasks on a simulated cluster (``ray.cluster_utils.Cluster``) of
 1 and of 2 nodes of one CPU each on this machine, each in a fresh process; prints the time and
@@ -48,8 +50,10 @@ def one_run(kind: str, workers: int, world: str, method: str, episodes: int, see
     out: dict = {"kind": kind, "workers": workers, "episodes": len(tasks)}
     cluster = None
     if kind == "pool":
-        t = time.perf_counter()
-        rows, interrupted = evaluate(tasks, policy, workers)
+        from uavnav_mj.eval import ProcessBackend
+
+        t = time.perf_counter()  # a process pool even for one worker (evaluate would run that in this process)
+        rows, interrupted = evaluate(tasks, policy, workers, backend=ProcessBackend(workers))
         out["episodes_s"] = time.perf_counter() - t
         out["startup_s"] = 0.0
     else:
@@ -89,7 +93,8 @@ def one_run(kind: str, workers: int, world: str, method: str, episodes: int, see
 def _child(kind: str, workers: int, args) -> dict:
     cmd = [sys.executable, __file__, "--child", kind, "--workers", str(workers), "--world", args.world,
            "--method", args.method, "--episodes", str(args.episodes), "--seed", str(args.seed)]
-    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=1800)
+    env = {**os.environ, **({"OMP_NUM_THREADS": "1"} if args.one_thread else {})}
+    done = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=1800)
     if done.returncode != 0:
         raise SystemExit(f"{' '.join(cmd)} failed:\n{done.stderr[-3000:]}")
     return json.loads(done.stdout.strip().splitlines()[-1])
@@ -104,13 +109,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--episodes", type=int, default=40)
     p.add_argument("--seed", type=int, default=5000)
     p.add_argument("--scaling", action="store_true", help="also the 1- and 2-node simulated cluster")
+    p.add_argument("--one-thread", action="store_true",
+                   help="OMP_NUM_THREADS=1 for both (Ray sets it in its workers unless it is set; the pool does not)")
     p.add_argument("--child", choices=("pool", "ray", "cluster"), help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.child:
         print(json.dumps(one_run(args.child, args.workers, args.world, args.method, args.episodes, args.seed)))
         return 0
     print(f"{args.episodes} episodes of {args.method} in {args.world} (seeds {args.seed}...), {args.workers} workers, "
-          f"{args.rounds} rounds, alternating; {os.cpu_count()} cores")
+          f"{args.rounds} rounds, alternating; {os.cpu_count()} cores"
+          + ("; OMP_NUM_THREADS=1 for both" if args.one_thread else ""))
     runs = []
     for k in range(args.rounds):
         for kind in ("pool", "ray") if k % 2 == 0 else ("ray", "pool"):

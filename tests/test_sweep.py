@@ -98,10 +98,12 @@ def test_aggregate_gives_mean_iqm_and_intervals_per_configuration():
 
 # ---------------------------------------------------------------------------------- errors
 def test_sweep_cli_refuses_held_out_seeds_and_bad_grids_in_one_line(tmp_path, capsys):
-    from uavnav_mj.sweep import main
+    from uavnav_mj.sweep import main, trial_cpus
     from uavnav_mj.tune import check_tuning_seeds
 
     assert check_tuning_seeds(5000, 100) == range(5000, 5100)
+    assert trial_cpus({"config": {"collector": "inline"}}) == 1
+    assert trial_cpus({"config": {"collector": "process"}}) == 2
     for argv, needle in (
             (["--eval-seed", "1000"], "seeds 1000-1099 are outside the tuning seeds 5000-9999 (the benchmark's seeds"),
             (["--eval-seed", "9990", "--eval-episodes", "20"], "seeds 9990-10009 are outside the tuning seeds"),
@@ -197,6 +199,7 @@ def test_a_killed_sweep_resumes_unfinished_trials_skips_finished_ones_and_writes
     assert meta["trials_done"] == 3 and meta["trials_skipped"] == len(finished) and not meta["interrupted"]
     assert meta["eval"] == {"world": "Train", "seed": 5000, "episodes": 5} and meta["seeds"] == [0, 1, 2]
     assert {"torch", "ray", "mujoco"} <= set(meta["versions"]) and meta["set"]["net_arch"] == [32, 32]
+    assert meta["set"]["collector"] == "inline"  # one process per trial: the one CPU its task holds
     for t in doc["trials"]:
         assert t["test"]["seeds"] == [5000, 5004] and t["test"]["episodes"] == 5
     assert "| `default` | 0, 1, 2 |" in (out / "sweep.md").read_text()

@@ -2,7 +2,9 @@
 
 A grid of training configurations (``--grid FIELD=V1,V2``, any :class:`uavnav_mj.train.TrainConfig`
 field but the seed; ``--set FIELD=V`` fixes one for all) times ``--seeds``. Every trial is one Ray
-task of one CPU (a local Ray instance on 127.0.0.1, or the cluster at ``--ray-address``) that runs
+task of one CPU (a local Ray instance on 127.0.0.1, or the cluster at ``--ray-address``; trials train
+with ``collector=inline`` unless told otherwise, and ``--set collector=process``, whose collector is a
+second process, reserves two CPUs per trial) that runs
 an ordinary :func:`uavnav_mj.train.train` into its own folder ``<out>/trials/<config>-seed<k>/``
 (episode log, TensorBoard, checkpoints, policy, metadata), then tests the trained policy with
 :func:`uavnav_mj.eval.evaluate` in the training world on ``--eval-episodes`` seeds from
@@ -256,10 +258,16 @@ def _last_step(folder: Path) -> int:
 
 
 # ---------------------------------------------------------------------------------- the sweep
+def trial_cpus(spec: Mapping[str, Any]) -> int:
+    """The CPUs a trial occupies: one, and one more for a collector process (``collector=process``)."""
+    return 2 if spec["config"].get("collector") == "process" else 1
+
+
 def run_sweep(specs: list[dict[str, Any]], *, address: str | None = None, num_cpus: int | None = None,
               progress: bool = True, max_retries: int = 3) -> tuple[list[dict[str, Any] | None], bool]:
-    """Every trial of ``specs`` as a Ray task of one CPU (finished ones are skipped without a
-    task); returns (one result per spec, ``None`` for a trial that did not return, interrupted)."""
+    """Every trial of ``specs`` as a Ray task of :func:`trial_cpus` CPUs (one unless a trial runs a
+    collector process; finished trials are skipped without a task); returns (one result per spec,
+    ``None`` for a trial that did not return, interrupted)."""
     from uavnav_mj.eval import run_pool
     from uavnav_mj.ray_backend import RayBackend
 
@@ -277,8 +285,10 @@ def run_sweep(specs: list[dict[str, Any]], *, address: str | None = None, num_cp
     here = importlib.import_module("uavnav_mj.sweep") if __name__ == "__main__" else sys.modules[__name__]
     monitor = _Progress(specs, results, todo) if progress else None
     try:
+        cpus = max(trial_cpus(specs[i]) for i in todo)
         new, interrupted = run_pool(here.run_trial, [specs[i] for i in todo], backend=RayBackend(
-            address=address, num_cpus=num_cpus, max_retries=max_retries),
+            address=address, num_cpus=max(num_cpus or os.cpu_count() or 1, cpus) if address is None else None,
+            max_retries=max_retries, task_cpus=cpus),
             on_result=None if monitor is None else monitor.finished)
     finally:
         if monitor is not None:
@@ -481,6 +491,8 @@ def main(argv: list[str] | None = None) -> int:
                     else min(TrainConfig.learning_starts, steps // 5))
     base.setdefault("checkpoint_every", args.checkpoint_every or max(1000, steps // 10))
     base.setdefault("buffer_size", max(steps, 1))  # nothing evicted, and a checkpoint the size of what was seen
+    if "collector" in GRID_FIELDS and "collector" not in grid:
+        base.setdefault("collector", "inline")  # one process, one CPU per trial (process: two, reserved as such)
     for k in grid:
         base.pop(k, None)
     try:
