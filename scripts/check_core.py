@@ -27,7 +27,7 @@ import tempfile
 import traceback
 from pathlib import Path
 
-EXTRAS = ("torch", "stable_baselines3", "tensorboard", "matplotlib", "imageio", "imageio_ffmpeg")
+EXTRAS = ("torch", "stable_baselines3", "tensorboard", "matplotlib", "imageio", "imageio_ffmpeg", "ray")
 """Top-level packages of the train and video extras."""
 TRAIN_ONLY = ("uavnav_mj.td3", "uavnav_mj.buffers")
 """Modules that need the train extra to import (uavnav_mj.train itself imports without it)."""

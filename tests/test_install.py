@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-EXTRA_PACKAGES = ("torch", "stable-baselines3", "tensorboard", "matplotlib", "imageio", "imageio-ffmpeg")
+EXTRA_PACKAGES = ("torch", "stable-baselines3", "tensorboard", "matplotlib", "imageio", "imageio-ffmpeg", "ray")
 
 
 def _run(*args: str) -> subprocess.CompletedProcess:
@@ -62,7 +62,7 @@ def test_core_modules_do_not_import_the_extras_when_they_are_installed():
             "for m in pkgutil.iter_modules(uavnav_mj.__path__, 'uavnav_mj.'):\n"
             "    if m.name not in ('uavnav_mj.td3', 'uavnav_mj.buffers', 'uavnav_mj.__main__'):\n"
             "        importlib.import_module(m.name)\n"
-            "print(sorted(n for n in ('torch', 'stable_baselines3', 'tensorboard', 'matplotlib', 'imageio')"
+            "print(sorted(n for n in ('torch', 'stable_baselines3', 'tensorboard', 'matplotlib', 'imageio', 'ray')"
             " if n in sys.modules))\n")
     done = _run("-c", code)
     assert done.returncode == 0, done.stderr
