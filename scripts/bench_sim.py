@@ -6,9 +6,10 @@
 For each world and rate: a fixed seeded policy (full speed, gentle turns) is stepped, after a
 few untimed decisions that load the compiled loop; episode resets are excluded from the step
 timing (they are reported separately: a new layout is written into the model). ``--reference``
-times the pure-Python substep loop instead of the compiled one. The bare cost is measured in the same loop: before every decision the state is
-copied (untimed) and the same number of ``mj_step`` calls are timed on the copy (same model,
-sensors off as in the substeps, the rotor commands held), so both see the same scenes.
+times the pure-Python substep loop instead of the compiled one. The bare cost is measured in
+the same loop: before every decision the state is copied (untimed) and the same number of
+``mj_step`` calls are timed on the copy (same model, sensors off as in the substeps, the rotor
+commands held), so both see the same scenes.
 """
 
 from __future__ import annotations

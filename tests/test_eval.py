@@ -15,9 +15,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import one_line_error as _one_line_error
+from helpers import strip_timings as _strip
+from helpers import untimed as _untimed
 
 ROOT = Path(__file__).resolve().parents[1]
-TIMING = ("qp_solve_us_p50", "qp_solve_us_p99", "filter_us_p50", "filter_us_p99")
 
 
 def _toy_policy(tmp_path):
@@ -30,21 +32,10 @@ def _toy_policy(tmp_path):
                       {"name": "toy", "env_config": config_to_dict(EnvConfig(world=TRAIN))}).save(tmp_path / "pol"))
 
 
-def _strip(rows):
-    return [{k: v for k, v in r.items() if k not in ("qp_times_us", "filter_times_us")} for r in rows]
 
 
-def _untimed(doc):
-    """A result JSON's results and episodes without what depends on the wall clock."""
-    return ([{k: v for k, v in r.items() if k not in TIMING} for r in doc["results"]], doc["episodes"])
 
 
-def _one_line_error(capsys, needle):
-    err = capsys.readouterr().err
-    assert "Traceback" not in err
-    last = err.strip().splitlines()[-1]
-    assert needle in last, err
-    return last
 
 
 def test_eval_cli_one_episode_writes_valid_json(tmp_path):

@@ -6,9 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from uavnav_mj.config import DENSE_STATIC, TRAIN
+from uavnav_mj.config import DENSE_STATIC, FAN_ANGLES, RING_ANGLES, TRAIN
 from uavnav_mj.env import UavNavEnv
-from uavnav_mj.config import FAN_ANGLES, RING_ANGLES
 
 
 def ray_circle(p, angle, centres, radii, r_cap):

@@ -20,11 +20,14 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
+from helpers import one_line_error as _one_line_error
+from helpers import ray_processes_of as _ray_processes_of
+from helpers import strip_timings as _strip  # noqa: E402
+from helpers import untimed as _untimed
 
 ROOT = Path(__file__).resolve().parents[1]
 HAVE_RAY = importlib.util.find_spec("ray") is not None
 needs_ray = pytest.mark.skipif(not HAVE_RAY, reason="the ray extra is not installed")
-TIMING = ("qp_solve_us_p50", "qp_solve_us_p99", "filter_us_p50", "filter_us_p99")
 NODE = {"num_cpus": 1, "object_store_memory": 80 * 2**20}
 FAST_FAILURE_DETECTION = {"health_check_period_ms": 500, "health_check_timeout_ms": 500,
                           "health_check_failure_threshold": 3}
@@ -40,20 +43,10 @@ def _toy_policy():
                   {"name": "toy", "env_config": config_to_dict(EnvConfig(world=TRAIN))})
 
 
-def _strip(rows):
-    return [{k: v for k, v in r.items() if k not in ("qp_times_us", "filter_times_us")} for r in rows]
 
 
-def _untimed(doc):
-    return ([{k: v for k, v in r.items() if k not in TIMING} for r in doc["results"]], doc["episodes"])
 
 
-def _one_line_error(capsys, needle):
-    err = capsys.readouterr().err
-    assert "Traceback" not in err
-    last = err.strip().splitlines()[-1]
-    assert needle in last, err
-    return last
 
 
 @pytest.fixture(scope="module")
@@ -292,18 +285,6 @@ def test_run_pool_keeps_the_first_result_of_each_index():
     assert not interrupted and results == [1, 2, 3] and seen == [(0, 1), (1, 2), (2, 3)]
 
 
-def _ray_processes_of(driver_pid: int) -> list[int]:
-    """Processes of the Ray session that ``driver_pid`` started (their command lines name its session dir)."""
-    out = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                cmd = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
-            except OSError:
-                continue
-            if "session_" in cmd and f"_{driver_pid} " in cmd.replace("/", " ") + " ":
-                out.append(int(entry.name))
-    return out
 
 
 @needs_ray

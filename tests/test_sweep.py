@@ -20,6 +20,8 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
+from helpers import one_line_error as _one_line_error  # noqa: E402
+from helpers import ray_processes_of as _ray_processes_of
 
 from uavnav_mj.stats import bootstrap_ci, iqm  # noqa: E402
 
@@ -30,12 +32,6 @@ TINY = ["--steps", "2000", "--learning-starts", "200", "--checkpoint-every", "50
         "--eval-episodes", "5", "--seeds", "0,1,2"]
 
 
-def _one_line_error(capsys, needle):
-    err = capsys.readouterr().err
-    assert "Traceback" not in err
-    last = err.strip().splitlines()[-1]
-    assert needle in last, err
-    return last
 
 
 # ---------------------------------------------------------------------------------- statistics
@@ -119,17 +115,6 @@ def test_sweep_cli_refuses_held_out_seeds_and_bad_grids_in_one_line(tmp_path, ca
 
 
 # ---------------------------------------------------------------------------------- running
-def _ray_processes_of(driver_pid: int) -> list[int]:
-    out = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                cmd = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
-            except OSError:
-                continue
-            if "session_" in cmd and f"_{driver_pid} " in cmd.replace("/", " ") + " ":
-                out.append(int(entry.name))
-    return out
 
 
 def _state(out: Path) -> dict[str, tuple[bool, int | None]]:

@@ -1,7 +1,9 @@
 """Scene composition with ``dm_control.mjcf``: arena, obstacles, target, quadrotor and its LiDAR.
 
 ``Scene.compile`` gives the model of one obstacle layout; the simulator (``uavnav_mj.simulator``)
-copies its layout-dependent fields into the one model it keeps, and sets the state. Collision filtering: the UAV's collision sphere has ``contype=1, conaffinity=0`` and every
+copies its layout-dependent fields into the one model it keeps, and sets the state.
+
+Collision filtering: the UAV's collision sphere has ``contype=1, conaffinity=0`` and every
 obstacle ``contype=0, conaffinity=1``, so the only pairs MuJoCo ever checks are UAV-vs-obstacle
 (obstacles never collide with each other; their motion is kinematic, see ``uavnav_mj.motion``).
 

@@ -1,0 +1,41 @@
+"""Helpers shared by the test modules (plain functions; tests/ is on sys.path under pytest)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+TIMING = ("qp_solve_us_p50", "qp_solve_us_p99", "filter_us_p50", "filter_us_p99")
+"""Summary fields that depend on the wall clock."""
+
+
+def strip_timings(rows):
+    """Episode rows without their per-decision timings."""
+    return [{k: v for k, v in r.items() if k not in ("qp_times_us", "filter_times_us")} for r in rows]
+
+
+def untimed(doc):
+    """A result JSON's results and episodes without what depends on the wall clock."""
+    return ([{k: v for k, v in r.items() if k not in TIMING} for r in doc["results"]], doc["episodes"])
+
+
+def one_line_error(capsys, needle):
+    """The CLI's error: no traceback, ``needle`` in its last line; returns that line."""
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    last = err.strip().splitlines()[-1]
+    assert needle in last, err
+    return last
+
+
+def ray_processes_of(driver_pid: int) -> list[int]:
+    """Processes of the Ray session that ``driver_pid`` started (their command lines name its session dir)."""
+    out = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                cmd = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+            except OSError:
+                continue
+            if "session_" in cmd and f"_{driver_pid} " in cmd.replace("/", " ") + " ":
+                out.append(int(entry.name))
+    return out
