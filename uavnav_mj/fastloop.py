@@ -154,31 +154,21 @@ if AVAILABLE:
             out[i] = 0.0 if out[i] < 0.0 else (tmax if out[i] > tmax else out[i])
 
     @njit(cache=True, nogil=True)
-    def _near(x, y, qpos_all, obst, dyn_q, dyn_base, dyn_r, r_uav, eps):
-        for j in range(obst.shape[0]):
-            if math.hypot(obst[j, 0] - x, obst[j, 1] - y) - obst[j, 2] - r_uav < eps:
-                return True
-        for j in range(dyn_r.shape[0]):
-            ox = dyn_base[j, 0] + qpos_all[dyn_q[j, 0]]
-            oy = dyn_base[j, 1] + qpos_all[dyn_q[j, 1]]
-            if math.hypot(ox - x, oy - y) - dyn_r[j] - r_uav < eps:
-                return True
-        return False
-
-    @njit(cache=True, nogil=True)
-    def _clearance(x, y, qpos_all, obst, dyn_q, dyn_base, dyn_r, r_uav, current):
-        # as Simulator._update_clearance: hypot(obstacle - uav) - r - r_uav, static ones first
+    def _min_gap(x, y, qpos_all, obst, dyn_q, dyn_base, dyn_r, r_uav):
+        """The UAV sphere's smallest surface gap to any cylinder, as Simulator._update_clearance:
+        hypot(obstacle - uav) - r - r_uav, static ones first, m (inf without cylinders)."""
+        best = math.inf
         for j in range(obst.shape[0]):
             gap = math.hypot(obst[j, 0] - x, obst[j, 1] - y) - obst[j, 2] - r_uav
-            if gap < current:
-                current = gap
+            if gap < best:
+                best = gap
         for j in range(dyn_r.shape[0]):
             ox = dyn_base[j, 0] + qpos_all[dyn_q[j, 0]]
             oy = dyn_base[j, 1] + qpos_all[dyn_q[j, 1]]
             gap = math.hypot(ox - x, oy - y) - dyn_r[j] - r_uav
-            if gap < current:
-                current = gap
-        return current
+            if gap < best:
+                best = gap
+        return best
 
     @njit(cache=True, nogil=True)
     def run_steps(step, m_addr, d_addr, qpos_all, qpos, qvel, ctrl, mocap_pos, law, task, obst, dyn_q, dyn_base,
@@ -198,6 +188,8 @@ if AVAILABLE:
         r_stop = (math.sqrt(r2) + slack) ** 2
         f = np.empty(4)
         near_prev = contact0
+        # the gap of the state now: checked before the step, and (tracked) the clearance after the last one
+        gap = _min_gap(qpos[0], qpos[1], qpos_all, obst, dyn_q, dyn_base, dyn_r, r_uav)
         for i in range(nsteps):
             n = n0 + i
             if moving and i > 0 and n % tick_sub == 0:  # as Simulator._move_target(n * dt)
@@ -217,12 +209,13 @@ if AVAILABLE:
             if (x - xt) ** 2 + (y - yt) ** 2 <= r_stop:
                 return i
             # the contacts this step's forward pass finds are those of the state now
-            near_prev = _near(x, y, qpos_all, obst, dyn_q, dyn_base, dyn_r, r_uav, NEAR_CONTACT)
+            near_prev = gap < NEAR_CONTACT
             thrust_law(law, qpos, qvel, vx_sp, vy_sp, yaw_sp, z_ref, f)
             ctrl[0], ctrl[1], ctrl[2], ctrl[3] = f[0], f[1], f[2], f[3]
             _call_step(step, m_addr, d_addr)
-            if track:
-                task[11] = _clearance(qpos[0], qpos[1], qpos_all, obst, dyn_q, dyn_base, dyn_r, r_uav, task[11])
+            gap = _min_gap(qpos[0], qpos[1], qpos_all, obst, dyn_q, dyn_base, dyn_r, r_uav)
+            if track and gap < task[11]:
+                task[11] = gap
         return nsteps
 
 __all__ = ["AVAILABLE", "MJ_STEP", "NEAR_CONTACT", "REASON", "run_steps", "thrust_law"]
