@@ -180,6 +180,15 @@ def test_a_node_killed_mid_run_loses_no_episode_and_counts_none_twice(cluster, t
     _, streamed, skipped = read_stream(tmp_path / "s.jsonl")
     assert skipped == 0 and sorted(r["seed"] for r in streamed) == [s for _, _, s in tasks]  # each once
     assert len(backend.describe()["nodes"]) == 3 and sum(backend.tasks_per_node.values()) == len(tasks)
+    # a backend started at once, while the cluster may still list the dead node alive, probes the two
+    # live ones and drops the dead one instead of failing
+    again = RayBackend(address=cluster.address, check_versions=True)
+    again.start()
+    try:
+        assert sorted(n["node_id"] for n in again.nodes) == sorted(
+            n.node_id for n in [cluster.head_node, *cluster.worker_nodes])
+    finally:
+        again.stop()
 
 
 @needs_ray

@@ -246,14 +246,23 @@ class RayBackend:
         from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
 
         probe = ray.remote(_probe)
-        refs = [probe.options(num_cpus=0, max_retries=self.max_retries,
-                              scheduling_strategy=NodeAffinitySchedulingStrategy(n["node_id"], soft=False)).remote()
-                for n in self.nodes if n["cpus"] > 0]
-        try:
-            answers = ray.get(refs, timeout=PROBE_TIMEOUT_S)
-        except Exception as exc:
-            raise RayBackendError(f"checking the nodes' versions failed: {type(exc).__name__}: "
-                                  f"{_first_line(exc)}") from None
+        refs = {n["node_id"]: probe.options(
+                    num_cpus=0, max_retries=self.max_retries,
+                    scheduling_strategy=NodeAffinitySchedulingStrategy(n["node_id"], soft=False)).remote()
+                for n in self.nodes if n["cpus"] > 0}
+        answers = []
+        for node_id, ref in refs.items():
+            try:
+                answers.append(ray.get(ref, timeout=PROBE_TIMEOUT_S))
+            except Exception as exc:
+                # a node listed alive a moment ago may have died since (the GCS marks a dead node
+                # only after its health checks fail): it runs nothing, so it is dropped, not fatal
+                gone = isinstance(exc, ray.exceptions.TaskUnschedulableError)  # "node doesn't exist any more"
+                if gone or not any(n["NodeID"] == node_id and n.get("Alive") for n in ray.nodes()):
+                    self.nodes = [n for n in self.nodes if n["node_id"] != node_id]
+                    continue
+                raise RayBackendError(f"checking the nodes' versions failed: {type(exc).__name__}: "
+                                      f"{_first_line(exc)}") from None
         mine = node_versions()
         address = {n["node_id"]: n["address"] for n in self.nodes}
         for node_id, versions in answers:
