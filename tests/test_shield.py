@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from uavnav_mj import shieldloop
 from uavnav_mj.shield import Obstacles, Shield, ShieldParams, oracle_obstacles
 from uavnav_mj.vehicle import IDENTIFIED
 
@@ -65,6 +66,8 @@ def test_moving_obstacle_is_a_growing_disc():
     m_still = sh.margins(p, np.zeros(2), hover, still, ARENA, 0.35)[0]
     m_moving = sh.margins(p, np.zeros(2), hover, moving, ARENA, 0.35)[0]
     assert m_still > 0 > m_moving  # a cylinder moving sideways could still turn toward a hovering UAV
+    blind = Obstacles(moving.centres, moving.radii, moving.speeds)  # the same set, its velocity unknown
+    assert sh.margins(p, np.zeros(2), hover, blind, ARENA, 0.35)[0] == m_moving  # a set, not a line
     d = sh(np.zeros(2), p, np.zeros(2), moving, ARENA, 0.35, 5.0)
     assert d.safe and d.backup[1] < 0  # certified only by fleeing, away from the cylinder
 
@@ -89,3 +92,75 @@ def test_walls_are_kept():
     sh = Shield()
     d = sh(np.array([-5.0, 0.0]), np.array([2.0, 50.0]), np.array([-3.0, 0.0]), Obstacles.empty(), ARENA, 0.35, 5.0)
     assert d.overridden and d.safe and d.command[0] > -5.0
+
+
+@pytest.mark.skipif(not shieldloop.AVAILABLE, reason=f"no compiled shield: {shieldloop.REASON}")
+@pytest.mark.parametrize("moving", [False, True])
+def test_compiled_profile_equals_the_numpy_reference(moving):
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        fast, ref = Shield(compiled=True), Shield(compiled=False)
+        u_now = rng.uniform(-5, 5, 2)
+        fast.reset(u_now), ref.reset(u_now)
+        p, v = rng.uniform(5, 95, 2), rng.uniform(-5, 5, 2)
+        n = int(rng.integers(0, 25))
+        obs = Obstacles(rng.uniform(0, 100, (n, 2)), rng.uniform(1, 3, n), rng.uniform(0, 2, n) * (rng.random(n) < .3),
+                        drift=rng.uniform(-2, 2, (n, 2)) if moving else None)
+        cands = np.concatenate([rng.uniform(-5, 5, (30, 2)), np.zeros((1, 2))])
+        bk = fast.backups_for(cands, rng.uniform(-5, 5, (3, 2)))
+        a = fast.margin_profile(p, v, cands, obs, ARENA, 0.35, 0.1, bk)
+        b = ref.margin_profile(p, v, cands, obs, ARENA, 0.35, 0.1, bk)
+        assert a.shape == b.shape == (31, 5, len(fast.times))
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)  # a few ulps: vectorised and libm exp
+
+
+@pytest.mark.skipif(not shieldloop.AVAILABLE, reason=f"no compiled shield: {shieldloop.REASON}")
+@pytest.mark.parametrize("name", ["oracle-cbf", "lidar-cbf"])
+def test_episode_with_the_compiled_shield_flies_as_the_reference(name):
+    from uavnav_mj.env import UavNavEnv
+    from uavnav_mj.methods import method, run_episode
+
+    events = []
+    for compiled in (True, False):
+        filt = method(name).make_filter()
+        filt.shield = Shield(filt.shield.params, compiled=compiled)
+        env = UavNavEnv("DenseDynamic", decision_hz=10.0, velocity_filter=filt, track_clearance=True)
+        row = run_episode(env, None, 5003)  # tuning seed; hover policy: v_des = 0, the shield flees moving cylinders
+        events.append((row["outcome"], np.array([e[6:8] for e in filt.stats.events])))
+        env.close()
+    assert events[0][0] == events[1][0]
+    np.testing.assert_allclose(events[0][1], events[1][1], rtol=0, atol=1e-9)
+
+
+def test_with_no_admissible_command_the_likely_motion_weighs_in():
+    # six cylinders around the UAV with gaps of ~1.6 m between them, any of which could close at
+    # 2 m/s: nothing is admissible against the sets, but they are at rest now
+    ang = np.linspace(0, 2 * np.pi, 6, False)
+    ring = 50.0 + 3.2 * np.stack([np.cos(ang), np.sin(ang)], axis=1)
+    obs = Obstacles(ring, np.full(6, 0.8), np.full(6, 2.0), np.zeros((6, 2)))
+    p, v = np.array([50.0, 50.0]), np.zeros(2)
+    clear = {}
+    for weight in (1.0, 0.0):
+        sh = Shield(ShieldParams(likely_weight=weight))
+        d = sh(np.zeros(2), p, v, obs, ARENA, 0.35, 5.0)
+        assert not d.safe and sh.stats.unsafe == 1 and sh.stats.likely == int(weight > 0)
+        sh.reset()
+        clear[weight] = sh.margins(p, v, d.command[None], obs.likely(), ARENA, 0.35)[0]
+    assert clear[1.0] >= 0.0 and clear[1.0] >= clear[0.0]  # clear of the ring as it is now
+
+
+def test_with_no_admissible_command_the_command_being_flown_is_not_reversed():
+    sh = Shield()
+    sh.reset(np.array([3.0, 0.0]))  # flying east
+    cands = np.array([[-5.0, 0.0], [0.0, 5.0], [0.0, 0.0], [-0.1, 0.2]])  # reversal, turn, brake, slow
+    prof = np.full((4, 2, len(sh.times)), -1.0)
+    prof[0] = -0.1  # the reversal violates least
+    assert sh.least_unsafe(cands, prof) != (0, 0) and sh.least_unsafe(cands, prof)[0] != 0
+    off = Shield(ShieldParams(unsafe_no_reversal=False))
+    off.reset(np.array([3.0, 0.0]))
+    assert off.least_unsafe(cands, prof)[0] == 0
+    likely = np.zeros_like(prof)
+    likely[1] = -5.0  # the turn runs into what is coming now
+    assert sh.least_unsafe(cands, np.full_like(prof, -1.0), likely)[0] != 1
+    sh.reset()  # at rest nothing is a reversal
+    assert sh.least_unsafe(cands, prof)[0] == 0

@@ -18,7 +18,7 @@ core       names paths outcomes geometry stats provenance readme config layout m
            rewards controller filters
 physics    scene fastloop simulator render
 task       env
-control    vehicle shield cbf forensics methods policy stress
+control    vehicle shieldloop shield cbf forensics methods policy stress
 benchmark  video eval demo td3 buffers pipeline train ray_backend sweep tune
 =========  ======================================================================================
 """

@@ -462,20 +462,23 @@ class SafetyFilter:
 
     def shield_obstacles(self, inp: FilterInput, circles: list[Circle]) -> Obstacles:
         """The shield's obstacle sets: ground truth (oracle) or this step's circles, each with a
-        speed bound (LiDAR: the estimated speed plus ``lidar_speed_margin``)."""
+        speed bound (LiDAR: the estimated speed plus ``lidar_speed_margin``) and its velocity now
+        (LiDAR: the estimate, where the speed bound trusts it)."""
         if self.source == "oracle":
             return oracle_obstacles(inp.oracle_obstacle_xy, inp.oracle_obstacle_r, inp.oracle_obstacle_vel)
         if not circles:
             return Obstacles.empty()
         cap = self.params.c_dot_max
         lateral = math.sin(2.0 * math.pi / len(inp.ring_ranges))  # the ring's angular spacing
-        speeds, radii, centres = [], [], []
+        speeds, radii, centres, velocities = [], [], [], []
         for c in circles:
             s = float(np.hypot(*c.velocity))
             if c.points >= 3:  # a fit: its centre, and so its velocity, is measured
                 speeds.append(min(cap, s + self.lidar_speed_margin) if c.age >= 1 and s >= self.v_still else s)
+                velocities.append(c.velocity)
             else:  # a point or chord slides over the surface as the UAV moves: trust a steady estimate only
                 speeds.append(s if c.age >= 2 else 0.0)
+                velocities.append(c.velocity if c.age >= 2 else np.zeros(2))
             centre, radius = c.centre, c.radius
             if self.widen_partial and c.points <= 2:
                 # a point or a chord is a partial view: the cylinder may reach sideways as far as
@@ -488,7 +491,8 @@ class SafetyFilter:
                     centre, radius = c.centre + (wide - c.radius) * rel / dist, wide
             centres.append(centre)
             radii.append(radius)
-        return Obstacles(np.array(centres).reshape(-1, 2), np.array(radii), np.array(speeds))
+        return Obstacles(np.array(centres).reshape(-1, 2), np.array(radii), np.array(speeds),
+                         np.array(velocities, float).reshape(-1, 2))
 
     def _fallback(self, inp: FilterInput, v_des: np.ndarray, circles: list[Circle]) -> np.ndarray:
         st = self.stats

@@ -452,6 +452,16 @@ class ShieldParams:
     """when no command is admissible, violations at time t weigh exp(-t / urgency) (s)"""
     reach_margin: float = 1.0
     """obstacles farther than the UAV can get in the horizon (plus this) are not checked, m"""
+    evasive_backups: bool = True
+    """when no candidate is admissible held on or braked from, try each with the evasive backups
+    (eight headings at full speed) before giving up"""
+    unsafe_no_reversal: bool = True
+    """when no command is admissible, candidates that reverse the command being flown (as in
+    ``reversal_speed``) do not compete, unless all do"""
+    likely_weight: float = 1.0
+    """when no command is admissible against the bounded-speed sets, the weight of the violation
+    of the obstacles' likely motion (each moving on at its present velocity) in the choice; 0: the
+    sets alone"""
 
     def __post_init__(self) -> None:
         for name in ("horizon", "step"):

@@ -18,14 +18,27 @@ infeasible QP has no safe answer at all. The shield closes both gaps with a back
   Otherwise the admissible candidate nearest to it is flown: the nominal scaled down, 24 headings
   at four speeds, zero, and the previous command. Because every candidate includes evasive ones
   at full speed in all directions (a stopped UAV is still hit by a 2 m/s cylinder; the UAV flies
-  5 m/s), there is almost always one. When none is admissible, the one with the largest
-  least violation (summed over the horizon, discounted by ``urgency``) is flown and the decision is
-  counted (``unsafe``): a safety loss is never silent.
+  5 m/s), there is almost always one. If no candidate can be held on or braked from, each may
+  count on the evasive backups too (``evasive_backups``: eight headings at full speed; a backup is
+  only a certificate, and a richer set of them certifies more commands).
+* **No admissible command.** The (command, backup) pair with the least violation against the sets
+  (summed over the horizon, discounted by ``urgency``) is flown, and the decision is counted
+  (``unsafe``): a safety loss is never silent. The violation of the obstacles' most likely
+  future (each moving on at its present velocity, no growth) is added, weighted by
+  ``likely_weight``: when the worst case cannot be met, the choice should not trade a collision
+  with what is coming now for a smaller violation of what merely could come. No candidate that
+  reverses the command being flown competes (the reversal rule's reason; the flip-flop between
+  opposite escapes on successive decisions, seen in attacked episodes, spends the acceleration
+  on none of them).
 
 Why it is invariant (up to the model's error bound): a command admissible now is, one decision
 later, still admissible along the rest of its horizon (the obstacle sets only shrink when seen
 again: their growth restarts from the new measurement); re-checking it is the backup, so the
 shield only has no answer when the horizon's last 0.1 s is new trouble.
+
+Cost: with numba, the margins come from :mod:`uavnav_mj.shieldloop` (one compiled call per
+batch of candidates, no (C, B, T, N) temporaries); the NumPy code below is the reference it is
+tested against (``Shield(compiled=False)``).
 """
 
 from __future__ import annotations
@@ -35,21 +48,43 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uavnav_mj import shieldloop
 from uavnav_mj.config import ShieldParams
 from uavnav_mj.vehicle import IDENTIFIED, VehicleModel
 
 
 @dataclass(frozen=True)
 class Obstacles:
-    """Circles for the shield: centres (n, 2), radii (n,), speed bounds (n,) (0: static)."""
+    """Circles for the shield: centres (n, 2), radii (n,), speed bounds (n,) (0: static) and,
+    optionally, the velocities they are seen moving at now (n, 2; default: at rest).
+
+    The prediction reads ``drift`` (n, 2; default none): each centre moves on at it while its disc
+    grows at ``speeds``. The bounded-speed sets have no drift; :meth:`likely` has no growth."""
 
     centres: np.ndarray
     radii: np.ndarray
     speeds: np.ndarray
+    velocities: np.ndarray | None = None
+    drift: np.ndarray | None = None
 
     @staticmethod
     def empty() -> Obstacles:
         return Obstacles(np.zeros((0, 2)), np.zeros(0), np.zeros(0))
+
+    def moving_at(self) -> np.ndarray:
+        """The velocities (n, 2), zeros where none were given."""
+        return np.zeros_like(self.centres) if self.velocities is None else self.velocities
+
+    def subset(self, keep: np.ndarray) -> Obstacles:
+        return Obstacles(self.centres[keep], self.radii[keep], self.speeds[keep],
+                         None if self.velocities is None else self.velocities[keep],
+                         None if self.drift is None else self.drift[keep])
+
+    def likely(self) -> Obstacles:
+        """The most likely future instead of the bounded-speed sets: every circle keeps its
+        present velocity over the horizon (no reflection), with no growth."""
+        vel = self.moving_at()
+        return Obstacles(self.centres, self.radii, np.zeros_like(self.speeds), vel, vel)
 
 
 @dataclass
@@ -74,6 +109,10 @@ class ShieldStats:
     """decisions with no admissible candidate (the best one was flown)"""
     reversals: int = 0
     """nominals that reversed the command being flown, braked first"""
+    evasive: int = 0
+    """overrides certified only by an evasive backup of the candidate (no hold, no braking)"""
+    likely: int = 0
+    """unsafe decisions that also weighed the obstacles' likely motion"""
 
 
 class Shield:
@@ -82,9 +121,19 @@ class Shield:
     CHUNK = 25
     """candidates rolled out at once when the nominal is replaced"""
 
-    def __init__(self, params: ShieldParams | None = None, model: VehicleModel | None = None) -> None:
+    def __init__(self, params: ShieldParams | None = None, model: VehicleModel | None = None,
+                 compiled: bool | None = None) -> None:
         self.params = params or ShieldParams()
         self.model = model or IDENTIFIED
+        if compiled and not shieldloop.AVAILABLE:
+            raise RuntimeError(f"compiled=True, but the compiled shield is not available: {shieldloop.REASON}")
+        self.compiled = shieldloop.AVAILABLE if compiled is None else bool(compiled)
+        """whether margins come from :mod:`uavnav_mj.shieldloop` (default: where numba is) or the
+        NumPy reference below"""
+        m = self.model
+        self._model_row = np.array([m.k, m.delay, m.accel_max, m.error_rate, m.error_per_change])
+        if self.compiled:
+            shieldloop.warm()
         p = self.params
         n = round(p.horizon / p.step)
         self.times = p.step * np.arange(1, n + 1)
@@ -130,6 +179,15 @@ class Shield:
         p, t = self.params, self.times
         cands = np.asarray(candidates, float)
         bk = self.backups_for(cands) if backups is None else np.asarray(backups, float)
+        if self.compiled:
+            c, r, s = obstacles.centres, obstacles.radii, obstacles.speeds
+            drift = np.zeros_like(c) if obstacles.drift is None else obstacles.drift
+            return shieldloop.margin_profile(
+                np.asarray(position, float), np.asarray(velocity, float), self._u_now, cands,
+                np.ascontiguousarray(np.broadcast_to(bk, (len(cands),) + bk.shape[-2:])), float(period), t,
+                self._model_row, np.array([arena[0], arena[1], p.wall_clearance], float),
+                np.ascontiguousarray(c, float).reshape(-1, 2), np.asarray(r + r_uav + p.clearance, float).reshape(-1),
+                np.asarray(s, float).reshape(-1), np.ascontiguousarray(drift, float).reshape(-1, 2))
         pos = self.model.rollout_switch(position, velocity, self._u_now, cands, bk, period, t)  # (C, B, T, 2)
         v0 = np.asarray(velocity, float)
         change = np.maximum(np.hypot(*(cands - v0).T)[:, None], np.hypot(bk[..., 0] - v0[0], bk[..., 1] - v0[1]))
@@ -139,8 +197,13 @@ class Shield:
         worst = np.minimum(np.minimum(x, w - x), np.minimum(y, h - y)) - p.wall_clearance - err
         if len(obstacles.radii):
             c, r, s = obstacles.centres, obstacles.radii, obstacles.speeds
-            dx = x[..., None] - c[:, 0]
-            dy = y[..., None] - c[:, 1]
+            if obstacles.drift is None:
+                dx = x[..., None] - c[:, 0]
+                dy = y[..., None] - c[:, 1]
+            else:  # centres moving on: (T, N)
+                vel = obstacles.drift
+                dx = x[..., None] - (c[:, 0] + vel[:, 0] * t[:, None])
+                dy = y[..., None] - (c[:, 1] + vel[:, 1] * t[:, None])
             dist = np.sqrt(dx * dx + dy * dy)  # (C, B, T, N)
             need = (r + r_uav + p.clearance) + s[None, :] * t[:, None]  # (T, N)
             worst = np.minimum(worst, (dist - need).min(axis=-1) - err)
@@ -164,7 +227,32 @@ class Shield:
         reach = ((v_max + obstacles.speeds + m.error_rate + m.error_per_change * 2 * v_max) * p.horizon
                  + p.clearance + p.reach_margin)
         keep = gap < reach
-        return Obstacles(obstacles.centres[keep], obstacles.radii[keep], obstacles.speeds[keep])
+        return obstacles.subset(keep)
+
+    def least_unsafe(self, cands: np.ndarray, prof: np.ndarray, likely: np.ndarray | None = None) -> tuple[int, int]:
+        """The (candidate, backup) indices to fly when none is admissible, from the margin profiles
+        (C, B, T) against the sets and, optionally, against the likely motion.
+
+        The score is the violation summed over the horizon and discounted by ``urgency`` (one 1 s
+        away can still be undone by a later decision, one now cannot), plus ``likely_weight`` times
+        the same against the likely motion (a collision with what is coming now weighs beyond a
+        violation of what merely could come), the largest worst-case margin breaking ties. With
+        ``unsafe_no_reversal``, candidates that reverse the command being flown do not compete
+        unless all do (the model mispredicts reversals, see ``reversal_speed``, and flip-flopping
+        between opposite escapes spends the acceleration on none of them)."""
+        p = self.params
+        weight = np.exp(-self.times / p.urgency)
+        score = (np.minimum(prof, 0.0) * weight).sum(axis=2) + 1e-3 * prof.min(axis=2)  # (C, B)
+        if likely is not None and p.likely_weight:
+            score = score + p.likely_weight * (np.minimum(likely, 0.0) * weight).sum(axis=2)
+        rs = p.reversal_speed
+        if p.unsafe_no_reversal and rs and float(np.hypot(*self._u_now)) >= rs:
+            rev = (cands @ self._u_now < 0.0) & (np.hypot(*cands.T) >= rs)
+            if not rev.all():
+                score = np.where(rev[:, None], -np.inf, score)
+        best_b = score.argmax(axis=1)
+        j = int(np.argmax(score[np.arange(len(cands)), best_b]))
+        return j, int(best_b[j])
 
     def __call__(self, nominal: np.ndarray, position: np.ndarray, velocity: np.ndarray, obstacles: Obstacles,
                  arena: tuple[float, float], r_uav: float, v_max: float, period: float = 0.1) -> ShieldDecision:
@@ -215,24 +303,32 @@ class Shield:
                     i = int(np.flatnonzero(m >= 0.0)[0])
                     found = (lo + i, float(m[i]), int(best_b[i]))
                     break
+            if found is None and self.params.evasive_backups:
+                # no candidate can be held or braked from: let every one count on the evasive
+                # backups too (eight headings at full speed), the nearest admissible again first
+                bk = self.backups_for(cands, self._evasive * v_max)
+                pair = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk).min(axis=2)
+                best_b = pair.argmax(axis=1)
+                m = pair[np.arange(len(best_b)), best_b]
+                if (m >= 0.0).any():
+                    i = int(np.flatnonzero(m >= 0.0)[0])
+                    found = (i, float(m[i]), int(best_b[i]))
+                    st.evasive += 1
             if found is not None:
                 j, mj, bj = found
                 decision = ShieldDecision(cands[j].copy(), True, True, mj, m_nom)
                 backup = bk[j, bj]
             else:
                 prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)  # (C, B, T)
-                m = prof.min(axis=2).max(axis=1)
-                # no admissible command: the (command, backup) with the least violation, summed over
-                # the horizon and discounted (a violation 1 s away can still be undone by a later
-                # decision, one now cannot), the largest worst-case margin breaking ties
-                weight = np.exp(-self.times / self.params.urgency)
-                score = (np.minimum(prof, 0.0) * weight).sum(axis=2) + 1e-3 * prof.min(axis=2)  # (C, B)
-                best_b = score.argmax(axis=1)
-                j = int(np.argmax(score[np.arange(len(cands)), best_b]))
+                likely = None
+                if self.params.likely_weight and obs.velocities is not None and obs.speeds.any():
+                    likely = self.margin_profile(position, velocity, cands, obs.likely(), arena, r_uav, period, bk)
+                    st.likely += 1
+                j, b = self.least_unsafe(cands, prof, likely)
                 m = prof.min(axis=2).max(axis=1)
                 st.unsafe += 1
                 decision = ShieldDecision(cands[j].copy(), True, False, float(m[j]), m_nom)
-                backup = bk[j, int(best_b[j])]
+                backup = bk[j, b]
             st.overrides += 1
         self._u_now = decision.command.copy()
         self._backup = np.array(backup, float)
@@ -241,9 +337,10 @@ class Shield:
 
 
 def oracle_obstacles(centres: np.ndarray, radii: np.ndarray, velocities: np.ndarray) -> Obstacles:
-    """Ground truth as bounded-speed sets: each cylinder's speed is kept through reflections."""
-    return Obstacles(np.asarray(centres, float), np.asarray(radii, float),
-                     np.hypot(*np.asarray(velocities, float).reshape(-1, 2).T))
+    """Ground truth as bounded-speed sets: each cylinder's speed is kept through reflections (and
+    its velocity now is its likely motion)."""
+    vel = np.asarray(velocities, float).reshape(-1, 2)
+    return Obstacles(np.asarray(centres, float), np.asarray(radii, float), np.hypot(*vel.T), vel)
 
 
 __all__ = ["Obstacles", "Shield", "ShieldDecision", "ShieldParams", "ShieldStats", "oracle_obstacles"]
