@@ -108,10 +108,13 @@ def test_compiled_profile_equals_the_numpy_reference(moving):
                         drift=rng.uniform(-2, 2, (n, 2)) if moving else None)
         cands = np.concatenate([rng.uniform(-5, 5, (30, 2)), np.zeros((1, 2))])
         bk = fast.backups_for(cands, rng.uniform(-5, 5, (3, 2)))
-        a = fast.margin_profile(p, v, cands, obs, ARENA, 0.35, 0.1, bk)
-        b = ref.margin_profile(p, v, cands, obs, ARENA, 0.35, 0.1, bk)
-        assert a.shape == b.shape == (31, 5, len(fast.times))
-        np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)  # a few ulps: vectorised and libm exp
+        for buffers in (True, False):
+            a = fast.margin_profile(p, v, cands, obs, ARENA, 0.35, 0.1, bk, buffers=buffers)
+            b = ref.margin_profile(p, v, cands, obs, ARENA, 0.35, 0.1, bk, buffers=buffers)
+            assert a.shape == b.shape == (31, 5, len(fast.times))
+            np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)  # a few ulps: vectorised and libm exp
+        full = fast.margin_profile(p, v, cands, obs, ARENA, 0.35, 0.1, bk)
+        assert (a >= full).all()  # the buffers only take margin away
 
 
 @pytest.mark.skipif(not shieldloop.AVAILABLE, reason=f"no compiled shield: {shieldloop.REASON}")
@@ -164,3 +167,4 @@ def test_with_no_admissible_command_the_command_being_flown_is_not_reversed():
     assert sh.least_unsafe(cands, np.full_like(prof, -1.0), likely)[0] != 1
     sh.reset()  # at rest nothing is a reversal
     assert sh.least_unsafe(cands, prof)[0] == 0
+    assert sh.least_unsafe(cands, prof, velocity=np.array([2.0, 0.5]))[0] != 0  # braked, still flying east

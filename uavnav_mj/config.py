@@ -458,10 +458,14 @@ class ShieldParams:
     unsafe_no_reversal: bool = True
     """when no command is admissible, candidates that reverse the command being flown (as in
     ``reversal_speed``) do not compete, unless all do"""
+    commit: float = 0.25
+    """after a decision with no admissible command, the next keeps the command being flown while
+    its score is at most this fraction worse than the best (0: re-choose freely)"""
     likely_weight: float = 1.0
-    """when no command is admissible against the bounded-speed sets, the weight of the violation
-    of the obstacles' likely motion (each moving on at its present velocity) in the choice; 0: the
-    sets alone"""
+    """when no command is admissible against the bounded-speed sets: 0, the sets alone decide;
+    otherwise the pairs that miss the obstacles' likely motion (each moving on at its present
+    velocity; bare distance) compete alone, and if none does, its violation, times this weight,
+    is added to the score (``Shield.least_unsafe``)"""
 
     def __post_init__(self) -> None:
         for name in ("horizon", "step"):

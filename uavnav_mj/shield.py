@@ -143,6 +143,7 @@ class Shield:
         self.stats = ShieldStats()
         self._u_now = np.zeros(2)
         self._backup = np.zeros(2)
+        self._unsafe_before = False
         self._evasive = dirs[:: max(1, p.n_headings // 8)]
 
     @property
@@ -154,6 +155,7 @@ class Shield:
         self.stats = ShieldStats()
         self._u_now = np.zeros(2) if velocity is None else np.asarray(velocity, float).copy()
         self._backup = self._u_now.copy()
+        self._unsafe_before = False
 
     def margins(self, position: np.ndarray, velocity: np.ndarray, candidates: np.ndarray, obstacles: Obstacles,
                 arena: tuple[float, float], r_uav: float, period: float = 0.1,
@@ -173,28 +175,32 @@ class Shield:
 
     def margin_profile(self, position: np.ndarray, velocity: np.ndarray, candidates: np.ndarray,
                        obstacles: Obstacles, arena: tuple[float, float], r_uav: float, period: float = 0.1,
-                       backups: np.ndarray | None = None) -> np.ndarray:
+                       backups: np.ndarray | None = None, buffers: bool = True) -> np.ndarray:
         """Worst-case margin (C, B, T) at each time of the horizon of each candidate flown for one
-        decision ``period`` and then each of its backups (default: ``backups_for(candidates)``), m."""
+        decision ``period`` and then each of its backups (default: ``backups_for(candidates)``), m.
+        ``buffers=False``: the bare distance on the model, without ``clearance``,
+        ``wall_clearance`` and the model's error bound."""
         p, t = self.params, self.times
         cands = np.asarray(candidates, float)
         bk = self.backups_for(cands) if backups is None else np.asarray(backups, float)
+        clearance, wall = (p.clearance, p.wall_clearance) if buffers else (0.0, 0.0)
+        model_row = self._model_row if buffers else np.concatenate([self._model_row[:3], [0.0, 0.0]])
         if self.compiled:
             c, r, s = obstacles.centres, obstacles.radii, obstacles.speeds
             drift = np.zeros_like(c) if obstacles.drift is None else obstacles.drift
             return shieldloop.margin_profile(
                 np.asarray(position, float), np.asarray(velocity, float), self._u_now, cands,
                 np.ascontiguousarray(np.broadcast_to(bk, (len(cands),) + bk.shape[-2:])), float(period), t,
-                self._model_row, np.array([arena[0], arena[1], p.wall_clearance], float),
-                np.ascontiguousarray(c, float).reshape(-1, 2), np.asarray(r + r_uav + p.clearance, float).reshape(-1),
+                model_row, np.array([arena[0], arena[1], wall], float),
+                np.ascontiguousarray(c, float).reshape(-1, 2), np.asarray(r + r_uav + clearance, float).reshape(-1),
                 np.asarray(s, float).reshape(-1), np.ascontiguousarray(drift, float).reshape(-1, 2))
         pos = self.model.rollout_switch(position, velocity, self._u_now, cands, bk, period, t)  # (C, B, T, 2)
         v0 = np.asarray(velocity, float)
         change = np.maximum(np.hypot(*(cands - v0).T)[:, None], np.hypot(bk[..., 0] - v0[0], bk[..., 1] - v0[1]))
-        err = (self.model.error_rate + self.model.error_per_change * change)[..., None] * t  # (C, B, T)
+        err = (model_row[3] + model_row[4] * change)[..., None] * t  # (C, B, T)
         w, h = arena
         x, y = pos[..., 0], pos[..., 1]
-        worst = np.minimum(np.minimum(x, w - x), np.minimum(y, h - y)) - p.wall_clearance - err
+        worst = np.minimum(np.minimum(x, w - x), np.minimum(y, h - y)) - wall - err
         if len(obstacles.radii):
             c, r, s = obstacles.centres, obstacles.radii, obstacles.speeds
             if obstacles.drift is None:
@@ -205,7 +211,7 @@ class Shield:
                 dx = x[..., None] - (c[:, 0] + vel[:, 0] * t[:, None])
                 dy = y[..., None] - (c[:, 1] + vel[:, 1] * t[:, None])
             dist = np.sqrt(dx * dx + dy * dy)  # (C, B, T, N)
-            need = (r + r_uav + p.clearance) + s[None, :] * t[:, None]  # (T, N)
+            need = (r + r_uav + clearance) + s[None, :] * t[:, None]  # (T, N)
             worst = np.minimum(worst, (dist - need).min(axis=-1) - err)
         return worst
 
@@ -229,29 +235,50 @@ class Shield:
         keep = gap < reach
         return obstacles.subset(keep)
 
-    def least_unsafe(self, cands: np.ndarray, prof: np.ndarray, likely: np.ndarray | None = None) -> tuple[int, int]:
+    def least_unsafe(self, cands: np.ndarray, prof: np.ndarray, likely: np.ndarray | None = None,
+                     velocity: np.ndarray | None = None) -> tuple[int, int]:
         """The (candidate, backup) indices to fly when none is admissible, from the margin profiles
         (C, B, T) against the sets and, optionally, against the likely motion.
 
         The score is the violation summed over the horizon and discounted by ``urgency`` (one 1 s
-        away can still be undone by a later decision, one now cannot), plus ``likely_weight`` times
-        the same against the likely motion (a collision with what is coming now weighs beyond a
-        violation of what merely could come), the largest worst-case margin breaking ties. With
-        ``unsafe_no_reversal``, candidates that reverse the command being flown do not compete
-        unless all do (the model mispredicts reversals, see ``reversal_speed``, and flip-flopping
-        between opposite escapes spends the acceleration on none of them)."""
+        away can still be undone by a later decision, one now cannot), the largest worst-case margin
+        breaking ties. ``likely`` is the bare distance (no buffers) to the likely motion: the pairs
+        that miss it compete alone, if there are any (a collision with what is coming now weighs
+        beyond a violation of what merely could come); if none does, ``likely_weight`` times its
+        discounted violation is added. With
+        ``unsafe_no_reversal``, candidates that reverse the command being flown (or, when that is
+        slower than ``reversal_speed``, the ``velocity`` flown) do not compete unless all do: the
+        model mispredicts reversals (see ``reversal_speed``), and flip-flopping between opposite
+        escapes, directly or through a zero command, spends the acceleration on none of them.
+        After an unsafe decision the command being flown is kept while its score is within
+        ``commit`` (a fraction) of the best."""
         p = self.params
         weight = np.exp(-self.times / p.urgency)
         score = (np.minimum(prof, 0.0) * weight).sum(axis=2) + 1e-3 * prof.min(axis=2)  # (C, B)
         if likely is not None and p.likely_weight:
-            score = score + p.likely_weight * (np.minimum(likely, 0.0) * weight).sum(axis=2)
+            clear = likely.min(axis=2) >= 0.0
+            if clear.any():  # some pairs miss everything as it moves now: only they compete
+                score = np.where(clear, score, -np.inf)
+            else:
+                score = score + p.likely_weight * (np.minimum(likely, 0.0) * weight).sum(axis=2)
         rs = p.reversal_speed
-        if p.unsafe_no_reversal and rs and float(np.hypot(*self._u_now)) >= rs:
-            rev = (cands @ self._u_now < 0.0) & (np.hypot(*cands.T) >= rs)
+        ref = self._u_now
+        if velocity is not None and float(np.hypot(*ref)) < rs:
+            ref = np.asarray(velocity, float)
+        if p.unsafe_no_reversal and rs and float(np.hypot(*ref)) >= rs:
+            rev = (cands @ ref < 0.0) & (np.hypot(*cands.T) >= rs)
             if not rev.all():
                 score = np.where(rev[:, None], -np.inf, score)
         best_b = score.argmax(axis=1)
-        j = int(np.argmax(score[np.arange(len(cands)), best_b]))
+        per = score[np.arange(len(cands)), best_b]
+        j = int(np.argmax(per))
+        if self._unsafe_before and p.commit > 0.0:
+            # hold on to the escape chosen one decision ago (the command being flown) unless another
+            # is clearly better: every prediction assumes its command held, which only a committed
+            # choice makes true
+            held = np.flatnonzero(np.all(cands == self._u_now, axis=1))
+            if len(held) and per[held[0]] >= per[j] * (1.0 + p.commit) > -np.inf:
+                j = int(held[0])
         return j, int(best_b[j])
 
     def __call__(self, nominal: np.ndarray, position: np.ndarray, velocity: np.ndarray, obstacles: Obstacles,
@@ -322,9 +349,10 @@ class Shield:
                 prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)  # (C, B, T)
                 likely = None
                 if self.params.likely_weight and obs.velocities is not None and obs.speeds.any():
-                    likely = self.margin_profile(position, velocity, cands, obs.likely(), arena, r_uav, period, bk)
+                    likely = self.margin_profile(position, velocity, cands, obs.likely(), arena, r_uav, period, bk,
+                                                 buffers=False)
                     st.likely += 1
-                j, b = self.least_unsafe(cands, prof, likely)
+                j, b = self.least_unsafe(cands, prof, likely, velocity)
                 m = prof.min(axis=2).max(axis=1)
                 st.unsafe += 1
                 decision = ShieldDecision(cands[j].copy(), True, False, float(m[j]), m_nom)
@@ -332,6 +360,7 @@ class Shield:
             st.overrides += 1
         self._u_now = decision.command.copy()
         self._backup = np.array(backup, float)
+        self._unsafe_before = not decision.safe
         decision.backup = self._backup.copy()
         return decision
 
