@@ -7,7 +7,15 @@ import numpy as np
 import pytest
 
 from uavnav_mj.filters import FilterInput
-from uavnav_mj.stress import ATTACKERS, Attacker, SensorFault, fast_cylinders_world, stress_episode
+from uavnav_mj.stress import (
+    ATTACKERS,
+    Attacker,
+    SensorFault,
+    crowded_world,
+    fast_cylinders_world,
+    stress_episode,
+    with_shield,
+)
 
 
 class _Echo:
@@ -73,6 +81,24 @@ def test_sensor_faults_corrupt_what_they_claim():
 def test_fast_world_has_3_m_s_cylinders():
     w = fast_cylinders_world()
     assert w.dynamic_speed_range[1] == 3.0 and w.name == "DenseDynamicFast3"
+    c = crowded_world()
+    assert (c.n_dynamic, c.dynamic_speed_range, c.n_static) == (30, (0.5, 3.0), 40) and c.name == "Crowd30x3"
+
+
+def test_with_shield_replaces_the_settings_of_a_filter_or_a_wrapped_one():
+    import dataclasses
+
+    from uavnav_mj.config import SHIELD_PARAMS
+    from uavnav_mj.methods import method
+
+    params = dataclasses.replace(SHIELD_PARAMS, commit=0.0)
+    for name in ("lidar-cbf", "goal-cbf"):  # goal-cbf wraps lidar-cbf's filter
+        filt = method(name).make_filter()
+        inner = getattr(filt, "inner", filt)
+        old = inner.shield
+        assert with_shield(filt, params) is filt and inner.shield is not old and inner.shield.params.commit == 0.0
+    with pytest.raises(ValueError, match="no shield"):
+        with_shield(method("clf-cbf-qp").make_filter(), params)
 
 
 @pytest.mark.parametrize("world", ["DenseStatic", "DenseDynamic"])

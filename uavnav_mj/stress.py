@@ -98,6 +98,19 @@ class SensorFault(FilterWrapper):
 
 
 
+def with_shield(filt, params):
+    """Give ``filt`` (one of our filters, or a wrapper of one) a fresh shield with ``params``."""
+    from uavnav_mj.shield import Shield
+
+    inner = filt
+    while not hasattr(inner, "shield") and hasattr(inner, "inner"):
+        inner = inner.inner
+    if getattr(inner, "shield", None) is None:
+        raise ValueError(f"{type(filt).__name__} has no shield to replace")
+    inner.shield = Shield(params, model=inner.shield.model, compiled=inner.shield.compiled)
+    return filt
+
+
 def fast_cylinders_world(speed_max: float = 3.0):
     """DenseDynamic with moving cylinders at 0.5-``speed_max`` m/s."""
     from uavnav_mj.config import WORLDS
@@ -107,16 +120,30 @@ def fast_cylinders_world(speed_max: float = 3.0):
                                dynamic_speed_range=(base.dynamic_speed_range[0], speed_max))
 
 
+def crowded_world(n_dynamic: int = 30, speed_max: float = 3.0):
+    """DenseDynamic with ``n_dynamic`` moving cylinders (instead of 10) at 0.5-``speed_max`` m/s:
+    a tuning ground where the shield often has no admissible command."""
+    from uavnav_mj.config import WORLDS
+
+    base = WORLDS["DenseDynamic"]
+    return dataclasses.replace(base, name=f"Crowd{n_dynamic}x{speed_max:g}", n_dynamic=n_dynamic,
+                               dynamic_speed_range=(base.dynamic_speed_range[0], speed_max))
+
+
 def stress_episode(world, method_name: str, seed: int, policy=None, attacker: str | None = None,
-                   fault: str | None = None, duration: float | None = None, explain: bool = False) -> dict[str, Any]:
+                   fault: str | None = None, duration: float | None = None, explain: bool = False,
+                   shield=None) -> dict[str, Any]:
     """One seeded episode of ``method_name`` (one of ours) in ``world`` under an attacker or a fault.
     ``duration`` caps the episode (s; attacks run 60 s); ``explain`` runs the hindsight search on a
-    collision. Returns ``run_episode``'s row plus the stress."""
+    collision; ``shield`` (``ShieldParams``) replaces the method's shield settings (tuning).
+    Returns ``run_episode``'s row plus the stress."""
     from uavnav_mj.env import UavNavEnv
     from uavnav_mj.methods import method, run_episode
 
     m = method(method_name)
     filt = m.make_filter()
+    if shield is not None:
+        with_shield(filt, shield)
     if attacker is not None and hasattr(filt, "inner"):
         filt = filt.inner  # goal-cbf's filter is lidar-cbf's: the attacker replaces the goal seeker
     if fault is not None:
