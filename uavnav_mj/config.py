@@ -239,10 +239,20 @@ class EnvConfig:
     r_uav: float = 0.35
     reward: PBRSReward | BaselineReward = field(default_factory=PBRSReward)
     gains: ControllerGains = field(default_factory=ControllerGains)
+    observation: str = "paper"
+    """The observation variant: ``"paper"`` (the paper's, SPEC section 2) or ``"metric"`` (lengths
+    in metres over r_cap, wall distances instead of positions); see ``uavnav_mj.observation``."""
+    start_speed_max: float = 0.0
+    """The UAV starts flying along its (random) heading at a speed drawn uniformly in
+    [0, start_speed_max] m/s; 0: at rest, as in the paper (and no draw is made)."""
 
     def __post_init__(self) -> None:
         if not isinstance(self.world, WorldConfig):
             raise ValueError(f"world must be a WorldConfig, got {type(self.world).__name__}")
+        if self.observation not in ("paper", "metric"):
+            raise ValueError(f"observation={self.observation!r} must be 'paper' or 'metric'")
+        if not (math.isfinite(self.start_speed_max) and 0.0 <= self.start_speed_max <= self.v_max):
+            raise ValueError(f"start_speed_max={self.start_speed_max!r} must be in [0, v_max={self.v_max}] m/s")
         _check_positive(dt=self.dt, decision_hz=self.decision_hz, tick_hz=self.tick_hz,
                         v_max=self.v_max, a_max=self.a_max, omega_max=self.omega_max,
                         r_cap=self.r_cap, altitude=self.altitude,

@@ -18,7 +18,8 @@ from uavnav_mj.config import WORLDS, BaselineReward, EnvConfig, PBRSReward, Worl
 from uavnav_mj.filters import FilterInput, VelocityFilter
 from uavnav_mj.geometry import wrap_angle
 from uavnav_mj.layout import sample_layout, sample_start_target
-from uavnav_mj.observation import OBS_HIGH, OBS_LOW, observation, target_geometry
+from uavnav_mj.observation import bounds as observation_bounds
+from uavnav_mj.observation import metric_observation, observation, target_geometry
 from uavnav_mj.outcomes import OUTCOMES, RUNNING
 from uavnav_mj.rewards import REWARDS, RewardState, baseline_terms, pbrs_terms, potential_terms
 from uavnav_mj.simulator import Simulator
@@ -41,7 +42,9 @@ class UavNavEnv(gym.Env):
     shape or a non-finite entry raises ``ValueError``. With a ``velocity_filter``, v* = filter(v_des)
     is applied and (v_A, theta_A) re-synchronised to v* (theta_A kept when |v*| < 1e-3 m/s).
 
-    **Observation** (18,) float32, see ``uavnav_mj.observation`` for the table and bounds.
+    **Observation** (18,) float32, see ``uavnav_mj.observation`` for the table and bounds: the
+    paper's, or with ``observation="metric"`` the variant whose lengths are metres over r_cap.
+    ``start_speed_max`` (m/s) gives the UAV a flying start along its random heading.
 
     **Reward** ``"pbrs"`` (default, the paper's) or ``"baseline"`` (heuristic); every term is in
     ``info["reward_*"]`` and the reward is their sum. See ``uavnav_mj.rewards``.
@@ -76,7 +79,7 @@ class UavNavEnv(gym.Env):
         self.render_mode = render_mode
         self.render_size = (int(render_size[0]), int(render_size[1]))
         self.camera = camera
-        self.observation_space = gym.spaces.Box(OBS_LOW, OBS_HIGH, dtype=np.float32)
+        self.observation_space = gym.spaces.Box(*observation_bounds(self.config.observation), dtype=np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self.sim = Simulator(self.config, track_clearance=track_clearance)
         self._renderer = None
@@ -99,6 +102,9 @@ class UavNavEnv(gym.Env):
         self.sim.reset(layout, st, np.random.default_rng(self.np_random.integers(2**63)))
         self._decisions = 0
         self._v_cmd, self._theta_cmd = 0.0, float(st.start_yaw)
+        if self.config.start_speed_max > 0.0:  # a flying start along the heading (no draw otherwise)
+            self._v_cmd = float(self.np_random.uniform(0.0, self.config.start_speed_max))
+            self.sim.set_velocity(self._v_cmd * math.cos(st.start_yaw), self._v_cmd * math.sin(st.start_yaw))
         self._v_star = np.zeros(2)
         self._outcome = None
         if self.velocity_filter is not None:
@@ -166,8 +172,12 @@ class UavNavEnv(gym.Env):
         p, v, t, fan = sim.position, sim.velocity, sim.target, sim.fan_ranges
         x, y, xt, yt = float(p[0]), float(p[1]), float(t[0]), float(t[1])
         geometry = target_geometry(x, y, sim.yaw, xt, yt)
-        obs = observation(x, y, sim.yaw, math.hypot(v[0], v[1]), xt, yt, fan, cfg.world.width, cfg.world.height,
-                          cfg.v_max, cfg.r_cap, geometry)
+        if cfg.observation == "paper":
+            obs = observation(x, y, sim.yaw, math.hypot(v[0], v[1]), xt, yt, fan, cfg.world.width, cfg.world.height,
+                              cfg.v_max, cfg.r_cap, geometry)
+        else:
+            obs = metric_observation(x, y, sim.yaw, math.hypot(v[0], v[1]), fan, cfg.world.width, cfg.world.height,
+                                     cfg.v_max, cfg.r_cap, geometry)
         return obs, RewardState(d_t=geometry[1], alpha=geometry[2], fan=fan / cfg.r_cap)
 
     def filter_input(self, v_des: np.ndarray) -> FilterInput:

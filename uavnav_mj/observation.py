@@ -1,4 +1,8 @@
-"""The paper's 18-dim observation (SPEC section 2) as a pure function, and its true bounds.
+"""The observations as pure functions, and their true bounds: the paper's (SPEC section 2, the
+default) and a metric variant (``EnvConfig(observation="metric")``) that means the same thing in
+an arena of any size.
+
+The paper's, ``observation``:
 
 | index | entry | bounds |
 |---|---|---|
@@ -10,6 +14,21 @@
 | 15 | beta / pi, beta = atan2(y_T - y, x_T - x) | [-1, 1] |
 | 16 | d_t / sqrt(w^2 + h^2) | [0, 1.05] |
 | 17 | alpha / pi, alpha = arccos(heading . (p_T - p) / d_t), unsigned | [0, 1] |
+
+The metric variant, ``metric_observation``: the paper's divides positions by the arena's size and
+the target distance by its diagonal, so the same obstacle situation reads differently in the
+1000 x 1000 m training world and a 100 x 100 m test world. Here every length is in metres over
+``r_cap`` and clipped there, and the absolute positions give way to the distances to the walls:
+
+| index | entry | bounds |
+|---|---|---|
+| 0-3 | distances to the east, north, west and south walls / r_cap, clipped at 1 | [0, 1] |
+| 4 | (yaw mod 2 pi) / pi | [0, 2] |
+| 5 | measured horizontal speed / v_max | [0, 1.5] |
+| 6-14 | forward fan ranges d_i / r_cap (as the paper's) | [0, 1] |
+| 15 | beta / pi | [-1, 1] |
+| 16 | min(d_t, r_cap) / r_cap | [0, 1] |
+| 17 | alpha / pi | [0, 1] |
 """
 
 from __future__ import annotations
@@ -58,3 +77,36 @@ def observation(x: float, y: float, yaw: float, speed: float, xt: float, yt: flo
     obs[DISTANCE] = d_t / math.hypot(width, height)
     obs[ALPHA] = alpha / math.pi
     return np.clip(obs, OBS_LOW, OBS_HIGH, out=obs)
+
+
+OBSERVATIONS = ("paper", "metric")
+"""The observation variants (``EnvConfig.observation``)."""
+METRIC_LOW = np.array([0.0] * 4 + [0.0, 0.0] + [0.0] * len(FAN_ANGLES) + [-1.0, 0.0, 0.0], dtype=np.float32)
+METRIC_HIGH = np.array([1.0] * 4 + [2.0, 1.5] + [1.0] * len(FAN_ANGLES) + [1.0, 1.0, 1.0], dtype=np.float32)
+
+
+def metric_observation(x: float, y: float, yaw: float, speed: float, fan: np.ndarray, width: float, height: float,
+                       v_max: float, r_cap: float, geometry: tuple[float, float, float]) -> np.ndarray:
+    """The metric variant (float32, a fresh array); ``geometry`` is ``target_geometry(...)``."""
+    beta, d_t, alpha = geometry
+    obs = np.empty(OBS_DIM, dtype=np.float32)
+    obs[0] = (width - x) / r_cap
+    obs[1] = (height - y) / r_cap
+    obs[2] = x / r_cap
+    obs[3] = y / r_cap
+    obs[4] = yaw % (2 * math.pi) / math.pi
+    obs[5] = speed / v_max
+    obs[FAN] = np.asarray(fan) / r_cap
+    obs[BETA] = beta / math.pi
+    obs[DISTANCE] = d_t / r_cap
+    obs[ALPHA] = alpha / math.pi
+    return np.clip(obs, METRIC_LOW, METRIC_HIGH, out=obs)
+
+
+def bounds(variant: str) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) of an observation variant."""
+    if variant == "paper":
+        return OBS_LOW, OBS_HIGH
+    if variant == "metric":
+        return METRIC_LOW, METRIC_HIGH
+    raise ValueError(f"observation={variant!r} must be one of {OBSERVATIONS}")

@@ -39,7 +39,9 @@ SB3_FORMAT = "sb3-zip"
 """``metadata["format"]`` of a policy read from a Stable-Baselines3 model zip."""
 
 # EnvConfig fields that fix what the observation and the action mean.
-INTERFACE_FIELDS = ("dt", "v_max", "a_max", "omega_max", "r_cap", "altitude", "r_uav", "gains")
+INTERFACE_FIELDS = ("dt", "v_max", "a_max", "omega_max", "r_cap", "altitude", "r_uav", "gains", "observation")
+LATER_FIELDS = {"observation": "paper"}
+"""Interface fields added after policies were shipped, and what a policy without them was trained with."""
 
 ACTION_DIM = 2
 """The environment's action size (``OBS_DIM`` is the observation's, from ``uavnav_mj.observation``)."""
@@ -220,6 +222,7 @@ class Policy:
         if not isinstance(trained, Mapping):
             raise ValueError(f"policy {self.name!r} has no env_config in its metadata")
         current = config_to_dict(config)
+        trained = {**LATER_FIELDS, **trained}
         diffs = [
             f"{field}: policy {trained.get(field)!r} vs env {current[field]!r}"
             for field in INTERFACE_FIELDS

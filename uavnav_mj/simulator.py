@@ -337,6 +337,10 @@ class Simulator:
         self._fan, self._ring, self._ring_azimuth = horiz[:nfan], horiz[nfan:], azimuth[nfan:]
         self._yaw = yaw_from_quat(*b.qpos_uav[3:7].tolist())
 
+    def set_velocity(self, vx: float, vy: float) -> None:
+        """Give the UAV a horizontal velocity (m/s), e.g. a flying start right after ``reset``."""
+        self._b.qvel_uav[0], self._b.qvel_uav[1] = vx, vy
+
     def set_pose(self, position: tuple[float, float, float], quaternion: tuple[float, float, float, float]) -> None:
         """Place the UAV (x, y, z and attitude w, x, y, z) and sense again (for sensor tests)."""
         self._b.qpos_uav[:3] = position

@@ -68,6 +68,12 @@ class TrainConfig:
 
     world: str = "Train"
     reward: str = "pbrs"
+    observation: str = "paper"
+    """The environment's observation variant (``EnvConfig.observation``)."""
+    start_speed_max: float = 0.0
+    """Flying starts up to this speed, m/s (``EnvConfig.start_speed_max``; 0: at rest)."""
+    decision_hz: float = 1.0
+    """Decision rate of the training environment (the paper's: 1 Hz; ``steps`` count decisions)."""
     buffer: str = "mptd3"
     steps: int = 1_000_000
     """Environment steps (1 Hz decisions), the paper's 1e6."""
@@ -111,7 +117,8 @@ class TrainConfig:
     (:mod:`uavnav_mj.pipeline`); ``inline``: SB3's own loop, collection and updates in turn."""
 
     def __post_init__(self) -> None:
-        choices = {"world": TRAIN_WORLDS, "reward": REWARDS, "buffer": BUFFERS, "collector": COLLECTORS}
+        choices = {"world": TRAIN_WORLDS, "reward": REWARDS, "buffer": BUFFERS, "collector": COLLECTORS,
+                   "observation": ("paper", "metric")}
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be one of {allowed}")
@@ -122,6 +129,10 @@ class TrainConfig:
                 raise ValueError(f"{name} must be an integer >= 1, got {value!r}")
         if not isinstance(self.learning_starts, int) or self.learning_starts < 0:
             raise ValueError(f"learning_starts must be an integer >= 0, got {self.learning_starts!r}")
+        if not (isinstance(self.start_speed_max, (int, float)) and 0.0 <= self.start_speed_max):
+            raise ValueError(f"start_speed_max must be a number >= 0 (m/s), got {self.start_speed_max!r}")
+        if not (isinstance(self.decision_hz, (int, float)) and self.decision_hz > 0):
+            raise ValueError(f"decision_hz must be a number > 0 (Hz), got {self.decision_hz!r}")
         if not 0.0 <= self.eta <= 1.0:
             raise ValueError(f"eta must be in [0, 1], got {self.eta!r}")
         if not self.net_arch or any(not isinstance(h, int) or h < 1 for h in self.net_arch):
@@ -132,6 +143,12 @@ class TrainConfig:
         """e.g. ``mptd3-pbrs-random``; a seed other than 0 (the shipped runs') is appended: ``...-seed1``."""
         algo = "mptd3" if self.buffer == "mptd3" else "td3"
         base = f"{algo}-{self.reward}-{'fixed' if self.world == 'TrainFixed' else 'random'}"
+        if self.observation != "paper":
+            base += f"-{self.observation}"
+        if self.start_speed_max:
+            base += f"-fly{self.start_speed_max:g}"
+        if self.decision_hz != 1.0:
+            base += f"-{self.decision_hz:g}hz"
         return base if self.seed == 0 else f"{base}-seed{self.seed}"
 
 
@@ -162,6 +179,9 @@ def make_vec_env(cfg: TrainConfig):
     import uavnav_mj  # noqa: F401  (registers the ids)
 
     env_id, kwargs = f"uavnav_mj/{cfg.world}-v0", {"reward": cfg.reward}
+    for name, paper in (("observation", "paper"), ("start_speed_max", 0.0), ("decision_hz", 1.0)):
+        if getattr(cfg, name) != paper:  # the paper's runs keep their exact env kwargs
+            kwargs[name] = getattr(cfg, name)
     if cfg.collector == "process":
         from uavnav_mj.pipeline import pipelined_env
 
@@ -617,6 +637,11 @@ def main(argv: list[str] | None = None) -> int:
                    help=f"one of {TRAIN_WORLDS}, or its Gymnasium id (e.g. uavnav_mj/Train-v0)")
     p.add_argument("--reward", default="pbrs", choices=REWARDS)
     p.add_argument("--buffer", default="mptd3", choices=BUFFERS)
+    p.add_argument("--observation", default="paper", choices=("paper", "metric"),
+                   help="observation variant (default: the paper's)")
+    p.add_argument("--start-speed-max", type=float, default=0.0, metavar="M_S",
+                   help="flying starts up to this speed (default 0: at rest, the paper's)")
+    p.add_argument("--decision-hz", type=float, default=1.0, help="decision rate (default 1, the paper's)")
     p.add_argument("--steps", type=int, default=TrainConfig.steps)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--n-envs", type=int, default=1)
@@ -633,7 +658,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
     try:
-        cfg = TrainConfig(world=args.world, reward=args.reward, buffer=args.buffer, steps=args.steps,
+        cfg = TrainConfig(world=args.world, reward=args.reward, observation=args.observation,
+                          start_speed_max=args.start_speed_max, decision_hz=args.decision_hz,
+                          buffer=args.buffer, steps=args.steps,
                           seed=args.seed, n_envs=args.n_envs, learning_starts=args.learning_starts,
                           checkpoint_every=args.checkpoint_every, torch_threads=args.threads,
                           collector=args.collector)

@@ -1,0 +1,105 @@
+"""Environment options beyond the paper's: the metric observation (lengths in metres over r_cap,
+the same in an arena of any size) and flying starts; the paper's stay the default, bit for bit,
+and a policy refuses an environment whose observation means something else."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from uavnav_mj.config import WORLDS
+from uavnav_mj.env import UavNavEnv
+from uavnav_mj.observation import DISTANCE, FAN, METRIC_HIGH, METRIC_LOW, bounds, metric_observation
+from uavnav_mj.policy import DEFAULT_POLICY, Policy, config_to_dict
+
+
+def test_metric_observation_against_geometry():
+    env = UavNavEnv("DenseStatic", observation="metric")
+    obs, info = env.reset(seed=5000)
+    x, y = info["position"][:2]
+    xt, yt = info["target"]
+    r_cap = env.config.r_cap
+    walls = np.clip(np.array([100.0 - x, 100.0 - y, x, y]) / r_cap, 0.0, 1.0)
+    np.testing.assert_allclose(obs[:4], walls, rtol=1e-6)
+    assert obs[DISTANCE] == pytest.approx(min(math.hypot(xt - x, yt - y), r_cap) / r_cap, rel=1e-6)
+    np.testing.assert_allclose(obs[FAN], env.sim.fan_ranges / r_cap, rtol=1e-6)
+    assert env.observation_space.contains(obs)
+    assert (env.observation_space.low == METRIC_LOW).all() and (env.observation_space.high == METRIC_HIGH).all()
+    with pytest.raises(ValueError, match="observation='polar'"):
+        bounds("polar")
+    with pytest.raises(ValueError, match="observation='polar'"):
+        UavNavEnv("DenseStatic", observation="polar")
+
+
+def test_metric_observation_is_the_same_at_every_arena_scale():
+    # the same local situation, 40 m from the west and south walls or 500 m: only what lies within
+    # r_cap (50 m) differs
+    fan, geometry = np.full(9, 20.0), (0.3, 25.0, 0.4)
+    small = metric_observation(40.0, 40.0, 1.0, 3.0, fan, 100.0, 100.0, 5.0, 50.0, geometry)
+    large = metric_observation(500.0, 500.0, 1.0, 3.0, fan, 1000.0, 1000.0, 5.0, 50.0, geometry)
+    np.testing.assert_array_equal(small[4:], large[4:])
+    assert (large[:4] == 1.0).all()  # walls beyond r_cap read as far
+    np.testing.assert_allclose(small[:4], [1.0, 1.0, 0.8, 0.8])
+
+
+def test_the_paper_observation_stays_the_default_bit_for_bit():
+    a, b = UavNavEnv("DenseDynamic"), UavNavEnv("DenseDynamic", observation="paper", start_speed_max=0.0)
+    oa, _ = a.reset(seed=5001)
+    ob, _ = b.reset(seed=5001)
+    for _ in range(20):
+        act = np.array([0.5, -0.2])
+        oa, ra, done_a, cut_a, _ = a.step(act)
+        ob, rb, *_ = b.step(act)
+        np.testing.assert_array_equal(oa, ob)
+        assert ra == rb
+        if done_a or cut_a:
+            break
+
+
+def test_flying_start_along_the_heading():
+    speeds = []
+    for seed in range(5000, 5010):
+        env = UavNavEnv("Train", start_speed_max=4.0)
+        obs, info = env.reset(seed=seed)
+        v = env.sim.velocity[:2]
+        speed = float(np.hypot(*v))
+        assert 0.0 <= speed <= 4.0
+        if speed > 1e-6:
+            assert math.atan2(v[1], v[0]) == pytest.approx(env.sim.yaw, abs=1e-9)
+        assert obs[3] == pytest.approx(speed / env.config.v_max, rel=1e-6)
+        again = UavNavEnv("Train", start_speed_max=4.0)
+        again.reset(seed=seed)
+        np.testing.assert_array_equal(again.sim.velocity, env.sim.velocity)  # from the seed
+        speeds.append(speed)
+    assert max(speeds) > 1.0  # drawn, not all at rest
+    with pytest.raises(ValueError, match="start_speed_max=6.0"):
+        UavNavEnv("Train", start_speed_max=6.0)
+
+
+def test_a_policy_refuses_an_observation_of_another_meaning():
+    paper = Policy.load(DEFAULT_POLICY)
+    paper.check_env(UavNavEnv("DenseStatic").config)  # shipped before the field existed: the paper's
+    metric_env = UavNavEnv("DenseStatic", observation="metric")
+    with pytest.raises(ValueError, match="observation: policy 'paper' vs env 'metric'"):
+        paper.check_env(metric_env.config)
+    meta = {**paper.metadata, "env_config": config_to_dict(metric_env.config)}
+    metric = Policy(paper.weights, paper.biases, meta)
+    metric.check_env(metric_env.config)
+    with pytest.raises(ValueError, match="observation: policy 'metric' vs env 'paper'"):
+        metric.check_env(dataclasses.replace(metric_env.config, observation="paper"))
+
+
+def test_train_config_options():
+    from uavnav_mj.train import TrainConfig
+
+    cfg = TrainConfig(observation="metric", start_speed_max=3.0, decision_hz=10.0, seed=2)
+    assert cfg.name == "mptd3-pbrs-random-metric-fly3-10hz-seed2"
+    assert TrainConfig().name == "mptd3-pbrs-random"
+    with pytest.raises(ValueError, match="observation"):
+        TrainConfig(observation="polar")
+    with pytest.raises(ValueError, match="start_speed_max"):
+        TrainConfig(start_speed_max=-1.0)
+    assert WORLDS["Train"].width == 1000.0
