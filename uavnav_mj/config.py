@@ -100,6 +100,16 @@ class WorldConfig:
     fixed_layout_seed: int | None = None
     """If set, the obstacle layout is drawn once from this seed and kept for every episode."""
     obstacle_half_height: float = 30.0
+    clusters: int = 0
+    """Dense patches (0: none): every episode draws 1 to ``clusters`` squares of side
+    ``cluster_size`` in the obstacle region, each filled like a dense test world."""
+    cluster_size: float = 100.0
+    cluster_static: int = 40
+    cluster_dynamic: int = 10
+    cluster_radius_range: tuple[float, float] = (1.0, 3.0)
+    cluster_min_gap: float = 2.5
+    target_in_cluster: float = 0.0
+    """Probability that the target is drawn inside one of the patches (else in ``target_region``)."""
 
     def __post_init__(self) -> None:
         if not self.name:
@@ -120,6 +130,17 @@ class WorldConfig:
             raise ValueError(f"target_turn_prob must lie in [0, 1), got {self.target_turn_prob!r}")
         for name in ("obstacle_region", "start_region", "target_region"):
             _check_rect(name, getattr(self, name), self.width, self.height)
+        if not isinstance(self.clusters, int) or isinstance(self.clusters, bool) or self.clusters < 0:
+            raise ValueError(f"clusters must be an integer >= 0, got {self.clusters!r}")
+        if self.clusters:
+            _check_positive(cluster_size=self.cluster_size, cluster_min_gap=self.cluster_min_gap)
+            _check_range("cluster_radius_range", self.cluster_radius_range)
+            for name in ("cluster_static", "cluster_dynamic"):
+                value = getattr(self, name)
+                if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+                    raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
+        if not 0.0 <= self.target_in_cluster <= 1.0:
+            raise ValueError(f"target_in_cluster must be a probability in [0, 1], got {self.target_in_cluster!r}")
         x0, y0, x1, y1 = self.obstacle_region
         if 2 * self.radius_range[1] + 2 * self.min_gap > min(x1 - x0, y1 - y0):
             raise ValueError(
@@ -130,6 +151,16 @@ class WorldConfig:
     @property
     def diagonal(self) -> float:
         return math.hypot(self.width, self.height)
+
+    @property
+    def static_count(self) -> int:
+        """Static cylinders of every layout, the dense patches' included."""
+        return self.n_static + self.clusters * self.cluster_static
+
+    @property
+    def dynamic_count(self) -> int:
+        """Moving cylinders of every layout, the dense patches' included."""
+        return self.n_dynamic + self.clusters * self.cluster_dynamic
 
 
 @dataclass(frozen=True)
@@ -306,6 +337,12 @@ TRAIN = WorldConfig(
 
 TRAIN_FIXED = WorldConfig(**{**TRAIN.__dict__, "name": "TrainFixed", "fixed_layout_seed": 2024})
 
+TRAIN_CLUSTERED = WorldConfig(**{**TRAIN.__dict__, "name": "TrainClustered", "clusters": 2, "target_in_cluster": 0.5})
+"""The training world with, every episode, two 100 x 100 m patches as dense as the test
+worlds (40 static + 10 moving cylinders of 1-3 m each) among its sparse large cylinders, and the
+target inside a patch half the time: dense situations at the training world's scale, without a
+dense test world or its seeds."""
+
 DENSE_STATIC = WorldConfig(
     name="DenseStatic",
     width=100.0,
@@ -337,7 +374,8 @@ DENSE_DYNAMIC = WorldConfig(
     mission_time=300.0,
 )
 
-WORLDS: dict[str, WorldConfig] = {w.name: w for w in (TRAIN, TRAIN_FIXED, DENSE_STATIC, DENSE_DYNAMIC)}
+WORLDS: dict[str, WorldConfig] = {w.name: w for w in (TRAIN, TRAIN_FIXED, DENSE_STATIC, DENSE_DYNAMIC,
+                                                         TRAIN_CLUSTERED)}
 
 
 def world_name(text: str) -> str:

@@ -7,6 +7,7 @@ world and the obstacle, instead of looping forever.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -29,9 +30,11 @@ class Layout:
     dynamic_xy: np.ndarray
     dynamic_r: np.ndarray
     dynamic_vel: np.ndarray
+    patches: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 4)))
+    """The dense patches (x0, y0, x1, y1) of a clustered world, (k, 4); none elsewhere."""
 
     def __post_init__(self) -> None:
-        for name in ("static_xy", "static_r", "dynamic_xy", "dynamic_r", "dynamic_vel"):
+        for name in ("static_xy", "static_r", "dynamic_xy", "dynamic_r", "dynamic_vel", "patches"):
             getattr(self, name).setflags(write=False)
 
     @property
@@ -60,7 +63,10 @@ def _centre_bounds(world: WorldConfig, r: float) -> tuple[float, float, float, f
 
 
 def sample_layout(world: WorldConfig, rng: np.random.Generator) -> Layout:
-    """Draw ``n_static + n_dynamic`` non-overlapping cylinders with surface gaps >= ``min_gap``."""
+    """Draw ``n_static + n_dynamic`` non-overlapping cylinders with surface gaps >= ``min_gap``
+    (and, in a clustered world, the dense patches: :func:`sample_clustered_layout`)."""
+    if world.clusters:
+        return sample_clustered_layout(world, rng)
     n = world.n_static + world.n_dynamic
     radii = rng.uniform(*world.radius_range, size=n)
     x0, y0, x1, y1 = world.obstacle_region
@@ -109,6 +115,72 @@ def sample_layout(world: WorldConfig, rng: np.random.Generator) -> Layout:
                   dynamic_vel=vel.reshape(world.n_dynamic, 2))
 
 
+def sample_clustered_layout(world: WorldConfig, rng: np.random.Generator) -> Layout:
+    """A world's sparse cylinders plus ``world.clusters`` dense patches.
+
+    The patches are squares of side ``cluster_size`` that do not overlap, drawn in the obstacle
+    region; each holds ``cluster_static + cluster_dynamic`` cylinders of ``cluster_radius_range``
+    with gaps of ``cluster_min_gap``, as a dense test world does. The sparse cylinders are placed
+    outside the patches with the world's own ``min_gap``. Moving cylinders, of either kind, move
+    over the whole obstacle region. (The count is fixed: the simulator keeps one model, whose
+    bodies a layout only moves.)"""
+    k = world.clusters
+    x0, y0, x1, y1 = world.obstacle_region
+    size, margin = world.cluster_size, world.min_gap
+    patches: list[tuple[float, float, float, float]] = []
+    for i in range(k):
+        for _ in range(MAX_ATTEMPTS):
+            px = rng.uniform(x0 + margin, x1 - margin - size)
+            py = rng.uniform(y0 + margin, y1 - margin - size)
+            if all(px + size + margin <= a or a + size + margin <= px or py + size + margin <= b
+                   or b + size + margin <= py for a, b, *_ in patches):
+                patches.append((px, py, px + size, py + size))
+                break
+        else:
+            raise ValueError(f"world {world.name!r}: no room for dense patch {i + 1} of {k} "
+                             f"(side {size} m) in obstacle_region={world.obstacle_region}")
+    # items: (radius, gap, bounds of the centre, dynamic?, sparse?)
+    items = []
+    for patch in patches:
+        n_patch = world.cluster_static + world.cluster_dynamic
+        for j, r in enumerate(rng.uniform(*world.cluster_radius_range, size=n_patch)):
+            g = world.cluster_min_gap
+            items.append((r, g, (patch[0] + r + g, patch[1] + r + g, patch[2] - r - g, patch[3] - r - g),
+                          j >= world.cluster_static, False))
+    for j, r in enumerate(rng.uniform(*world.radius_range, size=world.n_static + world.n_dynamic)):
+        items.append((r, world.min_gap, _centre_bounds(world, r), j >= world.n_static, True))
+    boxes = np.array(patches)
+    xy = np.zeros((len(items), 2))
+    radii = np.array([it[0] for it in items])
+    gaps = np.array([it[1] for it in items])
+    placed = np.zeros(len(items), dtype=bool)
+    for rank, i in enumerate(np.argsort(-radii, kind="stable")):
+        r, g, (bx0, by0, bx1, by1), _, sparse = items[i]
+        if bx0 > bx1 or by0 > by1:
+            raise ValueError(f"world {world.name!r}: an obstacle of radius {r:.2f} m does not fit its region")
+        for _ in range(MAX_ATTEMPTS):
+            c = np.array([rng.uniform(bx0, bx1), rng.uniform(by0, by1)])
+            if sparse:  # keep out of the patches: distance from the centre to each square
+                dx = np.maximum(np.maximum(boxes[:, 0] - c[0], c[0] - boxes[:, 2]), 0.0)
+                dy = np.maximum(np.maximum(boxes[:, 1] - c[1], c[1] - boxes[:, 3]), 0.0)
+                if np.any(np.hypot(dx, dy) < r + g):
+                    continue
+            need = np.maximum(gaps[placed], g)
+            if not placed.any() or np.all(np.hypot(*(xy[placed] - c).T) - radii[placed] - r >= need):
+                xy[i], placed[i] = c, True
+                break
+        else:
+            raise ValueError(f"world {world.name!r}: could not place obstacle {rank + 1} of {len(items)} "
+                             f"(radius {r:.2f} m) after {MAX_ATTEMPTS} attempts")
+    moving = np.array([it[3] for it in items])
+    n_dyn = int(moving.sum())
+    speeds = rng.uniform(*world.dynamic_speed_range, size=n_dyn)
+    headings = rng.uniform(-np.pi, np.pi, size=n_dyn)
+    vel = np.stack([speeds * np.cos(headings), speeds * np.sin(headings)], axis=1).reshape(n_dyn, 2)
+    return Layout(static_xy=xy[~moving].copy(), static_r=radii[~moving].copy(), dynamic_xy=xy[moving].copy(),
+                  dynamic_r=radii[moving].copy(), dynamic_vel=vel, patches=np.array(patches).reshape(-1, 4))
+
+
 def _clear_of(layout: Layout, p: np.ndarray, clearance: float) -> bool:
     r = layout.all_r
     return r.size == 0 or bool(np.all(np.hypot(*(layout.all_xy - p).T) - r >= clearance))
@@ -133,7 +205,10 @@ def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Gener
 
     start = draw(world.start_region, "start", None)
     yaw = float(rng.uniform(-np.pi, np.pi))
-    target = draw(world.target_region, "target", start)
+    if len(layout.patches) and world.target_in_cluster and rng.random() < world.target_in_cluster:
+        target = draw(tuple(layout.patches[int(rng.integers(len(layout.patches)))]), "target", start)
+    else:
+        target = draw(world.target_region, "target", start)
     if world.target_speed > 0:
         heading = rng.uniform(-np.pi, np.pi)
         tvel = world.target_speed * np.array([math.cos(heading), math.sin(heading)])

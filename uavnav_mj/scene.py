@@ -129,16 +129,17 @@ class Scene:
 
     def __init__(self, cfg: EnvConfig) -> None:
         w = cfg.world
+        n_s, n_d = w.static_count, w.dynamic_count
         placeholder = Layout(
-            static_xy=np.zeros((w.n_static, 2)), static_r=np.ones(w.n_static),
-            dynamic_xy=np.zeros((w.n_dynamic, 2)), dynamic_r=np.ones(w.n_dynamic),
-            dynamic_vel=np.zeros((w.n_dynamic, 2)),
+            static_xy=np.zeros((n_s, 2)), static_r=np.ones(n_s),
+            dynamic_xy=np.zeros((n_d, 2)), dynamic_r=np.ones(n_d),
+            dynamic_vel=np.zeros((n_d, 2)),
         )
         self.config = cfg
         self.spec = mujoco.MjSpec.from_string(build_mjcf(cfg, placeholder).to_xml_string())
-        self._static = [self.spec.geom(names.STATIC_OBSTACLE_GEOM.format(i)) for i in range(w.n_static)]
-        self._dyn_body = [self.spec.body(names.DYNAMIC_OBSTACLE_BODY.format(i)) for i in range(w.n_dynamic)]
-        self._dyn_geom = [self.spec.geom(names.DYNAMIC_OBSTACLE_GEOM.format(i)) for i in range(w.n_dynamic)]
+        self._static = [self.spec.geom(names.STATIC_OBSTACLE_GEOM.format(i)) for i in range(n_s)]
+        self._dyn_body = [self.spec.body(names.DYNAMIC_OBSTACLE_BODY.format(i)) for i in range(n_d)]
+        self._dyn_geom = [self.spec.geom(names.DYNAMIC_OBSTACLE_GEOM.format(i)) for i in range(n_d)]
 
     def compile(self, layout: Layout) -> mujoco.MjModel:
         """A model with ``layout``'s obstacles (counts must match the world)."""

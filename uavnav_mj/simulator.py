@@ -127,7 +127,7 @@ class Simulator:
         self.model: mujoco.MjModel = self._scene.spec.compile()
         self.model.opt.disableflags |= _SENSOR_OFF  # the rangefinders run in sense() only
         self.data = mujoco.MjData(self.model)
-        self._b = _bind(self.model, self.data, self.config.world.n_dynamic)
+        self._b = _bind(self.model, self.data, self.config.world.dynamic_count)
         self.controller = VelocityController(quadrotor_params(self.model), config.gains)
         self.compiled = fastloop.AVAILABLE
         """Run the substeps compiled (``uavnav_mj.fastloop``); False: the reference loop only."""
@@ -158,7 +158,7 @@ class Simulator:
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
-        self._b = _bind(self.model, self.data, self.config.world.n_dynamic)
+        self._b = _bind(self.model, self.data, self.config.world.dynamic_count)
 
     # ------------------------------------------------------------------ episode start
     def load(self, layout: Layout) -> None:

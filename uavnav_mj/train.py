@@ -52,7 +52,7 @@ from uavnav_mj import provenance
 from uavnav_mj.config import world_name
 from uavnav_mj.rewards import REWARDS as reward_configs
 
-TRAIN_WORLDS = ("Train", "TrainFixed")
+TRAIN_WORLDS = ("Train", "TrainFixed", "TrainClustered")
 REWARDS = tuple(reward_configs)
 BUFFERS = ("mptd3", "plain")
 COLLECTORS = ("process", "inline")
