@@ -103,3 +103,20 @@ def test_train_config_options():
     with pytest.raises(ValueError, match="start_speed_max"):
         TrainConfig(start_speed_max=-1.0)
     assert WORLDS["Train"].width == 1000.0
+
+
+def test_speed_action_sets_the_speed_and_braking_is_no_fixed_point():
+    env = UavNavEnv("Train", action="speed")
+    env.reset(seed=5002)
+    env.step(np.array([-1.0, 0.0]))  # full brake: speed 0
+    _, _, _, _, info = env.step(np.array([0.2, 0.0]))
+    assert np.hypot(*info["v_des"]) == pytest.approx(0.6 * env.config.v_max)  # at once, from rest
+    paper = UavNavEnv("Train")
+    paper.reset(seed=5002)
+    paper.step(np.array([-1.0, 0.0]))
+    _, _, _, _, info = paper.step(np.array([0.2, 0.0]))
+    assert np.hypot(*info["v_des"]) == pytest.approx(0.2 * paper.config.a_max)  # accelerated for 1 s
+    with pytest.raises(ValueError, match="action='jump'"):
+        UavNavEnv("Train", action="jump")
+    with pytest.raises(ValueError, match="action: policy 'paper' vs env 'speed'"):
+        Policy.load(DEFAULT_POLICY).check_env(env.config)

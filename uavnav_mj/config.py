@@ -273,6 +273,10 @@ class EnvConfig:
     observation: str = "paper"
     """The observation variant: ``"paper"`` (the paper's, SPEC section 2) or ``"metric"`` (lengths
     in metres over r_cap, wall distances instead of positions); see ``uavnav_mj.observation``."""
+    action: str = "paper"
+    """The action's meaning: ``"paper"`` (lambda_v accelerates the commanded speed at a_max,
+    clipped at 0 and v_max) or ``"speed"`` (lambda_v sets it: (lambda_v + 1) / 2 v_max); the
+    heading is rate-limited at omega_max in both."""
     start_speed_max: float = 0.0
     """The UAV starts flying along its (random) heading at a speed drawn uniformly in
     [0, start_speed_max] m/s; 0: at rest, as in the paper (and no draw is made)."""
@@ -282,6 +286,8 @@ class EnvConfig:
             raise ValueError(f"world must be a WorldConfig, got {type(self.world).__name__}")
         if self.observation not in ("paper", "metric"):
             raise ValueError(f"observation={self.observation!r} must be 'paper' or 'metric'")
+        if self.action not in ("paper", "speed"):
+            raise ValueError(f"action={self.action!r} must be 'paper' or 'speed'")
         if not (math.isfinite(self.start_speed_max) and 0.0 <= self.start_speed_max <= self.v_max):
             raise ValueError(f"start_speed_max={self.start_speed_max!r} must be in [0, v_max={self.v_max}] m/s")
         _check_positive(dt=self.dt, decision_hz=self.decision_hz, tick_hz=self.tick_hz,

@@ -45,6 +45,8 @@ class UavNavEnv(gym.Env):
     **Observation** (18,) float32, see ``uavnav_mj.observation`` for the table and bounds: the
     paper's, or with ``observation="metric"`` the variant whose lengths are metres over r_cap.
     ``start_speed_max`` (m/s) gives the UAV a flying start along its random heading.
+    ``action="speed"``: lambda_v sets the commanded speed, (lambda_v + 1) / 2 v_max, instead of
+    accelerating it (the paper's action, whose clip at v = 0 makes braking a fixed point).
 
     **Reward** ``"pbrs"`` (default, the paper's) or ``"baseline"`` (heuristic); every term is in
     ``info["reward_*"]`` and the reward is their sum. See ``uavnav_mj.rewards``.
@@ -128,7 +130,10 @@ class UavNavEnv(gym.Env):
         cfg, sim = self.config, self.sim
         period = 1.0 / cfg.decision_hz
         lam_v, lam_th = float(min(1.0, max(-1.0, a[0]))), float(min(1.0, max(-1.0, a[1])))
-        self._v_cmd = min(cfg.v_max, max(0.0, self._v_cmd + lam_v * cfg.a_max * period))
+        if cfg.action == "paper":  # an acceleration, clipped at 0 and v_max
+            self._v_cmd = min(cfg.v_max, max(0.0, self._v_cmd + lam_v * cfg.a_max * period))
+        else:  # "speed": the speed itself, so that no speed is a fixed point of braking
+            self._v_cmd = 0.5 * (lam_v + 1.0) * cfg.v_max
         self._theta_cmd = wrap_angle(self._theta_cmd + lam_th * cfg.omega_max * period)
         v_des = np.array([self._v_cmd * math.cos(self._theta_cmd), self._v_cmd * math.sin(self._theta_cmd)])
         v_star = v_des

@@ -39,8 +39,9 @@ SB3_FORMAT = "sb3-zip"
 """``metadata["format"]`` of a policy read from a Stable-Baselines3 model zip."""
 
 # EnvConfig fields that fix what the observation and the action mean.
-INTERFACE_FIELDS = ("dt", "v_max", "a_max", "omega_max", "r_cap", "altitude", "r_uav", "gains", "observation")
-LATER_FIELDS = {"observation": "paper"}
+INTERFACE_FIELDS = ("dt", "v_max", "a_max", "omega_max", "r_cap", "altitude", "r_uav", "gains", "observation",
+                    "action")
+LATER_FIELDS = {"observation": "paper", "action": "paper"}
 """Interface fields added after policies were shipped, and what a policy without them was trained with."""
 
 ACTION_DIM = 2

@@ -70,6 +70,8 @@ class TrainConfig:
     reward: str = "pbrs"
     observation: str = "paper"
     """The environment's observation variant (``EnvConfig.observation``)."""
+    action: str = "paper"
+    """The action's meaning (``EnvConfig.action``)."""
     start_speed_max: float = 0.0
     """Flying starts up to this speed, m/s (``EnvConfig.start_speed_max``; 0: at rest)."""
     decision_hz: float = 1.0
@@ -118,7 +120,7 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         choices = {"world": TRAIN_WORLDS, "reward": REWARDS, "buffer": BUFFERS, "collector": COLLECTORS,
-                   "observation": ("paper", "metric")}
+                   "observation": ("paper", "metric"), "action": ("paper", "speed")}
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be one of {allowed}")
@@ -145,6 +147,8 @@ class TrainConfig:
         base = f"{algo}-{self.reward}-{'fixed' if self.world == 'TrainFixed' else 'random'}"
         if self.observation != "paper":
             base += f"-{self.observation}"
+        if self.action != "paper":
+            base += f"-{self.action}"
         if self.start_speed_max:
             base += f"-fly{self.start_speed_max:g}"
         if self.decision_hz != 1.0:
@@ -179,7 +183,7 @@ def make_vec_env(cfg: TrainConfig):
     import uavnav_mj  # noqa: F401  (registers the ids)
 
     env_id, kwargs = f"uavnav_mj/{cfg.world}-v0", {"reward": cfg.reward}
-    for name, paper in (("observation", "paper"), ("start_speed_max", 0.0), ("decision_hz", 1.0)):
+    for name, paper in (("observation", "paper"), ("action", "paper"), ("start_speed_max", 0.0), ("decision_hz", 1.0)):
         if getattr(cfg, name) != paper:  # the paper's runs keep their exact env kwargs
             kwargs[name] = getattr(cfg, name)
     if cfg.collector == "process":
@@ -639,6 +643,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--buffer", default="mptd3", choices=BUFFERS)
     p.add_argument("--observation", default="paper", choices=("paper", "metric"),
                    help="observation variant (default: the paper's)")
+    p.add_argument("--action", default="paper", choices=("paper", "speed"),
+                   help="action meaning (default: the paper's acceleration; speed: lambda_v sets the speed)")
     p.add_argument("--start-speed-max", type=float, default=0.0, metavar="M_S",
                    help="flying starts up to this speed (default 0: at rest, the paper's)")
     p.add_argument("--decision-hz", type=float, default=1.0, help="decision rate (default 1, the paper's)")
@@ -658,7 +664,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = p.parse_args(argv)
     try:
-        cfg = TrainConfig(world=args.world, reward=args.reward, observation=args.observation,
+        cfg = TrainConfig(world=args.world, reward=args.reward, observation=args.observation, action=args.action,
                           start_speed_max=args.start_speed_max, decision_hz=args.decision_hz,
                           buffer=args.buffer, steps=args.steps,
                           seed=args.seed, n_envs=args.n_envs, learning_starts=args.learning_starts,
