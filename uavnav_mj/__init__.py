@@ -15,8 +15,8 @@ layers never import MuJoCo, torch or Stable-Baselines3.
 =========  ======================================================================================
 layer      modules
 =========  ======================================================================================
-core       names paths outcomes geometry stats provenance readme config layout motion observation
-           rewards controller filters
+core       names paths jit outcomes geometry stats provenance readme config layout motion
+           observation rewards controller filters
 physics    scene fastloop simulator render
 task       env
 control    vehicle shieldloop shield cbf forensics methods policy stress

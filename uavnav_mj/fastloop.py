@@ -22,26 +22,21 @@ from __future__ import annotations
 
 import ctypes
 import math
-import os
 from pathlib import Path
 
 import mujoco
 import numpy as np
+
+from uavnav_mj import jit
 
 NEAR_CONTACT = 1e-3
 """m: a surface distance under this stops the compiled loop (MuJoCo's contacts need < 0)."""
 SLACK = 1e-9
 """m: how much earlier than the reference the arena, altitude and target checks stop the loop."""
 
-try:
-    if os.environ.get("UAVNAV_MJ_COMPILED", "1") == "0":
-        raise ImportError("disabled by UAVNAV_MJ_COMPILED=0")
-    import numba  # noqa: F401
+AVAILABLE, REASON = jit.AVAILABLE, jit.REASON  # else the reference loop serves
+if AVAILABLE:
     from numba import njit, types
-except ImportError as exc:  # the reference loop serves
-    AVAILABLE, REASON = False, str(exc)
-else:
-    AVAILABLE, REASON = True, ""
 
 
 def _mj_step_address() -> int:

@@ -16,18 +16,14 @@ shield uses the NumPy reference.
 from __future__ import annotations
 
 import math
-import os
 
 import numpy as np
 
-try:
-    if os.environ.get("UAVNAV_MJ_COMPILED", "1") == "0":
-        raise ImportError("disabled by UAVNAV_MJ_COMPILED=0")
+from uavnav_mj import jit
+
+AVAILABLE, REASON = jit.AVAILABLE, jit.REASON  # else the NumPy reference serves
+if AVAILABLE:
     from numba import njit
-except ImportError as exc:  # the NumPy reference serves
-    AVAILABLE, REASON = False, str(exc)
-else:
-    AVAILABLE, REASON = True, ""
 
 
 def _segment(vx, vy, ux, uy, k, a):
