@@ -120,3 +120,16 @@ def test_speed_action_sets_the_speed_and_braking_is_no_fixed_point():
         UavNavEnv("Train", action="jump")
     with pytest.raises(ValueError, match="action: policy 'paper' vs env 'speed'"):
         Policy.load(DEFAULT_POLICY).check_env(env.config)
+
+
+def test_the_benchmark_gives_a_policy_the_environment_it_was_trained_for():
+    from uavnav_mj.eval import make_env
+
+    paper = Policy.load(DEFAULT_POLICY)
+    assert paper.env_options() == {"observation": "paper", "action": "paper"}
+    cfg = config_to_dict(UavNavEnv("DenseStatic", observation="metric", action="speed").config)
+    ours = Policy(paper.weights, paper.biases, {**paper.metadata, "env_config": cfg})
+    env = make_env("DenseStatic", "lidar-cbf", ours)
+    assert (env.config.observation, env.config.action) == ("metric", "speed")
+    assert make_env("DenseStatic", "goal-cbf", ours).config.observation == "paper"  # no policy there
+    assert make_env("DenseStatic", "lidar-cbf", paper).config.observation == "paper"

@@ -209,6 +209,14 @@ class Policy:
         return cls(weights, biases, metadata)
 
     # -- compatibility ---------------------------------------------------------------------------
+    def env_options(self) -> dict[str, Any]:
+        """The environment options the policy's observation and action need (``observation``,
+        ``action``: what it was trained with; the paper's for policies that predate them or record
+        no environment), to pass to ``UavNavEnv``."""
+        trained = self.metadata.get("env_config")
+        trained = {**LATER_FIELDS, **(trained if isinstance(trained, Mapping) else {})}
+        return {name: trained[name] for name in LATER_FIELDS}
+
     def check_env(self, config: EnvConfig) -> None:
         """Raise ``ValueError`` if ``config`` gives the observation or action another meaning.
 
