@@ -168,3 +168,14 @@ def test_with_no_admissible_command_the_command_being_flown_is_not_reversed():
     sh.reset()  # at rest nothing is a reversal
     assert sh.least_unsafe(cands, prof)[0] == 0
     assert sh.least_unsafe(cands, prof, velocity=np.array([2.0, 0.5]))[0] != 0  # braked, still flying east
+
+
+def test_a_braked_reversal_is_still_a_reversal_of_the_velocity_flown_when_asked():
+    p, v = np.array([50.0, 50.0]), np.array([0.0, 4.5])  # flying north, command braked to zero
+    turn = np.array([4.5, -2.0])  # south-east: a reversal of the velocity
+    for flag, braked in ((False, False), (True, True)):
+        sh = Shield(ShieldParams(reversal_of_velocity=flag))
+        sh.reset(np.zeros(2))
+        d = sh(turn, p, v, Obstacles.empty(), ARENA, 0.35, 5.0)
+        assert (sh.stats.reversals == 1) == braked
+        assert (float(np.hypot(*d.command)) == 0.0) == braked

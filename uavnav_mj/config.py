@@ -502,6 +502,11 @@ class ShieldParams:
     than 90 degrees apart) is flown as braking first: a yaw setpoint flipped back and forth every
     decision makes the attitude loop drift off both commands (measured), which no vehicle model
     of this kind predicts; 0 disables"""
+    reversal_of_velocity: bool = False
+    """judge a nominal's reversal against the velocity flown when the command being flown is slower
+    than ``reversal_speed`` (after a brake). Off in the shipped design (acceptance round 2); its
+    three LiDAR-side collisions came through that gap: a reversal braked to zero, then the next
+    turned command flown (README, acceptance round 2)"""
     urgency: float = 1.0
     """when no command is admissible, violations at time t weigh exp(-t / urgency) (s)"""
     reach_margin: float = 1.0

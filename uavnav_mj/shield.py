@@ -288,8 +288,10 @@ class Shield:
         st.checks += 1
         nominal = np.asarray(nominal, float)
         rs = self.params.reversal_speed
-        if rs and float(nominal @ self._u_now) < 0.0 and min(float(np.hypot(*nominal)),
-                                                           float(np.hypot(*self._u_now))) >= rs:
+        ref = self._u_now
+        if self.params.reversal_of_velocity and float(np.hypot(*ref)) < rs:
+            ref = np.asarray(velocity, float)  # braked already: the reversal of what is still flown
+        if rs and float(nominal @ ref) < 0.0 and min(float(np.hypot(*nominal)), float(np.hypot(*ref))) >= rs:
             nominal = np.zeros(2)
             st.reversals += 1
         obs = self.relevant(np.asarray(position, float), obstacles, v_max)
