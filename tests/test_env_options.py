@@ -133,3 +133,15 @@ def test_the_benchmark_gives_a_policy_the_environment_it_was_trained_for():
     assert (env.config.observation, env.config.action) == ("metric", "speed")
     assert make_env("DenseStatic", "goal-cbf", ours).config.observation == "paper"  # no policy there
     assert make_env("DenseStatic", "lidar-cbf", paper).config.observation == "paper"
+
+
+def test_every_world_has_its_gymnasium_id():
+    import gymnasium as gym
+
+    import uavnav_mj
+
+    assert sorted(uavnav_mj.ENV_IDS.values()) == sorted(WORLDS)
+    env = gym.make("uavnav_mj/TrainClustered-v0", observation="metric")
+    obs, _ = env.reset(seed=5000)
+    assert env.observation_space.contains(obs)
+    env.close()

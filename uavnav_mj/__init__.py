@@ -67,6 +67,7 @@ ENV_IDS = {
     "uavnav_mj/TrainFixed-v0": "TrainFixed",
     "uavnav_mj/DenseStatic-v0": "DenseStatic",
     "uavnav_mj/DenseDynamic-v0": "DenseDynamic",
+    "uavnav_mj/TrainClustered-v0": "TrainClustered",
 }
 
 for _env_id, _world in ENV_IDS.items():
