@@ -4,9 +4,10 @@ Two suites. ``crowd``: ``oracle-cbf`` (or ``--method``) in a crowded stress worl
 cylinders at up to 3 m/s, :func:`uavnav_mj.stress.crowded_world`) under the three attackers, 60-s
 episodes, where the shield often has no admissible command. ``policy``: the benchmark's own
 episodes (the main policy through ``oracle-cbf``, ``lidar-cbf`` and ``goal-cbf`` in both dense
-worlds), to see that nothing else moved. Arms: ``old`` (the rules before round 2 of the shield:
-sets alone when nothing is admissible, no evasive backups for candidates, no reversal rule, no
-commitment) and ``new`` (the shipped ``SHIELD_PARAMS``). Prints collisions with 95 % Wilson
+worlds), to see that nothing else moved. Arms (``--arms``): ``old`` (the rules before round 2 of
+the shield: sets alone when nothing is admissible, no evasive backups for candidates, no reversal
+rule, no commitment), ``new`` (the shipped ``SHIELD_PARAMS``) and ``velocity`` (a round-3
+candidate). Prints collisions with 95 % Wilson
 intervals per arm and writes every episode to ``--jsonl`` (appends; resumable).
 
     .venv/bin/python scripts/ab_shield.py crowd --seed 6300 --episodes 144 --jsonl docs/results/shield-ab/crowd.jsonl
@@ -32,7 +33,10 @@ ARMS = {
     "old": dataclasses.replace(SHIELD_PARAMS, likely_weight=0.0, unsafe_no_reversal=False, evasive_backups=False,
                                commit=0.0),
     "new": SHIELD_PARAMS,
+    "velocity": dataclasses.replace(SHIELD_PARAMS, reversal_of_velocity=True),
 }
+"""``velocity``: a candidate for round 3, the nominal's reversal judged against the velocity flown
+after a brake (round 2's acceptance collisions came through that gap)."""
 KEEP = ("outcome", "min_clearance", "shield_unsafe", "mission_time")
 
 
@@ -62,7 +66,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--episodes", type=int, default=100, help="seeds per cell")
     p.add_argument("--method", action="append", default=None)
     p.add_argument("--jsonl", type=Path, required=True)
+    p.add_argument("--arms", default="old,new", help=f"comma-separated, of {', '.join(ARMS)} (default old,new)")
     args = p.parse_args(argv)
+    arms = [a for a in args.arms.split(",") if a]
+    unknown = [a for a in arms if a not in ARMS]
+    if unknown or not arms:
+        p.error(f"--arms {args.arms!r}: expected a comma-separated list of {', '.join(ARMS)}")
     if not (5000 <= args.seed and args.seed + args.episodes <= 10000):
         p.error(f"--seed {args.seed} --episodes {args.episodes}: tuning seeds are 5000-9999")
     methods = args.method or (["oracle-cbf"] if args.suite == "crowd" else ["oracle-cbf", "lidar-cbf", "goal-cbf"])
@@ -74,7 +83,8 @@ def main(argv: list[str] | None = None) -> int:
             done.add((r["seed"], r["world"], r["method"], r.get("attacker"), r["arm"]))
     with args.jsonl.open("a") as out:
         for key, kwargs in episodes(args.suite, range(args.seed, args.seed + args.episodes), methods):
-            for arm, params in ARMS.items():
+            for arm in arms:
+                params = ARMS[arm]
                 if (key["seed"], key["world"], key["method"], key.get("attacker"), arm) in done:
                     continue
                 row = stress_episode(shield=params, **kwargs)
