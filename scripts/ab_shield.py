@@ -99,7 +99,7 @@ def report(path: Path) -> None:
     cells: dict[tuple, dict[str, list]] = defaultdict(lambda: defaultdict(list))
     for r in rows:
         cells[(r["world"], r["method"])][r["arm"]].append(r)
-    print(f"{'world':<16}{'method':<12}{'arm':<5}{'episodes':>9}{'collisions':>11}  {'95 % CI':<15}"
+    print(f"{'world':<16}{'method':<12}{'arm':<9}{'episodes':>9}{'collisions':>11}  {'95 % CI':<15}"
           f"{'success':>8}{'unsafe episodes':>16}{'mean time s':>12}")
     for (world, m), arms in sorted(cells.items()):
         for arm in ARMS:
@@ -108,7 +108,7 @@ def report(path: Path) -> None:
                 continue
             n, c = len(eps), sum(e["outcome"] == "collision" for e in eps)
             lo, hi = wilson(c, n)
-            print(f"{world:<16}{m:<12}{arm:<5}{n:>9}{c:>11}  {100 * lo:5.2f}-{100 * hi:5.2f} %  "
+            print(f"{world:<16}{m:<12}{arm:<9}{n:>9}{c:>11}  {100 * lo:5.2f}-{100 * hi:5.2f} %  "
                   f"{sum(e['outcome'] == 'success' for e in eps):>7}{sum(e['shield_unsafe'] > 0 for e in eps):>16}"
                   f"{np.mean([e['mission_time'] for e in eps]):>12.2f}")
 
