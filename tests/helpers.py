@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+from contextlib import contextmanager
 from pathlib import Path
 
 TIMING = ("qp_solve_us_p50", "qp_solve_us_p99", "filter_us_p50", "filter_us_p99")
@@ -39,3 +41,21 @@ def ray_processes_of(driver_pid: int) -> list[int]:
             if "session_" in cmd and f"_{driver_pid} " in cmd.replace("/", " ") + " ":
                 out.append(int(entry.name))
     return out
+
+
+@contextmanager
+def reaped(proc):
+    """``proc`` (a ``subprocess.Popen``), killed and waited for on the way out if it still runs."""
+    try:
+        yield proc
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate(timeout=60)
+
+
+def wait_while_running(proc, done, timeout: float, poll: float = 0.05) -> None:
+    """Until ``done()`` holds, ``proc`` exits or ``timeout`` s pass, whichever comes first."""
+    deadline = time.time() + timeout
+    while time.time() < deadline and proc.poll() is None and not done():
+        time.sleep(poll)

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from helpers import one_line_error as _one_line_error
+from helpers import reaped, wait_while_running
 from helpers import strip_timings as _strip
 from helpers import untimed as _untimed
 
@@ -223,19 +224,12 @@ def test_eval_sigterm_keeps_finished_episodes_and_resume_completes_the_run(tmp_p
     env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "osmesa")}
     proc = subprocess.Popen([sys.executable, "-m", "uavnav_mj.eval", *common, "--workers", "2", "--json", str(cut)],
                             cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        deadline = time.time() + 240
-        while time.time() < deadline and proc.poll() is None:
-            if stream.is_file() and len(stream.read_text().splitlines()) >= 2:  # the plan and one row
-                break
-            time.sleep(0.05)
+    with reaped(proc):  # the plan and one row
+        wait_while_running(proc, lambda: stream.is_file() and len(stream.read_text().splitlines()) >= 2, 240)
         assert proc.poll() is None, proc.communicate()
         sent = time.time()
         proc.send_signal(signal.SIGTERM)
         _, err = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
     assert proc.returncode == 128 + signal.SIGTERM, err
     assert time.time() - sent < 30  # the running episodes were abandoned, not waited for
     doc = json.loads(cut.read_text())

@@ -22,6 +22,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from helpers import one_line_error as _one_line_error
 from helpers import ray_processes_of as _ray_processes_of
+from helpers import reaped, wait_while_running
 from helpers import strip_timings as _strip  # noqa: E402
 from helpers import untimed as _untimed
 
@@ -304,20 +305,12 @@ def test_sigterm_on_the_ray_backend_keeps_the_finished_episodes_and_stops_the_in
                              "goal-cbf", "--episodes", "40", "--seed", "5000", "--backend", "ray", "--workers", "1",
                              "--json", str(out), "--no-progress"], cwd=ROOT, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
-    try:
-        deadline = time.time() + 180
-        while time.time() < deadline and proc.poll() is None:
-            if stream.is_file() and len(stream.read_text().splitlines()) >= 2:
-                break
-            time.sleep(0.05)
+    with reaped(proc):
+        wait_while_running(proc, lambda: stream.is_file() and len(stream.read_text().splitlines()) >= 2, 180)
         assert proc.poll() is None, proc.communicate()
         assert _ray_processes_of(proc.pid), "no Ray processes found for the run: the check below would prove nothing"
         proc.send_signal(signal.SIGTERM)
         _, err = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate(timeout=60)
     assert proc.returncode == 128 + signal.SIGTERM, err
     doc = json.loads(out.read_text())
     assert doc["meta"]["interrupted"] is True and 1 <= len(doc["episodes"]) < 40 and "Traceback" not in err

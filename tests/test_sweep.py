@@ -22,6 +22,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from helpers import one_line_error as _one_line_error  # noqa: E402
 from helpers import ray_processes_of as _ray_processes_of
+from helpers import reaped, wait_while_running
 
 from uavnav_mj.stats import bootstrap_ci, iqm  # noqa: E402
 
@@ -136,21 +137,17 @@ def test_a_killed_sweep_resumes_unfinished_trials_skips_finished_ones_and_writes
     env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "osmesa")}
     cmd = [sys.executable, "-m", "uavnav_mj.sweep", *TINY, "--out", str(out), "--num-cpus", "2", "--no-progress"]
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    try:
-        deadline = time.time() + 400
-        while time.time() < deadline and proc.poll() is None:  # one trial done, another one checkpointed
-            states = _state(out).values()
-            if any(done for done, _ in states) and any(not done and step and step < 2000 for done, step in states):
-                break
-            time.sleep(0.1)
+
+    def one_done_one_checkpointed():
+        states = _state(out).values()
+        return any(done for done, _ in states) and any(not done and step and step < 2000 for done, step in states)
+
+    with reaped(proc):
+        wait_while_running(proc, one_done_one_checkpointed, 400, poll=0.1)
         assert proc.poll() is None, proc.communicate()[1][-3000:]
         assert _ray_processes_of(proc.pid), "no Ray processes found: the clean-up check would prove nothing"
         proc.kill()  # SIGKILL: no clean-up at all
         proc.communicate(timeout=60)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate(timeout=60)
     before = _state(out)
     finished = {name for name, (done, _) in before.items() if done}
     cut = {name: step for name, (done, step) in before.items() if not done and step and step < 2000}
@@ -236,19 +233,13 @@ def test_sigterm_stops_the_sweep_with_checkpoints_and_a_partial_table(tmp_path):
     args = [*TINY[2:-2], "--steps", "4000", "--seeds", "0", "--checkpoint-every", "100000"]
     cmd = [sys.executable, "-m", "uavnav_mj.sweep", *args, "--out", str(out), "--num-cpus", "1", "--no-progress"]
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
+    with reaped(proc):
         log = out / "trials" / "default-seed0" / "episodes.csv"
-        deadline = time.time() + 300
-        while time.time() < deadline and proc.poll() is None and not log.is_file():  # training has started
-            time.sleep(0.05)
+        wait_while_running(proc, log.is_file, 300)  # training has started
         time.sleep(1.0)
         assert proc.poll() is None, proc.communicate()[1][-3000:]
         proc.send_signal(signal.SIGTERM)
         stdout, stderr = proc.communicate(timeout=120)
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.communicate(timeout=60)
     assert proc.returncode == 128 + signal.SIGTERM, stderr[-3000:]
     assert "SIGTERM: the trials checkpoint at their next rollout and stop" in stderr and "Traceback" not in stderr
     state = json.loads((out / "trials" / "default-seed0" / "checkpoint" / "state.json").read_text())
