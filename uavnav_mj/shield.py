@@ -21,15 +21,16 @@ infeasible QP has no safe answer at all. The shield closes both gaps with a back
   5 m/s), there is almost always one. If no candidate can be held on or braked from, each may
   count on the evasive backups too (``evasive_backups``: eight headings at full speed; a backup is
   only a certificate, and a richer set of them certifies more commands).
-* **No admissible command.** The (command, backup) pair with the least violation against the sets
-  (summed over the horizon, discounted by ``urgency``) is flown, and the decision is counted
-  (``unsafe``): a safety loss is never silent. The violation of the obstacles' most likely
-  future (each moving on at its present velocity, no growth) is added, weighted by
-  ``likely_weight``: when the worst case cannot be met, the choice should not trade a collision
-  with what is coming now for a smaller violation of what merely could come. No candidate that
-  reverses the command being flown competes (the reversal rule's reason; the flip-flop between
-  opposite escapes on successive decisions, seen in attacked episodes, spends the acceleration
-  on none of them).
+* **No admissible command** (:meth:`Shield.least_unsafe`). The decision is counted (``unsafe``):
+  a safety loss is never silent. The (command, backup) pairs that miss the obstacles' most likely
+  future (each moving on at its present velocity, no growth, bare distance) compete alone if
+  there are any; among them, or among all with that violation added (``likely_weight``), the
+  least violation of the sets (summed over the horizon, discounted by ``urgency``) wins: the
+  choice should not trade a collision with what is coming now for a smaller violation of what
+  merely could come. No candidate that reverses the command (or, after a brake, the velocity)
+  being flown competes, and after an unsafe decision the command being flown is kept while its
+  score is within ``commit`` of the best: the flip-flop between opposite escapes on successive
+  decisions, seen in attacked episodes, spends the acceleration on none of them.
 
 Why it is invariant (up to the model's error bound): a command admissible now is, one decision
 later, still admissible along the rest of its horizon (the obstacle sets only shrink when seen
@@ -71,10 +72,6 @@ class Obstacles:
     def empty() -> Obstacles:
         return Obstacles(np.zeros((0, 2)), np.zeros(0), np.zeros(0))
 
-    def moving_at(self) -> np.ndarray:
-        """The velocities (n, 2), zeros where none were given."""
-        return np.zeros_like(self.centres) if self.velocities is None else self.velocities
-
     def subset(self, keep: np.ndarray) -> Obstacles:
         return Obstacles(self.centres[keep], self.radii[keep], self.speeds[keep],
                          None if self.velocities is None else self.velocities[keep],
@@ -83,7 +80,7 @@ class Obstacles:
     def likely(self) -> Obstacles:
         """The most likely future instead of the bounded-speed sets: every circle keeps its
         present velocity over the horizon (no reflection), with no growth."""
-        vel = self.moving_at()
+        vel = np.zeros_like(self.centres) if self.velocities is None else self.velocities
         return Obstacles(self.centres, self.radii, np.zeros_like(self.speeds), vel, vel)
 
 
@@ -321,7 +318,7 @@ class Shield:
             # admissible, so most overrides never roll out the far candidates
             cands = cands[np.argsort(np.hypot(*(cands - nominal).T), kind="stable")]
             bk = self.backups_for(cands)
-            found = None
+            found, prof = None, None
             for lo in range(0, len(cands), self.CHUNK):
                 sl = slice(lo, lo + self.CHUNK)
                 pair = self.margin_profile(position, velocity, cands[sl], obs, arena, r_uav, period,
@@ -336,7 +333,8 @@ class Shield:
                 # no candidate can be held or braked from: let every one count on the evasive
                 # backups too (eight headings at full speed), the nearest admissible again first
                 bk = self.backups_for(cands, self._evasive * v_max)
-                pair = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk).min(axis=2)
+                prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)
+                pair = prof.min(axis=2)
                 best_b = pair.argmax(axis=1)
                 m = pair[np.arange(len(best_b)), best_b]
                 if (m >= 0.0).any():
@@ -348,7 +346,8 @@ class Shield:
                 decision = ShieldDecision(cands[j].copy(), True, True, mj, m_nom)
                 backup = bk[j, bj]
             else:
-                prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)  # (C, B, T)
+                if prof is None:  # (the evasive search, when it ran, has it already)
+                    prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)  # (C, B, T)
                 likely = None
                 if self.params.likely_weight and obs.velocities is not None and obs.speeds.any():
                     likely = self.margin_profile(position, velocity, cands, obs.likely(), arena, r_uav, period, bk,
