@@ -101,8 +101,8 @@ class WorldConfig:
     """If set, the obstacle layout is drawn once from this seed and kept for every episode."""
     obstacle_half_height: float = 30.0
     clusters: int = 0
-    """Dense patches (0: none): every episode draws 1 to ``clusters`` squares of side
-    ``cluster_size`` in the obstacle region, each filled like a dense test world."""
+    """Dense patches (0: none): every layout has this many squares of side ``cluster_size`` in the
+    obstacle region, each filled like a dense test world."""
     cluster_size: float = 100.0
     cluster_static: int = 40
     cluster_dynamic: int = 10
@@ -251,6 +251,12 @@ class BaselineReward:
         _check_positive(prox_range=self.prox_range)
 
 
+OBSERVATIONS = ("paper", "metric")
+"""The observation variants (``EnvConfig.observation``; ``uavnav_mj.observation``)."""
+ACTIONS = ("paper", "speed")
+"""The action's meanings (``EnvConfig.action``)."""
+
+
 @dataclass(frozen=True)
 class EnvConfig:
     """Everything an environment is built from. ``world`` picks the arena."""
@@ -284,10 +290,10 @@ class EnvConfig:
     def __post_init__(self) -> None:
         if not isinstance(self.world, WorldConfig):
             raise ValueError(f"world must be a WorldConfig, got {type(self.world).__name__}")
-        if self.observation not in ("paper", "metric"):
-            raise ValueError(f"observation={self.observation!r} must be 'paper' or 'metric'")
-        if self.action not in ("paper", "speed"):
-            raise ValueError(f"action={self.action!r} must be 'paper' or 'speed'")
+        if self.observation not in OBSERVATIONS:
+            raise ValueError(f"observation={self.observation!r} must be one of {OBSERVATIONS}")
+        if self.action not in ACTIONS:
+            raise ValueError(f"action={self.action!r} must be one of {ACTIONS}")
         if not (math.isfinite(self.start_speed_max) and 0.0 <= self.start_speed_max <= self.v_max):
             raise ValueError(f"start_speed_max={self.start_speed_max!r} must be in [0, v_max={self.v_max}] m/s")
         _check_positive(dt=self.dt, decision_hz=self.decision_hz, tick_hz=self.tick_hz,

@@ -37,7 +37,7 @@ import math
 
 import numpy as np
 
-from uavnav_mj.config import FAN_ANGLES
+from uavnav_mj.config import FAN_ANGLES, OBSERVATIONS
 
 FAN = slice(6, 6 + len(FAN_ANGLES))
 """The fan ranges' entries, one per ray of ``config.FAN_ANGLES``."""
@@ -79,8 +79,6 @@ def observation(x: float, y: float, yaw: float, speed: float, xt: float, yt: flo
     return np.clip(obs, OBS_LOW, OBS_HIGH, out=obs)
 
 
-OBSERVATIONS = ("paper", "metric")
-"""The observation variants (``EnvConfig.observation``)."""
 METRIC_LOW = np.array([0.0] * 4 + [0.0, 0.0] + [0.0] * len(FAN_ANGLES) + [-1.0, 0.0, 0.0], dtype=np.float32)
 METRIC_HIGH = np.array([1.0] * 4 + [2.0, 1.5] + [1.0] * len(FAN_ANGLES) + [1.0, 1.0, 1.0], dtype=np.float32)
 

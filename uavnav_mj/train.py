@@ -49,10 +49,12 @@ from typing import Any, Protocol
 import numpy as np
 
 from uavnav_mj import provenance
-from uavnav_mj.config import world_name
+from uavnav_mj.config import ACTIONS, OBSERVATIONS, world_name
 from uavnav_mj.rewards import REWARDS as reward_configs
 
 TRAIN_WORLDS = ("Train", "TrainFixed", "TrainClustered")
+ENV_OPTIONS = ("observation", "action", "start_speed_max", "decision_hz")
+"""TrainConfig fields passed to the environment when they differ from their (the paper's) defaults."""
 REWARDS = tuple(reward_configs)
 BUFFERS = ("mptd3", "plain")
 COLLECTORS = ("process", "inline")
@@ -120,7 +122,7 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         choices = {"world": TRAIN_WORLDS, "reward": REWARDS, "buffer": BUFFERS, "collector": COLLECTORS,
-                   "observation": ("paper", "metric"), "action": ("paper", "speed")}
+                   "observation": OBSERVATIONS, "action": ACTIONS}
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be one of {allowed}")
@@ -183,8 +185,8 @@ def make_vec_env(cfg: TrainConfig):
     import uavnav_mj  # noqa: F401  (registers the ids)
 
     env_id, kwargs = f"uavnav_mj/{cfg.world}-v0", {"reward": cfg.reward}
-    for name, paper in (("observation", "paper"), ("action", "paper"), ("start_speed_max", 0.0), ("decision_hz", 1.0)):
-        if getattr(cfg, name) != paper:  # the paper's runs keep their exact env kwargs
+    for name in ENV_OPTIONS:
+        if getattr(cfg, name) != getattr(TrainConfig, name):  # the paper's runs keep their exact env kwargs
             kwargs[name] = getattr(cfg, name)
     if cfg.collector == "process":
         from uavnav_mj.pipeline import pipelined_env
@@ -641,13 +643,14 @@ def main(argv: list[str] | None = None) -> int:
                    help=f"one of {TRAIN_WORLDS}, or its Gymnasium id (e.g. uavnav_mj/Train-v0)")
     p.add_argument("--reward", default="pbrs", choices=REWARDS)
     p.add_argument("--buffer", default="mptd3", choices=BUFFERS)
-    p.add_argument("--observation", default="paper", choices=("paper", "metric"),
+    p.add_argument("--observation", default=TrainConfig.observation, choices=OBSERVATIONS,
                    help="observation variant (default: the paper's)")
-    p.add_argument("--action", default="paper", choices=("paper", "speed"),
+    p.add_argument("--action", default=TrainConfig.action, choices=ACTIONS,
                    help="action meaning (default: the paper's acceleration; speed: lambda_v sets the speed)")
-    p.add_argument("--start-speed-max", type=float, default=0.0, metavar="M_S",
+    p.add_argument("--start-speed-max", type=float, default=TrainConfig.start_speed_max, metavar="M_S",
                    help="flying starts up to this speed (default 0: at rest, the paper's)")
-    p.add_argument("--decision-hz", type=float, default=1.0, help="decision rate (default 1, the paper's)")
+    p.add_argument("--decision-hz", type=float, default=TrainConfig.decision_hz,
+                   help="decision rate (default 1, the paper's)")
     p.add_argument("--steps", type=int, default=TrainConfig.steps)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--n-envs", type=int, default=1)
