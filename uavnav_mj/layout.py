@@ -106,13 +106,17 @@ def sample_layout(world: WorldConfig, rng: np.random.Generator) -> Layout:
                 f"{world.obstacle_region} is too crowded for min_gap={world.min_gap} m"
             )
     # The first n_static draws are static, the rest dynamic (independent of placement order).
-    speeds = rng.uniform(*world.dynamic_speed_range, size=world.n_dynamic)
-    headings = rng.uniform(-np.pi, np.pi, size=world.n_dynamic)
-    vel = np.stack([speeds * np.cos(headings), speeds * np.sin(headings)], axis=1)
     s = world.n_static
     return Layout(static_xy=xy[:s].copy(), static_r=radii[:s].copy(),
                   dynamic_xy=xy[s:].copy(), dynamic_r=radii[s:].copy(),
-                  dynamic_vel=vel.reshape(world.n_dynamic, 2))
+                  dynamic_vel=_velocities(world, world.n_dynamic, rng))
+
+
+def _velocities(world: WorldConfig, n: int, rng: np.random.Generator) -> np.ndarray:
+    """(n, 2) velocities: speeds uniform in ``dynamic_speed_range``, then headings uniform."""
+    speeds = rng.uniform(*world.dynamic_speed_range, size=n)
+    headings = rng.uniform(-np.pi, np.pi, size=n)
+    return np.stack([speeds * np.cos(headings), speeds * np.sin(headings)], axis=1).reshape(n, 2)
 
 
 def sample_clustered_layout(world: WorldConfig, rng: np.random.Generator) -> Layout:
@@ -173,12 +177,9 @@ def sample_clustered_layout(world: WorldConfig, rng: np.random.Generator) -> Lay
             raise ValueError(f"world {world.name!r}: could not place obstacle {rank + 1} of {len(items)} "
                              f"(radius {r:.2f} m) after {MAX_ATTEMPTS} attempts")
     moving = np.array([it[3] for it in items])
-    n_dyn = int(moving.sum())
-    speeds = rng.uniform(*world.dynamic_speed_range, size=n_dyn)
-    headings = rng.uniform(-np.pi, np.pi, size=n_dyn)
-    vel = np.stack([speeds * np.cos(headings), speeds * np.sin(headings)], axis=1).reshape(n_dyn, 2)
     return Layout(static_xy=xy[~moving].copy(), static_r=radii[~moving].copy(), dynamic_xy=xy[moving].copy(),
-                  dynamic_r=radii[moving].copy(), dynamic_vel=vel, patches=np.array(patches).reshape(-1, 4))
+                  dynamic_r=radii[moving].copy(), dynamic_vel=_velocities(world, int(moving.sum()), rng),
+                  patches=np.array(patches).reshape(-1, 4))
 
 
 def _clear_of(layout: Layout, p: np.ndarray, clearance: float) -> bool:

@@ -111,23 +111,24 @@ def with_shield(filt, params):
     return filt
 
 
-def fast_cylinders_world(speed_max: float = 3.0):
-    """DenseDynamic with moving cylinders at 0.5-``speed_max`` m/s."""
+def _dense_dynamic(name: str, speed_max: float, **changes):
+    """DenseDynamic renamed, with moving cylinders at 0.5-``speed_max`` m/s and ``changes``."""
     from uavnav_mj.config import WORLDS
 
     base = WORLDS["DenseDynamic"]
-    return dataclasses.replace(base, name=f"DenseDynamicFast{speed_max:g}",
-                               dynamic_speed_range=(base.dynamic_speed_range[0], speed_max))
+    return dataclasses.replace(base, name=name, dynamic_speed_range=(base.dynamic_speed_range[0], speed_max),
+                               **changes)
+
+
+def fast_cylinders_world(speed_max: float = 3.0):
+    """DenseDynamic with moving cylinders at 0.5-``speed_max`` m/s."""
+    return _dense_dynamic(f"DenseDynamicFast{speed_max:g}", speed_max)
 
 
 def crowded_world(n_dynamic: int = 30, speed_max: float = 3.0):
     """DenseDynamic with ``n_dynamic`` moving cylinders (instead of 10) at 0.5-``speed_max`` m/s:
     a tuning ground where the shield often has no admissible command."""
-    from uavnav_mj.config import WORLDS
-
-    base = WORLDS["DenseDynamic"]
-    return dataclasses.replace(base, name=f"Crowd{n_dynamic}x{speed_max:g}", n_dynamic=n_dynamic,
-                               dynamic_speed_range=(base.dynamic_speed_range[0], speed_max))
+    return _dense_dynamic(f"Crowd{n_dynamic}x{speed_max:g}", speed_max, n_dynamic=n_dynamic)
 
 
 def stress_episode(world, method_name: str, seed: int, policy=None, attacker: str | None = None,
