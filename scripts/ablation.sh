@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# The ablation behind ours-zeroshot (issue 12), one queue of runs per call, each resumable:
+# train 3e5 MPTD3 steps on one core, then test the policy in Train-v0 on tuning seeds only
+# (500 episodes from seed 5000, raw at 1 Hz). No dense world and no dense seed is used.
+#   bash scripts/ablation.sh paper:0 stall:0 ours:1     # NAME:SEED ...
+# RUNS=DIR (default runs/ablation) holds the runs; the test rows go to docs/results/ours-ablation/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=${PY:-.venv/bin/python}
+RUNS=${RUNS:-runs/ablation}
+RESULTS=${RESULTS:-docs/results/ours-ablation}
+STEPS=${STEPS:-300000}
+mkdir -p "$RUNS" "$RESULTS"
+for item in "$@"; do
+  name=${item%%:*}; seed=${item##*:}
+  case $name in
+    paper)  opts=(--world Train) ;;                                                     # the paper's configuration
+    stall)  opts=(--world Train --action speed --start-speed-max 5) ;;                   # + no absorbing stall
+    metric) opts=(--world Train --observation metric --action speed --start-speed-max 5) ;;  # + metric observation
+    ours)   opts=(--world TrainClustered --observation metric --action speed --start-speed-max 5) ;;  # + dense patches
+    *) echo "ablation.sh: unknown configuration '$name' (expected paper, stall, metric or ours)" >&2; exit 2 ;;
+  esac
+  out="$RUNS/$name-seed$seed"
+  if [ ! -f "$out/policy/policy.json" ]; then
+    resume=(); [ -f "$out/checkpoint/state.json" ] && resume=(--resume)
+    "$PY" -m uavnav_mj.train "${opts[@]}" --steps "$STEPS" --seed "$seed" --collector inline --threads 1 \
+      --checkpoint-every 50000 --no-progress --out "$out" "${resume[@]}"
+  fi
+  json="$RESULTS/$name-seed$seed.json"
+  resume=(); [ -f "$json.episodes.jsonl" ] && resume=(--resume)
+  [ -f "$json" ] || "$PY" -m uavnav_mj.eval --world Train --method rl-1hz --policy "$out/policy" \
+    --episodes 500 --seed 5000 --workers 1 --no-progress --json "$json" "${resume[@]}"
+done
