@@ -41,20 +41,21 @@ def run(name: str, algo, steps: int, env=None, **kw) -> dict[str, float]:
                  action_noise=NormalActionNoise(np.zeros(2), 0.1 * np.ones(2)),
                  replay_buffer_class=MultiPoolReplayBuffer, replay_buffer_kwargs={"temp_size": 100, "eta": 0.5},
                  **kw)
-    spent = [0.0]
+    spent, counted = [0.0], [0]
     train = model.train
 
     def timed_train(gradient_steps: int, batch_size: int) -> None:
         t = time.perf_counter()
         train(gradient_steps=gradient_steps, batch_size=batch_size)
         spent[0] += time.perf_counter() - t
+        counted[0] += gradient_steps
 
     model.train = timed_train
     model.learn(WARMUP)
     t0 = time.perf_counter()
     model.learn(steps, reset_num_timesteps=False)
     wall = time.perf_counter() - t0
-    updates = model._n_updates
+    updates = counted[0]
     env.close()
     return {"name": name, "updates_per_s": updates / spent[0], "steps_per_s": steps / wall,
             "hours_per_1e6": 1e6 / (steps / wall) / 3600, "updates": updates}

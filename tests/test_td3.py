@@ -82,8 +82,8 @@ def test_manual_update_matches_autograd_update(buffer, gradient_steps):
     _assert_same_state(ref, ours, rtol=0.0)  # same seed: the same initial weights
     _train(ref, gradient_steps)
     _train(ours, gradient_steps)
-    assert ours._manual is not None and ref._manual is None
-    assert ours._n_updates == ref._n_updates == gradient_steps
+    assert ours.manual_update is not None and ref.manual_update is None
+    assert ours.updates == ref.updates == gradient_steps
     _assert_same_state(ref, ours)
     for key in ("train/critic_loss", "train/actor_loss", "train/n_updates"):
         if key in ref.logger.name_to_value:
@@ -112,11 +112,11 @@ def test_manual_update_matches_with_n_step_discounts():
 def test_auto_is_manual_for_the_shipped_networks_and_autograd_otherwise():
     model = _model("auto")
     _train(model, 2)
-    assert model._manual is not None
+    assert model.manual_update is not None
     decay = {"policy_kwargs": {"optimizer_kwargs": {"weight_decay": 1e-4}}}
     model = _model("auto", **copy.deepcopy(decay))
     _train(model, 2)
-    assert model._manual is None and model._n_updates == 2
+    assert model.manual_update is None and model.updates == 2
     with pytest.raises(ValueError, match="update_impl='manual' cannot run this model: .*weight decay"):
         _train(_model("manual", **copy.deepcopy(decay)), 1)
     with pytest.raises(ValueError, match="update_impl must be one of"):
@@ -146,24 +146,24 @@ def test_save_load_resumes_the_manual_update_exactly(tmp_path):
     loaded = FastTD3.load(tmp_path / "model.zip", env=_Spaces(), device="cpu")
     loaded.set_logger(configure(None, []))
     loaded.replay_buffer = copy.deepcopy(model.replay_buffer)
-    assert loaded.update_impl == "auto" and loaded._manual is None
+    assert loaded.update_impl == "auto" and loaded.manual_update is None
     _assert_same_state(model, loaded, rtol=0.0)
     _train(model, 4, seed=8)
     _train(loaded, 4, seed=8)
-    assert loaded._manual is not None
+    assert loaded.manual_update is not None
     _assert_same_state(model, loaded, rtol=0.0)
     # and set_parameters (SB3's in-place load) on a model that has run manual updates
     back = _model("auto")
     _train(back, 2)
     back.set_parameters(str(tmp_path / "model.zip"), device="cpu")
     _train(back, 1)  # rebuilds its flat buffers from the loaded optimizer state
-    assert back._manual is not None and back._manual.valid(back)
+    assert back.manual_update is not None and back.manual_update.valid(back)
 
 
 def test_policy_export_after_manual_updates(tmp_path):
     model = _model("auto", arch=(16, 16))
     _train(model, 6)
-    assert model._manual is not None
+    assert model.manual_update is not None
     policy = Policy.from_sb3(model, {"name": "x", "env_config": {}})
     obs = np.random.default_rng(1).uniform(-1, 1, (10, 18)).astype(np.float32)
     expected, _ = model.predict(obs, deterministic=True)

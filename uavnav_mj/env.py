@@ -19,7 +19,7 @@ from uavnav_mj.filters import FilterInput, VelocityFilter
 from uavnav_mj.geometry import wrap_angle
 from uavnav_mj.layout import sample_layout, sample_start_target
 from uavnav_mj.observation import bounds as observation_bounds
-from uavnav_mj.observation import metric_observation, observation, target_geometry
+from uavnav_mj.observation import observe, target_geometry
 from uavnav_mj.outcomes import OUTCOMES, RUNNING
 from uavnav_mj.rewards import REWARDS, RewardState, baseline_terms, pbrs_terms, potential_terms
 from uavnav_mj.simulator import Simulator
@@ -177,12 +177,8 @@ class UavNavEnv(gym.Env):
         p, v, t, fan = sim.position, sim.velocity, sim.target, sim.fan_ranges
         x, y, xt, yt = float(p[0]), float(p[1]), float(t[0]), float(t[1])
         geometry = target_geometry(x, y, sim.yaw, xt, yt)
-        if cfg.observation == "paper":
-            obs = observation(x, y, sim.yaw, math.hypot(v[0], v[1]), xt, yt, fan, cfg.world.width, cfg.world.height,
-                              cfg.v_max, cfg.r_cap, geometry)
-        else:
-            obs = metric_observation(x, y, sim.yaw, math.hypot(v[0], v[1]), fan, cfg.world.width, cfg.world.height,
-                                     cfg.v_max, cfg.r_cap, geometry)
+        obs = observe(cfg.observation, x, y, sim.yaw, math.hypot(v[0], v[1]), xt, yt, fan, cfg.world.width,
+                      cfg.world.height, cfg.v_max, cfg.r_cap, geometry)
         return obs, RewardState(d_t=geometry[1], alpha=geometry[2], fan=fan / cfg.r_cap)
 
     def filter_input(self, v_des: np.ndarray) -> FilterInput:

@@ -213,4 +213,40 @@ if AVAILABLE:
                 task[11] = gap
         return nsteps
 
-__all__ = ["AVAILABLE", "MJ_STEP", "NEAR_CONTACT", "REASON", "run_steps", "thrust_law"]
+
+
+class Chunks:
+    """A simulator's side of :func:`run_steps`: its ``task`` vector (layout in ``run_steps``) and the
+    episode's obstacle arrays, packed once, and one call per chunk of steps."""
+
+    def __init__(self, config, target_mocap: int) -> None:
+        w = config.world
+        self.task = np.array([0.0, 0.0, 0.0, config.altitude, config.crash_altitude_error, w.width, w.height,
+                              0.0, 0.0, w.success_radius**2, config.r_uav, math.inf, 0, 0, 0, 0, 0, 0, config.dt,
+                              target_mocap], dtype=np.float64)
+        self.tick_substeps = config.tick_substeps
+        self.obstacles: tuple[np.ndarray, ...] = ()
+
+    def load(self, static_xy: np.ndarray, static_r: np.ndarray, dyn_qpos: np.ndarray, dyn_base: np.ndarray,
+             dyn_r: np.ndarray) -> None:
+        """The episode's cylinders: static centres and radii, the moving ones' slide-joint qpos
+        indices (n, 2), base positions (n, 2) and radii."""
+        self.obstacles = (np.column_stack([static_xy, static_r]).reshape(-1, 3), dyn_qpos.astype(np.int64),
+                          np.array(dyn_base, dtype=np.float64), np.array(dyn_r, dtype=np.float64))
+
+    def run(self, model, data, uav: tuple[np.ndarray, np.ndarray, np.ndarray], law: np.ndarray,
+            setpoint: tuple[float, float, float], n: int, stop: int, target_xy: tuple[float, float],
+            min_clearance: float, target, track: bool) -> tuple[int, tuple[float, float], float]:
+        """Steps ``n`` ... ``stop - 1`` (``uav``: the UAV's qpos, qvel and rotor ctrl views; ``target``:
+        its ``TargetMotion``); returns (steps run, the target's position, the clearance)."""
+        task = self.task
+        task[:3] = setpoint
+        task[7:9] = target_xy
+        task[11] = min_clearance
+        task[12:18] = (float(target.moving), target.xy0[0], target.xy0[1], target.vel[0], target.vel[1], target.t0)
+        done = run_steps(MJ_STEP, model._address, data._address, data.qpos, *uav, data.mocap_pos, law, task,
+                         *self.obstacles, n, stop - n, self.tick_substeps, data.ncon > 0, track)
+        return done, (float(task[7]), float(task[8])), float(task[11])
+
+
+__all__ = ["AVAILABLE", "MJ_STEP", "NEAR_CONTACT", "REASON", "Chunks", "run_steps", "thrust_law"]

@@ -101,6 +101,15 @@ def metric_observation(x: float, y: float, yaw: float, speed: float, fan: np.nda
     return np.clip(obs, METRIC_LOW, METRIC_HIGH, out=obs)
 
 
+def observe(variant: str, x: float, y: float, yaw: float, speed: float, xt: float, yt: float, fan: np.ndarray,
+            width: float, height: float, v_max: float, r_cap: float,
+            geometry: tuple[float, float, float]) -> np.ndarray:
+    """The observation of ``variant`` ("paper" or "metric"); ``geometry`` is ``target_geometry(...)``."""
+    if variant == "paper":
+        return observation(x, y, yaw, speed, xt, yt, fan, width, height, v_max, r_cap, geometry)
+    return metric_observation(x, y, yaw, speed, fan, width, height, v_max, r_cap, geometry)
+
+
 def bounds(variant: str) -> tuple[np.ndarray, np.ndarray]:
     """(low, high) of an observation variant."""
     if variant == "paper":

@@ -132,11 +132,7 @@ class Simulator:
         self.compiled = fastloop.AVAILABLE
         """Run the substeps compiled (``uavnav_mj.fastloop``); False: the reference loop only."""
         self._law = self.controller.law_constants()
-        w = config.world
-        self._task = np.array([0.0, 0.0, 0.0, config.altitude, config.crash_altitude_error, w.width, w.height,
-                               0.0, 0.0, w.success_radius**2, config.r_uav, math.inf, 0, 0, 0, 0, 0, 0, config.dt,
-                               self._b.target_mocap], dtype=np.float64)
-        self._obstacle_arrays: tuple[np.ndarray, ...] = ()
+        self._chunks = fastloop.Chunks(config, self._b.target_mocap)
         self.layout: Layout | None = None
         self.obstacle_motion: ObstacleMotion | None = None
         self.target_motion: TargetMotion | None = None
@@ -188,16 +184,13 @@ class Simulator:
         self.obstacle_motion = ObstacleMotion(layout.dynamic_vel, layout.dynamic_r, layout.static_xy,
                                               layout.static_r, world.obstacle_region, tick)
         self._set_dynamic_velocity(self.obstacle_motion.vel)
-        self._obstacle_arrays = (np.column_stack([layout.static_xy, layout.static_r]).reshape(-1, 3),
-                                 b.dyn_qpos.astype(np.int64), self.model.body_pos[b.dyn_body, :2].copy(),
-                                 np.array(layout.dynamic_r, dtype=np.float64))
+        self._chunks.load(layout.static_xy, layout.static_r, b.dyn_qpos, m.body_pos[b.dyn_body, :2], layout.dynamic_r)
         self.target_motion = TargetMotion(start.target_xy, start.target_vel, world.target_region,
                                           world.target_turn_prob, world.target_clearance, tick, target_rng)
         d.mocap_pos[b.target_mocap] = (start.target_xy[0], start.target_xy[1], cfg.altitude)
         self._target_xy = (float(start.target_xy[0]), float(start.target_xy[1]))
         self._step_count = 0
-        self.event, self.crash = None, False
-        self.min_clearance = math.inf
+        self.event, self.crash, self.min_clearance = None, False, math.inf
         if self.track_clearance:
             self._update_clearance()
         b.ctrl_rotors[:] = self.controller.hover_thrust / 4
@@ -231,7 +224,13 @@ class Simulator:
                 # chunks span the ticks at which nothing is due (a moving target's position aside)
                 while stop < end and not (omotion.due(stop * dt) or (target.moving and target.due(stop * dt))):
                     stop = min(end, stop + tick_sub)
-                done = self._run_compiled(vx, vy, yaw, n, stop)
+                b = self._b
+                done, self._target_xy, clearance = self._chunks.run(
+                    self.model, self.data, (b.qpos_uav, b.qvel_uav, b.ctrl_rotors), self._law, (vx, vy, yaw), n, stop,
+                    self._target_xy, self.min_clearance, target, self.track_clearance)
+                self._step_count = n + done
+                if self.track_clearance:
+                    self.min_clearance = clearance
                 if done == stop - n:
                     continue
                 n = self._step_count  # stopped early: the reference loop goes on, to the next tick
@@ -243,25 +242,8 @@ class Simulator:
         # the state after the last step: contacts are evaluated by the sensing pass
         if target.moving:
             self._move_target(self._step_count * dt)
-        p = self._b.qpos_uav.tolist()
-        self._check(p[0], p[1], p[2])
+        self._check(*self._b.qpos_uav[:3].tolist())
         return self.event
-
-    def _run_compiled(self, vx: float, vy: float, yaw: float, n: int, stop: int) -> int:
-        d, b, task, target = self.data, self._b, self._task, self.target_motion
-        obst, dyn_q, dyn_base, dyn_r = self._obstacle_arrays
-        task[:3] = (vx, vy, yaw)
-        task[7:9] = self._target_xy
-        task[11] = self.min_clearance
-        task[12:18] = (float(target.moving), target.xy0[0], target.xy0[1], target.vel[0], target.vel[1], target.t0)
-        done = fastloop.run_steps(fastloop.MJ_STEP, self.model._address, d._address, d.qpos, b.qpos_uav, b.qvel_uav,
-                                  b.ctrl_rotors, d.mocap_pos, self._law, task, obst, dyn_q, dyn_base, dyn_r, n,
-                                  stop - n, self.config.tick_substeps, d.ncon > 0, self.track_clearance)
-        self._step_count = n + done
-        self._target_xy = (float(task[7]), float(task[8]))
-        if self.track_clearance:
-            self.min_clearance = float(task[11])
-        return done
 
     def _tick(self, t: float) -> None:
         omotion, target = self.obstacle_motion, self.target_motion

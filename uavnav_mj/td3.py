@@ -268,25 +268,27 @@ class _ManualUpdate:
         # what policy.set_training_mode(True) sets: the actor's and the critic's modules and the policy's flag
         self.train_flags = [*actor.modules(), *critic.modules(), model.policy]
 
+        # Views of the flat tensors per layer: the critics' (k, in, out) weights in ``q``, the actor's in ``pi``
+        self.q, self.pi = SimpleNamespace(), SimpleNamespace()
         n_layers = len(critic.weights)
         self.n_critics = critic.n_critics
         self.obs_dim = int(space.shape[0])
         self.act_dim = int(math.prod(model.action_space.shape))
         self.critic_dims = [int(w.shape[2]) for w in critic.weights]  # layer outputs; the last is 1
         self.actor_dims = [self.obs_dim] + [int(m.out_features) for m in linears]
-        self.W, self.b = P[:n_layers], P[n_layers:len(c_params)]
-        self.gW, self.gb = G[:n_layers], G[n_layers:len(c_params)]
-        self.WT = [w.transpose(1, 2) for w in self.W]
-        self.Wt, self.bt = T[:n_layers], T[n_layers:len(c_params)]
+        self.q.W, self.q.b = P[:n_layers], P[n_layers:len(c_params)]
+        self.q.gW, self.q.gb = G[:n_layers], G[n_layers:len(c_params)]
+        self.q.WT = [w.transpose(1, 2) for w in self.q.W]
+        self.q.Wt, self.q.bt = T[:n_layers], T[n_layers:len(c_params)]
         a_views, g_views, t_views = P[len(c_params):], G[len(c_params):], T[len(c_params):]
-        self.A, self.c = a_views[0::2], a_views[1::2]  # Linear weight (out, in), bias (out,)
-        self.AT = [a.t() for a in self.A]
-        self.gA, self.gc = g_views[0::2], g_views[1::2]
-        self.AtT, self.ct = [a.t() for a in t_views[0::2]], t_views[1::2]
+        self.pi.A, self.pi.c = a_views[0::2], a_views[1::2]  # Linear weight (out, in), bias (out,)
+        self.pi.AT = [a.t() for a in self.pi.A]
+        self.pi.gA, self.pi.gc = g_views[0::2], g_views[1::2]
+        self.pi.AtT, self.pi.ct = [a.t() for a in t_views[0::2]], t_views[1::2]
         # Q1 alone: critic 0's slices; and the rows of its first layer that multiply the action
-        self.W0, self.b0 = [w[0] for w in self.W], [b[0] for b in self.b]
-        self.W0T = [w.t() for w in self.W0]
-        self.W0T_act = self.W0[0][self.obs_dim:].t()
+        self.q.W0, self.q.b0 = [w[0] for w in self.q.W], [b[0] for b in self.q.b]
+        self.q.W0T = [w.t() for w in self.q.W0]
+        self.q.W0T_act = self.q.W0[0][self.obs_dim:].t()
         self.adam_tensors = [([self.P[sl]], [self.G[sl]], [self.M[sl]], [self.V[sl]], [])
                              for sl in (slice(0, self.n_critic_params), slice(self.n_critic_params, None))]
         self.batch: dict[int, SimpleNamespace] = {}
@@ -430,15 +432,15 @@ class _ManualUpdate:
         """The critics' targets of updates ``k .. k + g - 1`` (shape ``(g, n, 1)``), as one batch: the target
         actor's action plus the clipped noise, clipped; reward + discount * the least of the target critics."""
         m = g * next_obs.shape[1]
-        last = len(self.Wt) - 1
+        last = len(self.q.Wt) - 1
         x = next_obs.reshape(m, -1)
-        for j, (wT, c) in enumerate(zip(self.AtT, self.ct)):
+        for j, (wT, c) in enumerate(zip(self.pi.AtT, self.pi.ct)):
             th.addmm(c, x, wT, out=tb.Ha[j])
-            x = tb.Ha[j].relu_() if j < len(self.AtT) - 1 else tb.Ha[j].tanh_()
+            x = tb.Ha[j].relu_() if j < len(self.pi.AtT) - 1 else tb.Ha[j].tanh_()
         xn = inp.Xn[k:k + g].view(m, -1)
         th.add(x, inp.noise[k:k + g].view(m, -1), out=xn[:, self.obs_dim:]).clamp_(-1.0, 1.0)
         x = xn.expand(self.n_critics, *xn.shape)
-        for i, (w, b) in enumerate(zip(self.Wt, self.bt)):
+        for i, (w, b) in enumerate(zip(self.q.Wt, self.q.bt)):
             x = th.baddbmm(b, x, w, out=tb.H[i])
             if i < last:
                 x.relu_()
@@ -448,47 +450,47 @@ class _ManualUpdate:
 
     def _critic_step(self, buf: SimpleNamespace, inp: SimpleNamespace, k: int, y: th.Tensor) -> None:
         n = y.shape[0]
-        last = len(self.W) - 1
+        last = len(self.q.W) - 1
         # The critics on the batch, and the gradient of sum_k mean_b (Q_k - y)^2.
         x = inp.Xe[k]
-        for i, (w, b) in enumerate(zip(self.W, self.b)):
+        for i, (w, b) in enumerate(zip(self.q.W, self.q.b)):
             x = th.baddbmm(b, x, w, out=buf.H[i])
             if i < last:
                 x.relu_()
         diff = th.sub(x, y, out=inp.diff[k])
         g = th.mul(diff, 2.0 / n, out=buf.gQ)
         for i in range(last, -1, -1):
-            th.bmm(buf.HT[i - 1] if i else inp.XeT[k], g, out=self.gW[i])
-            th.sum(g, dim=1, keepdim=True, out=self.gb[i])
+            th.bmm(buf.HT[i - 1] if i else inp.XeT[k], g, out=self.q.gW[i])
+            th.sum(g, dim=1, keepdim=True, out=self.q.gb[i])
             if i:
-                th.bmm(g, self.WT[i], out=buf.dH[i - 1])
+                th.bmm(g, self.q.WT[i], out=buf.dH[i - 1])
                 g = _threshold_backward(buf.dH[i - 1], buf.H[i - 1], 0, grad_input=buf.dH[i - 1])
 
     def _actor_step(self, buf: SimpleNamespace, inp: SimpleNamespace, k: int, obs: th.Tensor, slot: int) -> None:
         n = obs.shape[0]
-        la, lc = len(self.A) - 1, len(self.W) - 1
+        la, lc = len(self.pi.A) - 1, len(self.q.W) - 1
         # The actor's action, written next to the observation in X (the critic's backward is done with X).
         x = obs
-        for j, (wT, c) in enumerate(zip(self.AT, self.c)):
+        for j, (wT, c) in enumerate(zip(self.pi.AT, self.pi.c)):
             th.addmm(c, x, wT, out=buf.Ha[j])
             x = buf.Ha[j].relu_() if j < la else th.tanh(buf.Ha[j], out=inp.X_act[k])
         action, x = inp.X_act[k], inp.X[k]
         for i in range(lc):
-            x = th.addmm(self.b0[i], x, self.W0[i], out=buf.H0[i]).relu_()
-        th.addmm(self.b0[lc], x, self.W0[lc], out=inp.q1[slot])
+            x = th.addmm(self.q.b0[i], x, self.q.W0[i], out=buf.H0[i]).relu_()
+        th.addmm(self.q.b0[lc], x, self.q.W0[lc], out=inp.q1[slot])
         # d(-mean Q1)/d(action) through the (fixed) first critic, then through the actor.
-        th.mul(self.W0T[lc], -1.0 / n, out=buf.gw)
+        th.mul(self.q.W0T[lc], -1.0 / n, out=buf.gw)
         g = _threshold_backward(buf.gw.expand(n, -1), buf.H0[lc - 1], 0, grad_input=buf.dH0[lc - 1])
         for i in range(lc - 1, 0, -1):
-            th.mm(g, self.W0T[i], out=buf.dH0[i - 1])
+            th.mm(g, self.q.W0T[i], out=buf.dH0[i - 1])
             g = _threshold_backward(buf.dH0[i - 1], buf.H0[i - 1], 0, grad_input=buf.dH0[i - 1])
-        th.mm(g, self.W0T_act, out=buf.g_act)
+        th.mm(g, self.q.W0T_act, out=buf.g_act)
         g = _tanh_backward(buf.g_act, action, grad_input=buf.dHa[la])
         for j in range(la, -1, -1):
-            th.mm(buf.dHaT[j], buf.Ha[j - 1] if j else obs, out=self.gA[j])
-            th.sum(g, dim=0, out=self.gc[j])
+            th.mm(buf.dHaT[j], buf.Ha[j - 1] if j else obs, out=self.pi.gA[j])
+            th.sum(g, dim=0, out=self.pi.gc[j])
             if j:
-                th.mm(g, self.A[j], out=buf.dHa[j - 1])
+                th.mm(g, self.pi.A[j], out=buf.dHa[j - 1])
                 g = _threshold_backward(buf.dHa[j - 1], buf.Ha[j - 1], 0, grad_input=buf.dHa[j - 1])
 
 
@@ -509,6 +511,17 @@ class FastTD3(TD3):
         self.update_impl = update_impl
         self._manual: _ManualUpdate | None = None
         super().__init__(*args, **kwargs)
+
+    @property
+    def manual_update(self) -> _ManualUpdate | None:
+        """The hand-written update's state, built by the first ``train()`` that runs it (``None``: no
+        update has run it, e.g. the model cannot, or ``update_impl="autograd"``)."""
+        return self._manual
+
+    @property
+    def updates(self) -> int:
+        """Gradient updates done so far (SB3's ``n_updates``)."""
+        return self._n_updates
 
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "_manual"]
