@@ -113,6 +113,7 @@ def test_auto_is_manual_for_the_shipped_networks_and_autograd_otherwise():
     model = _model("auto")
     _train(model, 2)
     assert model.manual_update is not None
+    assert len(vars(model.manual_update)) <= 25, sorted(vars(model.manual_update))  # the API issue's bound
     decay = {"policy_kwargs": {"optimizer_kwargs": {"weight_decay": 1e-4}}}
     model = _model("auto", **copy.deepcopy(decay))
     _train(model, 2)
