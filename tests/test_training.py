@@ -193,6 +193,22 @@ def test_tiny_training_run_checkpoints_resumes_and_exports(tmp_path):
     assert policy(np.zeros(18)).shape == (2,)
 
 
+def test_the_exported_policy_records_the_environment_options_it_was_trained_with(tmp_path):
+    """A run with the metric observation, the speed action, flying starts and 10 Hz decisions exports
+    a policy whose metadata says so: the benchmark then builds that environment for it, and refuses
+    the paper's (a policy recorded as the paper's would be flown with the wrong observation)."""
+    cfg = TrainConfig(steps=200, learning_starts=100, checkpoint_every=1000, net_arch=(16, 16), temp_size=20,
+                      observation="metric", action="speed", start_speed_max=2.0, decision_hz=10.0,
+                      collector="inline")
+    policy = Policy.load(train(cfg, tmp_path / "run", progress=False))
+    assert policy.env_options() == {"observation": "metric", "action": "speed"}
+    recorded = policy.metadata["env_config"]
+    assert (recorded["start_speed_max"], recorded["decision_hz"]) == (2.0, 10.0)
+    policy.check_env(EnvConfig(world=TRAIN, observation="metric", action="speed"))
+    with pytest.raises(ValueError, match="observation: policy 'metric' vs env 'paper'"):
+        policy.check_env(EnvConfig(world=TRAIN))
+
+
 class _StopAfter:
     """A stop flag that is set from the ``n + 1``-th rollout boundary on (one every ``train_freq`` steps)."""
 

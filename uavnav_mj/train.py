@@ -184,10 +184,7 @@ def make_vec_env(cfg: TrainConfig):
 
     import uavnav_mj  # noqa: F401  (registers the ids)
 
-    env_id, kwargs = f"uavnav_mj/{cfg.world}-v0", {"reward": cfg.reward}
-    for name in ENV_OPTIONS:
-        if getattr(cfg, name) != getattr(TrainConfig, name):  # the paper's runs keep their exact env kwargs
-            kwargs[name] = getattr(cfg, name)
+    env_id, kwargs = f"uavnav_mj/{cfg.world}-v0", env_kwargs(cfg)
     if cfg.collector == "process":
         from uavnav_mj.pipeline import pipelined_env
 
@@ -365,6 +362,17 @@ def find_checkpoint(out: Path) -> Path | None:
 
 def _config_from_dict(d: dict[str, Any]) -> TrainConfig:
     return TrainConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
+
+
+def env_kwargs(cfg: TrainConfig) -> dict[str, Any]:
+    """The keyword arguments of the training environment (``gym.make``): the reward, and each of
+    ``ENV_OPTIONS`` that differs from its (the paper's) default; the paper's runs keep their exact
+    kwargs. The exported policy's ``env_config`` is the configuration they make."""
+    kwargs: dict[str, Any] = {"reward": cfg.reward}
+    for name in ENV_OPTIONS:
+        if getattr(cfg, name) != getattr(TrainConfig, name):
+            kwargs[name] = getattr(cfg, name)
+    return kwargs
 
 
 def check_out(cfg: TrainConfig, out: str | Path, resume: bool) -> dict[str, Any] | None:
@@ -574,7 +582,8 @@ def train(cfg: TrainConfig, out: str | Path, resume: bool = False, progress: boo
             callback.close()
         wall = wall_before + time.time() - started
         model.save(out / "model.zip")
-        env_cfg = make_config(cfg.world, 1.0, cfg.reward, {})
+        options = env_kwargs(cfg)
+        env_cfg = make_config(cfg.world, options.pop("decision_hz", 1.0), options.pop("reward"), options)
         meta = {
             "name": cfg.name, "algorithm": "MPTD3" if cfg.buffer == "mptd3" else "TD3",
             "train_config": dataclasses.asdict(cfg), "env_id": f"uavnav_mj/{cfg.world}-v0",
