@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Everything measured of ours-zeroshot after its training runs (issue 12), each step resumable:
+#   bash scripts/ours_report.sh select   # tuning seeds: the ablation runs in TrainClustered-v0 (ablation.sh did
+#                                        # Train-v0), ours' seeds after 6e5 steps in both
+#   bash scripts/ours_report.sh test     # Train-v0 test of the three seeds: 1000 episodes, seeds 1000-1999
+# ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
+# kept as RUNS/ours-seedS/policy-300k.
+# Tuning seeds (5000-5499) only for the choice; no dense world before the policy is shipped.
+# RUNS=DIR (default runs/ablation) holds the runs; results go to docs/results/ours-ablation and docs/results/ours.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=${PY:-.venv/bin/python}
+RUNS=${RUNS:-runs/ablation}
+mkdir -p docs/results/ours-ablation docs/results/ours
+evaluate() {  # evaluate JSON ARGS...: run (or resume, or skip if done) one eval into JSON
+  local json=$1; shift
+  [ -f "$json" ] && return 0
+  local resume=(); [ -f "$json.episodes.jsonl" ] && resume=(--resume)
+  "$PY" -m uavnav_mj.eval "$@" --workers 1 --no-progress --json "$json" "${resume[@]}"
+}
+case ${1:-} in
+  select)  # the 3e5-step ablation runs in TrainClustered-v0; ours' three seeds at 6e5 steps in both training worlds
+    for name in paper-seed0 stall-seed0 metric-seed0; do
+      evaluate "docs/results/ours-ablation/$name-clustered.json" --world TrainClustered --method rl-1hz \
+        --policy "$RUNS/$name/policy" --episodes 500 --seed 5000
+    done
+    for seed in 0 1 2; do
+      evaluate "docs/results/ours-ablation/ours-seed$seed-clustered.json" --world TrainClustered --method rl-1hz \
+        --policy "$RUNS/ours-seed$seed/policy-300k" --episodes 500 --seed 5000
+      for world in Train TrainClustered; do
+        suffix=""; [ "$world" = TrainClustered ] && suffix=-clustered
+        evaluate "docs/results/ours-ablation/ours-seed$seed-600k$suffix.json" --world "$world" --method rl-1hz \
+          --policy "$RUNS/ours-seed$seed/policy" --episodes 500 --seed 5000
+      done
+    done ;;
+  test)  # the final configuration (6e5 steps): Train-v0's test, 1000 episodes
+    for seed in 0 1 2; do
+      evaluate "docs/results/ours/train-test-seed$seed.json" --world Train --method rl-1hz \
+        --policy "$RUNS/ours-seed$seed/policy" --episodes 1000 --seed 1000
+    done ;;
+  *) echo "ours_report.sh: expected 'select' or 'test', got '${1:-}'" >&2; exit 2 ;;
+esac

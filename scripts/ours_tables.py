@@ -1,0 +1,129 @@
+"""README tables of ours-zeroshot (issue 12) from the evaluation JSONs of its runs.
+
+    .venv/bin/python scripts/ours_tables.py [--no-readme]
+
+Reads ``docs/results/ours-ablation/NAME.json`` (Train-v0, tuning seeds 5000-5499, from
+``scripts/ablation.sh``) and ``NAME-clustered.json`` (TrainClustered-v0, the same seeds, from
+``scripts/ours_report.sh select``), and ``docs/results/ours/train-test-seedS.json`` (Train-v0
+test, seeds 1000-1999, ``ours_report.sh test``). Writes ``docs/results/ours.md`` and the block
+between ``<!-- ours-tables -->`` markers in README.md. Over training seeds: the mean and the IQM
+with percentile-bootstrap 95 % intervals (``uavnav_mj.stats``; with 3 seeds the interval cannot
+reach beyond the smallest and largest seed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from uavnav_mj.readme import replace_block
+from uavnav_mj.stats import bootstrap_ci, iqm
+
+ROOT = Path(__file__).resolve().parents[1]
+ABLATION = ROOT / "docs" / "results" / "ours-ablation"
+TEST = ROOT / "docs" / "results" / "ours"
+CONFIGS = {  # run name: (what it adds, world, observation, action, flying starts)
+    "paper": ("the paper's configuration", "Train", "paper", "paper (acceleration)", "no"),
+    "stall": ("+ no absorbing stall", "Train", "paper", "speed", "up to 5 m/s"),
+    "metric": ("+ metric observation", "Train", "metric", "speed", "up to 5 m/s"),
+    "ours": ("+ dense patches (ours)", "TrainClustered", "metric", "speed", "up to 5 m/s"),
+}
+
+
+def _row(path: Path) -> dict | None:
+    if not path.exists():
+        return None
+    (row,) = json.loads(path.read_text())["results"]
+    return row
+
+
+def _rate(row: dict | None) -> str:
+    if row is None:
+        return "-"
+    lo, hi = row["success_rate_ci95"]
+    return f"{row['success']} / {row['episodes']} ({100 * lo:.1f}-{100 * hi:.1f})"
+
+
+def _outcomes(row: dict | None) -> str:
+    return "-" if row is None else f"{row['collision']} / {row['out_of_bounds']} / {row['timeout']}"
+
+
+def _time(row: dict | None) -> str:
+    t = None if row is None else row["mean_mission_time_success_s"]
+    return "-" if t is None else f"{t:.1f}"
+
+
+def _over_seeds(values: list[float]) -> str:
+    if not values:
+        return "-"
+    mean_lo, mean_hi = bootstrap_ci(values, np.mean)
+    iqm_lo, iqm_hi = bootstrap_ci(values)
+    return (f"mean {np.mean(values):.1f} % ({mean_lo:.1f}-{mean_hi:.1f}), IQM {iqm(values):.1f} % "
+            f"({iqm_lo:.1f}-{iqm_hi:.1f}) over {len(values)} seeds")
+
+
+def _table_rows(names: list[tuple[str, str, str]]) -> list[str]:
+    out = []
+    for config, name, label in names:
+        what, world, obs, act, fly = CONFIGS[config]
+        train, clustered = _row(ABLATION / f"{name}.json"), _row(ABLATION / f"{name}-clustered.json")
+        out.append(f"| {what} | `{world}` | {obs} | {act} | {fly} | {label} | {_rate(train)} | "
+                   f"{_outcomes(train)} | {_time(train)} | {_rate(clustered)} | {_outcomes(clustered)} |")
+    return out
+
+
+def _seed_summary(names: list[str], label: str) -> list[str]:
+    out = []
+    for world, suffix in (("Train-v0", ""), ("TrainClustered-v0", "-clustered")):
+        rows = [_row(ABLATION / f"{n}{suffix}.json") for n in names]
+        values = [100 * r["success"] / r["episodes"] for r in rows if r is not None]
+        out.append(f"* {label}, {world} tuning success: {_over_seeds(values)}.")
+    return out
+
+
+def tables() -> str:
+    out = ["**Ablation** (each change added to the previous row; 3e5 MPTD3 steps a run, one training seed per "
+           "configuration and three for ours, whose final runs then went on to 6e5 steps; tuning seeds "
+           "5000-5499 of the training worlds, 500 episodes each, the raw policy at 1 Hz; success with its 95 % "
+           "Wilson interval; collisions / out of bounds / time-outs; time: mean over successes)", "",
+           "| configuration | training world | observation | action | flying starts | run (steps) | Train-v0 success "
+           "| Train-v0 coll. / o.o.b. / t.o. | Train-v0 time s | TrainClustered-v0 success "
+           "| TrainClustered-v0 coll. / o.o.b. / t.o. |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
+    ablation = [("paper", "paper-seed0", "seed 0 (3e5)"), ("stall", "stall-seed0", "seed 0 (3e5)"),
+                ("metric", "metric-seed0", "seed 0 (3e5)")]
+    ablation += [("ours", f"ours-seed{s}", f"seed {s} (3e5)") for s in range(3)]
+    ablation += [("ours", f"ours-seed{s}-600k", f"seed {s} (6e5)") for s in range(3)]
+    out += _table_rows(ablation) + [""]
+    out += _seed_summary([f"ours-seed{s}" for s in range(3)], "Ours at 3e5 steps")
+    out += _seed_summary([f"ours-seed{s}-600k" for s in range(3)], "Ours at 6e5 steps (the final configuration)")
+    tests = [(s, _row(TEST / f"train-test-seed{s}.json")) for s in range(3)]
+    tests = [(s, r) for s, r in tests if r is not None]
+    if tests:
+        out += ["", "**Train-v0 test of ours** (the final configuration, 6e5 steps; the paper's Table I/II test: 1000 "
+                "episodes, seeds 1000-1999, raw at 1 Hz; target: at least 98.5 % for the shipped seed, no seed "
+                "below 97 %)", "",
+                "| training seed | success | coll. / o.o.b. / t.o. | mean time s | time, successes s |",
+                "|---|---|---|---|---|"]
+        for s, r in tests:
+            out.append(f"| {s} | {_rate(r)} | {_outcomes(r)} | {r['mean_mission_time_s']:.1f} | {_time(r)} |")
+        out += ["", f"Over the seeds: {_over_seeds([100 * r['success'] / r['episodes'] for _, r in tests])}."]
+    return "\n".join(out) + "\n"
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--no-readme", action="store_true", help="print and write docs/results/ours.md only")
+    args = p.parse_args()
+    md = tables()
+    (ROOT / "docs" / "results" / "ours.md").write_text(md)
+    print(md)
+    if not args.no_readme:
+        replace_block(ROOT / "README.md", "ours-tables", md)
+
+
+if __name__ == "__main__":
+    main()
