@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Everything measured of ours-zeroshot after its training runs (issue 12), each step resumable:
-#   bash scripts/ours_report.sh select   # tuning seeds: the ablation runs in TrainClustered-v0 (ablation.sh did
-#                                        # Train-v0), ours' seeds after 6e5 steps in both
+#   bash scripts/ours_report.sh ablation # tuning seeds: the 3e5-step runs in TrainClustered-v0 (ablation.sh did Train-v0)
+#   bash scripts/ours_report.sh select   # tuning seeds: ours' three seeds after 6e5 steps, in both training worlds
 #   bash scripts/ours_report.sh test     # Train-v0 test of the three seeds: 1000 episodes, seeds 1000-1999
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
@@ -18,15 +18,21 @@ evaluate() {  # evaluate JSON ARGS...: run (or resume, or skip if done) one eval
   local resume=(); [ -f "$json.episodes.jsonl" ] && resume=(--resume)
   "$PY" -m uavnav_mj.eval "$@" --workers 1 --no-progress --json "$json" "${resume[@]}"
 }
+trained() {  # trained DIR STEPS: the policy in DIR is the run's export after STEPS steps
+  "$PY" -c "import json, sys; m = json.load(open(sys.argv[1] + '/policy.json')); sys.exit(m['num_timesteps'] != int(sys.argv[2]))" "$1" "$2" \
+    || { echo "ours_report.sh: $1 is not the policy after $2 steps" >&2; exit 1; }
+}
 case ${1:-} in
-  select)  # the 3e5-step ablation runs in TrainClustered-v0; ours' three seeds at 6e5 steps in both training worlds
-    for name in paper-seed0 stall-seed0 metric-seed0; do
+  ablation)  # the 3e5-step ablation runs in TrainClustered-v0 (ablation.sh tested them in Train-v0)
+    for name in paper-seed0 stall-seed0 metric-seed0 ours-seed0 ours-seed1 ours-seed2; do
+      policy="$RUNS/$name/policy"; [ -d "$RUNS/$name/policy-300k" ] && policy="$RUNS/$name/policy-300k"
+      trained "$policy" 300000
       evaluate "docs/results/ours-ablation/$name-clustered.json" --world TrainClustered --method rl-1hz \
-        --policy "$RUNS/$name/policy" --episodes 500 --seed 5000
-    done
+        --policy "$policy" --episodes 500 --seed 5000
+    done ;;
+  select)  # ours' three seeds at 6e5 steps (the final configuration) in both training worlds: the choice
     for seed in 0 1 2; do
-      evaluate "docs/results/ours-ablation/ours-seed$seed-clustered.json" --world TrainClustered --method rl-1hz \
-        --policy "$RUNS/ours-seed$seed/policy-300k" --episodes 500 --seed 5000
+      trained "$RUNS/ours-seed$seed/policy" 600000
       for world in Train TrainClustered; do
         suffix=""; [ "$world" = TrainClustered ] && suffix=-clustered
         evaluate "docs/results/ours-ablation/ours-seed$seed-600k$suffix.json" --world "$world" --method rl-1hz \
@@ -35,8 +41,9 @@ case ${1:-} in
     done ;;
   test)  # the final configuration (6e5 steps): Train-v0's test, 1000 episodes
     for seed in 0 1 2; do
+      trained "$RUNS/ours-seed$seed/policy" 600000
       evaluate "docs/results/ours/train-test-seed$seed.json" --world Train --method rl-1hz \
         --policy "$RUNS/ours-seed$seed/policy" --episodes 1000 --seed 1000
     done ;;
-  *) echo "ours_report.sh: expected 'select' or 'test', got '${1:-}'" >&2; exit 2 ;;
+  *) echo "ours_report.sh: expected 'ablation', 'select' or 'test', got '${1:-}'" >&2; exit 2 ;;
 esac
