@@ -34,7 +34,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.episodes < 1:
         p.error(f"--episodes must be >= 1, got {args.episodes}")
     names = args.method or [m for m in (*DEFAULT_METHODS, "lidar-cbf-v1") if method(m).decision_hz == 10.0
-                            and method(m).make_filter() is not None]
+                            and method(m).policy is None and method(m).make_filter() is not None]
     policy = Policy.load(DEFAULT_POLICY)
     rows = []
     print(f"{'method':<20}{'world':<14}{'decisions':>10}{'filter p50 us':>15}{'p99 us':>9}{'max us':>9}"

@@ -13,12 +13,12 @@ import json
 import shutil
 from pathlib import Path
 
-from uavnav_mj.eval import PAPER
+from uavnav_mj.eval import paper_figures
 from uavnav_mj.readme import replace_block
 
 ROOT = Path(__file__).resolve().parents[1]
 
-TITLES = {"Train": "Train-v0 (the main policy at 1 Hz, its training world; paper: per 100 of its 1000 test episodes)",
+TITLES = {"Train": "Train-v0 (each policy at 1 Hz in the paper's training world; paper: per 100 of its 1000 tests)",
           "DenseStatic": "DenseStatic-v0 (paper Table III, static target)",
           "DenseDynamic": "DenseDynamic-v0 (paper Table IV, moving target)"}
 
@@ -32,14 +32,15 @@ def tables(doc: dict) -> str:
     by_world: dict[str, list[dict]] = {}
     for g in doc["results"]:
         by_world.setdefault(g["world"], []).append(g)
-    out = [f"Policy `{meta['policy']}`, {meta['episodes']} episodes per row, seeds {meta['seed']}.., "
+    bound = ", ".join(f"`{n}`" for n in meta.get("plan", {}).get("bound_policies", {}))
+    out = [f"Policy `{meta['policy']}`" + (f" (the `ours-*` rows: {bound})" if bound else "")
+           + f", {meta['episodes']} episodes per row, seeds {meta['seed']}.., "
            f"{meta['workers']} workers, {meta['wall_time_s']} s wall (`{meta['command']}`)"
            + (" **(interrupted: partial)**" if meta.get("interrupted") else ""), "",
            "CI: 95 % Wilson interval of the rate, in %. With 100 episodes a row, 100/100 (96.3-100) and 98/100 "
            "(93.0-99.4) overlap: such rows cannot be told apart; the acceptance runs below have 2,500-5,000 "
            "episodes a row for that reason.", ""]
     for world, groups in by_world.items():
-        paper = PAPER.get(world, {})
         out += [f"**{TITLES.get(world, world)}**", "",
                 "| method | succ. | coll. | o.o.b. | t.o. | succ. 95 % CI | coll. 95 % CI "
                 "| mission time s (= 1 Hz steps) "
@@ -47,7 +48,7 @@ def tables(doc: dict) -> str:
                 "| mean intervention m/s | paper succ./coll./o.o.b./t.o. | paper steps |",
                 "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for g in groups:
-            p = paper.get(g["method"])
+            p = paper_figures(world, g["method"])
             ps = "-" if p is None else "/".join("-" if v is None else str(v) for v in p[:4])
             qp = "-" if g["qp_solve_us_p50"] is None else f"{g['qp_solve_us_p50']:.0f} / {g['qp_solve_us_p99']:.0f}"
             err = f" (+{g['errors']} errors)" if g["errors"] else ""

@@ -63,7 +63,7 @@ def main() -> None:
     colors = plt.get_cmap("tab10")
     for ax, world in zip(axes, ("DenseStatic", "DenseDynamic")):
         first = None
-        for k, name in enumerate(METHODS):
+        for k, name in enumerate(n for n in METHODS if method(n).policy is None):
             run = fly(world, name, policy, args.seed)
             if first is None:
                 first = run

@@ -33,12 +33,6 @@ def _toy_policy(tmp_path):
                       {"name": "toy", "env_config": config_to_dict(EnvConfig(world=TRAIN))}).save(tmp_path / "pol"))
 
 
-
-
-
-
-
-
 def test_eval_cli_one_episode_writes_valid_json(tmp_path):
     from uavnav_mj.eval import main
 
@@ -69,6 +63,32 @@ def test_eval_results_do_not_depend_on_the_number_of_workers(tmp_path):
     two, _ = evaluate(tasks, _toy_policy(tmp_path), workers=2)
     assert _strip(one) == _strip(two)
     assert [(r["method"], r["seed"]) for r in one] == [(m, s) for _, m, s in tasks]
+
+
+def test_a_method_bound_to_a_policy_flies_it_whatever_the_run_policy_is(tmp_path):
+    """ours-zeroshot's rows: a method bound to a shipped policy (``Method.policy``) flies that policy,
+    with its env options, beside rows of the run's policy on the same seeds; the default plan gives
+    ours the paper's seeds."""
+    from uavnav_mj.eval import DEFAULT_SEED, evaluate, plan, summaries
+    from uavnav_mj.methods import OURS_METHODS, method, register_method, unregister_method
+
+    register_method("bound-test", method("rl-1hz").factory, "rl-1hz flying mptd3-pbrs-fixed", decision_hz=1.0,
+                    policy="mptd3-pbrs-fixed")
+    try:
+        tasks = [("DenseStatic", "bound-test", 1003), ("DenseStatic", "rl-1hz", 1003)]
+        rows, _ = evaluate(tasks, _toy_policy(tmp_path))
+        reference, _ = evaluate(tasks[1:], "mptd3-pbrs-fixed")
+        assert {**rows[0], "method": "rl-1hz"} == reference[0] and rows[1] != reference[0]
+        assert [s["policy"] for s in summaries(rows, "toy")] == ["mptd3-pbrs-fixed", "toy"]
+    finally:
+        unregister_method("bound-test")
+    default = plan(["Train", "DenseDynamic"], None, 3, 2, DEFAULT_SEED)
+    seeds = {}
+    for world, name, seed in default:
+        seeds.setdefault((world, name), []).append(seed)
+    assert seeds[("Train", "ours-rl-1hz")] == seeds[("Train", "rl-1hz")] == [1000, 1001]
+    for name in OURS_METHODS:
+        assert seeds[("DenseDynamic", name)] == seeds[("DenseDynamic", "rl-1hz")] == [1000, 1001, 1002]
 
 
 def test_eval_records_errors_and_keeps_episodes_when_interrupted(tmp_path, monkeypatch):

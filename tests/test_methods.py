@@ -15,6 +15,8 @@ from uavnav_mj.methods import (
     DEFAULT_METHODS,
     LIDAR_PARAMS,
     METHODS,
+    OURS_METHODS,
+    OURS_POLICY,
     PAPER_METHODS,
     PAPER_PARAMS,
     SAFETY_METHODS,
@@ -40,9 +42,14 @@ def test_methods_registry():
 
 def test_method_lists_derive_from_the_registry():
     assert METHODS == ("rl-1hz", "rl-10hz", "clf-qp", "clf-cbf-qp", "clf-cbf-qp-novmax", "lidar-cbf", "goal-cbf",
-                       "oracle-cbf", "lidar-cbf-v1")
-    assert PAPER_METHODS == METHODS[:5] and DEFAULT_METHODS == METHODS[:8]
-    assert SAFETY_METHODS == ("lidar-cbf", "goal-cbf", "oracle-cbf")
+                       "oracle-cbf", "lidar-cbf-v1", "ours-rl-1hz", "ours-rl-10hz", "ours-lidar-cbf")
+    assert PAPER_METHODS == METHODS[:5] and DEFAULT_METHODS == (*METHODS[:8], *OURS_METHODS)
+    assert OURS_METHODS == METHODS[9:] and all(method(n).policy == OURS_POLICY for n in OURS_METHODS)
+    assert all(method(n).policy is None for n in METHODS[:9])
+    assert SAFETY_METHODS == ("lidar-cbf", "goal-cbf", "oracle-cbf", "ours-lidar-cbf")
+    for name in OURS_METHODS:  # the paper's method, bound to our policy: same rate, same filter
+        base = method(name.removeprefix("ours-"))
+        assert (method(name).decision_hz, method(name).factory) == (base.decision_hz, base.factory)
     assert [n for n in METHODS if method(n).uses_policy] == [n for n in METHODS if n != "goal-cbf"]
     with pytest.raises(ValueError, match=r"method='lidar' is not one of \('rl-1hz', 'rl-10hz'"):
         method("lidar")
@@ -95,7 +102,9 @@ def test_register_method_adds_a_user_method_without_editing_the_package():
     with pytest.raises(ValueError, match="built in"):
         unregister_method("lidar-cbf")
     for kwargs, needle in (({"name": "has space"}, "without whitespace"), ({"factory": 3}, "not callable"),
-                           ({"summary": "two\nlines"}, "one line"), ({"decision_hz": 0}, "decision_hz=0")):
+                           ({"summary": "two\nlines"}, "one line"), ({"decision_hz": 0}, "decision_hz=0"),
+                           ({"policy": "mptd3-pbrs-fixed", "uses_policy": False}, "policy='mptd3-pbrs-fixed'"),
+                           ({"policy": ""}, "policy=''")):
         args = {"name": "x-test", "factory": lambda backend: None, "summary": "s", **kwargs}
         with pytest.raises((ValueError, TypeError), match=needle):
             register_method(args.pop("name"), args.pop("factory"), args.pop("summary"), **args)

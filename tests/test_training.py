@@ -162,6 +162,7 @@ def test_run_names_are_unique_per_world_reward_buffer_and_seed():
     assert TrainConfig().name == "mptd3-pbrs-random"  # the shipped runs (seed 0)
     assert TrainConfig(world="TrainFixed", reward="baseline", buffer="plain").name == "td3-baseline-fixed"
     assert TrainConfig(seed=1).name == "mptd3-pbrs-random-seed1"
+    assert TrainConfig(world="TrainClustered").name == "mptd3-pbrs-clustered"  # not Train's default out folder
 
 
 def test_tiny_training_run_checkpoints_resumes_and_exports(tmp_path):
@@ -382,13 +383,13 @@ def test_shipped_policies_load_fit_their_world_and_fly():
 
     names = shipped_policies()
     assert DEFAULT_POLICY in names
-    assert {"mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random"} <= set(names)
+    assert {"mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random", "ours-zeroshot"} <= set(names)
     for name in names:
         policy = Policy.load(name)
         meta = policy.metadata
-        assert meta["num_timesteps"] >= 1_000_000, name
+        assert meta["num_timesteps"] == meta["train_config"]["steps"] >= 600_000, name  # finished runs
         world = meta["env_config"]["world"]["name"]
-        env = UavNavEnv(WORLDS[world])
+        env = UavNavEnv(WORLDS[world], **policy.env_options())
         policy.check_env(env.config)
         runs = []
         for _ in range(2):

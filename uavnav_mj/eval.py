@@ -50,7 +50,7 @@ import numpy as np
 from uavnav_mj import provenance
 from uavnav_mj.config import WORLDS, world_name
 from uavnav_mj.filters import VelocityFilter
-from uavnav_mj.methods import DEFAULT_METHODS, Method, method, method_names, run_episode
+from uavnav_mj.methods import DEFAULT_METHODS, OURS_METHODS, Method, method, method_names, run_episode
 from uavnav_mj.outcomes import OUTCOMES
 from uavnav_mj.policy import DEFAULT_POLICY, Policy
 from uavnav_mj.stats import wilson
@@ -61,6 +61,8 @@ OUTCOME_KEYS = OUTCOMES
 """The outcomes counted per table row (``uavnav_mj.outcomes.OUTCOMES``)."""
 DENSE_WORLDS = ("DenseStatic", "DenseDynamic")
 DEFAULT_SEED = 1000
+TRAIN_TEST_METHODS = ["rl-1hz", *(n for n in OURS_METHODS if method(n).decision_hz == 1.0)]
+"""The default run's rows in a training world: each policy's test, as trained (1 Hz)."""
 STREAM_SUFFIX = ".episodes.jsonl"
 """The stream of finished rows beside the JSON: ``results/benchmark.json.episodes.jsonl``."""
 TIMING_KEYS = ("qp_times_us", "filter_times_us")
@@ -342,6 +344,7 @@ def _init_worker(policy: Any, methods: Mapping[str, Method], video_dir: str | No
     os.environ.setdefault("MUJOCO_GL", "egl")
     _WORKER.clear()
     _WORKER["policy"] = Policy.load(policy) if isinstance(policy, (str, Path)) else policy
+    _WORKER["policies"] = {}
     _WORKER["methods"] = dict(methods)
     _WORKER["envs"] = {}
     _WORKER["video_dir"] = video_dir
@@ -365,11 +368,26 @@ def make_env(world: str, m: Method | str, policy: Any = None, track_clearance: b
     return env
 
 
+def policy_for(m: Method, policy: Any) -> Any:
+    """The policy that drives method ``m`` in a run given ``policy``: the shipped policy the method
+    is bound to (:attr:`Method.policy`), else ``policy``."""
+    return policy if m.policy is None else Policy.load(m.policy)
+
+
+def _policy_for(m: Method) -> Any:
+    if m.policy is None:
+        return _WORKER["policy"]
+    cache = _WORKER["policies"]
+    if m.policy not in cache:
+        cache[m.policy] = policy_for(m, None)
+    return cache[m.policy]
+
+
 def _env_for(world: str, m: Method):
     key = (world, m.name)
     envs = _WORKER["envs"]
     if key not in envs:
-        envs[key] = make_env(world, m, _WORKER["policy"])
+        envs[key] = make_env(world, m, _policy_for(m))
     return envs[key]
 
 
@@ -379,7 +397,7 @@ def _run_task(job: tuple[str, str, int, bool]) -> dict[str, Any]:
     try:
         m = _WORKER["methods"][name]
         env = _env_for(world, m)
-        policy = _WORKER["policy"] if m.uses_policy else None
+        policy = _policy_for(m) if m.uses_policy else None
         if policy is None and m.uses_policy:
             raise ValueError(f"method {name!r} needs a policy")
         if record:
@@ -444,11 +462,14 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
 def summaries(rows: list[dict[str, Any]], policy: str | None = None,
               versions: dict[str, str] | None = None) -> list[dict[str, Any]]:
     """:func:`summarise` of every (world, method) group of ``rows``, in order of first appearance,
-    each with ``policy`` and ``versions`` added."""
+    each with ``versions`` and the policy that drove it added: ``policy``, or the shipped policy a
+    registered method is bound to (:attr:`Method.policy`)."""
     groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
     for r in rows:
         groups.setdefault((r["world"], r["method"]), []).append(r)
-    return [{**summarise(g), "policy": policy, "versions": versions} for g in groups.values()]
+    bound = {n: method(n).policy for n in method_names()}
+    return [{**summarise(g), "policy": bound.get(g[0]["method"]) or policy, "versions": versions}
+            for g in groups.values()]
 
 
 def _mean(values: list[float]) -> float | None:
@@ -459,8 +480,14 @@ def _fmt(v, spec: str) -> str:
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
 
 
-def format_table(world: str, groups: list[dict[str, Any]]) -> str:
+def paper_figures(world: str, name: str) -> tuple | None:
+    """The paper's figures for method ``name`` in ``world`` (``PAPER``), if it reports any: ours-zeroshot's
+    rows stand beside those of the paper's method they bind (``ours-rl-1hz`` beside ``rl-1hz``)."""
     paper = PAPER.get(world, {})
+    return paper.get(name.removeprefix("ours-") if name in OURS_METHODS else name)
+
+
+def format_table(world: str, groups: list[dict[str, Any]]) -> str:
     width = max([19, *(len(g["method"]) + 1 for g in groups)])
     lines = [f"{world}  (ours | paper)",
              f"{'method':<{width}}{'succ':>6}{'coll':>6}{'oob':>5}{'t.o.':>6}{'err':>4}"
@@ -468,7 +495,7 @@ def format_table(world: str, groups: list[dict[str, Any]]) -> str:
              f"{'time s':>8}{'steps':>8}{'clear m':>8}{'infeas':>7} | {'succ':>5}{'coll':>5}{'oob':>5}{'t.o.':>5}"
              f"{'steps':>8}"]
     for g in groups:
-        p = paper.get(g["method"])
+        p = paper_figures(world, g["method"])
         ours = (f"{g['method']:<{width}}{g['success']:>6}{g['collision']:>6}{g['out_of_bounds']:>5}"
                 f"{g['timeout']:>6}"
                 f"{g['errors']:>4}{_ci(g.get('success_rate_ci95')):>14}{_ci(g.get('collision_rate_ci95')):>14}"
@@ -495,7 +522,7 @@ def plan(worlds: list[str], methods: list[str] | None, episodes: int, train_epis
          seed: int) -> list[Task]:
     tasks = []
     for world in worlds:
-        names = methods or (["rl-1hz"] if world in ("Train", "TrainFixed") else list(DEFAULT_METHODS))
+        names = methods or (TRAIN_TEST_METHODS if world in ("Train", "TrainFixed") else list(DEFAULT_METHODS))
         n = train_episodes if world in ("Train", "TrainFixed") and methods is None else episodes
         tasks += [(world, name, seed + i) for name in names for i in range(n)]
     return tasks
@@ -616,7 +643,7 @@ def benchmark(policy: Any = None, filter: Any = None, worlds: Sequence[str] | No
     policy = _load_policy(DEFAULT_POLICY if policy is None else policy)
     if not callable(policy):
         raise ValueError(f"policy={policy!r} is not callable; expected obs -> action, a Policy or a path")
-    items = list(DEFAULT_METHODS) if filter is None else (
+    items = [n for n in DEFAULT_METHODS if method(n).policy is None] if filter is None else (
         list(filter) if isinstance(filter, (list, tuple)) else [filter])
     names, extra = [], {}
     for item in items:
@@ -861,10 +888,20 @@ def main(argv: list[str] | None = None) -> int:
     names = [*(args.method or []), *user_methods]
     train_episodes = args.train_episodes or args.episodes
     tasks = plan(worlds, names or None, args.episodes, train_episodes, args.seed)
+    bound: dict[str, Any] = {}
+    for name in dict.fromkeys(t[1] for t in tasks):
+        m = user_methods.get(name) or method(name)
+        if m.policy is not None and m.policy not in bound:
+            try:
+                bound[m.policy] = policy_for(m, policy)
+            except (FileNotFoundError, ValueError, OSError) as exc:
+                p.error(f"--method {name}: its policy {m.policy!r}: {exc}")
     plan_doc = {"worlds": worlds, "methods": list(dict.fromkeys(t[1] for t in tasks)),
                 "filters": {n: m.factory.label for n, m in user_methods.items()}, "episodes": args.episodes,
                 "train_episodes": train_episodes, "seed": args.seed, "tasks": len(tasks), "policy": policy.name,
                 "policy_sha256": policy_digest(policy)}
+    if bound:  # the shipped policies some methods are bound to (ours-zeroshot's rows)
+        plan_doc["bound_policies"] = {n: policy_digest(b) for n, b in bound.items()}
     stream_file = stream_path(args.json)
     done: dict[Task, dict[str, Any]] = {}
     if args.resume:

@@ -82,6 +82,9 @@ class Method:
     """One of the paper's variants (``PAPER_METHODS``)."""
     safety: bool = False
     """Claims safety: every collision gets a hindsight search (``SAFETY_METHODS``, ``uavnav_mj.forensics``)."""
+    policy: str | None = None
+    """The shipped policy that drives this method whatever policy the run was given (``None``: the
+    run's policy, ``--policy``); ours-zeroshot's rows are the paper's methods bound to it."""
 
     def make_filter(self, backend: str = "daqp") -> VelocityFilter | None:
         """A fresh filter of this method (``None`` for the policy alone)."""
@@ -97,13 +100,14 @@ _REGISTRY: dict[str, Method] = {}
 
 def register_method(name: str, factory: FilterFactory, summary: str, *, decision_hz: float = 10.0,
                     uses_policy: bool = True, details: str = "", default: bool = False, paper: bool = False,
-                    safety: bool = False, replace: bool = False) -> Method:
+                    safety: bool = False, policy: str | None = None, replace: bool = False) -> Method:
     """Add a method to the registry (``replace``: overwrite one of that name) and return it.
 
     ``factory(backend)`` builds a fresh filter (or returns ``None``: the policy alone). To run in
     ``uavnav_mj.eval``'s worker processes (``workers > 1``) the factory must be picklable (a
     module-level function, not a lambda) and the registration must happen on import of a module
-    the workers import; with one worker anything goes."""
+    the workers import; with one worker anything goes. ``policy``: a shipped policy's name that
+    drives this method whatever the run's policy (``None``: the run's)."""
     if not isinstance(name, str) or not name or name != name.strip() or any(c.isspace() for c in name):
         raise ValueError(f"method name {name!r}: expected a non-empty string without whitespace")
     if name in _REGISTRY and not replace:
@@ -117,8 +121,11 @@ def register_method(name: str, factory: FilterFactory, summary: str, *, decision
     if isinstance(decision_hz, bool) or not isinstance(decision_hz, (int, float)) or not (
             math.isfinite(decision_hz) and decision_hz > 0):
         raise ValueError(f"method {name!r}: decision_hz={decision_hz!r} must be a finite number > 0")
+    if policy is not None and (not isinstance(policy, str) or not policy or not uses_policy):
+        raise ValueError(f"method {name!r}: policy={policy!r} must be a shipped policy's name, for a method "
+                         "that uses the policy")
     m = Method(name, float(decision_hz), bool(uses_policy), factory, summary, details, bool(default), bool(paper),
-               bool(safety))
+               bool(safety), policy)
     _REGISTRY[name] = m
     return m
 
@@ -221,11 +228,26 @@ register_method(
             "escape (slow for 2 s: 2 s of tangential velocity around the nearest circle, toward the target's "
             "side)")
 
+# ours-zeroshot (issue 12): the policy of our own design, raw at 1 and 10 Hz and through lidar-cbf, on the
+# same seeds as the paper's policy in the default run.
+OURS_POLICY = "ours-zeroshot"
+"""The shipped policy of our own design (``assets/policies/ours-zeroshot``), trained in 1000 x 1000 m
+worlds only: its dense-world rows are zero-shot."""
+for _base in ("rl-1hz", "rl-10hz", "lidar-cbf"):
+    _m = _REGISTRY[_base]
+    register_method(
+        f"ours-{_base}", _m.factory, f"``{_base}`` driven by ``{OURS_POLICY}`` (whatever ``--policy`` says)",
+        decision_hz=_m.decision_hz, default=True, safety=_m.safety, policy=OURS_POLICY,
+        details=f"`{_base}` driven by our own policy `{OURS_POLICY}` (metric observation, speed action, flying "
+                "starts; 6e5 steps in `TrainClustered`, no dense world), whatever `--policy` says")
+
 METHODS: tuple[str, ...] = method_names()
 """The built-in methods, in table order (:func:`method_names` adds any registered later)."""
 PAPER_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].paper)
 DEFAULT_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].default)
-"""The benchmark's default rows (``lidar-cbf-v1`` is run on request, for comparisons)."""
+"""The benchmark's default rows (``lidar-cbf-v1`` is run on request, for comparisons), ours-zeroshot's included."""
+OURS_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].policy == OURS_POLICY)
+"""The default rows of ours-zeroshot: the policy-driven methods bound to :data:`OURS_POLICY`."""
 SAFETY_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].safety)
 """The methods that claim safety: each of their collisions gets a hindsight search (``uavnav_mj.forensics``)."""
 
@@ -238,8 +260,9 @@ def methods_table(fmt: str = "rst", names: tuple[str, ...] | None = None) -> str
     ms = [method(n) for n in (METHODS if names is None else names)]
     if fmt == "markdown":
         lines = ["| method | decisions | policy | what it is |", "|---|---|---|---|"]
-        lines += [f"| `{m.name}` | {m.decision_hz:g} Hz | {'yes' if m.uses_policy else 'no'} | "
-                  f"{m.details or _markdown(m.summary)} |" for m in ms]
+        for m in ms:
+            driver = f"`{m.policy}`" if m.policy else "yes" if m.uses_policy else "no"
+            lines.append(f"| `{m.name}` | {m.decision_hz:g} Hz | {driver} | {m.details or _markdown(m.summary)} |")
         return "\n".join(lines) + "\n"
     if fmt != "rst":
         raise ValueError(f"fmt={fmt!r} is not one of ('rst', 'markdown')")

@@ -146,7 +146,8 @@ class TrainConfig:
     def name(self) -> str:
         """e.g. ``mptd3-pbrs-random``; a seed other than 0 (the shipped runs') is appended: ``...-seed1``."""
         algo = "mptd3" if self.buffer == "mptd3" else "td3"
-        base = f"{algo}-{self.reward}-{'fixed' if self.world == 'TrainFixed' else 'random'}"
+        layouts = {"TrainFixed": "fixed", "TrainClustered": "clustered"}.get(self.world, "random")
+        base = f"{algo}-{self.reward}-{layouts}"
         if self.observation != "paper":
             base += f"-{self.observation}"
         if self.action != "paper":
