@@ -138,9 +138,9 @@ def test_a_killed_sweep_resumes_unfinished_trials_skips_finished_ones_and_writes
     cmd = [sys.executable, "-m", "uavnav_mj.sweep", *TINY, "--out", str(out), "--num-cpus", "2", "--no-progress"]
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
-    def one_done_one_checkpointed():
+    def one_done_one_checkpointed():  # early (<= 1000 of 2000 steps): it cannot finish while Ray dies
         states = _state(out).values()
-        return any(done for done, _ in states) and any(not done and step and step < 2000 for done, step in states)
+        return any(done for done, _ in states) and any(not done and step and step <= 1000 for done, step in states)
 
     with reaped(proc):
         wait_while_running(proc, one_done_one_checkpointed, 400, poll=0.1)
@@ -148,15 +148,16 @@ def test_a_killed_sweep_resumes_unfinished_trials_skips_finished_ones_and_writes
         assert _ray_processes_of(proc.pid), "no Ray processes found: the clean-up check would prove nothing"
         proc.kill()  # SIGKILL: no clean-up at all
         proc.communicate(timeout=60)
+    deadline = time.time() + 30  # the local instance dies with its driver (Ray's fate sharing)
+    while _ray_processes_of(proc.pid) and time.time() < deadline:
+        time.sleep(0.2)
+    assert not _ray_processes_of(proc.pid)
+    # only now is the disk final: a trial's worker may finish (and write its result) until it dies
     before = _state(out)
     finished = {name for name, (done, _) in before.items() if done}
     cut = {name: step for name, (done, step) in before.items() if not done and step and step < 2000}
     assert finished and cut
     mtimes = {name: (out / "trials" / name / "result.json").stat().st_mtime_ns for name in finished}
-    deadline = time.time() + 30  # the local instance died with its driver (Ray's fate sharing)
-    while _ray_processes_of(proc.pid) and time.time() < deadline:
-        time.sleep(0.2)
-    assert not _ray_processes_of(proc.pid)
 
     again = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert again.returncode == 0, again.stderr[-3000:]
