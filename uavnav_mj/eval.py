@@ -368,18 +368,14 @@ def make_env(world: str, m: Method | str, policy: Any = None, track_clearance: b
     return env
 
 
-def policy_for(m: Method, policy: Any) -> Any:
-    """The policy that drives method ``m`` in a run given ``policy``: the shipped policy the method
-    is bound to (:attr:`Method.policy`), else ``policy``."""
-    return policy if m.policy is None else Policy.load(m.policy)
-
-
 def _policy_for(m: Method) -> Any:
+    """The policy that drives ``m`` in this worker: the shipped one it is bound to (:attr:`Method.policy`,
+    loaded once), else the run's."""
     if m.policy is None:
         return _WORKER["policy"]
     cache = _WORKER["policies"]
     if m.policy not in cache:
-        cache[m.policy] = policy_for(m, None)
+        cache[m.policy] = Policy.load(m.policy)
     return cache[m.policy]
 
 
@@ -893,7 +889,7 @@ def main(argv: list[str] | None = None) -> int:
         m = user_methods.get(name) or method(name)
         if m.policy is not None and m.policy not in bound:
             try:
-                bound[m.policy] = policy_for(m, policy)
+                bound[m.policy] = Policy.load(m.policy)
             except (FileNotFoundError, ValueError, OSError) as exc:
                 p.error(f"--method {name}: its policy {m.policy!r}: {exc}")
     plan_doc = {"worlds": worlds, "methods": list(dict.fromkeys(t[1] for t in tasks)),
