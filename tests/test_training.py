@@ -163,6 +163,19 @@ def test_run_names_are_unique_per_world_reward_buffer_and_seed():
     assert TrainConfig(world="TrainFixed", reward="baseline", buffer="plain").name == "td3-baseline-fixed"
     assert TrainConfig(seed=1).name == "mptd3-pbrs-random-seed1"
     assert TrainConfig(world="TrainClustered").name == "mptd3-pbrs-clustered"  # not Train's default out folder
+    assert (TrainConfig(decision_hz=10, gamma=0.999, temp_size=1000).name
+            == "mptd3-pbrs-random-10hz-g0.999-temp1000")  # the 10 Hz ablation keeps the horizon in seconds
+
+
+@pytest.mark.parametrize("gamma", [0.0, 1.5, "0.99"])
+def test_gamma_outside_0_1_is_refused_by_name(gamma):
+    with pytest.raises(ValueError, match=r"gamma must be a number in \(0, 1\]"):
+        TrainConfig(gamma=gamma)
+
+
+def test_pbrs_exact_refuses_a_discount_its_shaping_does_not_telescope_with():
+    with pytest.raises(ValueError, match="pbrs-exact"):
+        TrainConfig(reward="pbrs-exact", gamma=0.999)
 
 
 def test_tiny_training_run_checkpoints_resumes_and_exports(tmp_path):

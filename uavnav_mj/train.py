@@ -92,7 +92,8 @@ class TrainConfig:
     learning_rate: float = 1e-3
     """SB3's TD3 default (the paper builds on SB3)."""
     gamma: float = 0.99
-    """Must equal the PBRS gamma so that the shaping telescopes exactly."""
+    """TD3's discount: a 100 s horizon at 1 Hz (0.999 keeps it at 10 Hz). With the ``pbrs-exact``
+    reward it must equal the reward's gamma (0.99) so that the shaping telescopes exactly."""
     tau: float = 0.005
     policy_delay: int = 2
     target_policy_noise: float = 0.2
@@ -137,6 +138,10 @@ class TrainConfig:
             raise ValueError(f"start_speed_max must be a number >= 0 (m/s), got {self.start_speed_max!r}")
         if not (isinstance(self.decision_hz, (int, float)) and self.decision_hz > 0):
             raise ValueError(f"decision_hz must be a number > 0 (Hz), got {self.decision_hz!r}")
+        if not (isinstance(self.gamma, (int, float)) and 0.0 < self.gamma <= 1.0):
+            raise ValueError(f"gamma must be a number in (0, 1], got {self.gamma!r}")
+        if self.reward == "pbrs-exact" and self.gamma != 0.99:
+            raise ValueError(f"gamma={self.gamma!r}: the pbrs-exact reward telescopes with gamma 0.99 only")
         if not 0.0 <= self.eta <= 1.0:
             raise ValueError(f"eta must be in [0, 1], got {self.eta!r}")
         if not self.net_arch or any(not isinstance(h, int) or h < 1 for h in self.net_arch):
@@ -156,6 +161,10 @@ class TrainConfig:
             base += f"-fly{self.start_speed_max:g}"
         if self.decision_hz != 1.0:
             base += f"-{self.decision_hz:g}hz"
+        if self.gamma != 0.99:
+            base += f"-g{self.gamma:g}"
+        if self.temp_size != 100:
+            base += f"-temp{self.temp_size}"
         return base if self.seed == 0 else f"{base}-seed{self.seed}"
 
 
@@ -661,6 +670,10 @@ def main(argv: list[str] | None = None) -> int:
                    help="flying starts up to this speed (default 0: at rest, the paper's)")
     p.add_argument("--decision-hz", type=float, default=TrainConfig.decision_hz,
                    help="decision rate (default 1, the paper's)")
+    p.add_argument("--gamma", type=float, default=TrainConfig.gamma,
+                   help="TD3's discount (default 0.99, a 100 s horizon at 1 Hz; 0.999 keeps it at 10 Hz)")
+    p.add_argument("--temp-size", type=int, default=TrainConfig.temp_size,
+                   help="decisions an episode's outcome labels (default 100, 100 s at 1 Hz)")
     p.add_argument("--steps", type=int, default=TrainConfig.steps)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--n-envs", type=int, default=1)
@@ -679,7 +692,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         cfg = TrainConfig(world=args.world, reward=args.reward, observation=args.observation, action=args.action,
                           start_speed_max=args.start_speed_max, decision_hz=args.decision_hz,
-                          buffer=args.buffer, steps=args.steps,
+                          gamma=args.gamma, temp_size=args.temp_size, buffer=args.buffer, steps=args.steps,
                           seed=args.seed, n_envs=args.n_envs, learning_starts=args.learning_starts,
                           checkpoint_every=args.checkpoint_every, torch_threads=args.threads,
                           collector=args.collector)
