@@ -1,13 +1,16 @@
-"""Obstacle and target kinematics: no overlap, constant speed, reflections, turn hazard."""
+"""Obstacle and target kinematics: no overlap, constant speed, reflections, turn hazard; the compiled
+reflection step against the NumPy reference."""
 
 import dataclasses
 import math
 
 import numpy as np
+import pytest
 
+from uavnav_mj import motionloop
 from uavnav_mj.config import DENSE_DYNAMIC, DENSE_STATIC
 from uavnav_mj.env import UavNavEnv
-from uavnav_mj.motion import time_to_contact, time_to_walls
+from uavnav_mj.motion import ObstacleMotion, TargetMotion, time_to_contact, time_to_walls
 
 
 def test_time_to_contact_matches_brute_force():
@@ -78,3 +81,113 @@ def test_moving_target_stays_in_region_clear_and_turns_at_the_hazard_rate():
         assert abs(math.hypot(*env.sim.target_motion.vel) - w.target_speed) < 1e-12
     assert covered < 0.02 * 5000
     assert env.sim.target_motion.turns > 30  # Poisson, rate -ln(0.9)/s over 500 s: ~53 expected
+
+
+def _crowded_scene(rng: np.random.Generator, n: int, m: int):
+    """n moving circles and m static ones packed in a 20 x 20 m box (placed without overlap),
+    fast enough that many contacts fall within one long tick."""
+    xy, r = [], []
+    while len(r) < n + m:
+        p, rad = rng.uniform(1.5, 18.5, 2), rng.uniform(0.3, 1.2)
+        if all(np.hypot(*(p - q)) >= rad + s for q, s in zip(xy, r)):
+            xy.append(p)
+            r.append(rad)
+    xy, r = np.array(xy), np.array(r)
+    vel = rng.uniform(-3, 3, (n, 2))
+    return xy[:n], vel, r[:n], xy[n:], r[n:]
+
+
+@pytest.mark.skipif(not motionloop.AVAILABLE, reason=f"compiled motion unavailable: {motionloop.REASON}")
+@pytest.mark.parametrize("n,m", [(1, 0), (2, 0), (6, 0), (5, 8), (12, 20), (3, 40)])
+def test_compiled_reflections_equal_the_numpy_reference_bit_for_bit(n, m):
+    rng = np.random.default_rng(100 * n + m)
+    region = (0.0, 0.0, 20.0, 20.0)
+    events = reflections = 0
+    for _ in range(60):
+        xy, vel, r, sxy, sr = _crowded_scene(rng, n, m)
+        tick = float(rng.choice([0.1, 0.5, 1.5]))  # long ticks: several contacts, several passes
+        fast = ObstacleMotion(vel, r, sxy, sr, region, tick, compiled=True)
+        ref = ObstacleMotion(vel, r, sxy, sr, region, tick, compiled=False)
+        t = 0.0
+        for _ in range(40):
+            changed = fast.update(t, xy)
+            assert changed == ref.update(t, xy)
+            assert np.array_equal(fast.vel, ref.vel) and fast.next_event == ref.next_event
+            assert fast.reflections == ref.reflections
+            events += changed
+            t += tick
+            xy = xy + fast.vel * tick
+        reflections += ref.reflections
+    assert events > 100  # the scenes did exercise reflections
+    if n > 1 or m:
+        assert reflections > events  # and some events needed several passes
+
+
+@pytest.mark.skipif(not motionloop.AVAILABLE, reason=f"compiled motion unavailable: {motionloop.REASON}")
+def test_compiled_target_reflections_equal_the_numpy_reference_bit_for_bit():
+    rng = np.random.default_rng(11)
+    region = (2.0, 2.0, 18.0, 18.0)
+    mirrored = 0
+    for trial in range(40):
+        oxy, ovel, r, _, _ = _crowded_scene(rng, 10, 0)
+        ovel[:4] = 0.0  # some static, some moving
+        start = np.array([10.0, 10.0]) + rng.uniform(-7, 7, 2)
+        vel = rng.uniform(-2, 2, 2)
+        fast, ref = (TargetMotion(start, vel, region, 0.3, 0.5, 0.5, np.random.default_rng(trial), compiled=c)
+                     for c in (True, False))
+        t = 0.0
+        for _ in range(60):
+            before = ref.vel.copy()
+            fast.update(t, oxy, r, ovel)
+            ref.update(t, oxy, r, ovel)
+            assert np.array_equal(fast.vel, ref.vel) and fast.next_event == ref.next_event
+            assert fast.position(t + 0.3) == ref.position(t + 0.3)
+            mirrored += not np.array_equal(before, ref.vel)
+            t += 0.5
+            oxy = oxy + ovel * 0.5
+    assert mirrored > 200
+
+
+def test_compiled_motion_refuses_when_it_is_unavailable(monkeypatch):
+    monkeypatch.setattr(motionloop, "AVAILABLE", False)
+    monkeypatch.setattr(motionloop, "REASON", "disabled for the test")
+    with pytest.raises(RuntimeError, match="disabled for the test"):
+        ObstacleMotion(np.zeros((1, 2)), np.ones(1), np.zeros((0, 2)), np.zeros(0), (0, 0, 10, 10), 0.1,
+                       compiled=True)
+    assert not ObstacleMotion(np.zeros((1, 2)), np.ones(1), np.zeros((0, 2)), np.zeros(0), (0, 0, 10, 10),
+                              0.1).compiled
+
+
+@pytest.mark.skipif(not motionloop.AVAILABLE, reason=f"compiled motion unavailable: {motionloop.REASON}")
+def test_a_dense_dynamic_episode_is_the_same_with_the_compiled_and_the_reference_motions():
+    runs = []
+    for compiled in (True, False):
+        env = UavNavEnv(DENSE_DYNAMIC, decision_hz=10.0)
+        obs, _ = env.reset(seed=7)
+        env.sim.obstacle_motion.compiled = env.sim.target_motion.compiled = compiled
+        rng = np.random.default_rng(3)
+        trace = [obs]
+        for _ in range(600):
+            obs, reward, term, trunc, _ = env.step(rng.uniform(-1, 1, 2))
+            trace.append(np.append(obs, reward))
+            if term or trunc:
+                break
+        trace.append(np.append(env.sim.obstacle_motion.vel.ravel(), env.sim.target_motion.vel))
+        runs.append((np.concatenate(trace), env.sim.obstacle_motion.reflections))
+    assert runs[0][1] == runs[1][1] > 5
+    assert np.array_equal(runs[0][0], runs[1][0])
+
+
+def test_the_probed_dot_rounding_is_how_numpy_rounds_here():
+    # the compiled reflections copy NumPy's 2-vector dot; the probe must name its rounding exactly
+    from fractions import Fraction
+
+    assert motionloop.FUSED_DOT is not None or not motionloop.AVAILABLE
+    rng = np.random.default_rng(5)
+    for _ in range(2000):
+        u, v = rng.normal(size=2), rng.normal(size=2)
+        if motionloop.FUSED_DOT:
+            want = float(Fraction(u[1]) * Fraction(v[1]) + Fraction(float(u[0] * v[0])))
+        else:
+            want = float(u[0] * v[0] + u[1] * v[1])
+        assert float(u @ v) == want

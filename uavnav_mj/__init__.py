@@ -15,7 +15,7 @@ layers never import MuJoCo, torch or Stable-Baselines3.
 =========  ======================================================================================
 layer      modules
 =========  ======================================================================================
-core       names paths jit outcomes geometry stats provenance readme config layout motion
+core       names paths jit outcomes geometry stats provenance readme config layout motionloop motion
            observation rewards controller filters
 physics    scene fastloop simulator render
 task       env

@@ -8,6 +8,10 @@ within the tick, and the next event time is recomputed. Mirroring keeps each spe
 turns an approach into a separation whose distance then grows monotonically, so circles never
 overlap; a reflection happens at most one tick early (<= 2 m/s * 0.1 s = 0.2 m before contact at
 the default settings).
+
+The moving cylinders' reflection step runs compiled (:mod:`uavnav_mj.motionloop`) where numba is
+available; :meth:`ObstacleMotion.update_reference` is the NumPy reference it is tested against, bit
+for bit.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import math
 
 import numpy as np
 
+from uavnav_mj import motionloop
 from uavnav_mj.config import Rect
 
 _PASSES = 8
@@ -50,13 +55,25 @@ def time_to_walls(xy: np.ndarray, vel: np.ndarray, radii: np.ndarray | float, re
     return np.maximum(t, 0.0).min(axis=-1)
 
 
+def _dot(u: np.ndarray, v: np.ndarray) -> float:
+    # NumPy's ``@`` calls BLAS, whose 2-vector dot may fuse the second product into its sum (it does
+    # on x86-64 with FMA); the compiled step rounds the same way (``motionloop.FUSED_DOT``)
+    return float(u @ v)
+
+
 def _mirror(v: np.ndarray, n: np.ndarray) -> np.ndarray:
     """Reflect v about the line whose unit normal is n."""
-    return v - 2.0 * float(v @ n) * n
+    return v - 2.0 * _dot(v, n) * n
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
     return v / max(float(np.hypot(v[0], v[1])), 1e-12)
+
+
+def _compiled(requested: bool | None) -> bool:
+    if requested and not motionloop.AVAILABLE:
+        raise RuntimeError(f"compiled=True, but the compiled motion is not available: {motionloop.REASON}")
+    return motionloop.AVAILABLE if requested is None else bool(requested)
 
 
 class ObstacleMotion:
@@ -66,15 +83,19 @@ class ObstacleMotion:
       vel: (n, 2) initial velocities, m/s. radii: (n,) m.
       static_xy, static_r: fixed cylinders that the moving ones reflect off.
       region: rectangle the moving cylinders stay inside. tick: world tick period, s.
+      compiled: use :func:`uavnav_mj.motionloop.reflect` (default: where numba is available);
+        False: the NumPy reference.
     """
 
     def __init__(self, vel: np.ndarray, radii: np.ndarray, static_xy: np.ndarray, static_r: np.ndarray,
-                 region: Rect, tick: float) -> None:
+                 region: Rect, tick: float, compiled: bool | None = None) -> None:
+        self.compiled = _compiled(compiled)
         self.vel = np.array(vel, dtype=float).reshape(-1, 2)
         self.radii = np.asarray(radii, dtype=float)
-        self.static_xy = np.asarray(static_xy, dtype=float).reshape(-1, 2)
-        self.static_r = np.asarray(static_r, dtype=float)
+        self.static_xy = np.ascontiguousarray(np.asarray(static_xy, dtype=float).reshape(-1, 2))
+        self.static_r = np.ascontiguousarray(static_r, dtype=float)
         self.region = region
+        self._region = np.array(region, dtype=float)
         self.tick = tick
         self.next_event = 0.0 if len(self.radii) else math.inf
         self.reflections = 0
@@ -84,7 +105,17 @@ class ObstacleMotion:
 
     def update(self, t: float, xy: np.ndarray) -> bool:
         """Reflect what would touch within one tick, reschedule; returns whether any velocity
-        changed."""
+        changed. ``xy`` (n, 2) are the moving cylinders' positions at ``t``."""
+        if not self.compiled:
+            return self.update_reference(t, xy)
+        changed, self.next_event, passes = motionloop.reflect(
+            t, np.ascontiguousarray(xy, dtype=float), self.vel, self.radii, self.static_xy, self.static_r,
+            self._region, self.tick, _PASSES)
+        self.reflections += passes
+        return changed
+
+    def update_reference(self, t: float, xy: np.ndarray) -> bool:
+        """:meth:`update` in NumPy (the reference the compiled step is tested against)."""
         vel, r, h = self.vel, self.radii, self.tick
         x0, y0, x1, y1 = self.region
         changed_any = False
@@ -105,7 +136,7 @@ class ObstacleMotion:
                 tc = time_to_contact(rel, -vel[:, None, :], r[:, None] + self.static_r[None, :])
                 for i, j in zip(*np.nonzero(tc <= h)):
                     nrm = _unit(rel[i, j])
-                    if vel[i] @ nrm > 0:
+                    if _dot(vel[i], nrm) > 0:
                         vel[i] = _mirror(vel[i], nrm)
                         changed = True
                 t_next = min(t_next, float(tc.min()))
@@ -115,7 +146,7 @@ class ObstacleMotion:
                 tc[np.tril_indices(len(r))] = np.inf
                 for i, j in zip(*np.nonzero(tc <= h)):
                     nrm = _unit(rel[i, j])
-                    if (vel[j] - vel[i]) @ nrm < 0:
+                    if _dot(vel[j] - vel[i], nrm) < 0:
                         vel[i] = _mirror(vel[i], nrm)
                         vel[j] = _mirror(vel[j], nrm)
                         changed = True
@@ -146,12 +177,15 @@ class TargetMotion:
     """
 
     def __init__(self, xy: np.ndarray, vel: np.ndarray, region: Rect, turn_prob: float, clearance: float,
-                 tick: float, rng: np.random.Generator) -> None:
+                 tick: float, rng: np.random.Generator, compiled: bool | None = None) -> None:
+        self.compiled = _compiled(compiled)
+        """Reflect with :func:`uavnav_mj.motionloop.target_step`; False: the NumPy reference."""
         self.xy0 = np.array(xy, dtype=float)
         self.vel = np.array(vel, dtype=float)
         self.t0 = 0.0
         self.speed = float(np.hypot(*self.vel))
         self.region = region
+        self._region = np.array(region, dtype=float)
         self.clearance = clearance
         self.tick = tick
         self._rng = rng
@@ -184,22 +218,33 @@ class TargetMotion:
             heading = self._rng.uniform(-np.pi, np.pi)
             self.vel = self.speed * np.array([math.cos(heading), math.sin(heading)])
             self.next_turn += self._rng.exponential(1.0 / self._rate)
+        rsum = obstacle_r + self.clearance
+        if self.compiled:
+            t_next = motionloop.target_step(float(self.xy0[0]), float(self.xy0[1]), self.vel, self._region, h,
+                                            np.ascontiguousarray(obstacle_xy, dtype=float), rsum,
+                                            np.ascontiguousarray(obstacle_vel, dtype=float))
+        else:
+            t_next = self._reflect_reference(obstacle_xy, rsum, obstacle_vel)
+        self.next_event = min(t + max(t_next, h), self.next_turn)
+
+    def _reflect_reference(self, obstacle_xy: np.ndarray, rsum: np.ndarray, obstacle_vel: np.ndarray) -> float:
+        """The reflections of the tick from ``xy0`` in NumPy; returns the time to the next contact."""
+        h = self.tick
         x0, y0, x1, y1 = self.region
         nxt = self.xy0 + self.vel * h
         if (nxt[0] <= x0 and self.vel[0] < 0) or (nxt[0] >= x1 and self.vel[0] > 0):
             self.vel[0] = -self.vel[0]
         if (nxt[1] <= y0 and self.vel[1] < 0) or (nxt[1] >= y1 and self.vel[1] > 0):
             self.vel[1] = -self.vel[1]
-        rsum = obstacle_r + self.clearance
-        if len(obstacle_r):
+        if len(rsum):
             rel = obstacle_xy - self.xy0
             tc = time_to_contact(rel, obstacle_vel - self.vel, rsum)
             for j in np.flatnonzero(tc <= h):
                 nrm = _unit(rel[j])
-                if (self.vel - obstacle_vel[j]) @ nrm > 0:
+                if _dot(self.vel - obstacle_vel[j], nrm) > 0:
                     self.vel = _mirror(self.vel, nrm)
         t_next = float(time_to_walls(self.xy0, self.vel, 0.0, self.region))
-        if len(obstacle_r):
+        if len(rsum):
             rel = obstacle_xy - self.xy0
             t_next = min(t_next, float(time_to_contact(rel, obstacle_vel - self.vel, rsum).min()))
-        self.next_event = min(t + max(t_next, h), self.next_turn)
+        return t_next
