@@ -192,3 +192,22 @@ def test_sample_rows_many_draws_what_successive_samples_draw():
     pool.take(idx, out=out)
     np.testing.assert_array_equal(out, pool.ordered()[idx])
     np.testing.assert_array_equal(pool.take(idx[0]), pool.ordered()[idx[0]])
+
+
+@pytest.mark.parametrize("impl", ["manual", "autograd"])
+def test_the_update_flushes_subnormal_adam_moments_and_nothing_outside_it(impl):
+    # subnormal floats are ~10x slower on x86; Adam moments of dead units decay into them
+    fast, ieee = _model(impl), _model(impl, flush_denormals=False)
+    for model in (fast, ieee):
+        _train(model, 1)
+        for st in model.critic.optimizer.state.values():
+            st["exp_avg_sq"].fill_(1e-40)  # subnormal: 0.999 * 1e-40 stays subnormal under IEEE arithmetic
+        _train(model, 2)
+    tiny = 1.0e-40  # a subnormal's product; both arrays below would be 0 if flushing leaked out of train()
+    assert float(th.tensor([tiny]) * 1.0) != 0.0 and float(np.float32(tiny) * np.float32(1.0)) != 0.0
+
+    def subnormal(model):
+        return sum(int(((v != 0) & (v.abs() < 1.1754944e-38)).sum())
+                   for st in model.critic.optimizer.state.values() for v in (st["exp_avg_sq"],))
+
+    assert subnormal(ieee) > 0 and subnormal(fast) == 0

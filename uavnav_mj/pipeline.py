@@ -41,11 +41,12 @@ def collector_seed(seed: int, start_step: int) -> np.random.SeedSequence:
     return np.random.SeedSequence([int(seed), int(start_step), 0x5EED])
 
 
-def actor_layers(actor) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(W (in, out), b) of the Linear layers of an SB3 TD3 actor's ``mu``, as float32 arrays."""
+def actor_weights(actor) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(W (out, in), b) of the Linear layers of an SB3 TD3 actor's ``mu``: NumPy views of the
+    parameters as torch keeps them (no copy; what the learner publishes every round)."""
     from torch import nn
 
-    return [(m.weight.detach().cpu().numpy().T.astype(np.float32), m.bias.detach().cpu().numpy().astype(np.float32))
+    return [(m.weight.detach().cpu().numpy(), m.bias.detach().cpu().numpy())
             for m in actor.mu.modules() if isinstance(m, nn.Linear)]
 
 
@@ -59,29 +60,33 @@ def _forward(layers: list[tuple[np.ndarray, np.ndarray]], obs: np.ndarray) -> np
 
 class _WeightBoard:
     """``SLOTS`` copies of the actor's flat float32 weights in shared memory, each tagged with the
-    round it belongs to."""
+    round it belongs to. The learner writes each layer as torch keeps it (W (out, in), b); readers
+    get W transposed, (in, out) and C-contiguous, for ``x @ W + b``."""
 
     def __init__(self, shapes: list[tuple[tuple[int, ...], tuple[int, ...]]], name: str | None = None) -> None:
         self.shapes = shapes
+        """Each layer's (W (out, in), b) shape."""
         self.size = sum(int(np.prod(w)) + int(np.prod(b)) for w, b in shapes)
         nbytes = SLOTS * self.size * 4
         self.shm = shared_memory.SharedMemory(name=name, create=name is None, size=nbytes)
         self.flat = np.ndarray((SLOTS, self.size), dtype=np.float32, buffer=self.shm.buf)
 
-    def write(self, version: int, layers: list[tuple[np.ndarray, np.ndarray]]) -> None:
+    def write(self, version: int, weights: list[tuple[np.ndarray, np.ndarray]]) -> None:
+        """``weights``: (W (out, in), b) per layer (:func:`actor_weights`)."""
         row = self.flat[version % SLOTS]
         pos = 0
-        for w, b in layers:
+        for w, b in weights:
             for a in (w, b):
-                row[pos:pos + a.size] = a.ravel()
+                row[pos:pos + a.size] = a.reshape(-1)
                 pos += a.size
 
     def read(self, version: int) -> list[tuple[np.ndarray, np.ndarray]]:
-        row = self.flat[version % SLOTS].copy()
+        row = self.flat[version % SLOTS]
         out, pos = [], 0
         for ws, bs in self.shapes:
             nw, nb = int(np.prod(ws)), int(np.prod(bs))
-            out.append((row[pos:pos + nw].reshape(ws), row[pos + nw:pos + nw + nb].reshape(bs)))
+            out.append((np.ascontiguousarray(row[pos:pos + nw].reshape(ws).T),
+                        row[pos + nw:pos + nw + nb].reshape(bs).copy()))
             pos += nw + nb
         return out
 
@@ -174,7 +179,7 @@ def pipelined_env(spec: dict[str, Any], observation_space, action_space):
             self.spec = dict(spec)
             self.start_step = 0
             self.actor_source = None
-            """``callable() -> actor layers`` (set by :class:`PipelinedTD3`): the weights the collector starts with"""
+            """``callable() -> actor weights`` (set by :class:`PipelinedTD3`): the weights the collector starts with"""
             self._proc = self._conn = self._board = None
             self._rounds = 0
             super().__init__(spec["n_envs"], observation_space, action_space)
@@ -185,11 +190,12 @@ def pipelined_env(spec: dict[str, Any], observation_space, action_space):
                 raise RuntimeError("PipelinedVecEnv needs the actor's weights: train it with PipelinedTD3")
             return self.start(self.actor_source())
 
-        def start(self, layers: list[tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
-            """(Re)start the collector with the actor ``layers``; returns the first observations."""
+        def start(self, weights: list[tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
+            """(Re)start the collector with the actor ``weights`` (:func:`actor_weights`); returns the
+            first observations."""
             self.close()
-            self._board = _WeightBoard([(w.shape, b.shape) for w, b in layers])
-            self._board.write(-1, layers)
+            self._board = _WeightBoard([(w.shape, b.shape) for w, b in weights])
+            self._board.write(-1, weights)
             box = self.action_space
             spec = {**self.spec, "start_step": self.start_step, "shm": self._board.shm.name,
                     "shapes": self._board.shapes, "low": box.low.astype(np.float32),
@@ -228,10 +234,11 @@ def pipelined_env(spec: dict[str, Any], observation_space, action_space):
             self._rounds += 1
             return tuple(data)
 
-        def publish(self, layers: list[tuple[np.ndarray, np.ndarray]]) -> None:
-            """The actor after the learner's latest round (the round just consumed)."""
+        def publish(self, weights: list[tuple[np.ndarray, np.ndarray]]) -> None:
+            """The actor after the learner's latest round (the round just consumed), as
+            :func:`actor_weights` gives it."""
             version = self._rounds - 1
-            self._board.write(version, layers)
+            self._board.write(version, weights)
             self._conn.send(("weights", version))
 
         def close(self) -> None:
@@ -294,12 +301,13 @@ def pipelined_td3_class():
                          progress_bar=False):
             if not self.env.running:
                 self._last_obs = None  # SB3 then resets the env: the collector starts with the current actor
-            self.env.actor_source = lambda: actor_layers(self.actor)
+            self.env.actor_source = lambda: actor_weights(self.actor)
             return super()._setup_learn(total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar)
 
         def collect_rollouts(self, env, callback, train_freq, replay_buffer, action_noise=None, learning_starts=0,
                              log_interval=None):
-            self.policy.set_training_mode(False)
+            # no set_training_mode(False) here: this policy does not act (the collector does), and its
+            # recursion over every module cost ~75 us a round
             callback.on_rollout_start()
             num_collected_steps = num_collected_episodes = 0
             actions_r, obs_r, rewards_r, dones_r, infos_r = env.next_round()
@@ -323,14 +331,14 @@ def pipelined_td3_class():
                             self.dump_logs()
             callback.on_rollout_end()
             if self.num_timesteps <= learning_starts:  # no updates follow this round: same weights
-                env.publish(actor_layers(self.actor))
+                env.publish(actor_weights(self.actor))
             return RolloutReturn(num_collected_steps * env.num_envs, num_collected_episodes, True)
 
         def train(self, gradient_steps: int, batch_size: int = 100) -> None:
             super().train(gradient_steps, batch_size)
-            self.env.publish(actor_layers(self.actor))
+            self.env.publish(actor_weights(self.actor))
 
     return PipelinedTD3
 
 
-__all__ = ["LAG", "CollectorError", "actor_layers", "collector_seed", "pipelined_env", "pipelined_td3_class"]
+__all__ = ["LAG", "CollectorError", "actor_weights", "collector_seed", "pipelined_env", "pipelined_td3_class"]

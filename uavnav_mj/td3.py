@@ -501,14 +501,24 @@ class FastTD3(TD3):
     applies (MLP actor and :class:`BatchedTwinCritic` with ReLU, flat 1-D observations, plain Adam) and
     the autograd update otherwise; ``"manual"`` requires the hand-written one; ``"autograd"`` is the
     autograd update (the reference the hand-written one is tested against).
+
+    ``flush_denormals`` (default True): the update runs with subnormal floats flushed to zero
+    (``torch.set_flush_denormal``, switched off again after every ``train()`` call, so nothing else
+    in the process, the physics included, is affected; a checkpoint saved before this option resumes
+    with it on). The Adam moments of parameters whose gradients
+    have died out (dead ReLU units) decay through the subnormal range, where x86 arithmetic is
+    ~10x slower: in a 6e5-step run a third of the critic's and half of the actor's moments were
+    subnormal, and the fused Adam kernel took ~280 us instead of ~35 us. Values below 1.2e-38 are
+    then zero; ``False`` is the arithmetic of runs trained before this option (IEEE subnormals).
     """
 
     policy_aliases = {"MlpPolicy": FastTD3Policy}  # noqa: RUF012 (SB3 declares it a ClassVar)
 
-    def __init__(self, *args, update_impl: str = "auto", **kwargs) -> None:
+    def __init__(self, *args, update_impl: str = "auto", flush_denormals: bool = True, **kwargs) -> None:
         if update_impl not in UPDATE_IMPLS:
             raise ValueError(f"update_impl must be one of {UPDATE_IMPLS}, got {update_impl!r}")
         self.update_impl = update_impl
+        self.flush_denormals = bool(flush_denormals)
         self._manual: _ManualUpdate | None = None
         super().__init__(*args, **kwargs)
 
@@ -552,6 +562,15 @@ class FastTD3(TD3):
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
         if gradient_steps < 1:
             return
+        if not self.flush_denormals or not th.set_flush_denormal(True):  # off, or the CPU cannot flush
+            self._train(gradient_steps, batch_size)
+            return
+        try:
+            self._train(gradient_steps, batch_size)
+        finally:
+            th.set_flush_denormal(False)
+
+    def _train(self, gradient_steps: int, batch_size: int) -> None:
         manual = self._manual_update()
         if manual is None:
             self._train_autograd(gradient_steps, batch_size)
