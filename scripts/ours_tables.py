@@ -30,6 +30,8 @@ CONFIGS = {  # run name: (what it adds, world, observation, action, flying start
     "stall": ("+ no absorbing stall", "Train", "paper", "speed", "up to 5 m/s"),
     "metric": ("+ metric observation", "Train", "metric", "speed", "up to 5 m/s"),
     "ours": ("+ dense patches (ours)", "TrainClustered", "metric", "speed", "up to 5 m/s"),
+    "ours10": ("ours + 10 Hz decisions (gamma 0.999, outcome window 1000: the 1 Hz runs' 100 s)", "TrainClustered",
+               "metric", "speed", "up to 5 m/s"),
 }
 
 
@@ -96,6 +98,7 @@ def tables() -> str:
     ablation = [("paper", "paper-seed0", "seed 0 (3e5)"), ("stall", "stall-seed0", "seed 0 (3e5)"),
                 ("metric", "metric-seed0", "seed 0 (3e5)")]
     ablation += [("ours", f"ours-seed{s}", f"seed {s} (3e5)") for s in range(3)]
+    ablation += [("ours10", "ours10-seed0", "seed 0 (3e5 decisions at 10 Hz; tested at 10 Hz)")]
     ablation += [("ours", f"ours-seed{s}-600k", f"seed {s} (6e5)") for s in range(3)]
     out += _table_rows(ablation) + [""]
     out += _seed_summary([f"ours-seed{s}" for s in range(3)], "Ours at 3e5 steps")
