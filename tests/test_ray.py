@@ -27,6 +27,7 @@ from helpers import strip_timings as _strip  # noqa: E402
 from helpers import untimed as _untimed
 
 ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.xdist_group("ray")  # with pytest -n 2: one worker runs these, in turn
 HAVE_RAY = importlib.util.find_spec("ray") is not None
 needs_ray = pytest.mark.skipif(not HAVE_RAY, reason="the ray extra is not installed")
 NODE = {"num_cpus": 1, "object_store_memory": 80 * 2**20}

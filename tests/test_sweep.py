@@ -27,6 +27,7 @@ from helpers import reaped, wait_while_running
 from uavnav_mj.stats import bootstrap_ci, iqm  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.xdist_group("sweep")  # with pytest -n 2: one worker runs these, in turn
 HAVE = all(importlib.util.find_spec(m) is not None for m in ("ray", "torch", "stable_baselines3"))
 needs_extras = pytest.mark.skipif(not HAVE, reason="needs the ray and train extras")
 TINY = ["--steps", "2000", "--learning-starts", "200", "--checkpoint-every", "500", "--set", "net_arch=32x32",
