@@ -47,6 +47,12 @@ OBS_LOW = np.array([-0.05, -0.05, 0.0, 0.0, 0.0, 0.0] + [0.0] * len(FAN_ANGLES) 
 OBS_HIGH = np.array([1.05, 1.05, 2.0, 1.5, 1.0, 1.0] + [1.0] * len(FAN_ANGLES) + [1.0, 1.05, 1.0], dtype=np.float32)
 
 
+def _clip(obs: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """``np.clip(obs, low, high, out=obs)`` with the two ufuncs called directly (the same values;
+    ``np.clip``'s Python wrapper costs ~4 us, a twentieth of a 10 Hz decision)."""
+    return np.minimum(np.maximum(obs, low, out=obs), high, out=obs)
+
+
 def target_geometry(x: float, y: float, yaw: float, xt: float, yt: float) -> tuple[float, float, float]:
     """(beta, d_t, alpha): bearing to the target (rad, world frame), distance (m), and the unsigned
     angle between the heading and the line to the target (rad, in [0, pi])."""
@@ -76,7 +82,7 @@ def observation(x: float, y: float, yaw: float, speed: float, xt: float, yt: flo
     obs[BETA] = beta / math.pi
     obs[DISTANCE] = d_t / math.hypot(width, height)
     obs[ALPHA] = alpha / math.pi
-    return np.clip(obs, OBS_LOW, OBS_HIGH, out=obs)
+    return _clip(obs, OBS_LOW, OBS_HIGH)
 
 
 METRIC_LOW = np.array([0.0] * 4 + [0.0, 0.0] + [0.0] * len(FAN_ANGLES) + [-1.0, 0.0, 0.0], dtype=np.float32)
@@ -98,7 +104,7 @@ def metric_observation(x: float, y: float, yaw: float, speed: float, fan: np.nda
     obs[BETA] = beta / math.pi
     obs[DISTANCE] = d_t / r_cap
     obs[ALPHA] = alpha / math.pi
-    return np.clip(obs, METRIC_LOW, METRIC_HIGH, out=obs)
+    return _clip(obs, METRIC_LOW, METRIC_HIGH)
 
 
 def observe(variant: str, x: float, y: float, yaw: float, speed: float, xt: float, yt: float, fan: np.ndarray,
