@@ -49,6 +49,11 @@ Tried and not kept (same machine, per update unless said):
 * Batching the targets was kept (95 us faster than one target pass per update), as was drawing the
   batches with one gather per pool (``MultiPoolReplayBuffer.sample_rows_many``).
 
+Inside a training run the update was slower than alone (~1.5 ms against 0.88 on an idle machine)
+until ``FastTD3`` flushed subnormal floats (``flush_denormals``, below): the fused Adam kernel took
+283 us a call instead of 35 because a third to half of the moments had decayed into the subnormal
+range. With the flush a whole 1e6-step run took 20.8 min instead of 33.4 (README).
+
 ``scripts/bench_train.py`` measures training end to end against stock SB3 TD3.
 """
 
