@@ -191,3 +191,27 @@ def test_the_probed_dot_rounding_is_how_numpy_rounds_here():
         else:
             want = float(u[0] * v[0] + u[1] * v[1])
         assert float(u @ v) == want
+
+
+@pytest.mark.skipif(not motionloop.AVAILABLE, reason=f"compiled motion unavailable: {motionloop.REASON}")
+def test_the_compiled_dot_is_numpys_to_the_bit_signed_zeros_included():
+    rng = np.random.default_rng(6)
+    pairs = [rng.normal(size=4) for _ in range(3000)]
+    pairs += [np.array(p, dtype=float) for p in ((0.0, 0.0, -1.0, -2.0), (-0.0, 0.0, 1.0, 2.0), (0.0, -0.0, -1.0, 1.0),
+                                                 (-0.0, -0.0, 1.0, 1.0), (1.0, 1.0, 0.0, -0.0), (2.0, -3.0, 3.0, 2.0))]
+    for ax, ay, bx, by in pairs:
+        want = float(np.array([ax, ay]) @ np.array([bx, by]))
+        got = motionloop.dot(ax, ay, bx, by)
+        assert np.float64(got).tobytes() == np.float64(want).tobytes(), (ax, ay, bx, by, got, want)
+
+
+@pytest.mark.skipif(not motionloop.AVAILABLE, reason=f"compiled motion unavailable: {motionloop.REASON}")
+def test_the_target_reflects_alike_with_no_obstacles_given_as_flat_empty_arrays():
+    runs = []
+    for compiled in (True, False):
+        target = TargetMotion((5.0, 5.0), (1.0, 0.5), (0.0, 0.0, 10.0, 10.0), 0.2, 0.5, 0.5,
+                              np.random.default_rng(1), compiled=compiled)
+        for k in range(40):
+            target.update(0.5 * k, np.zeros(0), np.zeros(0), np.zeros(0))
+        runs.append((target.vel.tolist(), target.next_event, target.position(20.0)))
+    assert runs[0] == runs[1]

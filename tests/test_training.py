@@ -165,9 +165,10 @@ def test_run_names_are_unique_per_world_reward_buffer_and_seed():
     assert TrainConfig(world="TrainClustered").name == "mptd3-pbrs-clustered"  # not Train's default out folder
     assert (TrainConfig(decision_hz=10, gamma=0.999, temp_size=1000).name
             == "mptd3-pbrs-random-10hz-g0.999-temp1000")  # the 10 Hz ablation keeps the horizon in seconds
+    assert TrainConfig(gamma=0.9999999).name != TrainConfig(gamma=1.0).name
 
 
-@pytest.mark.parametrize("gamma", [0.0, 1.5, "0.99"])
+@pytest.mark.parametrize("gamma", [0.0, 1.5, "0.99", True])
 def test_gamma_outside_0_1_is_refused_by_name(gamma):
     with pytest.raises(ValueError, match=r"gamma must be a number in \(0, 1\]"):
         TrainConfig(gamma=gamma)

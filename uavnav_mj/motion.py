@@ -221,8 +221,9 @@ class TargetMotion:
         rsum = obstacle_r + self.clearance
         if self.compiled:
             t_next = motionloop.target_step(float(self.xy0[0]), float(self.xy0[1]), self.vel, self._region, h,
-                                            np.ascontiguousarray(obstacle_xy, dtype=float), rsum,
-                                            np.ascontiguousarray(obstacle_vel, dtype=float))
+                                            np.ascontiguousarray(obstacle_xy, dtype=float).reshape(-1, 2),
+                                            np.ascontiguousarray(rsum, dtype=float).reshape(-1),
+                                            np.ascontiguousarray(obstacle_vel, dtype=float).reshape(-1, 2))
         else:
             t_next = self._reflect_reference(obstacle_xy, rsum, obstacle_vel)
         self.next_event = min(t + max(t_next, h), self.next_turn)

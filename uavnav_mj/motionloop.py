@@ -72,10 +72,12 @@ def _wall_time(p, v, lo, hi):
 
 
 def _dot(ax, ay, bx, by, fused):
-    """NumPy's ``@`` of (ax, ay) and (bx, by) as it rounds here (``FUSED_DOT``)."""
+    """NumPy's ``@`` of (ax, ay) and (bx, by) as it rounds here (``FUSED_DOT``). BLAS starts its sum
+    at +0.0, which turns a first product of -0.0 into +0.0: so does the ``+ 0.0`` (not folded away:
+    numba compiles without fast-math)."""
     if fused:
-        return _fma(ay, by, ax * bx)
-    return ax * bx + ay * by
+        return _fma(ay, by, ax * bx + 0.0)
+    return (ax * bx + 0.0) + ay * by
 
 
 def _mirror(vel, i, nx, ny, fused):
@@ -216,6 +218,14 @@ def reflect(t: float, xy: np.ndarray, vel: np.ndarray, r: np.ndarray, static_xy:
     return _reflect(t, xy, vel, r, static_xy, static_r, region, h, passes, FUSED_DOT)
 
 
+def dot(ax: float, ay: float, bx: float, by: float) -> float:
+    """``np.array([ax, ay]) @ np.array([bx, by])`` as the compiled steps compute it (to the bit,
+    signed zeros included, on a machine where ``AVAILABLE``)."""
+    if not AVAILABLE:
+        raise RuntimeError(f"the compiled motion is not available: {REASON}")
+    return _dot(float(ax), float(ay), float(bx), float(by), FUSED_DOT)
+
+
 def target_step(px: float, py: float, vel: np.ndarray, region: np.ndarray, h: float, obstacle_xy: np.ndarray,
                 rsum: np.ndarray, obstacle_vel: np.ndarray) -> float:
     """``TargetMotion.update``'s reflections from (px, py): mirrors ``vel`` (2,) in place; returns
@@ -225,4 +235,4 @@ def target_step(px: float, py: float, vel: np.ndarray, region: np.ndarray, h: fl
     return _target_step(px, py, vel, region, h, obstacle_xy, rsum, obstacle_vel, FUSED_DOT)
 
 
-__all__ = ["AVAILABLE", "FUSED_DOT", "REASON", "reflect", "target_step"]
+__all__ = ["AVAILABLE", "FUSED_DOT", "REASON", "dot", "reflect", "target_step"]

@@ -85,7 +85,7 @@ class _WeightBoard:
         out, pos = [], 0
         for ws, bs in self.shapes:
             nw, nb = int(np.prod(ws)), int(np.prod(bs))
-            out.append((np.ascontiguousarray(row[pos:pos + nw].reshape(ws).T),
+            out.append((row[pos:pos + nw].reshape(ws).T.copy(),  # a copy even where a dimension is 1
                         row[pos + nw:pos + nw + nb].reshape(bs).copy()))
             pos += nw + nb
         return out

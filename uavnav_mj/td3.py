@@ -509,9 +509,12 @@ class FastTD3(TD3):
 
     ``flush_denormals`` (default True): the update runs with subnormal floats flushed to zero
     (``torch.set_flush_denormal``, switched off again after every ``train()`` call, so nothing else
-    in the process, the physics included, is affected; a checkpoint saved before this option resumes
-    with it on). The Adam moments of parameters whose gradients
-    have died out (dead ReLU units) decay through the subnormal range, where x86 arithmetic is
+    on the calling thread, the physics included, is affected; a checkpoint saved before this option
+    resumes with it on). The setting is per thread: with ``torch_threads`` > 1, torch's intra-op
+    threads keep the setting of the moment they were created (flushing if that was inside a
+    ``train()`` call, for every later torch op they run); the shipped runs use one thread. The Adam
+    moments of parameters whose gradients have died out (dead ReLU units) decay through the
+    subnormal range, where x86 arithmetic is
     ~10x slower: in a 6e5-step run a third of the critic's and half of the actor's moments were
     subnormal, and the fused Adam kernel took ~280 us instead of ~35 us. Values below 1.2e-38 are
     then zero; ``False`` is the arithmetic of runs trained before this option (IEEE subnormals).

@@ -138,7 +138,7 @@ class TrainConfig:
             raise ValueError(f"start_speed_max must be a number >= 0 (m/s), got {self.start_speed_max!r}")
         if not (isinstance(self.decision_hz, (int, float)) and self.decision_hz > 0):
             raise ValueError(f"decision_hz must be a number > 0 (Hz), got {self.decision_hz!r}")
-        if not (isinstance(self.gamma, (int, float)) and 0.0 < self.gamma <= 1.0):
+        if isinstance(self.gamma, bool) or not (isinstance(self.gamma, (int, float)) and 0.0 < self.gamma <= 1.0):
             raise ValueError(f"gamma must be a number in (0, 1], got {self.gamma!r}")
         if self.reward == "pbrs-exact" and self.gamma != 0.99:
             raise ValueError(f"gamma={self.gamma!r}: the pbrs-exact reward telescopes with gamma 0.99 only")
@@ -162,7 +162,7 @@ class TrainConfig:
         if self.decision_hz != 1.0:
             base += f"-{self.decision_hz:g}hz"
         if self.gamma != 0.99:
-            base += f"-g{self.gamma:g}"
+            base += f"-g{float(self.gamma)!r}"  # every digit: 0.9999999 is not 1
         if self.temp_size != 100:
             base += f"-temp{self.temp_size}"
         return base if self.seed == 0 else f"{base}-seed{self.seed}"
