@@ -132,6 +132,33 @@ def _state(out: Path) -> dict[str, tuple[bool, int | None]]:
     return states
 
 
+def _raylet_children(session: list[int]) -> tuple[list[int], list[int]]:
+    """(task workers, agents) of the Ray session whose processes are ``session``: the raylet's children
+    named ``ray::<task>`` and ``ray::...Agent`` (Ray renames them, so their command lines do not
+    name the session)."""
+    raylets = {pid for pid in session if "raylet/raylet" in Path(f"/proc/{pid}/cmdline").read_bytes().decode(
+        errors="replace")}
+    workers, agents = [], []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            ppid = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            cmd = (entry / "cmdline").read_bytes().decode(errors="replace")
+        except (OSError, ValueError, IndexError):
+            continue
+        if ppid in raylets and cmd.startswith("ray::"):
+            (agents if "Agent" in cmd else workers).append(int(entry.name))
+    return workers, agents
+
+
+def _alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return False
+
+
 @needs_extras
 def test_a_killed_sweep_resumes_unfinished_trials_skips_finished_ones_and_writes_its_table(tmp_path):
     out = tmp_path / "sweep"
@@ -139,20 +166,30 @@ def test_a_killed_sweep_resumes_unfinished_trials_skips_finished_ones_and_writes
     cmd = [sys.executable, "-m", "uavnav_mj.sweep", *TINY, "--out", str(out), "--num-cpus", "2", "--no-progress"]
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
-    def one_done_one_checkpointed():  # early (<= 1000 of 2000 steps): it cannot finish while Ray dies
+    def one_done_one_checkpointed():  # early (<= 1000 of 2000 steps)
         states = _state(out).values()
         return any(done for done, _ in states) and any(not done and step and step <= 1000 for done, step in states)
 
     with reaped(proc):
         wait_while_running(proc, one_done_one_checkpointed, 400, poll=0.1)
         assert proc.poll() is None, proc.communicate()[1][-3000:]
-        assert _ray_processes_of(proc.pid), "no Ray processes found: the clean-up check would prove nothing"
+        session = _ray_processes_of(proc.pid)
+        assert session, "no Ray processes found: the clean-up check would prove nothing"
+        trials, agents = _raylet_children(session)
         proc.kill()  # SIGKILL: no clean-up at all
+        for pid in trials:  # the trials' processes die at once too, as in a crash: left running while Ray
+            try:            # notices its driver's death, a trial could still finish (seen once under load)
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
         proc.communicate(timeout=60)
-    deadline = time.time() + 30  # the local instance dies with its driver (Ray's fate sharing)
+    deadline = time.time() + 30  # the rest of the local instance dies with its driver (Ray's fate sharing)
     while _ray_processes_of(proc.pid) and time.time() < deadline:
         time.sleep(0.2)
-    assert not _ray_processes_of(proc.pid)
+    assert not _ray_processes_of(proc.pid)  # GCS, raylet, monitor, log monitor, dashboard
+    for pid in agents:  # Ray 2.60's dashboard and runtime-env agents can outlive a SIGKILLed local
+        if _alive(pid):  # instance here (seen for minutes, re-parented to init): not ours to prove, but
+            os.kill(pid, signal.SIGKILL)  # the test leaves no process behind
     # only now is the disk final: a trial's worker may finish (and write its result) until it dies
     before = _state(out)
     finished = {name for name, (done, _) in before.items() if done}
