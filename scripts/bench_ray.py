@@ -1,6 +1,7 @@
 """The Ray backend's overhead against the process pool, and its speedup with the worker count.
 
     .venv/bin/python scripts/bench_ray.py [--rounds 3] [--workers 2] [--episodes 40] [--scaling]
+    .venv/bin/python scripts/bench_ray.py --rounds 0 --scaling     # the scaling alone
 
 **Overhead**: the same benchmark tasks (``--world``/``--method``, ``--episodes`` seeded episodes)
 through :func:`uavnav_mj.eval.evaluate` with ``--workers`` worker processes (the process pool) and
@@ -127,20 +128,22 @@ def main(argv: list[str] | None = None) -> int:
             print(f"  round {k + 1} {kind:5s} episodes {r['episodes_s']:6.2f} s  start-up {r['startup_s']:5.2f} s"
                   + (f"  tasks per node {r['tasks_per_node']}" if "tasks_per_node" in r else ""), flush=True)
     digests = {r["rows"] for r in runs}
-    pool = sum(r["episodes_s"] for r in runs if r["kind"] == "pool")
-    ray_ = sum(r["episodes_s"] for r in runs if r["kind"] == "ray")
-    ray_init = sum(r["startup_s"] for r in runs if r["kind"] == "ray")
-    print(f"rows identical in every run: {len(digests) == 1}")
-    print(f"Ray / pool, episodes: {ray_ / pool:.3f}   (Ray {ray_:.1f} s, pool {pool:.1f} s, "
-          f"{args.rounds} runs each)")
-    print(f"Ray / pool, with ray.init: {(ray_ + ray_init) / pool:.3f}   "
-          f"(ray.init {ray_init / args.rounds:.2f} s a run)")
+    if runs:
+        pool = sum(r["episodes_s"] for r in runs if r["kind"] == "pool")
+        ray_ = sum(r["episodes_s"] for r in runs if r["kind"] == "ray")
+        ray_init = sum(r["startup_s"] for r in runs if r["kind"] == "ray")
+        print(f"rows identical in every run: {len(digests) == 1}")
+        print(f"Ray / pool, episodes: {ray_ / pool:.3f}   (Ray {ray_:.1f} s, pool {pool:.1f} s, "
+              f"{args.rounds} runs each)")
+        print(f"Ray / pool, with ray.init: {(ray_ + ray_init) / pool:.3f}   "
+              f"(ray.init {ray_init / args.rounds:.2f} s a run)")
     if args.scaling:
         print("simulated cluster (ray.cluster_utils.Cluster, 1 CPU per node):")
         times = {}
         for n in (1, 2):
             r = _child("cluster", n, args)
             times[n] = r["episodes_s"]
+            digests = digests or {r["rows"]}  # --rounds 0: the first cluster run is the reference
             print(f"  {n} node(s): episodes {r['episodes_s']:6.2f} s  tasks per node {r['tasks_per_node']}  "
                   f"rows identical {r['rows'] in digests}", flush=True)
         print(f"speedup 1 -> 2 nodes: {times[1] / times[2]:.2f}x")
