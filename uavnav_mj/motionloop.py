@@ -35,14 +35,11 @@ AVAILABLE, REASON = jit.AVAILABLE, jit.REASON  # else the NumPy reference serves
 def _probe_dot() -> bool | None:
     """True if NumPy's 2-vector ``@`` is fma(x1, y1, x0 y0), False if it is x0 y0 + x1 y1, None if
     neither (the two probes tell the forms apart: their products round differently)."""
-    fused = float(np.array([1.0, 1 + 2**-30]) @ np.array([-1.0, 1 - 2**-30])) == -(2.0**-60)
-    plain_second = float(np.array([1 + 2**-30, 1.0]) @ np.array([1 - 2**-30, -1.0])) == 0.0
-    plain_first = float(np.array([1.0, 1 + 2**-30]) @ np.array([-1.0, 1 - 2**-30])) == 0.0
-    if fused and plain_second:
-        return True
-    if plain_first and plain_second:
-        return False
-    return None
+    inexact_second = float(np.array([1.0, 1 + 2**-30]) @ np.array([-1.0, 1 - 2**-30]))  # -2^-60 if fused
+    inexact_first = float(np.array([1 + 2**-30, 1.0]) @ np.array([1 - 2**-30, -1.0]))  # 0 unless the first is fused
+    if inexact_first != 0.0:
+        return None
+    return {-(2.0**-60): True, 0.0: False}.get(inexact_second)
 
 
 FUSED_DOT = _probe_dot()
@@ -80,11 +77,16 @@ def _dot(ax, ay, bx, by, fused):
     return (ax * bx + 0.0) + ay * by
 
 
-def _mirror(vel, i, nx, ny, fused):
-    """``motion._mirror`` of ``vel[i]`` about the unit normal (nx, ny), in place."""
-    d2 = 2.0 * _dot(vel[i, 0], vel[i, 1], nx, ny, fused)
-    vel[i, 0] = vel[i, 0] - d2 * nx
-    vel[i, 1] = vel[i, 1] - d2 * ny
+def _unit(x, y):
+    """``motion._unit`` of (x, y)."""
+    norm = max(math.hypot(x, y), 1e-12)
+    return x / norm, y / norm
+
+
+def _mirror(vx, vy, nx, ny, fused):
+    """``motion._mirror``: (vx, vy) reflected about the line whose unit normal is (nx, ny)."""
+    d2 = 2.0 * _dot(vx, vy, nx, ny, fused)
+    return vx - d2 * nx, vy - d2 * ny
 
 
 def _reflect(t, xy, vel, r, static_xy, static_r, region, h, passes, fused):
@@ -123,31 +125,23 @@ def _reflect(t, xy, vel, r, static_xy, static_r, region, h, passes, fused):
             for i in range(n):
                 for j in range(m):
                     if tc_static[i, j] <= h:
-                        rx = static_xy[j, 0] - xy[i, 0]
-                        ry = static_xy[j, 1] - xy[i, 1]
-                        norm = max(math.hypot(rx, ry), 1e-12)
-                        ux, uy = rx / norm, ry / norm
+                        ux, uy = _unit(static_xy[j, 0] - xy[i, 0], static_xy[j, 1] - xy[i, 1])
                         if _dot(vel[i, 0], vel[i, 1], ux, uy, fused) > 0:
-                            _mirror(vel, i, ux, uy, fused)
+                            vel[i, 0], vel[i, 1] = _mirror(vel[i, 0], vel[i, 1], ux, uy, fused)
                             changed = True
         if n > 1:
-            for i in range(n):
-                for j in range(n):
-                    tc_pair[i, j] = math.inf
-                    if j > i:
-                        tc_pair[i, j] = _contact_time(xy[j, 0] - xy[i, 0], xy[j, 1] - xy[i, 1],
-                                                      vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1], r[i] + r[j])
+            for i in range(n):  # the upper triangle only: each pair once
+                for j in range(i + 1, n):
+                    tc_pair[i, j] = _contact_time(xy[j, 0] - xy[i, 0], xy[j, 1] - xy[i, 1],
+                                                  vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1], r[i] + r[j])
                     t_next = min(t_next, tc_pair[i, j])
             for i in range(n):
                 for j in range(i + 1, n):
                     if tc_pair[i, j] <= h:
-                        rx = xy[j, 0] - xy[i, 0]
-                        ry = xy[j, 1] - xy[i, 1]
-                        norm = max(math.hypot(rx, ry), 1e-12)
-                        ux, uy = rx / norm, ry / norm
+                        ux, uy = _unit(xy[j, 0] - xy[i, 0], xy[j, 1] - xy[i, 1])
                         if _dot(vel[j, 0] - vel[i, 0], vel[j, 1] - vel[i, 1], ux, uy, fused) < 0:
-                            _mirror(vel, i, ux, uy, fused)
-                            _mirror(vel, j, ux, uy, fused)
+                            vel[i, 0], vel[i, 1] = _mirror(vel[i, 0], vel[i, 1], ux, uy, fused)
+                            vel[j, 0], vel[j, 1] = _mirror(vel[j, 0], vel[j, 1], ux, uy, fused)
                             changed = True
         if not changed:
             return reflections > 0, t + max(t_next, h), reflections
@@ -172,14 +166,9 @@ def _target_step(px, py, vel, region, h, obstacle_xy, rsum, obstacle_vel, fused)
                               obstacle_vel[j, 1] - vel[1], rsum[j])
     for j in range(k):
         if tc[j] <= h:
-            rx = obstacle_xy[j, 0] - px
-            ry = obstacle_xy[j, 1] - py
-            norm = max(math.hypot(rx, ry), 1e-12)
-            ux, uy = rx / norm, ry / norm
+            ux, uy = _unit(obstacle_xy[j, 0] - px, obstacle_xy[j, 1] - py)
             if _dot(vel[0] - obstacle_vel[j, 0], vel[1] - obstacle_vel[j, 1], ux, uy, fused) > 0:
-                d2 = 2.0 * _dot(vel[0], vel[1], ux, uy, fused)
-                vel[0] = vel[0] - d2 * ux
-                vel[1] = vel[1] - d2 * uy
+                vel[0], vel[1] = _mirror(vel[0], vel[1], ux, uy, fused)
     t_next = min(_wall_time(px, vel[0], x0, x1), _wall_time(py, vel[1], y0, y1))
     for j in range(k):
         t_next = min(t_next, _contact_time(obstacle_xy[j, 0] - px, obstacle_xy[j, 1] - py,
@@ -204,6 +193,7 @@ if AVAILABLE:
     _contact_time = njit(cache=True, nogil=True)(_contact_time)
     _wall_time = njit(cache=True, nogil=True)(_wall_time)
     _dot = njit(cache=True, nogil=True)(_dot)
+    _unit = njit(cache=True, nogil=True)(_unit)
     _mirror = njit(cache=True, nogil=True)(_mirror)
     _reflect = njit(cache=True, nogil=True)(_reflect)
     _target_step = njit(cache=True, nogil=True)(_target_step)
