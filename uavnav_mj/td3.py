@@ -514,10 +514,10 @@ class FastTD3(TD3):
     threads keep the setting of the moment they were created (flushing if that was inside a
     ``train()`` call, for every later torch op they run); the shipped runs use one thread. The Adam
     moments of parameters whose gradients have died out (dead ReLU units) decay through the
-    subnormal range, where x86 arithmetic is
-    ~10x slower: in a 6e5-step run a third of the critic's and half of the actor's moments were
-    subnormal, and the fused Adam kernel took ~280 us instead of ~35 us. Values below 1.2e-38 are
-    then zero; ``False`` is the arithmetic of runs trained before this option (IEEE subnormals).
+    subnormal range, where x86 arithmetic is ~10x slower: in a 6e5-step run a third of the critic's
+    and half of the actor's moments were subnormal, and the fused Adam kernel took ~280 us instead
+    of ~35 us. Values below 1.2e-38 are then zero; ``False`` is the arithmetic of runs trained
+    before this option (IEEE subnormals).
     """
 
     policy_aliases = {"MlpPolicy": FastTD3Policy}  # noqa: RUF012 (SB3 declares it a ClassVar)
@@ -570,13 +570,12 @@ class FastTD3(TD3):
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
         if gradient_steps < 1:
             return
-        if not self.flush_denormals or not th.set_flush_denormal(True):  # off, or the CPU cannot flush
-            self._train(gradient_steps, batch_size)
-            return
+        flushing = self.flush_denormals and th.set_flush_denormal(True)  # False where the CPU cannot flush
         try:
             self._train(gradient_steps, batch_size)
         finally:
-            th.set_flush_denormal(False)
+            if flushing:
+                th.set_flush_denormal(False)
 
     def _train(self, gradient_steps: int, batch_size: int) -> None:
         manual = self._manual_update()
