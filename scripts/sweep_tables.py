@@ -106,12 +106,23 @@ def _cell(s: dict | None, fmt: str = "{:.1f}") -> str:
     return f"{fmt.format(s['mean'])} [{fmt.format(lo)}, {fmt.format(hi)}]"
 
 
-def _compare(a: dict | None, b: dict | None, what: str, names: tuple[str, str]) -> str:
+COMPARISONS = (  # (table, row a, row b, figure, what)
+    ("Table I", "mptd3-pbrs-random", "mptd3-pbrs-fixed", "test_success_pct",
+     "random against fixed layouts, test success"),
+    ("Table II", "mptd3-pbrs-random", "mptd3-baseline-random", "test_success_pct",
+     "PBRS against the baseline reward, test success"),
+    ("Table II", "mptd3-pbrs-random", "mptd3-baseline-random", "test_mean_steps",
+     "PBRS against the baseline reward, test mean steps"),
+)
+
+
+def _compare(agg: dict[str, dict], name_a: str, name_b: str, figure: str, what: str) -> str:
+    a, b = (agg.get(n, {}).get(figure) for n in (name_a, name_b))
     if a is None or b is None or len(a["values"]) < 2 or len(b["values"]) < 2:
         return f"{what}: not enough seeds in both rows to compare."
     (alo, ahi), (blo, bhi) = a["ci95"], b["ci95"]
     if ahi < blo or bhi < alo:
-        hi, lo = (names[0], names[1]) if a["mean"] > b["mean"] else (names[1], names[0])
+        hi, lo = (name_a, name_b) if a["mean"] > b["mean"] else (name_b, name_a)
         return f"{what}: `{hi}` above `{lo}`, the intervals do not overlap."
     return f"{what}: the intervals overlap, so the seeds cannot tell the two rows apart."
 
@@ -137,19 +148,7 @@ def markdown(agg: dict[str, dict], rows: list[dict], meta: dict) -> str:
                  _cell(a["time_over_lower_bound"], "{:.3f}"), _cell(a["train_success_pct"]),
                  f"{t2[0]:.1f}" if t2 else "-", _cell(a["train_mean_steps"]), f"{t2[2]:.1f}" if t2 else "-"]
         out.append("| " + " | ".join(cells) + " |")
-    get = {name: a for name, a in agg.items()}
-    out += ["", "* Table I, " + _compare(get.get("mptd3-pbrs-random", {}).get("test_success_pct"),
-                                         get.get("mptd3-pbrs-fixed", {}).get("test_success_pct"),
-                                         "random against fixed layouts, test success",
-                                         ("mptd3-pbrs-random", "mptd3-pbrs-fixed")),
-            "* Table II, " + _compare(get.get("mptd3-pbrs-random", {}).get("test_success_pct"),
-                                          get.get("mptd3-baseline-random", {}).get("test_success_pct"),
-                                          "PBRS against the baseline reward, test success",
-                                          ("mptd3-pbrs-random", "mptd3-baseline-random")),
-            "* Table II, " + _compare(get.get("mptd3-pbrs-random", {}).get("test_mean_steps"),
-                                          get.get("mptd3-baseline-random", {}).get("test_mean_steps"),
-                                          "PBRS against the baseline reward, test mean steps",
-                                          ("mptd3-pbrs-random", "mptd3-baseline-random")),
+    out += ["", *(f"* {table}, {_compare(agg, *rest)}" for table, *rest in COMPARISONS),
             "", "Per trial (test success of " + str(n) + ", mean steps; training success):", ""]
     for r in sorted(rows, key=lambda r: (r["world"], r["reward"], r["seed"])):
         t = r["test"]

@@ -208,6 +208,6 @@ def test_the_update_flushes_subnormal_adam_moments_and_nothing_outside_it(impl):
 
     def subnormal(model):
         return sum(int(((v != 0) & (v.abs() < 1.1754944e-38)).sum())
-                   for st in model.critic.optimizer.state.values() for v in (st["exp_avg_sq"],))
+                   for v in (st["exp_avg_sq"] for st in model.critic.optimizer.state.values()))
 
     assert subnormal(ieee) > 0 and subnormal(fast) == 0
