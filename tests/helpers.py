@@ -43,6 +43,34 @@ def ray_processes_of(driver_pid: int) -> list[int]:
     return out
 
 
+def raylet_children(session: list[int]) -> tuple[list[int], list[int]]:
+    """(task workers, agents) of the Ray session whose processes are ``session``: the raylet's children
+    named ``ray::<task>`` and ``ray::...Agent`` (Ray renames them, so their command lines do not
+    name the session)."""
+    raylets = {pid for pid in session if "raylet/raylet" in Path(f"/proc/{pid}/cmdline").read_bytes().decode(
+        errors="replace")}
+    workers, agents = [], []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            ppid = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            cmd = (entry / "cmdline").read_bytes().decode(errors="replace")
+        except (OSError, ValueError, IndexError):
+            continue
+        if ppid in raylets and cmd.startswith("ray::"):
+            (agents if "Agent" in cmd else workers).append(int(entry.name))
+    return workers, agents
+
+
+def alive(pid: int) -> bool:
+    """``pid`` runs (exists and is not a zombie)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except (OSError, IndexError):
+        return False
+
+
 @contextmanager
 def reaped(proc):
     """``proc`` (a ``subprocess.Popen``), killed and waited for on the way out if it still runs."""

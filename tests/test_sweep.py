@@ -20,8 +20,10 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
+from helpers import alive as _alive
 from helpers import one_line_error as _one_line_error  # noqa: E402
 from helpers import ray_processes_of as _ray_processes_of
+from helpers import raylet_children as _raylet_children
 from helpers import reaped, wait_while_running
 
 from uavnav_mj.stats import bootstrap_ci, iqm  # noqa: E402
@@ -130,33 +132,6 @@ def _state(out: Path) -> dict[str, tuple[bool, int | None]]:
             step = None
         states[folder.name] = ((folder / "result.json").is_file(), step)
     return states
-
-
-def _raylet_children(session: list[int]) -> tuple[list[int], list[int]]:
-    """(task workers, agents) of the Ray session whose processes are ``session``: the raylet's children
-    named ``ray::<task>`` and ``ray::...Agent`` (Ray renames them, so their command lines do not
-    name the session)."""
-    raylets = {pid for pid in session if "raylet/raylet" in Path(f"/proc/{pid}/cmdline").read_bytes().decode(
-        errors="replace")}
-    workers, agents = [], []
-    for entry in Path("/proc").iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            ppid = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
-            cmd = (entry / "cmdline").read_bytes().decode(errors="replace")
-        except (OSError, ValueError, IndexError):
-            continue
-        if ppid in raylets and cmd.startswith("ray::"):
-            (agents if "Agent" in cmd else workers).append(int(entry.name))
-    return workers, agents
-
-
-def _alive(pid: int) -> bool:
-    try:
-        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
-    except (OSError, IndexError):
-        return False
 
 
 @needs_extras
