@@ -113,3 +113,45 @@ def test_no_class_keeps_more_than_25_attributes():
     env.step(np.zeros(2))
     for obj in (env, env.sim):
         assert len(vars(obj)) <= 25, (type(obj).__name__, sorted(vars(obj)))
+
+
+def _grazing_start(sim: Simulator) -> tuple[float, float]:
+    """Put the UAV 0.4 m from a cylinder's surface, alone with it, and return the unit direction to it."""
+    xy, r, _ = sim.obstacles()
+    r_uav, z = sim.config.r_uav, sim.config.altitude
+    for i, a in ((i, a) for i in range(len(r)) for a in np.linspace(0, 2 * np.pi, 8, endpoint=False)):
+        u = np.array([np.cos(a), np.sin(a)])
+        p = xy[i] + (r[i] + r_uav + 0.4) * u
+        others = np.hypot(*(xy - p).T) - r - r_uav
+        if np.delete(others, i).min() > 3.0 and 5 < p[0] < sim.config.world.width - 5 \
+                and 5 < p[1] < sim.config.world.height - 5:
+            sim.set_pose((p[0], p[1], z), (1.0, 0.0, 0.0, 0.0))
+            return -u
+    raise AssertionError("no cylinder with room around it")
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_a_contact_in_the_state_before_a_flights_last_step_ends_it(compiled):
+    # mj_step finds the contacts of the state it starts from, so those of the state before a flight's
+    # last step come with the last step: once dropped, a graze of one physics step read as clear
+    cfg = EnvConfig(world=WORLDS["DenseStatic"])
+    sim = Simulator(cfg, track_clearance=True)
+    rng = np.random.default_rng(4)
+    layout = sample_layout(cfg.world, rng)
+    sim.reset(layout, sample_start_target(cfg.world, layout, rng), np.random.default_rng(0))
+    u = _grazing_start(sim)
+    assert sim.event is None
+    probe, gaps = copy.deepcopy(sim), []
+
+    def log():
+        xy, r, _ = probe.obstacles()
+        p = probe.position
+        gaps.append(float((np.hypot(xy[:, 0] - p[0], xy[:, 1] - p[1]) - r - cfg.r_uav).min()))
+
+    probe.substep_callback = log
+    assert probe.fly(3.0 * u[0], 3.0 * u[1], 0.0, nsteps=500) == "collision"
+    touch = next(k for k, g in enumerate(gaps) if g < 0) + 1  # the first state that touches, after step `touch`
+    assert probe.step_count == touch + 1  # MuJoCo's contact, found by the step from that state
+    sim.compiled = compiled
+    assert sim.fly(3.0 * u[0], 3.0 * u[1], 0.0, nsteps=touch + 1) == "collision"  # that step is the last
+    assert sim.step_count == touch + 1 and sim.min_clearance == min(gaps[:touch + 1])

@@ -239,10 +239,15 @@ class Simulator:
                 stop = min(end, (n // tick_sub + 1) * tick_sub)
             if self._steps(vx, vy, yaw, stop):
                 return self.event
-        # the state after the last step: contacts are evaluated by the sensing pass
+        # mj_step finds the contacts of the state it starts from, so the last step's are those of the
+        # state before it, which no loop has read (the loops read them before the next step); those of
+        # the state after it are the sensing pass's
         if target.moving:
             self._move_target(self._step_count * dt)
-        self._check(*self._b.qpos_uav[:3].tolist())
+        if self.data.ncon:
+            self.event = "collision"
+        else:
+            self._check(*self._b.qpos_uav[:3].tolist())
         return self.event
 
     def _tick(self, t: float) -> None:
