@@ -130,7 +130,10 @@ def _compare(agg: dict[str, dict], name_a: str, name_b: str, figure: str, what: 
 def markdown(agg: dict[str, dict], rows: list[dict], meta: dict) -> str:
     n = meta["episodes"]
     planned = "" if meta["planned"] is None else f" of {meta['planned']}"
-    partial = "" if meta["trials"] == meta["planned"] else ": partial, the missing rows and seeds are still to train"
+    seeds = max(len(a["seeds"]) for a in agg.values())
+    short = [f"`{name}`" + ("" if name in PAPER_T1 or name in PAPER_T2 else " (not in the paper)")
+             for name in CONFIGS.values() if len(agg.get(name, {}).get("seeds", ())) < seeds]
+    partial = f": partial, not yet trained to {seeds} seeds: {', '.join(short)}" if short else ""
     out = [f"**Tables I and II over training seeds** ({meta['trials']}{planned} sweep trials finished{partial}"
            f"; each trial {meta['steps']:,} MPTD3 steps, `python -m uavnav_mj.sweep`; test: {n} seeded episodes of "
            f"`Train-v0` per trial, seeds 1000-{1000 + n - 1}; mean over seeds with a percentile bootstrap 95 % "
