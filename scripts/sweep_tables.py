@@ -31,6 +31,7 @@ from train_report import PAPER_T1, PAPER_T2, test_policy, training_stats
 from uavnav_mj.provenance import software_versions
 from uavnav_mj.readme import replace_block
 from uavnav_mj.stats import bootstrap_ci, iqm
+from uavnav_mj.train import git_commit
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "docs" / "results" / "tables"
@@ -61,11 +62,13 @@ def trial_figures(trial: dict, episodes: int, workers: int, out: Path) -> dict:
         test = json.loads(path.read_text())
     else:
         test = test_policy(str(trial["folder"] / "policy"), episodes, workers)
-        test["versions"] = software_versions()
+        test["versions"], test["git_commit"] = software_versions(), git_commit()  # the code that tested it
         out.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps(test, indent=1) + "\n")
     train = {k: v for k, v in training_stats(trial["folder"] / "episodes.csv").items() if not k.startswith("_")}
-    return {**{k: trial[k] for k in ("name", "world", "reward", "seed", "steps")}, "test": test, "train": train}
+    trained = json.loads((trial["folder"] / "metadata.json").read_text()).get("git_commit")  # the code that trained it
+    return {**{k: trial[k] for k in ("name", "world", "reward", "seed", "steps")}, "trained_at": trained, "test": test,
+            "train": train}
 
 
 def summary(values: list[float | None]) -> dict | None:
@@ -113,6 +116,8 @@ COMPARISONS = (  # (table, row a, row b, figure, what)
      "PBRS against the baseline reward, test success"),
     ("Table II", "mptd3-pbrs-random", "mptd3-baseline-random", "test_mean_steps",
      "PBRS against the baseline reward, test mean steps"),
+    ("Table II", "mptd3-pbrs-random", "mptd3-baseline-random", "time_over_lower_bound",
+     "PBRS against the baseline reward, test time / lower bound (lower: closer to the straight line)"),
 )
 
 
