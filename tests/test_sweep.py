@@ -94,6 +94,17 @@ def test_aggregate_gives_mean_iqm_and_intervals_per_configuration():
                            "eval": {"world": "Train", "seed": 5000, "episodes": 5}})
     line = next(li for li in text.splitlines() if li.startswith("| `a`"))
     assert "| 0, 1, 2 | 76.7 [" in line and "% | 78.3 [" in line and "with 1 seeds" in text
+    assert line.endswith("| 1.0 min |")  # the results' own time where they record no training time
+
+
+def test_a_resumed_trial_counts_its_whole_training_time():
+    from uavnav_mj.sweep import aggregate
+
+    resumed = _result("a", 0, 0.9, 100.0, 1.2)
+    resumed["train"]["wall_time_s"], resumed["test"]["wall_time_s"] = 3000.0, 60.0  # its last task: 60 s
+    plain = _result("a", 1, 0.9, 100.0, 1.2)
+    plain["train"]["wall_time_s"], plain["test"]["wall_time_s"] = 2000.0, 40.0
+    assert aggregate([resumed, plain])[0]["wall_time_s"] == (3060.0 + 2040.0) / 2
 
 
 # ---------------------------------------------------------------------------------- errors
