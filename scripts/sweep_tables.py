@@ -25,12 +25,11 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
 from train_report import PAPER_T1, PAPER_T2, test_policy, training_stats
 
 from uavnav_mj.provenance import software_versions
 from uavnav_mj.readme import replace_block
-from uavnav_mj.stats import bootstrap_ci, iqm
+from uavnav_mj.sweep import interval
 from uavnav_mj.train import git_commit
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -49,9 +48,11 @@ def finished_trials(sweep: Path) -> list[dict]:
     out = []
     for result in sorted((sweep / "trials").glob("*/result.json")):
         folder = result.parent
-        cfg = json.loads(result.read_text())["config"]
+        done = json.loads(result.read_text())
+        cfg = done["config"]
         out.append({"name": folder.name, "folder": folder, "world": cfg["world"], "reward": cfg["reward"],
-                    "seed": int(cfg["seed"]), "steps": int(cfg["steps"])})
+                    "seed": int(cfg["seed"]), "steps": int(cfg["steps"]),
+                    "trained_at": done.get("git_commit")})  # the code that trained it
     return out
 
 
@@ -66,21 +67,14 @@ def trial_figures(trial: dict, episodes: int, workers: int, out: Path) -> dict:
         out.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps(test, indent=1) + "\n")
     train = {k: v for k, v in training_stats(trial["folder"] / "episodes.csv").items() if not k.startswith("_")}
-    trained = json.loads((trial["folder"] / "metadata.json").read_text()).get("git_commit")  # the code that trained it
-    return {**{k: trial[k] for k in ("name", "world", "reward", "seed", "steps")}, "trained_at": trained, "test": test,
+    return {**{k: trial[k] for k in ("name", "world", "reward", "seed", "steps", "trained_at")}, "test": test,
             "train": train}
 
 
-def summary(values: list[float | None]) -> dict | None:
-    """Mean, IQM and their bootstrap intervals over the seeds that have the figure (a policy with no
-    success has no time / lower bound); None if none has."""
-    values = [float(v) for v in values if v is not None]
-    if not values:
-        return None
-    lo, hi = bootstrap_ci(values, np.mean)
-    ilo, ihi = bootstrap_ci(values)
-    return {"values": values, "mean": float(np.mean(values)), "ci95": [lo, hi], "iqm": iqm(values),
-            "iqm_ci95": [ilo, ihi]}
+def summary(values: list[float | None]) -> dict:
+    """The sweep's :func:`~uavnav_mj.sweep.interval` over the seeds that have the figure (a policy
+    with no success has no time / lower bound)."""
+    return interval([float(v) for v in values if v is not None])
 
 
 def aggregate(rows: list[dict]) -> dict[str, dict]:
@@ -102,10 +96,10 @@ def aggregate(rows: list[dict]) -> dict[str, dict]:
     return out
 
 
-def _cell(s: dict | None, fmt: str = "{:.1f}") -> str:
-    if s is None:
+def _cell(s: dict, fmt: str = "{:.1f}") -> str:
+    if s["mean"] is None:
         return "-"
-    lo, hi = s["ci95"]
+    lo, hi = s["mean_ci95"]
     return f"{fmt.format(s['mean'])} [{fmt.format(lo)}, {fmt.format(hi)}]"
 
 
@@ -122,10 +116,10 @@ COMPARISONS = (  # (table, row a, row b, figure, what)
 
 
 def _compare(agg: dict[str, dict], name_a: str, name_b: str, figure: str, what: str) -> str:
-    a, b = (agg.get(n, {}).get(figure) for n in (name_a, name_b))
-    if a is None or b is None or len(a["values"]) < 2 or len(b["values"]) < 2:
+    a, b = (agg.get(n, {}).get(figure, {"values": []}) for n in (name_a, name_b))
+    if len(a["values"]) < 2 or len(b["values"]) < 2:
         return f"{what}: not enough seeds in both rows to compare."
-    (alo, ahi), (blo, bhi) = a["ci95"], b["ci95"]
+    (alo, ahi), (blo, bhi) = a["mean_ci95"], b["mean_ci95"]
     if ahi < blo or bhi < alo:
         hi, lo = (name_a, name_b) if a["mean"] > b["mean"] else (name_b, name_a)
         return f"{what}: `{hi}` above `{lo}`, the intervals do not overlap."
@@ -151,7 +145,7 @@ def markdown(agg: dict[str, dict], rows: list[dict], meta: dict) -> str:
         paper_test = f"{t1[0] / 10:.1f}" if t1 else (f"{t2[1]:.1f}" if t2 else "-")
         paper_steps = f"{t1[1]:.1f}" if t1 else (f"{t2[3]:.1f}" if t2 else "-")
         cells = [f"`{name}`", ", ".join(map(str, a["seeds"])), _cell(a["test_success_pct"]),
-                 "-" if a["test_success_pct"] is None else f"{a['test_success_pct']['iqm']:.1f}",
+                 "-" if a["test_success_pct"]["iqm"] is None else f"{a['test_success_pct']['iqm']:.1f}",
                  paper_test, _cell(a["test_mean_steps"]), paper_steps,
                  _cell(a["time_over_lower_bound"], "{:.3f}"), _cell(a["train_success_pct"]),
                  f"{t2[0]:.1f}" if t2 else "-", _cell(a["train_mean_steps"]), f"{t2[2]:.1f}" if t2 else "-"]

@@ -337,7 +337,10 @@ class _Progress:
 
 
 # ---------------------------------------------------------------------------------- the table
-def _interval(values: list[float]) -> dict[str, Any]:
+def interval(values: list[float]) -> dict[str, Any]:
+    """The values over seeds, their mean and IQM, each with its percentile bootstrap 95 % interval
+    (``BOOTSTRAP_REPS`` resamples, generator ``BOOTSTRAP_SEED``); ``None`` for each but an empty
+    ``values`` for no values."""
     if not values:
         return {"values": [], "mean": None, "mean_ci95": None, "iqm": None, "iqm_ci95": None}
     return {"values": values, "mean": float(np.mean(values)),
@@ -359,8 +362,8 @@ def aggregate(results: Sequence[Mapping[str, Any] | None]) -> list[dict[str, Any
         row: dict[str, Any] = {"configuration": name, "seeds": [r["seed"] for r in group],
                                "config": {k: v for k, v in group[0]["config"].items() if k != "seed"}}
         for metric in METRICS:
-            row[metric] = _interval([r["test"][metric] for r in group if r["test"][metric] is not None])
-        row["train_success_rate"] = _interval([r["train"]["success_rate"] for r in group
+            row[metric] = interval([r["test"][metric] for r in group if r["test"][metric] is not None])
+        row["train_success_rate"] = interval([r["train"]["success_rate"] for r in group
                                                if r["train"].get("success_rate") is not None])
         row["wall_time_s"] = float(np.mean([trial_seconds(r) for r in group]))
         rows.append(row)
