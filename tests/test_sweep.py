@@ -73,8 +73,8 @@ def test_bootstrap_interval_is_reproducible_and_covers_at_its_level():
 # ---------------------------------------------------------------------------------- the table
 def _result(label, seed, success, steps, ratio, train=0.5):
     return {"label": label, "seed": seed, "status": "done", "config": {"seed": seed, "reward": label},
-            "test": {"success_rate": success, "mean_steps": steps, "time_over_lower_bound": ratio},
-            "train": {"success_rate": train}, "wall_time_s": 60.0}
+            "test": {"success_rate": success, "mean_steps": steps, "time_over_lower_bound": ratio, "wall_time_s": 10.0},
+            "train": {"success_rate": train, "wall_time_s": 50.0}, "wall_time_s": 60.0}
 
 
 def test_aggregate_gives_mean_iqm_and_intervals_per_configuration():
@@ -94,7 +94,7 @@ def test_aggregate_gives_mean_iqm_and_intervals_per_configuration():
                            "eval": {"world": "Train", "seed": 5000, "episodes": 5}})
     line = next(li for li in text.splitlines() if li.startswith("| `a`"))
     assert "| 0, 1, 2 | 76.7 [" in line and "% | 78.3 [" in line and "with 1 seeds" in text
-    assert line.endswith("| 1.0 min |")  # the results' own time where they record no training time
+    assert line.endswith("| 1.0 min |")  # training 50 s + test 10 s
 
 
 def test_a_resumed_trial_counts_its_whole_training_time():

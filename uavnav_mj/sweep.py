@@ -365,18 +365,11 @@ def aggregate(results: Sequence[Mapping[str, Any] | None]) -> list[dict[str, Any
             row[metric] = interval([r["test"][metric] for r in group if r["test"][metric] is not None])
         row["train_success_rate"] = interval([r["train"]["success_rate"] for r in group
                                                if r["train"].get("success_rate") is not None])
-        row["wall_time_s"] = float(np.mean([trial_seconds(r) for r in group]))
+        # a trial's whole wall time: its training over every run that resumed it (the training
+        # metadata's) plus its test, not the result's own, which is its last task's alone
+        row["wall_time_s"] = float(np.mean([r["train"]["wall_time_s"] + r["test"]["wall_time_s"] for r in group]))
         rows.append(row)
     return rows
-
-
-def trial_seconds(result: Mapping[str, Any]) -> float:
-    """A finished trial's whole wall time: its training over every run that resumed it (the training
-    metadata's) plus its test; a result that lacks those gives the time of its last task alone."""
-    train_s, test_s = result["train"].get("wall_time_s"), result["test"].get("wall_time_s")
-    if train_s is None or test_s is None:
-        return float(result["wall_time_s"])
-    return float(train_s) + float(test_s)
 
 
 def _ci(stat: Mapping[str, Any], key: str, fmt: str, scale: float = 1.0) -> str:
