@@ -196,13 +196,21 @@ def test_sample_rows_many_draws_what_successive_samples_draw():
 
 @pytest.mark.parametrize("impl", ["manual", "autograd"])
 def test_the_update_flushes_subnormal_adam_moments_and_nothing_outside_it(impl):
-    # subnormal floats are ~10x slower on x86; Adam moments of dead units decay into them
-    fast, ieee = _model(impl), _model(impl, flush_denormals=False)
-    for model in (fast, ieee):
-        _train(model, 1)
-        for st in model.critic.optimizer.state.values():
-            st["exp_avg_sq"].fill_(1e-40)  # subnormal: 0.999 * 1e-40 stays subnormal under IEEE arithmetic
-        _train(model, 2)
+    # subnormal floats are ~10x slower on x86; Adam moments of dead units decay into them.
+    # The flush is the calling thread's (FastTD3's docstring): on one torch thread, as training runs by
+    # default. With more, an intra-op thread that an earlier test created outside train() does not
+    # flush its share of a tensor (CI saw 666 of 926 left subnormal when the pool came first).
+    threads = th.get_num_threads()
+    th.set_num_threads(1)
+    try:
+        fast, ieee = _model(impl), _model(impl, flush_denormals=False)
+        for model in (fast, ieee):
+            _train(model, 1)
+            for st in model.critic.optimizer.state.values():
+                st["exp_avg_sq"].fill_(1e-40)  # subnormal: 0.999 * 1e-40 stays subnormal under IEEE arithmetic
+            _train(model, 2)
+    finally:
+        th.set_num_threads(threads)
     tiny = 1.0e-40  # a subnormal's product; both arrays below would be 0 if flushing leaked out of train()
     assert float(th.tensor([tiny]) * 1.0) != 0.0 and float(np.float32(tiny) * np.float32(1.0)) != 0.0
 
