@@ -84,6 +84,52 @@ def test_clustered_world_has_dense_patches_among_the_sparse_cylinders():
     np.testing.assert_array_equal(again.all_xy, first.all_xy)
 
 
+def test_edges_world_puts_patches_against_the_walls_and_starts_in_them():
+    w = WORLDS["TrainEdges"]
+    rng = np.random.default_rng(7)
+    at_wall = start_in = target_in = 0
+    n = 40
+    for _ in range(n):
+        lay = sample_layout(w, rng)
+        boxes, xy, r = lay.patches, lay.all_xy, lay.all_r
+        assert boxes.shape == (2, 4) and np.allclose(boxes[:, 2:] - boxes[:, :2], w.cluster_size)
+        flush = (boxes[:, 0] == 0) | (boxes[:, 1] == 0) | (boxes[:, 2] == w.width) | (boxes[:, 3] == w.height)
+        inner = (boxes[:, :2] >= w.min_gap).all(axis=1) & (boxes[:, 2:] <= w.width - w.min_gap).all(axis=1)
+        assert np.all(flush ^ inner)  # against a wall, or min_gap from every wall
+        at_wall += int(flush.sum())
+        # every cylinder inside the arena with its gap, a flush patch's ones included
+        assert (xy - r[:, None]).min() >= w.cluster_min_gap - 1e-9
+        assert (xy + r[:, None]).max() <= w.width - w.cluster_min_gap + 1e-9
+        st = sample_start_target(w, lay, rng)
+        for p, region in ((st.start_xy, w.start_region), (st.target_xy, w.target_region)):
+            assert region[0] <= p[0] <= region[2] and region[1] <= p[1] <= region[3]
+            assert (np.hypot(*(xy - p).T) - r).min() >= w.start_clearance - 1e-9
+        start_in += any(x0 <= st.start_xy[0] <= x1 and y0 <= st.start_xy[1] <= y1 for x0, y0, x1, y1 in boxes)
+        target_in += any(x0 <= st.target_xy[0] <= x1 and y0 <= st.target_xy[1] <= y1 for x0, y0, x1, y1 in boxes)
+    # each about half the time (binomial 95 % ranges)
+    assert 28 <= at_wall <= 52 and 12 <= start_in <= 28 and 12 <= target_in <= 28
+
+
+def test_the_edge_options_off_draw_what_the_clustered_world_draws():
+    # the options add draws only when on, so TrainClustered's layouts, and the runs trained on them, stay
+    w = WORLDS["TrainClustered"]
+    off = dataclasses.replace(w, name="off", cluster_at_wall=0.0, start_in_cluster=0.0)
+    on = dataclasses.replace(w, name="on", cluster_at_wall=1.0)
+    for seed in range(5):
+        a, b, c = (sample_layout(x, np.random.default_rng(seed)) for x in (w, off, on))
+        np.testing.assert_array_equal(a.all_xy, b.all_xy)
+        assert not np.array_equal(a.patches, c.patches)
+    with pytest.raises(ValueError, match="start_in_cluster must be a probability"):
+        dataclasses.replace(w, start_in_cluster=1.5)
+    with pytest.raises(ValueError, match="cluster_at_wall must be a probability"):
+        dataclasses.replace(w, cluster_at_wall=True)
+    lay = sample_layout(on, np.random.default_rng(0))
+    far = dataclasses.replace(on, start_in_cluster=1.0, start_region=(400.0, 400.0, 401.0, 401.0))
+    assert not any(x0 <= 400.5 <= x1 and y0 <= 400.5 <= y1 for x0, y0, x1, y1 in lay.patches)  # at the walls
+    with pytest.raises(ValueError, match="lies outside the region"):
+        sample_start_target(far, lay, np.random.default_rng(0))
+
+
 def test_clustered_world_runs_and_keeps_one_model():
     from uavnav_mj.env import UavNavEnv
 

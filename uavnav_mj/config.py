@@ -109,7 +109,15 @@ class WorldConfig:
     cluster_radius_range: tuple[float, float] = (1.0, 3.0)
     cluster_min_gap: float = 2.5
     target_in_cluster: float = 0.0
-    """Probability that the target is drawn inside one of the patches (else in ``target_region``)."""
+    """Probability that the target is drawn inside one of the patches (else in ``target_region``);
+    in the part of the patch that lies in ``target_region``."""
+    start_in_cluster: float = 0.0
+    """Probability that the start is drawn inside one of the patches (else in ``start_region``); in
+    the part of the patch that lies in ``start_region``."""
+    cluster_at_wall: float = 0.0
+    """Probability that a patch lies flush against a side of the obstacle region (a side drawn
+    uniformly, the place along it uniformly), as a dense test world's field meets its walls;
+    else it keeps ``min_gap`` from them."""
 
     def __post_init__(self) -> None:
         if not self.name:
@@ -139,8 +147,10 @@ class WorldConfig:
                 value = getattr(self, name)
                 if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                     raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
-        if not 0.0 <= self.target_in_cluster <= 1.0:
-            raise ValueError(f"target_in_cluster must be a probability in [0, 1], got {self.target_in_cluster!r}")
+        for name in ("target_in_cluster", "start_in_cluster", "cluster_at_wall"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
+                raise ValueError(f"{name} must be a probability in [0, 1], got {value!r}")
         x0, y0, x1, y1 = self.obstacle_region
         if 2 * self.radius_range[1] + 2 * self.min_gap > min(x1 - x0, y1 - y0):
             raise ValueError(
@@ -355,6 +365,14 @@ worlds (40 static + 10 moving cylinders of 1-3 m each) among its sparse large cy
 target inside a patch half the time: dense situations at the training world's scale, without a
 dense test world or its seeds."""
 
+TRAIN_EDGES = WorldConfig(**{**TRAIN_CLUSTERED.__dict__, "name": "TrainEdges", "cluster_at_wall": 0.5,
+                              "start_in_cluster": 0.5, "start_region": (3.0, 3.0, 997.0, 997.0),
+                              "target_region": (3.0, 3.0, 997.0, 997.0), "start_clearance": 5.0})
+"""TrainClustered with the dense patches against the walls half the time and the start, as well as
+the target, inside a patch half the time; starts and targets may lie 3 m from a wall and 5 m from an
+obstacle. A dense test world's situations at the training world's scale: a field that meets the
+walls, a start at its edge, a mission through it. Still no dense world or its seeds."""
+
 DENSE_STATIC = WorldConfig(
     name="DenseStatic",
     width=100.0,
@@ -387,7 +405,7 @@ DENSE_DYNAMIC = WorldConfig(
 )
 
 WORLDS: dict[str, WorldConfig] = {w.name: w for w in (TRAIN, TRAIN_FIXED, DENSE_STATIC, DENSE_DYNAMIC,
-                                                         TRAIN_CLUSTERED)}
+                                                         TRAIN_CLUSTERED, TRAIN_EDGES)}
 
 
 def world_name(text: str) -> str:

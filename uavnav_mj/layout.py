@@ -134,8 +134,16 @@ def sample_clustered_layout(world: WorldConfig, rng: np.random.Generator) -> Lay
     patches: list[tuple[float, float, float, float]] = []
     for i in range(k):
         for _ in range(MAX_ATTEMPTS):
-            px = rng.uniform(x0 + margin, x1 - margin - size)
-            py = rng.uniform(y0 + margin, y1 - margin - size)
+            if world.cluster_at_wall and rng.random() < world.cluster_at_wall:
+                side = int(rng.integers(4))  # 0 west, 1 east, 2 south, 3 north
+                along = rng.uniform(0.0, 1.0)
+                if side < 2:
+                    px, py = (x0 if side == 0 else x1 - size), y0 + along * (y1 - y0 - size)
+                else:
+                    px, py = x0 + along * (x1 - x0 - size), (y0 if side == 2 else y1 - size)
+            else:
+                px = rng.uniform(x0 + margin, x1 - margin - size)
+                py = rng.uniform(y0 + margin, y1 - margin - size)
             if all(px + size + margin <= a or a + size + margin <= px or py + size + margin <= b
                    or b + size + margin <= py for a, b, *_ in patches):
                 patches.append((px, py, px + size, py + size))
@@ -204,10 +212,22 @@ def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Gener
             f"{world.start_clearance} m from the obstacles after {MAX_ATTEMPTS} attempts"
         )
 
-    start = draw(world.start_region, "start", None)
+    def in_patch(region: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
+        """The part of a random patch that lies in ``region`` (the whole patch where it fits)."""
+        px0, py0, px1, py1 = layout.patches[int(rng.integers(len(layout.patches)))]
+        part = (max(px0, region[0]), max(py0, region[1]), min(px1, region[2]), min(py1, region[3]))
+        if part[0] > part[2] or part[1] > part[3]:
+            raise ValueError(f"world {world.name!r}: the patch {(px0, py0, px1, py1)} lies outside the region "
+                             f"{region} its start or target must be drawn in")
+        return part
+
+    if len(layout.patches) and world.start_in_cluster and rng.random() < world.start_in_cluster:
+        start = draw(in_patch(world.start_region), "start", None)
+    else:
+        start = draw(world.start_region, "start", None)
     yaw = float(rng.uniform(-np.pi, np.pi))
     if len(layout.patches) and world.target_in_cluster and rng.random() < world.target_in_cluster:
-        target = draw(tuple(layout.patches[int(rng.integers(len(layout.patches)))]), "target", start)
+        target = draw(in_patch(world.target_region), "target", start)
     else:
         target = draw(world.target_region, "target", start)
     if world.target_speed > 0:
