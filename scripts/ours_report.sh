@@ -3,6 +3,7 @@
 #   bash scripts/ours_report.sh ablation # tuning seeds: the 3e5-step runs in TrainClustered-v0 (ablation.sh did Train-v0)
 #   bash scripts/ours_report.sh select   # tuning seeds: ours' three seeds after 6e5 steps, in both training worlds
 #   bash scripts/ours_report.sh test     # Train-v0 test of the three seeds: 1000 episodes, seeds 1000-1999
+#   bash scripts/ours_report.sh edges    # tuning seeds: the TrainEdges-v0 ablation (patches against the walls)
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
 # Tuning seeds (5000-5499) only for the choice; no dense world before the policy is shipped.
@@ -45,5 +46,21 @@ case ${1:-} in
       evaluate "docs/results/ours/train-test-seed$seed.json" --world Train --method rl-1hz \
         --policy "$RUNS/ours-seed$seed/policy" --episodes 1000 --seed 1000
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select' or 'test', got '${1:-}'" >&2; exit 2 ;;
+  edges)  # the wall-patch ablation: ours' configuration trained in TrainEdges against the same in TrainClustered
+    # (both seed 0, 6e5 steps, the process collector), and ours' shipped seeds, in the three training worlds
+    for name in clustered-proc-seed0 edges-seed0; do
+      trained "$RUNS/$name/policy" 600000
+    done
+    for world in TrainEdges Train TrainClustered; do
+      suffix=-$(echo "$world" | sed 's/^Train//; s/.*/\L&/'); [ "$world" = Train ] && suffix=""
+      for name in clustered-proc-seed0 edges-seed0; do
+        evaluate "docs/results/ours-ablation/$name$suffix.json" --world "$world" --method rl-1hz \
+          --policy "$RUNS/$name/policy" --episodes 500 --seed 5000
+      done
+    done
+    for seed in 0 1 2; do
+      evaluate "docs/results/ours-ablation/ours-seed$seed-600k-edges.json" --world TrainEdges --method rl-1hz \
+        --policy "$RUNS/ours-seed$seed/policy" --episodes 500 --seed 5000
+    done ;;
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test' or 'edges', got '${1:-}'" >&2; exit 2 ;;
 esac

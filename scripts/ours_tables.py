@@ -4,7 +4,8 @@
 
 Reads ``docs/results/ours-ablation/NAME.json`` (Train-v0, tuning seeds 5000-5499, from
 ``scripts/ablation.sh``) and ``NAME-clustered.json`` (TrainClustered-v0, the same seeds, from
-``scripts/ours_report.sh select``), and ``docs/results/ours/train-test-seedS.json`` (Train-v0
+``scripts/ours_report.sh select``), ``NAME-edges.json`` (TrainEdges-v0, ``ours_report.sh edges``), and
+``docs/results/ours/train-test-seedS.json`` (Train-v0
 test, seeds 1000-1999, ``ours_report.sh test``). Writes ``docs/results/ours.md`` and the block
 between ``<!-- ours-tables -->`` markers in README.md. Over training seeds: the mean and the IQM
 with percentile-bootstrap 95 % intervals (``uavnav_mj.stats``; with 3 seeds the interval cannot
@@ -86,6 +87,27 @@ def _seed_summary(names: list[str], label: str) -> list[str]:
     return out
 
 
+def _edges_table() -> list[str]:
+    """The wall-patch ablation (``ours_report.sh edges``): the same configuration trained in TrainEdges-v0
+    and in TrainClustered-v0, and ours' shipped seeds, in the three training worlds."""
+    runs = [("clustered-proc-seed0", "ours' configuration in `TrainClustered`, seed 0 (6e5, process collector)"),
+            ("edges-seed0", "the same in `TrainEdges`, seed 0 (6e5, process collector)")]
+    runs += [(f"ours-seed{s}-600k", f"ours, seed {s} (6e5, inline collector)") for s in range(3)]
+    cells = {name: [_row(ABLATION / f"{name}{suffix}.json") for suffix in ("-edges", "", "-clustered")]
+             for name, _ in runs}
+    if all(cells[name][0] is None for name, _ in runs):
+        return []
+    out = ["", "**Patches against the walls** (`TrainEdges-v0`: the dense patches flush against a wall half the "
+           "time, the start inside a patch half the time; tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; "
+           "success with its 95 % Wilson interval; collisions / out of bounds / time-outs)", "",
+           "| run | TrainEdges-v0 success | TrainEdges-v0 coll. / o.o.b. / t.o. | Train-v0 success "
+           "| TrainClustered-v0 success |", "|---|---|---|---|---|"]
+    for name, label in runs:
+        edges, train, clustered = cells[name]
+        out.append(f"| {label} | {_rate(edges)} | {_outcomes(edges)} | {_rate(train)} | {_rate(clustered)} |")
+    return out
+
+
 def tables() -> str:
     out = ["**Ablation** (each change added to the previous row; 3e5 MPTD3 steps a run, one training seed per "
            "configuration and three for ours, whose final runs then went on to 6e5 steps; tuning seeds "
@@ -103,6 +125,7 @@ def tables() -> str:
     out += _table_rows(ablation) + [""]
     out += _seed_summary([f"ours-seed{s}" for s in range(3)], "Ours at 3e5 steps")
     out += _seed_summary([f"ours-seed{s}-600k" for s in range(3)], "Ours at 6e5 steps (the final configuration)")
+    out += _edges_table()
     tests = [(s, _row(TEST / f"train-test-seed{s}.json")) for s in range(3)]
     tests = [(s, r) for s, r in tests if r is not None]
     if tests:
