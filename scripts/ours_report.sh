@@ -2,7 +2,7 @@
 # Everything measured of ours-zeroshot after its training runs (issue 12), each step resumable:
 #   bash scripts/ours_report.sh ablation # tuning seeds: the 3e5-step runs in TrainClustered-v0 (ablation.sh did Train-v0)
 #   bash scripts/ours_report.sh select   # tuning seeds: ours' three seeds after 6e5 steps, in both training worlds
-#   bash scripts/ours_report.sh test     # Train-v0 test of the three seeds: 1000 episodes, seeds 1000-1999
+#   bash scripts/ours_report.sh test     # Train-v0 test of the three seeds (RUN=edges|ours): 1000 episodes, seeds 1000-1999
 #   bash scripts/ours_report.sh edges    # tuning seeds: the TrainEdges-v0 ablation (patches against the walls)
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
@@ -40,20 +40,24 @@ case ${1:-} in
           --policy "$RUNS/ours-seed$seed/policy" --episodes 500 --seed 5000
       done
     done ;;
-  test)  # the final configuration (6e5 steps): Train-v0's test, 1000 episodes
+  test)  # a configuration's three seeds (6e5 steps): Train-v0's test, 1000 episodes; RUN=edges (the final
+    # configuration, the default) or RUN=ours (the TrainClustered one shipped before it)
+    run=${RUN:-edges}
     for seed in 0 1 2; do
-      trained "$RUNS/ours-seed$seed/policy" 600000
-      evaluate "docs/results/ours/train-test-seed$seed.json" --world Train --method rl-1hz \
-        --policy "$RUNS/ours-seed$seed/policy" --episodes 1000 --seed 1000
+      trained "$RUNS/$run-seed$seed/policy" 600000
+      evaluate "docs/results/ours/train-test-$run-seed$seed.json" --world Train --method rl-1hz \
+        --policy "$RUNS/$run-seed$seed/policy" --episodes 1000 --seed 1000
     done ;;
   edges)  # the wall-patch ablation: ours' configuration trained in TrainEdges against the same in TrainClustered
     # (both seed 0, 6e5 steps, the process collector), and ours' shipped seeds, in the three training worlds
-    for name in clustered-proc-seed0 edges-seed0; do
+    # seeds 1 and 2 in TrainEdges: the final configuration's other seeds, and the choice of the shipped one
+    names="clustered-proc-seed0 edges-seed0 edges-seed1 edges-seed2"
+    for name in $names; do
       trained "$RUNS/$name/policy" 600000
     done
     for world in TrainEdges Train TrainClustered; do
       suffix=-$(echo "$world" | sed 's/^Train//; s/.*/\L&/'); [ "$world" = Train ] && suffix=""
-      for name in clustered-proc-seed0 edges-seed0; do
+      for name in $names; do
         evaluate "docs/results/ours-ablation/$name$suffix.json" --world "$world" --method rl-1hz \
           --policy "$RUNS/$name/policy" --episodes 500 --seed 5000
       done

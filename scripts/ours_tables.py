@@ -5,8 +5,8 @@
 Reads ``docs/results/ours-ablation/NAME.json`` (Train-v0, tuning seeds 5000-5499, from
 ``scripts/ablation.sh``) and ``NAME-clustered.json`` (TrainClustered-v0, the same seeds, from
 ``scripts/ours_report.sh select``), ``NAME-edges.json`` (TrainEdges-v0, ``ours_report.sh edges``), and
-``docs/results/ours/train-test-seedS.json`` (Train-v0
-test, seeds 1000-1999, ``ours_report.sh test``). Writes ``docs/results/ours.md`` and the block
+``docs/results/ours/train-test-RUN-seedS.json`` (Train-v0 test, seeds 1000-1999,
+``RUN=edges|ours ours_report.sh test``). Writes ``docs/results/ours.md`` and the block
 between ``<!-- ours-tables -->`` markers in README.md. Over training seeds: the mean and the IQM
 with percentile-bootstrap 95 % intervals (``uavnav_mj.stats``; with 3 seeds the interval cannot
 reach beyond the smallest and largest seed).
@@ -92,7 +92,9 @@ def _edges_table() -> list[str]:
     and in TrainClustered-v0, and ours' shipped seeds, in the three training worlds."""
     runs = [("clustered-proc-seed0", "ours' configuration in `TrainClustered`, seed 0 (6e5, process collector)"),
             ("edges-seed0", "the same in `TrainEdges`, seed 0 (6e5, process collector)")]
-    runs += [(f"ours-seed{s}-600k", f"ours, seed {s} (6e5, inline collector)") for s in range(3)]
+    runs += [(f"edges-seed{s}", f"the same in `TrainEdges`, seed {s} (6e5, process collector)") for s in (1, 2)]
+    runs += [(f"ours-seed{s}-600k", f"`TrainClustered` (shipped before), seed {s} (6e5, inline collector)")
+             for s in range(3)]
     cells = {name: [_row(ABLATION / f"{name}{suffix}.json") for suffix in ("-edges", "", "-clustered")]
              for name, _ in runs}
     if all(cells[name][0] is None for name, _ in runs):
@@ -105,6 +107,13 @@ def _edges_table() -> list[str]:
     for name, label in runs:
         edges, train, clustered = cells[name]
         out.append(f"| {label} | {_rate(edges)} | {_outcomes(edges)} | {_rate(train)} | {_rate(clustered)} |")
+    out.append("")
+    for world, suffix in (("TrainEdges-v0", "-edges"), ("Train-v0", ""), ("TrainClustered-v0", "-clustered")):
+        for label, names in (("`TrainEdges` (the final configuration)", [f"edges-seed{s}" for s in range(3)]),
+                             ("`TrainClustered`", [f"ours-seed{s}-600k" for s in range(3)])):
+            rows = [_row(ABLATION / f"{n}{suffix}.json") for n in names]
+            values = [100 * r["success"] / r["episodes"] for r in rows if r is not None]
+            out.append(f"* {label}, {world} tuning success: {_over_seeds(values)}.")
     return out
 
 
@@ -126,17 +135,23 @@ def tables() -> str:
     out += _seed_summary([f"ours-seed{s}" for s in range(3)], "Ours at 3e5 steps")
     out += _seed_summary([f"ours-seed{s}-600k" for s in range(3)], "Ours at 6e5 steps (the final configuration)")
     out += _edges_table()
-    tests = [(s, _row(TEST / f"train-test-seed{s}.json")) for s in range(3)]
-    tests = [(s, r) for s, r in tests if r is not None]
+    tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in ("edges", "ours") for s in range(3)]
+    tests = [t for t in tests if t[2] is not None]
     if tests:
-        out += ["", "**Train-v0 test of ours** (the final configuration, 6e5 steps; the paper's Table I/II test: 1000 "
-                "episodes, seeds 1000-1999, raw at 1 Hz; target: at least 98.5 % for the shipped seed, no seed "
-                "below 97 %)", "",
-                "| training seed | success | coll. / o.o.b. / t.o. | mean time s | time, successes s |",
-                "|---|---|---|---|---|"]
-        for s, r in tests:
-            out.append(f"| {s} | {_rate(r)} | {_outcomes(r)} | {r['mean_mission_time_s']:.1f} | {_time(r)} |")
-        out += ["", f"Over the seeds: {_over_seeds([100 * r['success'] / r['episodes'] for _, r in tests])}."]
+        out += ["", "**Train-v0 test of ours** (6e5 steps; the paper's Table I/II test: 1000 episodes, seeds "
+                "1000-1999, raw at 1 Hz; target: at least 98.5 % for the shipped seed, no seed below 97 %)", "",
+                "| training world | training seed | success | coll. / o.o.b. / t.o. | mean time s "
+                "| time, successes s |",
+                "|---|---|---|---|---|---|"]
+        worlds = {"edges": "`TrainEdges` (final)", "ours": "`TrainClustered` (shipped before)"}
+        for run, s, r in tests:
+            out.append(f"| {worlds[run]} | {s} | {_rate(r)} | {_outcomes(r)} | {r['mean_mission_time_s']:.1f} "
+                       f"| {_time(r)} |")
+        out.append("")
+        for run in ("edges", "ours"):
+            values = [100 * r["success"] / r["episodes"] for x, _, r in tests if x == run]
+            if values:
+                out.append(f"* {worlds[run]}, over the seeds: {_over_seeds(values)}.")
     return "\n".join(out) + "\n"
 
 
