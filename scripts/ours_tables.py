@@ -30,7 +30,7 @@ CONFIGS = {  # run name: (what it adds, world, observation, action, flying start
     "paper": ("the paper's configuration", "Train", "paper", "paper (acceleration)", "no"),
     "stall": ("+ no absorbing stall", "Train", "paper", "speed", "up to 5 m/s"),
     "metric": ("+ metric observation", "Train", "metric", "speed", "up to 5 m/s"),
-    "ours": ("+ dense patches (ours)", "TrainClustered", "metric", "speed", "up to 5 m/s"),
+    "ours": ("+ dense patches", "TrainClustered", "metric", "speed", "up to 5 m/s"),
     "ours10": ("ours + 10 Hz decisions (gamma 0.999, outcome window 1000: the 1 Hz runs' 100 s)", "TrainClustered",
                "metric", "speed", "up to 5 m/s"),
 }
@@ -110,7 +110,7 @@ def _edges_table() -> list[str]:
     out.append("")
     for world, suffix in (("TrainEdges-v0", "-edges"), ("Train-v0", ""), ("TrainClustered-v0", "-clustered")):
         for label, names in (("`TrainEdges` (the final configuration)", [f"edges-seed{s}" for s in range(3)]),
-                             ("`TrainClustered`", [f"ours-seed{s}-600k" for s in range(3)])):
+                             ("`TrainClustered` (shipped before)", [f"ours-seed{s}-600k" for s in range(3)])):
             rows = [_row(ABLATION / f"{n}{suffix}.json") for n in names]
             values = [100 * r["success"] / r["episodes"] for r in rows if r is not None]
             out.append(f"* {label}, {world} tuning success: {_over_seeds(values)}.")
@@ -119,7 +119,7 @@ def _edges_table() -> list[str]:
 
 def tables() -> str:
     out = ["**Ablation** (each change added to the previous row; 3e5 MPTD3 steps a run, one training seed per "
-           "configuration and three for ours, whose final runs then went on to 6e5 steps; tuning seeds "
+           "configuration and three for the dense patches, which then went on to 6e5 steps; tuning seeds "
            "5000-5499 of the training worlds, 500 episodes each, the raw policy at 1 Hz; success with its 95 % "
            "Wilson interval; collisions / out of bounds / time-outs; time: mean over successes)", "",
            "| configuration | training world | observation | action | flying starts | run (steps) | Train-v0 success "
@@ -132,8 +132,7 @@ def tables() -> str:
     ablation += [("ours10", "ours10-seed0", "seed 0 (3e5 decisions at 10 Hz; tested at 10 Hz)")]
     ablation += [("ours", f"ours-seed{s}-600k", f"seed {s} (6e5)") for s in range(3)]
     out += _table_rows(ablation) + [""]
-    out += _seed_summary([f"ours-seed{s}" for s in range(3)], "Ours at 3e5 steps")
-    out += _seed_summary([f"ours-seed{s}-600k" for s in range(3)], "Ours at 6e5 steps (the final configuration)")
+    out += _seed_summary([f"ours-seed{s}" for s in range(3)], "`TrainClustered` at 3e5 steps")
     out += _edges_table()
     tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in ("edges", "ours") for s in range(3)]
     tests = [t for t in tests if t[2] is not None]
