@@ -31,8 +31,8 @@ CONFIGS = {  # run name: (what it adds, world, observation, action, flying start
     "stall": ("+ no absorbing stall", "Train", "paper", "speed", "up to 5 m/s"),
     "metric": ("+ metric observation", "Train", "metric", "speed", "up to 5 m/s"),
     "ours": ("+ dense patches", "TrainClustered", "metric", "speed", "up to 5 m/s"),
-    "ours10": ("ours + 10 Hz decisions (gamma 0.999, outcome window 1000: the 1 Hz runs' 100 s)", "TrainClustered",
-               "metric", "speed", "up to 5 m/s"),
+    "ours10": ("dense patches + 10 Hz decisions (gamma 0.999, outcome window 1000: the 1 Hz runs' 100 s)",
+               "TrainClustered", "metric", "speed", "up to 5 m/s"),
 }
 
 
@@ -90,9 +90,9 @@ def _seed_summary(names: list[str], label: str) -> list[str]:
 def _edges_table() -> list[str]:
     """The wall-patch ablation (``ours_report.sh edges``): the same configuration trained in TrainEdges-v0
     and in TrainClustered-v0, and ours' shipped seeds, in the three training worlds."""
-    runs = [("clustered-proc-seed0", "ours' configuration in `TrainClustered`, seed 0 (6e5, process collector)"),
-            ("edges-seed0", "the same in `TrainEdges`, seed 0 (6e5, process collector)")]
-    runs += [(f"edges-seed{s}", f"the same in `TrainEdges`, seed {s} (6e5, process collector)") for s in (1, 2)]
+    runs = [("clustered-proc-seed0", "the control: `TrainClustered`, seed 0 (6e5, process collector)"),
+            ("edges-seed0", "`TrainEdges`, seed 0 (6e5, process collector)")]
+    runs += [(f"edges-seed{s}", f"`TrainEdges`, seed {s} (6e5, process collector)") for s in (1, 2)]
     runs += [(f"ours-seed{s}-600k", f"`TrainClustered` (shipped before), seed {s} (6e5, inline collector)")
              for s in range(3)]
     cells = {name: [_row(ABLATION / f"{name}{suffix}.json") for suffix in ("-edges", "", "-clustered")]
