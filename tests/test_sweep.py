@@ -159,6 +159,7 @@ def test_a_killed_sweep_resumes_unfinished_trials_skips_finished_ones_and_writes
     with reaped(proc):
         wait_while_running(proc, one_done_one_checkpointed, 400, poll=0.1)
         assert proc.poll() is None, proc.communicate()[1][-3000:]
+        assert one_done_one_checkpointed(), f"after 400 s no finished trial beside a cut one: {_state(out)}"
         session = _ray_processes_of(proc.pid)
         assert session, "no Ray processes found: the clean-up check would prove nothing"
         trials, agents = _raylet_children(session)
