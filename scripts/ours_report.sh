@@ -4,6 +4,7 @@
 #   bash scripts/ours_report.sh select   # tuning seeds: ours' three seeds after 6e5 steps, in both training worlds
 #   bash scripts/ours_report.sh test     # Train-v0 test of the three seeds (RUN=edges|ours): 1000 episodes, seeds 1000-1999
 #   bash scripts/ours_report.sh edges    # tuning seeds: the TrainEdges-v0 ablation (patches against the walls)
+#   bash scripts/ours_report.sh longer   # tuning seeds: the TrainEdges runs continued to 1.2e6 steps
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
 # Tuning seeds (5000-5499) only for the choice; no dense world before the policy is shipped.
@@ -23,6 +24,9 @@ trained() {  # trained DIR STEPS: the policy in DIR is the run's export after ST
   "$PY" -c "import json, sys; m = json.load(open(sys.argv[1] + '/policy.json')); sys.exit(m['num_timesteps'] != int(sys.argv[2]))" "$1" "$2" \
     || { echo "ours_report.sh: $1 is not the policy after $2 steps" >&2; exit 1; }
 }
+policy_600k() {  # policy_600k NAME: the run's 6e5-step policy (kept as policy-600k once a run went on)
+  if [ -d "$RUNS/$1/policy-600k" ]; then echo "$RUNS/$1/policy-600k"; else echo "$RUNS/$1/policy"; fi
+}
 case ${1:-} in
   ablation)  # the 3e5-step ablation runs in TrainClustered-v0 (ablation.sh tested them in Train-v0)
     for name in paper-seed0 stall-seed0 metric-seed0 ours-seed0 ours-seed1 ours-seed2; do
@@ -40,31 +44,42 @@ case ${1:-} in
           --policy "$RUNS/ours-seed$seed/policy" --episodes 500 --seed 5000
       done
     done ;;
+  longer)  # the TrainEdges runs continued to 1.2e6 steps (train --steps 1200000 --resume), in the three training
+    # worlds: does more training help? (an ablation on tuning seeds; the shipped policy is the 6e5 one)
+    for seed in 0 1 2; do
+      trained "$RUNS/edges-seed$seed/policy" 1200000
+      for world in TrainEdges Train TrainClustered; do
+        suffix=-$(echo "$world" | sed 's/^Train//; s/.*/\L&/'); [ "$world" = Train ] && suffix=""
+        evaluate "docs/results/ours-ablation/edges-seed$seed-1200k$suffix.json" --world "$world" --method rl-1hz \
+          --policy "$RUNS/edges-seed$seed/policy" --episodes 500 --seed 5000
+      done
+    done ;;
   test)  # a configuration's three seeds (6e5 steps): Train-v0's test, 1000 episodes; RUN=edges (the final
     # configuration, the default) or RUN=ours (the TrainClustered one shipped before it)
     run=${RUN:-edges}
     for seed in 0 1 2; do
-      trained "$RUNS/$run-seed$seed/policy" 600000
+      trained "$(policy_600k "$run-seed$seed")" 600000
       evaluate "docs/results/ours/train-test-$run-seed$seed.json" --world Train --method rl-1hz \
-        --policy "$RUNS/$run-seed$seed/policy" --episodes 1000 --seed 1000
+        --policy "$(policy_600k "$run-seed$seed")" --episodes 1000 --seed 1000
     done ;;
   edges)  # the wall-patch ablation: ours' configuration trained in TrainEdges against the same in TrainClustered
     # (both seed 0, 6e5 steps, the process collector), and ours' shipped seeds, in the three training worlds
     # seeds 1 and 2 in TrainEdges: the final configuration's other seeds, and the choice of the shipped one
+    # (the TrainEdges runs went on to 1.2e6 steps: their 6e5 policies are kept as RUNS/edges-seedS/policy-600k)
     names="clustered-proc-seed0 edges-seed0 edges-seed1 edges-seed2"
     for name in $names; do
-      trained "$RUNS/$name/policy" 600000
+      trained "$(policy_600k "$name")" 600000
     done
     for world in TrainEdges Train TrainClustered; do
       suffix=-$(echo "$world" | sed 's/^Train//; s/.*/\L&/'); [ "$world" = Train ] && suffix=""
       for name in $names; do
         evaluate "docs/results/ours-ablation/$name$suffix.json" --world "$world" --method rl-1hz \
-          --policy "$RUNS/$name/policy" --episodes 500 --seed 5000
+          --policy "$(policy_600k "$name")" --episodes 500 --seed 5000
       done
     done
     for seed in 0 1 2; do
       evaluate "docs/results/ours-ablation/ours-seed$seed-600k-edges.json" --world TrainEdges --method rl-1hz \
         --policy "$RUNS/ours-seed$seed/policy" --episodes 500 --seed 5000
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test' or 'edges', got '${1:-}'" >&2; exit 2 ;;
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges' or 'longer', got '${1:-}'" >&2; exit 2 ;;
 esac
