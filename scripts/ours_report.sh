@@ -46,7 +46,8 @@ case ${1:-} in
     done ;;
   longer)  # the TrainEdges runs continued to 1.2e6 steps (train --steps 1200000 --resume), in the three training
     # worlds: does more training help? (an ablation on tuning seeds; the shipped policy is the 6e5 one)
-    for seed in 0 1 2; do
+    # SEEDS="0 1" picks seeds (two invocations on disjoint seeds can share the machine's two cores)
+    for seed in ${SEEDS:-0 1 2}; do
       trained "$RUNS/edges-seed$seed/policy" 1200000
       for world in TrainEdges Train TrainClustered; do
         suffix=-$(echo "$world" | sed 's/^Train//; s/.*/\L&/'); [ "$world" = Train ] && suffix=""
