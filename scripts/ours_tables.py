@@ -95,6 +95,7 @@ def _edges_table() -> list[str]:
     runs += [(f"edges-seed{s}", f"`TrainEdges`, seed {s} (6e5, process collector)") for s in (1, 2)]
     runs += [(f"ours-seed{s}-600k", f"`TrainClustered` (shipped before), seed {s} (6e5, inline collector)")
              for s in range(3)]
+    runs += [(f"edges-seed{s}-1200k", f"`TrainEdges`, seed {s}, continued to 1.2e6 steps") for s in range(3)]
     cells = {name: [_row(ABLATION / f"{name}{suffix}.json") for suffix in ("-edges", "", "-clustered")]
              for name, _ in runs}
     if all(cells[name][0] is None for name, _ in runs):
@@ -110,10 +111,12 @@ def _edges_table() -> list[str]:
     out.append("")
     for world, suffix in (("TrainEdges-v0", "-edges"), ("Train-v0", ""), ("TrainClustered-v0", "-clustered")):
         for label, names in (("`TrainEdges` (the final configuration)", [f"edges-seed{s}" for s in range(3)]),
-                             ("`TrainClustered` (shipped before)", [f"ours-seed{s}-600k" for s in range(3)])):
+                             ("`TrainClustered` (shipped before)", [f"ours-seed{s}-600k" for s in range(3)]),
+                             ("`TrainEdges` at 1.2e6 steps", [f"edges-seed{s}-1200k" for s in range(3)])):
             rows = [_row(ABLATION / f"{n}{suffix}.json") for n in names]
             values = [100 * r["success"] / r["episodes"] for r in rows if r is not None]
-            out.append(f"* {label}, {world} tuning success: {_over_seeds(values)}.")
+            if values:
+                out.append(f"* {label}, {world} tuning success: {_over_seeds(values)}.")
     return out
 
 
