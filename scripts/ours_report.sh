@@ -24,6 +24,10 @@ trained() {  # trained DIR STEPS: the policy in DIR is the run's export after ST
   "$PY" -c "import json, sys; m = json.load(open(sys.argv[1] + '/policy.json')); sys.exit(m['num_timesteps'] != int(sys.argv[2]))" "$1" "$2" \
     || { echo "ours_report.sh: $1 is not the policy after $2 steps" >&2; exit 1; }
 }
+world_suffix() {  # world_suffix WORLD: the results file's suffix for WORLD ("" for Train, -clustered, -edges)
+  case $1 in Train) echo "" ;; TrainClustered) echo -clustered ;; TrainEdges) echo -edges ;;
+    *) echo "ours_report.sh: no results suffix for world '$1'" >&2; exit 2 ;; esac
+}
 policy_600k() {  # policy_600k NAME: the run's 6e5-step policy (kept as policy-600k once a run went on)
   if [ -d "$RUNS/$1/policy-600k" ]; then echo "$RUNS/$1/policy-600k"; else echo "$RUNS/$1/policy"; fi
 }
@@ -39,7 +43,7 @@ case ${1:-} in
     for seed in 0 1 2; do
       trained "$RUNS/ours-seed$seed/policy" 600000
       for world in Train TrainClustered; do
-        suffix=""; [ "$world" = TrainClustered ] && suffix=-clustered
+        suffix=$(world_suffix "$world")  # a plain assignment, so that set -e stops on an unknown world
         evaluate "docs/results/ours-ablation/ours-seed$seed-600k$suffix.json" --world "$world" --method rl-1hz \
           --policy "$RUNS/ours-seed$seed/policy" --episodes 500 --seed 5000
       done
@@ -50,7 +54,7 @@ case ${1:-} in
     for seed in ${SEEDS:-0 1 2}; do
       trained "$RUNS/edges-seed$seed/policy" 1200000
       for world in TrainEdges Train TrainClustered; do
-        suffix=-$(echo "$world" | sed 's/^Train//; s/.*/\L&/'); [ "$world" = Train ] && suffix=""
+        suffix=$(world_suffix "$world")
         evaluate "docs/results/ours-ablation/edges-seed$seed-1200k$suffix.json" --world "$world" --method rl-1hz \
           --policy "$RUNS/edges-seed$seed/policy" --episodes 500 --seed 5000
       done
@@ -72,7 +76,7 @@ case ${1:-} in
       trained "$(policy_600k "$name")" 600000
     done
     for world in TrainEdges Train TrainClustered; do
-      suffix=-$(echo "$world" | sed 's/^Train//; s/.*/\L&/'); [ "$world" = Train ] && suffix=""
+      suffix=$(world_suffix "$world")
       for name in $names; do
         evaluate "docs/results/ours-ablation/$name$suffix.json" --world "$world" --method rl-1hz \
           --policy "$(policy_600k "$name")" --episodes 500 --seed 5000

@@ -78,13 +78,18 @@ def _table_rows(names: list[tuple[str, str, str]]) -> list[str]:
     return out
 
 
+def _pct(row: dict) -> float:
+    return 100 * row["success"] / row["episodes"]
+
+
+def _success_pcts(names: list[str], suffix: str) -> list[float]:
+    """Tuning success in % of the runs ``names`` that have ``NAME{suffix}.json``."""
+    return [_pct(r) for r in (_row(ABLATION / f"{n}{suffix}.json") for n in names) if r is not None]
+
+
 def _seed_summary(names: list[str], label: str) -> list[str]:
-    out = []
-    for world, suffix in (("Train-v0", ""), ("TrainClustered-v0", "-clustered")):
-        rows = [_row(ABLATION / f"{n}{suffix}.json") for n in names]
-        values = [100 * r["success"] / r["episodes"] for r in rows if r is not None]
-        out.append(f"* {label}, {world} tuning success: {_over_seeds(values)}.")
-    return out
+    return [f"* {label}, {world} tuning success: {_over_seeds(_success_pcts(names, suffix))}."
+            for world, suffix in (("Train-v0", ""), ("TrainClustered-v0", "-clustered"))]
 
 
 def _edges_table() -> list[str]:
@@ -113,8 +118,7 @@ def _edges_table() -> list[str]:
         for label, names in (("`TrainEdges` (the final configuration)", [f"edges-seed{s}" for s in range(3)]),
                              ("`TrainClustered` (shipped before)", [f"ours-seed{s}-600k" for s in range(3)]),
                              ("`TrainEdges` at 1.2e6 steps", [f"edges-seed{s}-1200k" for s in range(3)])):
-            rows = [_row(ABLATION / f"{n}{suffix}.json") for n in names]
-            values = [100 * r["success"] / r["episodes"] for r in rows if r is not None]
+            values = _success_pcts(names, suffix)
             if values:
                 out.append(f"* {label}, {world} tuning success: {_over_seeds(values)}.")
     return out
@@ -151,7 +155,7 @@ def tables() -> str:
                        f"| {_time(r)} |")
         out.append("")
         for run in ("edges", "ours"):
-            values = [100 * r["success"] / r["episodes"] for x, _, r in tests if x == run]
+            values = [_pct(r) for x, _, r in tests if x == run]
             if values:
                 out.append(f"* {worlds[run]}, over the seeds: {_over_seeds(values)}.")
     return "\n".join(out) + "\n"

@@ -53,6 +53,8 @@ from uavnav_mj.config import ACTIONS, OBSERVATIONS, world_name
 from uavnav_mj.rewards import REWARDS as reward_configs
 
 TRAIN_WORLDS = ("Train", "TrainFixed", "TrainClustered", "TrainEdges")
+LAYOUT_NAMES = {"TrainFixed": "fixed", "TrainClustered": "clustered", "TrainEdges": "edges"}
+"""A training world's part of a run's name (``random`` for Train)."""
 ENV_OPTIONS = ("observation", "action", "start_speed_max", "decision_hz")
 """TrainConfig fields passed to the environment when they differ from their (the paper's) defaults."""
 REWARDS = tuple(reward_configs)
@@ -151,8 +153,7 @@ class TrainConfig:
     def name(self) -> str:
         """e.g. ``mptd3-pbrs-random``; a seed other than 0 (the shipped runs') is appended: ``...-seed1``."""
         algo = "mptd3" if self.buffer == "mptd3" else "td3"
-        layouts = {"TrainFixed": "fixed", "TrainClustered": "clustered", "TrainEdges": "edges"}.get(self.world,
-                                                                                                    "random")
+        layouts = LAYOUT_NAMES.get(self.world, "random")
         base = f"{algo}-{self.reward}-{layouts}"
         if self.observation != "paper":
             base += f"-{self.observation}"
