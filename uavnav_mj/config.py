@@ -118,6 +118,11 @@ class WorldConfig:
     """Probability that a patch lies flush against a side of the obstacle region (a side drawn
     uniformly, the place along it uniformly), as a dense test world's field meets its walls;
     else it keeps ``min_gap`` from them."""
+    start_at_wall: float = 0.0
+    """Probability that the start is drawn in a strip along a wall (a wall drawn uniformly), between
+    ``wall_band`` m from it, in ``start_region``: a dense test world's start strip, at any scale."""
+    wall_band: tuple[float, float] = (2.0, 8.0)
+    """The strip of a start at a wall: (nearest, farthest) distance from the wall, m."""
 
     def __post_init__(self) -> None:
         if not self.name:
@@ -147,10 +152,14 @@ class WorldConfig:
                 value = getattr(self, name)
                 if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                     raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
-        for name in ("target_in_cluster", "start_in_cluster", "cluster_at_wall"):
+        for name in ("target_in_cluster", "start_in_cluster", "cluster_at_wall", "start_at_wall"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
                 raise ValueError(f"{name} must be a probability in [0, 1], got {value!r}")
+        _check_range("wall_band", self.wall_band, strict=False)
+        if 2 * self.wall_band[1] >= min(self.width, self.height):
+            raise ValueError(f"wall_band={self.wall_band!r} must be narrower than half the arena "
+                             f"({self.width} x {self.height} m)")
         x0, y0, x1, y1 = self.obstacle_region
         if 2 * self.radius_range[1] + 2 * self.min_gap > min(x1 - x0, y1 - y0):
             raise ValueError(
@@ -404,8 +413,14 @@ DENSE_DYNAMIC = WorldConfig(
     mission_time=300.0,
 )
 
+TRAIN_WALLS = WorldConfig(**{**TRAIN_EDGES.__dict__, "name": "TrainWalls", "start_at_wall": 0.5,
+                              "target_speed": 1.0})
+"""TrainEdges with the start in a strip 2-8 m from a wall half the time (else as TrainEdges), at a
+random heading, and a target that moves at 1 m/s: a dense test world's start against its wall and
+its moving target, at the training world's scale. Still no dense world or its seeds."""
+
 WORLDS: dict[str, WorldConfig] = {w.name: w for w in (TRAIN, TRAIN_FIXED, DENSE_STATIC, DENSE_DYNAMIC,
-                                                         TRAIN_CLUSTERED, TRAIN_EDGES)}
+                                                         TRAIN_CLUSTERED, TRAIN_EDGES, TRAIN_WALLS)}
 
 
 def world_name(text: str) -> str:

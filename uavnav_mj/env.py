@@ -44,7 +44,8 @@ class UavNavEnv(gym.Env):
 
     **Observation** (18,) float32, see ``uavnav_mj.observation`` for the table and bounds: the
     paper's, or with ``observation="metric"`` the variant whose lengths are metres over r_cap.
-    ``start_speed_max`` (m/s) gives the UAV a flying start along its random heading.
+    ``start_speed_max`` (m/s) gives the UAV a flying start along its random heading (except a start
+    in a wall strip, ``WorldConfig.start_at_wall``, which is at rest as in a dense world).
     ``action="speed"``: lambda_v sets the commanded speed, (lambda_v + 1) / 2 v_max, instead of
     accelerating it (the paper's action, whose clip at v = 0 makes braking a fixed point).
 
@@ -105,8 +106,10 @@ class UavNavEnv(gym.Env):
         self._decisions = 0
         self._v_cmd, self._theta_cmd = 0.0, float(st.start_yaw)
         if self.config.start_speed_max > 0.0:  # a flying start along the heading (no draw otherwise)
-            self._v_cmd = float(self.np_random.uniform(0.0, self.config.start_speed_max))
-            self.sim.set_velocity(self._v_cmd * math.cos(st.start_yaw), self._v_cmd * math.sin(st.start_yaw))
+            speed = float(self.np_random.uniform(0.0, self.config.start_speed_max))
+            if not st.at_wall:  # a start at a wall is at rest, as in a dense world (drawn all the same)
+                self._v_cmd = speed
+                self.sim.set_velocity(speed * math.cos(st.start_yaw), speed * math.sin(st.start_yaw))
         self._v_star = np.zeros(2)
         self._outcome = None
         if self.velocity_filter is not None:

@@ -52,6 +52,8 @@ class StartTarget:
     start_yaw: float
     target_xy: np.ndarray
     target_vel: np.ndarray
+    at_wall: bool = False
+    """The start was drawn in a wall strip (``WorldConfig.start_at_wall``): the UAV starts at rest."""
 
 
 def _centre_bounds(world: WorldConfig, r: float) -> tuple[float, float, float, float]:
@@ -221,7 +223,20 @@ def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Gener
                              f"{region} its start or target must be drawn in")
         return part
 
-    if len(layout.patches) and world.start_in_cluster and rng.random() < world.start_in_cluster:
+    def at_wall(region: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
+        """The strip ``wall_band`` from a random wall, within ``region``."""
+        side, (near, far) = int(rng.integers(4)), world.wall_band  # 0 west, 1 east, 2 south, 3 north
+        w, h = world.width, world.height
+        strip = ((near, 0.0, far, h), (w - far, 0.0, w - near, h), (0.0, near, w, far), (0.0, h - far, w, h - near))[side]
+        part = (max(strip[0], region[0]), max(strip[1], region[1]), min(strip[2], region[2]), min(strip[3], region[3]))
+        if part[0] > part[2] or part[1] > part[3]:
+            raise ValueError(f"world {world.name!r}: the wall strip {strip} lies outside start_region={region}")
+        return part
+
+    wall_start = bool(world.start_at_wall and rng.random() < world.start_at_wall)
+    if wall_start:
+        start = draw(at_wall(world.start_region), "start", None)
+    elif len(layout.patches) and world.start_in_cluster and rng.random() < world.start_in_cluster:
         start = draw(in_patch(world.start_region), "start", None)
     else:
         start = draw(world.start_region, "start", None)
@@ -235,4 +250,4 @@ def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Gener
         tvel = world.target_speed * np.array([math.cos(heading), math.sin(heading)])
     else:
         tvel = np.zeros(2)
-    return StartTarget(start_xy=start, start_yaw=yaw, target_xy=target, target_vel=tvel)
+    return StartTarget(start_xy=start, start_yaw=yaw, target_xy=target, target_vel=tvel, at_wall=wall_start)
