@@ -1,6 +1,7 @@
 """Obstacle layouts: different per seed, fixed in TrainFixed, and a clear error when a world cannot be filled."""
 
 import dataclasses
+import hashlib
 
 import numpy as np
 import pytest
@@ -128,6 +129,53 @@ def test_the_edge_options_off_draw_what_the_clustered_world_draws():
     assert not any(x0 <= 400.5 <= x1 and y0 <= 400.5 <= y1 for x0, y0, x1, y1 in lay.patches)  # at the walls
     with pytest.raises(ValueError, match="lies outside the region"):
         sample_start_target(far, lay, np.random.default_rng(0))
+
+
+def test_walls_world_starts_at_a_wall_at_rest_about_half_the_time_and_moves_the_target():
+    from uavnav_mj.env import UavNavEnv
+
+    w = WORLDS["TrainWalls"]
+    near, far = w.wall_band
+    rng = np.random.default_rng(11)
+    flagged = 0
+    n = 60
+    for _ in range(n):
+        lay = sample_layout(w, rng)
+        st = sample_start_target(w, lay, rng)
+        x, y = st.start_xy
+        wall = min(x, y, w.width - x, w.height - y)
+        if st.at_wall:
+            flagged += 1
+            assert near - 1e-9 <= wall <= far + 1e-9  # in the strip
+        assert (np.hypot(*(lay.all_xy - st.start_xy).T) - lay.all_r).min() >= w.start_clearance - 1e-9
+        assert np.hypot(*st.target_vel) == pytest.approx(w.target_speed)
+    assert 18 <= flagged <= 42  # about half (binomial 99.9 % range)
+    # a wall start is at rest even with flying starts; the others fly
+    env = UavNavEnv("TrainWalls", start_speed_max=5.0)
+    speeds = {True: [], False: []}
+    for seed in range(5000, 5030):
+        env.reset(seed=seed)
+        x, y = env.sim.position[:2]
+        speeds[min(x, y, w.width - x, w.height - y) <= far].append(float(np.hypot(*env.sim.velocity[:2])))
+    assert speeds[True] and max(speeds[True]) == 0.0 and max(speeds[False]) > 0.5
+    # off, it draws nothing: the layouts, starts and targets of TrainEdges (which trained the shipped
+    # policy), TrainClustered and DenseDynamic are those of the code before the option (commit 02df055)
+    h = hashlib.sha256()
+    for name in ("TrainEdges", "TrainClustered", "DenseDynamic"):
+        rng = np.random.default_rng(2026)
+        for _ in range(10):
+            lay = sample_layout(WORLDS[name], rng)
+            st = sample_start_target(WORLDS[name], lay, rng)
+            for a in (lay.all_xy, lay.all_r, st.start_xy, np.array([st.start_yaw]), st.target_xy, st.target_vel):
+                h.update(np.round(np.asarray(a, dtype=np.float64), 9).tobytes())  # ulp-proof
+    assert h.hexdigest() == "7722842d29e6ded397f3f3144ca28486c5b2f4f7c40c1921d2cb94f6861cabdb"
+    with pytest.raises(ValueError, match="start_at_wall must be a probability"):
+        dataclasses.replace(w, start_at_wall=-0.1)
+    with pytest.raises(ValueError, match="wall_band"):
+        dataclasses.replace(w, wall_band=(8.0, 2.0))
+    with pytest.raises(ValueError, match="wall strip"):
+        narrow = dataclasses.replace(w, start_at_wall=1.0, start_region=(400.0, 400.0, 600.0, 600.0))
+        sample_start_target(narrow, sample_layout(narrow, np.random.default_rng(0)), np.random.default_rng(0))
 
 
 def test_clustered_world_runs_and_keeps_one_model():

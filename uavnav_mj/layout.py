@@ -227,7 +227,8 @@ def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Gener
         """The strip ``wall_band`` from a random wall, within ``region``."""
         side, (near, far) = int(rng.integers(4)), world.wall_band  # 0 west, 1 east, 2 south, 3 north
         w, h = world.width, world.height
-        strip = ((near, 0.0, far, h), (w - far, 0.0, w - near, h), (0.0, near, w, far), (0.0, h - far, w, h - near))[side]
+        strip = ((near, 0.0, far, h), (w - far, 0.0, w - near, h),
+                 (0.0, near, w, far), (0.0, h - far, w, h - near))[side]
         part = (max(strip[0], region[0]), max(strip[1], region[1]), min(strip[2], region[2]), min(strip[3], region[3]))
         if part[0] > part[2] or part[1] > part[3]:
             raise ValueError(f"world {world.name!r}: the wall strip {strip} lies outside start_region={region}")
