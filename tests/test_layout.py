@@ -178,6 +178,34 @@ def test_walls_world_starts_at_a_wall_at_rest_about_half_the_time_and_moves_the_
         sample_start_target(narrow, sample_layout(narrow, np.random.default_rng(0)), np.random.default_rng(0))
 
 
+def test_fields_world_starts_at_a_wall_beside_a_patch_against_it():
+    w = WORLDS["TrainFields"]
+    (near, far), width, height = w.wall_band, w.width, w.height
+
+    def in_band(d: float) -> bool:
+        return near - 1e-9 <= d <= far + 1e-9
+
+    def beside_a_flush_patch(x: float, y: float, patches: np.ndarray) -> bool:
+        return any((x0 <= 0 and in_band(x) and y0 <= y <= y1)
+                   or (x1 >= width and in_band(width - x) and y0 <= y <= y1)
+                   or (y0 <= 0 and in_band(y) and x0 <= x <= x1)
+                   or (y1 >= height and in_band(height - y) and x0 <= x <= x1) for x0, y0, x1, y1 in patches)
+
+    rng = np.random.default_rng(3)
+    beside = 0
+    for _ in range(60):
+        lay = sample_layout(w, rng)
+        st = sample_start_target(w, lay, rng)
+        p = lay.patches
+        flush = (p[:, 0] <= 0) | (p[:, 1] <= 0) | (p[:, 2] >= width) | (p[:, 3] >= height)
+        if st.at_wall and flush.any():  # every wall start of a layout with a patch against a wall lies beside one
+            assert beside_a_flush_patch(*st.start_xy, p)
+            beside += 1
+    assert beside >= 12  # 60 x 1/2 x 3/4 expected
+    with pytest.raises(ValueError, match="wall_start_by_patch must be a probability"):
+        dataclasses.replace(w, wall_start_by_patch=2.0)
+
+
 def test_clustered_world_runs_and_keeps_one_model():
     from uavnav_mj.env import UavNavEnv
 

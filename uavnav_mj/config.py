@@ -123,6 +123,10 @@ class WorldConfig:
     ``wall_band`` m from it, in ``start_region``: a dense test world's start strip, at any scale."""
     wall_band: tuple[float, float] = (2.0, 8.0)
     """The strip of a start at a wall: (nearest, farthest) distance from the wall, m."""
+    wall_start_by_patch: float = 0.0
+    """Probability that a start at a wall lies beside a dense patch against that wall (where the
+    layout has one; its side and extent along the wall), as a dense test world's start strip lies
+    along its field."""
 
     def __post_init__(self) -> None:
         if not self.name:
@@ -152,7 +156,8 @@ class WorldConfig:
                 value = getattr(self, name)
                 if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                     raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
-        for name in ("target_in_cluster", "start_in_cluster", "cluster_at_wall", "start_at_wall"):
+        for name in ("target_in_cluster", "start_in_cluster", "cluster_at_wall", "start_at_wall",
+                     "wall_start_by_patch"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
                 raise ValueError(f"{name} must be a probability in [0, 1], got {value!r}")
@@ -419,8 +424,13 @@ TRAIN_WALLS = WorldConfig(**{**TRAIN_EDGES.__dict__, "name": "TrainWalls", "star
 random heading, and a target that moves at 1 m/s: a dense test world's start against its wall and
 its moving target, at the training world's scale. Still no dense world or its seeds."""
 
+TRAIN_FIELDS = WorldConfig(**{**TRAIN_WALLS.__dict__, "name": "TrainFields", "wall_start_by_patch": 1.0})
+"""TrainWalls with every start at a wall beside a dense patch against that wall, where the layout has
+one (three layouts in four): a start strip along a dense field, as in a dense test world, at the
+training world's scale. Still no dense world or its seeds."""
+
 WORLDS: dict[str, WorldConfig] = {w.name: w for w in (TRAIN, TRAIN_FIXED, DENSE_STATIC, DENSE_DYNAMIC,
-                                                         TRAIN_CLUSTERED, TRAIN_EDGES, TRAIN_WALLS)}
+                                                         TRAIN_CLUSTERED, TRAIN_EDGES, TRAIN_WALLS, TRAIN_FIELDS)}
 
 
 def world_name(text: str) -> str:

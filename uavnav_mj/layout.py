@@ -197,6 +197,18 @@ def _clear_of(layout: Layout, p: np.ndarray, clearance: float) -> bool:
     return r.size == 0 or bool(np.all(np.hypot(*(layout.all_xy - p).T) - r >= clearance))
 
 
+def _patch_walls(patches: np.ndarray, width: float, height: float) -> list[tuple[int, float, float]]:
+    """(wall, from, to) of each side of a patch that lies against a wall of the arena (wall 0 west,
+    1 east, 2 south, 3 north; from / to: the patch's extent along that wall, m)."""
+    sides = []
+    for x0, y0, x1, y1 in patches:
+        for wall, flush, lo, hi in ((0, x0 <= 0.0, y0, y1), (1, x1 >= width, y0, y1),
+                                    (2, y0 <= 0.0, x0, x1), (3, y1 >= height, x0, x1)):
+            if flush:
+                sides.append((wall, float(lo), float(hi)))
+    return sides
+
+
 def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Generator) -> StartTarget:
     """Start and target, each at least ``start_clearance`` from every obstacle surface."""
 
@@ -224,11 +236,17 @@ def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Gener
         return part
 
     def at_wall(region: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
-        """The strip ``wall_band`` from a random wall, within ``region``."""
-        side, (near, far) = int(rng.integers(4)), world.wall_band  # 0 west, 1 east, 2 south, 3 north
-        w, h = world.width, world.height
-        strip = ((near, 0.0, far, h), (w - far, 0.0, w - near, h),
-                 (0.0, near, w, far), (0.0, h - far, w, h - near))[side]
+        """The strip ``wall_band`` from a random wall (beside a patch against that wall with probability
+        ``wall_start_by_patch``, where one is), within ``region``."""
+        (near, far), w, h = world.wall_band, world.width, world.height
+        beside = _patch_walls(layout.patches, w, h) if world.wall_start_by_patch else []
+        if beside and rng.random() < world.wall_start_by_patch:
+            side, lo, hi = beside[int(rng.integers(len(beside)))]
+        else:
+            side = int(rng.integers(4))  # 0 west, 1 east, 2 south, 3 north
+            lo, hi = 0.0, (h if side < 2 else w)
+        strip = ((near, lo, far, hi), (w - far, lo, w - near, hi),
+                 (lo, near, hi, far), (lo, h - far, hi, h - near))[side]
         part = (max(strip[0], region[0]), max(strip[1], region[1]), min(strip[2], region[2]), min(strip[3], region[3]))
         if part[0] > part[2] or part[1] > part[3]:
             raise ValueError(f"world {world.name!r}: the wall strip {strip} lies outside start_region={region}")
