@@ -5,6 +5,8 @@
 #   bash scripts/ours_report.sh test     # Train-v0 test of the three seeds (RUN=edges|ours): 1000 episodes, seeds 1000-1999
 #   bash scripts/ours_report.sh edges    # tuning seeds: the TrainEdges-v0 ablation (patches against the walls)
 #   bash scripts/ours_report.sh longer   # tuning seeds: the TrainEdges runs continued to 1.2e6 steps
+#   bash scripts/ours_report.sh walls    # tuning seeds: the TrainWalls-v0 ablation (starts at a wall, moving target)
+#   bash scripts/ours_report.sh fields   # tuning seeds: the TrainFields-v0 ablation (starts beside a field at a wall)
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
 # Tuning seeds (5000-5499) only for the choice; no dense world before the policy is shipped.
@@ -26,6 +28,7 @@ trained() {  # trained DIR STEPS: the policy in DIR is the run's export after ST
 }
 world_suffix() {  # world_suffix WORLD: the results file's suffix for WORLD ("" for Train, -clustered, -edges)
   case $1 in Train) echo "" ;; TrainClustered) echo -clustered ;; TrainEdges) echo -edges ;;
+    TrainWalls) echo -walls ;; TrainFields) echo -fields ;;
     *) echo "ours_report.sh: no results suffix for world '$1'" >&2; exit 2 ;; esac
 }
 policy_600k() {  # policy_600k NAME: the run's 6e5-step policy (kept as policy-600k once a run went on)
@@ -60,7 +63,7 @@ case ${1:-} in
       done
     done ;;
   test)  # a configuration's three seeds (6e5 steps): Train-v0's test, 1000 episodes; RUN=edges (the final
-    # configuration, the default) or RUN=ours (the TrainClustered one shipped before it)
+    # configuration, the default), RUN=ours (the TrainClustered one shipped before it), RUN=walls or RUN=fields
     run=${RUN:-edges}
     for seed in 0 1 2; do
       trained "$(policy_600k "$run-seed$seed")" 600000
@@ -86,5 +89,31 @@ case ${1:-} in
       evaluate "docs/results/ours-ablation/ours-seed$seed-600k-edges.json" --world TrainEdges --method rl-1hz \
         --policy "$RUNS/ours-seed$seed/policy" --episodes 500 --seed 5000
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges' or 'longer', got '${1:-}'" >&2; exit 2 ;;
+  walls|fields)  # the wall-start ablations: ours' configuration trained in TrainWalls / TrainFields (seeds in SEEDS,
+    # default 0 1 2; 6e5 steps, the process collector) in the training worlds, the TrainEdges seeds (the control)
+    # in the new world(s), and for fields the TrainWalls seeds in TrainFields-v0
+    worlds="TrainWalls TrainEdges Train TrainClustered"; controls="edges"
+    [ "$1" = fields ] && { worlds="TrainFields $worlds"; controls="edges walls"; }
+    for control in $controls; do
+      for seed in 0 1 2; do
+        [ -d "$RUNS/$control-seed$seed" ] || continue
+        trained "$(policy_600k "$control-seed$seed")" 600000
+        for world in TrainWalls TrainFields; do
+          [[ " $worlds " == *" $world "* ]] || continue
+          suffix=$(world_suffix "$world")
+          evaluate "docs/results/ours-ablation/$control-seed$seed$suffix.json" --world "$world" --method rl-1hz \
+            --policy "$(policy_600k "$control-seed$seed")" --episodes 500 --seed 5000
+        done
+      done
+    done
+    for seed in ${SEEDS:-0 1 2}; do
+      trained "$(policy_600k "$1-seed$seed")" 600000
+      for world in $worlds; do
+        suffix=$(world_suffix "$world")
+        evaluate "docs/results/ours-ablation/$1-seed$seed$suffix.json" --world "$world" --method rl-1hz \
+          --policy "$(policy_600k "$1-seed$seed")" --episodes 500 --seed 5000
+      done
+    done ;;
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls' or 'fields', got '${1:-}'" >&2
+     exit 2 ;;
 esac

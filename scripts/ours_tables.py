@@ -92,6 +92,37 @@ def _seed_summary(names: list[str], label: str) -> list[str]:
             for world, suffix in (("Train-v0", ""), ("TrainClustered-v0", "-clustered"))]
 
 
+SUFFIXES = {"TrainWalls-v0": "-walls", "TrainFields-v0": "-fields", "TrainEdges-v0": "-edges", "Train-v0": "",
+            "TrainClustered-v0": "-clustered"}
+"""A tuning evaluation's file suffix per world (``ours_report.sh``'s ``world_suffix``)."""
+
+
+def _world_table(title: str, runs: list[tuple[str, str]], worlds: list[str],
+                 groups: list[tuple[str, list[str]]]) -> list[str]:
+    """A training-world ablation: each run's success in ``worlds`` (the first with its failures), then the
+    mean / IQM over the seeds of each group (label, runs) in each world; [] before the first world's results."""
+    cells = {name: [_row(ABLATION / f"{name}{SUFFIXES[w]}.json") for w in worlds] for name, _ in runs}
+    if all(cells[name][0] is None for name, _ in runs):
+        return []
+    out = ["", title, "", f"| run | {worlds[0]} success | {worlds[0]} coll. / o.o.b. / t.o. | "
+           + " | ".join(f"{w} success" for w in worlds[1:]) + " |", "|---|" + "---|" * (len(worlds) + 1)]
+    for name, label in runs:
+        first, *rest = cells[name]
+        if first is not None:
+            out.append(f"| {label} | {_rate(first)} | {_outcomes(first)} | " + " | ".join(map(_rate, rest)) + " |")
+    out.append("")
+    for world in worlds:
+        for label, names in groups:
+            values = _success_pcts(names, SUFFIXES[world])
+            if len(values) > 1:
+                out.append(f"* {label}, {world} tuning success: {_over_seeds(values)}.")
+    return out
+
+
+def _seeds(run: str) -> list[str]:
+    return [f"{run}-seed{s}" for s in range(3)]
+
+
 def _edges_table() -> list[str]:
     """The wall-patch ablation (``ours_report.sh edges``): the same configuration trained in TrainEdges-v0
     and in TrainClustered-v0, and ours' shipped seeds, in the three training worlds."""
@@ -101,27 +132,28 @@ def _edges_table() -> list[str]:
     runs += [(f"ours-seed{s}-600k", f"`TrainClustered` (shipped before), seed {s} (6e5, inline collector)")
              for s in range(3)]
     runs += [(f"edges-seed{s}-1200k", f"`TrainEdges`, seed {s}, continued to 1.2e6 steps") for s in range(3)]
-    cells = {name: [_row(ABLATION / f"{name}{suffix}.json") for suffix in ("-edges", "", "-clustered")]
-             for name, _ in runs}
-    if all(cells[name][0] is None for name, _ in runs):
-        return []
-    out = ["", "**Patches against the walls** (`TrainEdges-v0`: the dense patches flush against a wall half the "
-           "time, the start inside a patch half the time; tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; "
-           "success with its 95 % Wilson interval; collisions / out of bounds / time-outs)", "",
-           "| run | TrainEdges-v0 success | TrainEdges-v0 coll. / o.o.b. / t.o. | Train-v0 success "
-           "| TrainClustered-v0 success |", "|---|---|---|---|---|"]
-    for name, label in runs:
-        edges, train, clustered = cells[name]
-        out.append(f"| {label} | {_rate(edges)} | {_outcomes(edges)} | {_rate(train)} | {_rate(clustered)} |")
-    out.append("")
-    for world, suffix in (("TrainEdges-v0", "-edges"), ("Train-v0", ""), ("TrainClustered-v0", "-clustered")):
-        for label, names in (("`TrainEdges` (the final configuration)", [f"edges-seed{s}" for s in range(3)]),
-                             ("`TrainClustered` (shipped before)", [f"ours-seed{s}-600k" for s in range(3)]),
-                             ("`TrainEdges` at 1.2e6 steps", [f"edges-seed{s}-1200k" for s in range(3)])):
-            values = _success_pcts(names, suffix)
-            if values:
-                out.append(f"* {label}, {world} tuning success: {_over_seeds(values)}.")
-    return out
+    title = ("**Patches against the walls** (`TrainEdges-v0`: the dense patches flush against a wall half the "
+             "time, the start inside a patch half the time; tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; "
+             "success with its 95 % Wilson interval; collisions / out of bounds / time-outs)")
+    groups = [("`TrainEdges` (6e5 steps)", _seeds("edges")),
+              ("`TrainClustered` (shipped before)", [f"ours-seed{s}-600k" for s in range(3)]),
+              ("`TrainEdges` at 1.2e6 steps", [f"edges-seed{s}-1200k" for s in range(3)])]
+    return _world_table(title, runs, ["TrainEdges-v0", "Train-v0", "TrainClustered-v0"], groups)
+
+
+def _walls_table() -> list[str]:
+    """The wall-start ablations (``ours_report.sh walls``, ``fields``): the configuration trained in
+    TrainWalls-v0 and in TrainFields-v0 against the TrainEdges seeds, in the five training worlds."""
+    runs = [(f"edges-seed{s}", f"`TrainEdges`, seed {s} (6e5)") for s in range(3)]
+    runs += [(f"walls-seed{s}", f"`TrainWalls`, seed {s} (6e5, process collector)") for s in range(3)]
+    runs += [(f"fields-seed{s}", f"`TrainFields`, seed {s} (6e5, process collector)") for s in range(3)]
+    title = ("**Starts at a wall** (`TrainWalls-v0`: TrainEdges with the start 2-8 m from a wall, at rest, half the "
+             "time and the target moving at 1 m/s; `TrainFields-v0`: such a start beside a patch against that wall; "
+             "tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; success with its 95 % Wilson interval; "
+             "collisions / out of bounds / time-outs)")
+    groups = [("`TrainEdges`", _seeds("edges")), ("`TrainWalls`", _seeds("walls")), ("`TrainFields`", _seeds("fields"))]
+    return _world_table(title, runs, ["TrainWalls-v0", "TrainFields-v0", "TrainEdges-v0", "Train-v0",
+                                      "TrainClustered-v0"], groups)
 
 
 def tables() -> str:
@@ -141,6 +173,7 @@ def tables() -> str:
     out += _table_rows(ablation) + [""]
     out += _seed_summary([f"ours-seed{s}" for s in range(3)], "`TrainClustered` at 3e5 steps")
     out += _edges_table()
+    out += _walls_table()
     tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in ("edges", "ours") for s in range(3)]
     tests = [t for t in tests if t[2] is not None]
     if tests:
