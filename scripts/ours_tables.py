@@ -36,6 +36,12 @@ CONFIGS = {  # run name: (what it adds, world, observation, action, flying start
 }
 
 
+TEST_RUNS = {"fields": "TrainFields", "walls": "TrainWalls", "edges": "TrainEdges", "ours": "TrainClustered"}
+"""Configurations with a Train-v0 test (``RUN=NAME ours_report.sh test``): run name, training world."""
+SHIPPED = "edges"
+"""The configuration of the shipped ``ours-zeroshot``."""
+
+
 def _row(path: Path) -> dict | None:
     if not path.exists():
         return None
@@ -174,7 +180,9 @@ def tables() -> str:
     out += _seed_summary([f"ours-seed{s}" for s in range(3)], "`TrainClustered` at 3e5 steps")
     out += _edges_table()
     out += _walls_table()
-    tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in ("edges", "ours") for s in range(3)]
+    worlds = {run: f"`{world}`" + (" (the shipped configuration)" if run == SHIPPED else "")
+              for run, world in TEST_RUNS.items()}
+    tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in TEST_RUNS for s in range(3)]
     tests = [t for t in tests if t[2] is not None]
     if tests:
         out += ["", "**Train-v0 test of ours** (6e5 steps; the paper's Table I/II test: 1000 episodes, seeds "
@@ -182,12 +190,11 @@ def tables() -> str:
                 "| training world | training seed | success | coll. / o.o.b. / t.o. | mean time s "
                 "| time, successes s |",
                 "|---|---|---|---|---|---|"]
-        worlds = {"edges": "`TrainEdges` (final)", "ours": "`TrainClustered` (shipped before)"}
         for run, s, r in tests:
             out.append(f"| {worlds[run]} | {s} | {_rate(r)} | {_outcomes(r)} | {r['mean_mission_time_s']:.1f} "
                        f"| {_time(r)} |")
         out.append("")
-        for run in ("edges", "ours"):
+        for run in TEST_RUNS:
             values = [_pct(r) for x, _, r in tests if x == run]
             if values:
                 out.append(f"* {worlds[run]}, over the seeds: {_over_seeds(values)}.")
