@@ -38,7 +38,7 @@ CONFIGS = {  # run name: (what it adds, world, observation, action, flying start
 
 TEST_RUNS = {"fields": "TrainFields", "walls": "TrainWalls", "edges": "TrainEdges", "ours": "TrainClustered"}
 """Configurations with a Train-v0 test (``RUN=NAME ours_report.sh test``): run name, training world."""
-SHIPPED = "edges"
+SHIPPED = "fields"
 """The configuration of the shipped ``ours-zeroshot``."""
 
 
