@@ -7,6 +7,7 @@
 #   bash scripts/ours_report.sh longer   # tuning seeds: the TrainEdges runs continued to 1.2e6 steps
 #   bash scripts/ours_report.sh walls    # tuning seeds: the TrainWalls-v0 ablation (starts at a wall, moving target)
 #   bash scripts/ours_report.sh fields   # tuning seeds: the TrainFields-v0 ablation (starts beside a field at a wall)
+#   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=edges|fields raw in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
 # Tuning seeds (5000-5499) only for the choice; no dense world before the policy is shipped.
@@ -114,6 +115,17 @@ case ${1:-} in
           --policy "$(policy_600k "$1-seed$seed")" --episodes 500 --seed 5000
       done
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls' or 'fields', got '${1:-}'" >&2
+  transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
+    # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=fields, the default, edges or ours)
+    run=${RUN:-fields}
+    for seed in 0 1 2; do
+      json="docs/results/ours/transfer-$run-seed$seed.json"
+      [ -f "$json" ] && continue
+      trained "$(policy_600k "$run-seed$seed")" 600000
+      "$PY" -m uavnav_mj.eval --world DenseStatic --world DenseDynamic --method rl-1hz --method rl-10hz \
+        --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000 --workers 2 --no-progress \
+        --json "$json" $([ -f "$json.episodes.jsonl" ] && echo --resume)
+    done ;;
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields' or 'transfer', got '${1:-}'" >&2
      exit 2 ;;
 esac

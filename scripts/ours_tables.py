@@ -162,6 +162,43 @@ def _walls_table() -> list[str]:
                                       "TrainClustered-v0"], groups)
 
 
+TRANSFER_CELLS = [("DenseStatic", "rl-1hz"), ("DenseStatic", "rl-10hz"), ("DenseDynamic", "rl-1hz"),
+                  ("DenseDynamic", "rl-10hz")]
+RATES = {"rl-1hz": "1 Hz", "rl-10hz": "10 Hz"}
+
+
+def _transfer_table() -> list[str]:
+    """Every seed of a configuration raw in the dense worlds (``ours_report.sh transfer``): a report made after
+    the shipped policy was chosen on the training worlds, never a choice."""
+    rows = {(run, s): json.loads(p.read_text())["results"] for run in TEST_RUNS for s in range(3)
+            if (p := TEST / f"transfer-{run}-seed{s}.json").exists()}
+    if not rows:
+        return []
+    heads = " | ".join(f"{w}-v0 {RATES[m]}" for w, m in TRANSFER_CELLS)
+    out = ["", "**Zero-shot over the training seeds** (a report after the choice, which was made on the training "
+           "worlds: every seed of a configuration raw in the dense worlds on the default benchmark's seeds, 100 "
+           "episodes a cell, `bash scripts/ours_report.sh transfer`; successes, then collisions / out of bounds / "
+           "time-outs; paper: 44 / 73 / 65 / 79)", "", f"| training world | seed | {heads} |",
+           "|---|---|" + "---|" * len(TRANSFER_CELLS)]
+
+    def cell(results: list[dict], world: str, method: str) -> dict:
+        (r,) = [r for r in results if r["world"] == world and r["method"] == method]
+        return r
+
+    for (run, s), results in rows.items():
+        cells = [cell(results, w, m) for w, m in TRANSFER_CELLS]
+        out.append(f"| `{TEST_RUNS[run]}` | {s} | " + " | ".join(f"{r['success']} ({_outcomes(r)})" for r in cells)
+                   + " |")
+    out.append("")
+    for run in TEST_RUNS:
+        seeds = [results for (x, _), results in rows.items() if x == run]
+        if len(seeds) > 1:
+            parts = [f"{w}-v0 {RATES[m]} {_over_seeds([_pct(cell(r, w, m)) for r in seeds])}"
+                     for w, m in TRANSFER_CELLS]
+            out.append(f"* `{TEST_RUNS[run]}`: " + "; ".join(parts) + ".")
+    return out
+
+
 def tables() -> str:
     out = ["**Ablation** (each change added to the previous row; 3e5 MPTD3 steps a run, one training seed per "
            "configuration and three for the dense patches, which then went on to 6e5 steps; tuning seeds "
@@ -198,6 +235,7 @@ def tables() -> str:
             values = [_pct(r) for x, _, r in tests if x == run]
             if values:
                 out.append(f"* {worlds[run]}, over the seeds: {_over_seeds(values)}.")
+    out += _transfer_table()
     return "\n".join(out) + "\n"
 
 
