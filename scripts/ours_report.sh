@@ -120,7 +120,7 @@ case ${1:-} in
     run=${RUN:-fields}
     for seed in 0 1 2; do
       json="docs/results/ours/transfer-$run-seed$seed.json"
-      [ -f "$json" ] && continue
+      [ -f "$json" ] || [ ! -d "$RUNS/$run-seed$seed" ] && continue
       trained "$(policy_600k "$run-seed$seed")" 600000
       "$PY" -m uavnav_mj.eval --world DenseStatic --world DenseDynamic --method rl-1hz --method rl-10hz \
         --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000 --workers 2 --no-progress \

@@ -153,7 +153,7 @@ def _walls_table() -> list[str]:
     runs = [(f"edges-seed{s}", f"`TrainEdges`, seed {s} (6e5)") for s in range(3)]
     runs += [(f"walls-seed{s}", f"`TrainWalls`, seed {s} (6e5, process collector)") for s in range(3)]
     runs += [(f"fields-seed{s}", f"`TrainFields`, seed {s} (6e5, process collector)") for s in range(3)]
-    title = ("**Starts at a wall** (`TrainWalls-v0`: TrainEdges with the start 2-8 m from a wall, at rest, half the "
+    title = ("**Starts at a wall** (`TrainWalls-v0`: TrainEdges with the start 3-8 m from a wall, at rest, half the "
              "time and the target moving at 1 m/s; `TrainFields-v0`: such a start beside a patch against that wall; "
              "tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; success with its 95 % Wilson interval; "
              "collisions / out of bounds / time-outs)")

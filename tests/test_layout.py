@@ -159,16 +159,22 @@ def test_walls_world_starts_at_a_wall_at_rest_about_half_the_time_and_moves_the_
         speeds[min(x, y, w.width - x, w.height - y) <= far].append(float(np.hypot(*env.sim.velocity[:2])))
     assert speeds[True] and max(speeds[True]) == 0.0 and max(speeds[False]) > 0.5
     # off, it draws nothing: the layouts, starts and targets of TrainEdges (which trained the shipped
-    # policy), TrainClustered and DenseDynamic are those of the code before the option (commit 02df055)
-    h = hashlib.sha256()
-    for name in ("TrainEdges", "TrainClustered", "DenseDynamic"):
-        rng = np.random.default_rng(2026)
-        for _ in range(10):
-            lay = sample_layout(WORLDS[name], rng)
-            st = sample_start_target(WORLDS[name], lay, rng)
-            for a in (lay.all_xy, lay.all_r, st.start_xy, np.array([st.start_yaw]), st.target_xy, st.target_vel):
-                h.update(np.round(np.asarray(a, dtype=np.float64), 9).tobytes())  # ulp-proof
-    assert h.hexdigest() == "7722842d29e6ded397f3f3144ca28486c5b2f4f7c40c1921d2cb94f6861cabdb"
+    # policy before), TrainClustered and DenseDynamic are those of the code before the option (commit
+    # 02df055), and TrainWalls' those of the code that trained it (03981a6), before wall_start_by_patch
+    def digest(names: tuple[str, ...]) -> str:
+        h = hashlib.sha256()
+        for name in names:
+            rng = np.random.default_rng(2026)
+            for _ in range(10):
+                lay = sample_layout(WORLDS[name], rng)
+                st = sample_start_target(WORLDS[name], lay, rng)
+                for a in (lay.all_xy, lay.all_r, st.start_xy, np.array([st.start_yaw]), st.target_xy, st.target_vel):
+                    h.update(np.round(np.asarray(a, dtype=np.float64), 9).tobytes())  # ulp-proof
+        return h.hexdigest()
+
+    assert digest(("TrainEdges", "TrainClustered", "DenseDynamic")) == \
+        "7722842d29e6ded397f3f3144ca28486c5b2f4f7c40c1921d2cb94f6861cabdb"
+    assert digest(("TrainWalls",)) == "ccf7ce7d2354e643573286dcab4952e86d955e3028a71968551953966f460cd0"
     with pytest.raises(ValueError, match="start_at_wall must be a probability"):
         dataclasses.replace(w, start_at_wall=-0.1)
     with pytest.raises(ValueError, match="wall_band"):
@@ -204,6 +210,10 @@ def test_fields_world_starts_at_a_wall_beside_a_patch_against_it():
     assert beside >= 12  # 60 x 1/2 x 3/4 expected
     with pytest.raises(ValueError, match="wall_start_by_patch must be a probability"):
         dataclasses.replace(w, wall_start_by_patch=2.0)
+    with pytest.raises(ValueError, match="wall_start_by_patch=1.0 needs start_at_wall"):
+        dataclasses.replace(w, start_at_wall=0.0)  # inert otherwise: say so
+    with pytest.raises(ValueError, match="wall_band"):
+        dataclasses.replace(w, wall_band=(0.0, 8.0))  # a start on the wall
 
 
 def test_clustered_world_runs_and_keeps_one_model():

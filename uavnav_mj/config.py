@@ -126,7 +126,8 @@ class WorldConfig:
     wall_start_by_patch: float = 0.0
     """Probability that a start at a wall lies beside a dense patch against that wall (where the
     layout has one; its side and extent along the wall), as a dense test world's start strip lies
-    along its field."""
+    along its field. Only a patch flush with a wall of the arena counts (one flush with the side of
+    an ``obstacle_region`` inset from the walls does not)."""
 
     def __post_init__(self) -> None:
         if not self.name:
@@ -161,7 +162,11 @@ class WorldConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
                 raise ValueError(f"{name} must be a probability in [0, 1], got {value!r}")
-        _check_range("wall_band", self.wall_band, strict=False)
+        _check_range("wall_band", self.wall_band)
+        if self.wall_start_by_patch and not (self.start_at_wall and self.clusters and self.cluster_at_wall):
+            raise ValueError(f"wall_start_by_patch={self.wall_start_by_patch!r} needs start_at_wall, clusters and "
+                             f"cluster_at_wall > 0 (got {self.start_at_wall!r}, {self.clusters!r}, "
+                             f"{self.cluster_at_wall!r}): no start at a wall could lie beside a patch against it")
         if 2 * self.wall_band[1] >= min(self.width, self.height):
             raise ValueError(f"wall_band={self.wall_band!r} must be narrower than half the arena "
                              f"({self.width} x {self.height} m)")
@@ -419,10 +424,12 @@ DENSE_DYNAMIC = WorldConfig(
 )
 
 TRAIN_WALLS = WorldConfig(**{**TRAIN_EDGES.__dict__, "name": "TrainWalls", "start_at_wall": 0.5,
-                              "target_speed": 1.0})
-"""TrainEdges with the start in a strip 2-8 m from a wall half the time (else as TrainEdges), at a
+                              "wall_band": (3.0, 8.0), "target_speed": 1.0})
+"""TrainEdges with the start in a strip 3-8 m from a wall half the time (else as TrainEdges), at a
 random heading, and a target that moves at 1 m/s: a dense test world's start against its wall and
-its moving target, at the training world's scale. Still no dense world or its seeds."""
+its moving target, at the training world's scale. Still no dense world or its seeds. (Its runs and
+the TrainFields ones recorded ``wall_band=(2, 8)``: within start_region's 3 m margin from the walls
+that is this band, drawn by the same draws; ``tests/test_layout.py`` pins them.)"""
 
 TRAIN_FIELDS = WorldConfig(**{**TRAIN_WALLS.__dict__, "name": "TrainFields", "wall_start_by_patch": 1.0})
 """TrainWalls with every start at a wall beside a dense patch against that wall, where the layout has

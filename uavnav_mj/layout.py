@@ -199,7 +199,8 @@ def _clear_of(layout: Layout, p: np.ndarray, clearance: float) -> bool:
 
 def _patch_walls(patches: np.ndarray, width: float, height: float) -> list[tuple[int, float, float]]:
     """(wall, from, to) of each side of a patch that lies against a wall of the arena (wall 0 west,
-    1 east, 2 south, 3 north; from / to: the patch's extent along that wall, m)."""
+    1 east, 2 south, 3 north; from / to: the patch's extent along that wall, m). A patch flush with
+    the side of an ``obstacle_region`` inset from the walls is against no wall."""
     sides = []
     for x0, y0, x1, y1 in patches:
         for wall, flush, lo, hi in ((0, x0 <= 0.0, y0, y1), (1, x1 >= width, y0, y1),
