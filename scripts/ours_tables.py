@@ -22,6 +22,7 @@ import numpy as np
 
 from uavnav_mj.readme import replace_block
 from uavnav_mj.stats import bootstrap_ci, iqm
+from uavnav_mj.train import LAYOUT_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]
 ABLATION = ROOT / "docs" / "results" / "ours-ablation"
@@ -98,9 +99,9 @@ def _seed_summary(names: list[str], label: str) -> list[str]:
             for world, suffix in (("Train-v0", ""), ("TrainClustered-v0", "-clustered"))]
 
 
-SUFFIXES = {"TrainWalls-v0": "-walls", "TrainFields-v0": "-fields", "TrainEdges-v0": "-edges", "Train-v0": "",
-            "TrainClustered-v0": "-clustered"}
-"""A tuning evaluation's file suffix per world (``ours_report.sh``'s ``world_suffix``)."""
+SUFFIXES = {"Train-v0": "", **{f"{world}-v0": f"-{name}" for world, name in LAYOUT_NAMES.items()}}
+"""A tuning evaluation's file suffix per world, the layout part of a run's name (``ours_report.sh``'s
+``world_suffix``)."""
 
 
 def _world_table(title: str, runs: list[tuple[str, str]], worlds: list[str],

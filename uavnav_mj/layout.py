@@ -197,6 +197,13 @@ def _clear_of(layout: Layout, p: np.ndarray, clearance: float) -> bool:
     return r.size == 0 or bool(np.all(np.hypot(*(layout.all_xy - p).T) - r >= clearance))
 
 
+def _overlap(a: tuple[float, float, float, float],
+             b: tuple[float, float, float, float]) -> tuple[float, float, float, float] | None:
+    """The rectangle common to ``a`` and ``b`` (x0, y0, x1, y1), or None where they do not meet."""
+    part = (max(a[0], b[0]), max(a[1], b[1]), min(a[2], b[2]), min(a[3], b[3]))
+    return None if part[0] > part[2] or part[1] > part[3] else part
+
+
 def _patch_walls(patches: np.ndarray, width: float, height: float) -> list[tuple[int, float, float]]:
     """(wall, from, to) of each side of a patch that lies against a wall of the arena (wall 0 west,
     1 east, 2 south, 3 north; from / to: the patch's extent along that wall, m). A patch flush with
@@ -230,8 +237,8 @@ def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Gener
     def in_patch(region: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
         """The part of a random patch that lies in ``region`` (the whole patch where it fits)."""
         px0, py0, px1, py1 = layout.patches[int(rng.integers(len(layout.patches)))]
-        part = (max(px0, region[0]), max(py0, region[1]), min(px1, region[2]), min(py1, region[3]))
-        if part[0] > part[2] or part[1] > part[3]:
+        part = _overlap((px0, py0, px1, py1), region)
+        if part is None:
             raise ValueError(f"world {world.name!r}: the patch {(px0, py0, px1, py1)} lies outside the region "
                              f"{region} its start or target must be drawn in")
         return part
@@ -248,8 +255,8 @@ def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Gener
             lo, hi = 0.0, (h if side < 2 else w)
         strip = ((near, lo, far, hi), (w - far, lo, w - near, hi),
                  (lo, near, hi, far), (lo, h - far, hi, h - near))[side]
-        part = (max(strip[0], region[0]), max(strip[1], region[1]), min(strip[2], region[2]), min(strip[3], region[3]))
-        if part[0] > part[2] or part[1] > part[3]:
+        part = _overlap(strip, region)
+        if part is None:
             raise ValueError(f"world {world.name!r}: the wall strip {strip} lies outside start_region={region}")
         return part
 

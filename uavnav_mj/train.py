@@ -52,10 +52,10 @@ from uavnav_mj import provenance
 from uavnav_mj.config import ACTIONS, OBSERVATIONS, world_name
 from uavnav_mj.rewards import REWARDS as reward_configs
 
-TRAIN_WORLDS = ("Train", "TrainFixed", "TrainClustered", "TrainEdges", "TrainWalls", "TrainFields")
 LAYOUT_NAMES = {"TrainFixed": "fixed", "TrainClustered": "clustered", "TrainEdges": "edges", "TrainWalls": "walls",
                 "TrainFields": "fields"}
 """A training world's part of a run's name (``random`` for Train)."""
+TRAIN_WORLDS = ("Train", *LAYOUT_NAMES)
 ENV_OPTIONS = ("observation", "action", "start_speed_max", "decision_hz")
 """TrainConfig fields passed to the environment when they differ from their (the paper's) defaults."""
 REWARDS = tuple(reward_configs)
