@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from uavnav_mj.cbf import (
@@ -58,8 +58,20 @@ def qp_instances(draw):
     return _inp(pos, v_des, target=target, target_velocity=(draw(st.floats(-1, 1)), 0.0)), circles, params
 
 
+_ZERO = np.zeros(2)
+_FAR_ONLY = (  # found by CI: feasible only with |v| ~ 250 m/s and a CLF slack ~ 1e4 (no speed polygon)
+    _inp((2.0, 54.0), (0.0, 0.0), target=(2.0, 2.0)),
+    [Circle(np.array([1.00744242, 53.87822378]), 0.0, _ZERO, 0.0), Circle(np.array([3.0, 54.0]), 0.0, _ZERO, 0.0),
+     Circle(np.array([2.99267711, 54.12079802]), 1.0, _ZERO, 0.0)],
+    CBFParams(speed_polygon=False, lambda_slack=10.0))
+REACH = 1e3
+"""A QP whose every feasible point has an entry beyond this (a speed of 200 v_max, a slack of 1e3) is
+feasible only in exact arithmetic: a solver may call it infeasible, and the filter then falls back."""
+
+
 @settings(max_examples=300, deadline=None)
 @given(qp_instances())
+@example(_FAR_ONLY)
 def test_qp_meets_constraints_and_matches_second_solver(instance):
     inp, circles, params = instance
     filt = SafetyFilter(params, source="paper")
@@ -70,6 +82,10 @@ def test_qp_meets_constraints_and_matches_second_solver(instance):
         assert a.status == "infeasible", a.status
         assert not p.ok, p.status
         return
+    if not _feasible(A, b, bound=REACH):  # feasible only far out: any answer given must be the optimum
+        if a.ok:
+            _assert_kkt(H, f, A, b, a.x)
+        return
     assert a.ok, a.status
     _assert_kkt(H, f, A, b, a.x)
     # proxsuite (ALM) sometimes stalls on badly scaled instances (CLF slack ~ 1e2, iteration
@@ -79,10 +95,12 @@ def test_qp_meets_constraints_and_matches_second_solver(instance):
         np.testing.assert_allclose(a.x, p.x, atol=1e-4)
 
 
-def _feasible(A, b) -> bool:
+def _feasible(A, b, bound: float | None = None) -> bool:
+    """Whether some x has A x <= b (with every |x_i| <= bound, if given)."""
     from scipy.optimize import linprog
 
-    res = linprog(np.zeros(A.shape[1]), A_ub=A, b_ub=b, bounds=[(None, None)] * A.shape[1], method="highs")
+    box = (None, None) if bound is None else (-bound, bound)
+    res = linprog(np.zeros(A.shape[1]), A_ub=A, b_ub=b, bounds=[box] * A.shape[1], method="highs")
     return res.status == 0
 
 
