@@ -11,6 +11,20 @@ from uavnav_mj.env import UavNavEnv
 from uavnav_mj.layout import sample_layout, sample_start_target
 
 
+def draws_digest(names: tuple[str, ...]) -> str:
+    """A digest of ten layouts, starts and targets of each world, drawn from one seeded generator per
+    world (values rounded to 1e-9, so that an ulp of libm cannot flip it)."""
+    h = hashlib.sha256()
+    for name in names:
+        rng = np.random.default_rng(2026)
+        for _ in range(10):
+            lay = sample_layout(WORLDS[name], rng)
+            st = sample_start_target(WORLDS[name], lay, rng)
+            for a in (lay.all_xy, lay.all_r, st.start_xy, np.array([st.start_yaw]), st.target_xy, st.target_vel):
+                h.update(np.round(np.asarray(a, dtype=np.float64), 9).tobytes())
+    return h.hexdigest()
+
+
 def test_different_seeds_different_layouts():
     env = UavNavEnv("DenseStatic")
     env.reset(seed=1)
@@ -161,20 +175,9 @@ def test_walls_world_starts_at_a_wall_at_rest_about_half_the_time_and_moves_the_
     # off, it draws nothing: the layouts, starts and targets of TrainEdges (which trained the shipped
     # policy before), TrainClustered and DenseDynamic are those of the code before the option (commit
     # 02df055), and TrainWalls' those of the code that trained it (03981a6), before wall_start_by_patch
-    def digest(names: tuple[str, ...]) -> str:
-        h = hashlib.sha256()
-        for name in names:
-            rng = np.random.default_rng(2026)
-            for _ in range(10):
-                lay = sample_layout(WORLDS[name], rng)
-                st = sample_start_target(WORLDS[name], lay, rng)
-                for a in (lay.all_xy, lay.all_r, st.start_xy, np.array([st.start_yaw]), st.target_xy, st.target_vel):
-                    h.update(np.round(np.asarray(a, dtype=np.float64), 9).tobytes())  # ulp-proof
-        return h.hexdigest()
-
-    assert digest(("TrainEdges", "TrainClustered", "DenseDynamic")) == \
+    assert draws_digest(("TrainEdges", "TrainClustered", "DenseDynamic")) == \
         "7722842d29e6ded397f3f3144ca28486c5b2f4f7c40c1921d2cb94f6861cabdb"
-    assert digest(("TrainWalls",)) == "ccf7ce7d2354e643573286dcab4952e86d955e3028a71968551953966f460cd0"
+    assert draws_digest(("TrainWalls",)) == "ccf7ce7d2354e643573286dcab4952e86d955e3028a71968551953966f460cd0"
     with pytest.raises(ValueError, match="start_at_wall must be a probability"):
         dataclasses.replace(w, start_at_wall=-0.1)
     with pytest.raises(ValueError, match="wall_band"):
@@ -214,6 +217,40 @@ def test_fields_world_starts_at_a_wall_beside_a_patch_against_it():
         dataclasses.replace(w, start_at_wall=0.0)  # inert otherwise: say so
     with pytest.raises(ValueError, match="wall_band"):
         dataclasses.replace(w, wall_band=(0.0, 8.0))  # a start on the wall
+
+
+def test_cross_world_sends_starts_beside_a_patch_across_it():
+    w = WORLDS["TrainCross"]
+    (near, far), width, height = w.wall_band, w.width, w.height
+    rng = np.random.default_rng(4)
+    crossing = 0
+    for _ in range(80):
+        lay = sample_layout(w, rng)
+        st = sample_start_target(w, lay, rng)
+        (sx, sy), (tx, ty) = st.start_xy, st.target_xy
+        for x0, y0, x1, y1 in lay.patches:
+            along_y, along_x = y0 <= sy <= y1 and y0 <= ty <= y1, x0 <= sx <= x1 and x0 <= tx <= x1
+            # per wall the patch is flush with: the start's distance from it, the target's beyond the far side
+            for flush, d_start, d_target, along in ((x0 <= 0, sx, tx - x1, along_y),
+                                                    (x1 >= width, width - sx, x0 - tx, along_y),
+                                                    (y0 <= 0, sy, ty - y1, along_x),
+                                                    (y1 >= height, height - sy, y0 - ty, along_x)):
+                if flush and st.at_wall and near - 1e-9 <= d_start <= far + 1e-9 and along:
+                    assert near - 1e-9 <= d_target <= far + 1e-9  # a start beside a patch: its target across it
+                    crossing += 1
+        assert (np.hypot(*(lay.all_xy - st.target_xy).T) - lay.all_r).min() >= w.start_clearance - 1e-9
+    assert 15 <= crossing <= 45  # ~80 x 1/2 x 3/4 = 30 expected
+    # off, it draws nothing: TrainFields' draws are those of the code that trained it (before this option)
+    assert draws_digest(("TrainFields",)) == "2a4abc96403338b23e7b42e824907db5362acd0dad885016c932066ad682481f"
+    with pytest.raises(ValueError, match="target_across_patch must be a probability"):
+        dataclasses.replace(w, target_across_patch=1.5)
+    with pytest.raises(ValueError, match="target_across_patch=1.0 needs wall_start_by_patch"):
+        dataclasses.replace(w, wall_start_by_patch=0.0)
+    with pytest.raises(ValueError, match="across the patch lies outside"):
+        boxed = dataclasses.replace(w, start_at_wall=1.0, target_region=(400.0, 400.0, 600.0, 600.0))
+        for seed in range(20):  # a layout with a patch against a wall
+            lay = sample_layout(boxed, np.random.default_rng(seed))
+            sample_start_target(boxed, lay, np.random.default_rng(seed))
 
 
 def test_clustered_world_runs_and_keeps_one_model():

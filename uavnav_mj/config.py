@@ -128,6 +128,11 @@ class WorldConfig:
     layout has one; its side and extent along the wall), as a dense test world's start strip lies
     along its field. Only a patch flush with a wall of the arena counts (one flush with the side of
     an ``obstacle_region`` inset from the walls does not)."""
+    target_across_patch: float = 0.0
+    """Probability that, when the start lies beside a patch against a wall (``wall_start_by_patch``),
+    the target is drawn across that patch: in the strip ``wall_band`` beyond the patch's far side,
+    along the same extent, so that the mission crosses the whole field, as a dense test world's
+    does (else the target is drawn as without this option)."""
 
     def __post_init__(self) -> None:
         if not self.name:
@@ -158,7 +163,7 @@ class WorldConfig:
                 if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                     raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
         for name in ("target_in_cluster", "start_in_cluster", "cluster_at_wall", "start_at_wall",
-                     "wall_start_by_patch"):
+                     "wall_start_by_patch", "target_across_patch"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
                 raise ValueError(f"{name} must be a probability in [0, 1], got {value!r}")
@@ -167,6 +172,9 @@ class WorldConfig:
             raise ValueError(f"wall_start_by_patch={self.wall_start_by_patch!r} needs start_at_wall, clusters and "
                              f"cluster_at_wall > 0 (got {self.start_at_wall!r}, {self.clusters!r}, "
                              f"{self.cluster_at_wall!r}): no start at a wall could lie beside a patch against it")
+        if self.target_across_patch and not self.wall_start_by_patch:
+            raise ValueError(f"target_across_patch={self.target_across_patch!r} needs wall_start_by_patch > 0 "
+                             f"(got {self.wall_start_by_patch!r}): no start would lie beside a patch to cross")
         if 2 * self.wall_band[1] >= min(self.width, self.height):
             raise ValueError(f"wall_band={self.wall_band!r} must be narrower than half the arena "
                              f"({self.width} x {self.height} m)")
@@ -436,8 +444,15 @@ TRAIN_FIELDS = WorldConfig(**{**TRAIN_WALLS.__dict__, "name": "TrainFields", "wa
 one (three layouts in four): a start strip along a dense field, as in a dense test world, at the
 training world's scale. Still no dense world or its seeds."""
 
+TRAIN_CROSS = WorldConfig(**{**TRAIN_FIELDS.__dict__, "name": "TrainCross", "target_across_patch": 1.0})
+"""TrainFields with the target of every start beside a patch across that patch, 3-8 m beyond its far
+side (about a third of the episodes): a mission through a whole dense field from a start at its wall,
+as a dense test world's, at the training world's scale. The field has no side walls here, and the
+other episodes are TrainFields'. Still no dense world or its seeds."""
+
 WORLDS: dict[str, WorldConfig] = {w.name: w for w in (TRAIN, TRAIN_FIXED, DENSE_STATIC, DENSE_DYNAMIC,
-                                                         TRAIN_CLUSTERED, TRAIN_EDGES, TRAIN_WALLS, TRAIN_FIELDS)}
+                                                         TRAIN_CLUSTERED, TRAIN_EDGES, TRAIN_WALLS, TRAIN_FIELDS,
+                                                         TRAIN_CROSS)}
 
 
 def world_name(text: str) -> str:

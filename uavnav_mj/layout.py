@@ -204,16 +204,17 @@ def _overlap(a: tuple[float, float, float, float],
     return None if part[0] > part[2] or part[1] > part[3] else part
 
 
-def _patch_walls(patches: np.ndarray, width: float, height: float) -> list[tuple[int, float, float]]:
-    """(wall, from, to) of each side of a patch that lies against a wall of the arena (wall 0 west,
-    1 east, 2 south, 3 north; from / to: the patch's extent along that wall, m). A patch flush with
-    the side of an ``obstacle_region`` inset from the walls is against no wall."""
+def _patch_walls(patches: np.ndarray, width: float, height: float) -> list[tuple[int, float, float, float]]:
+    """(wall, from, to, far) of each side of a patch that lies against a wall of the arena (wall 0
+    west, 1 east, 2 south, 3 north; from / to: the patch's extent along that wall, m; far: the
+    coordinate of the patch's opposite side across that wall's axis). A patch flush with the side of
+    an ``obstacle_region`` inset from the walls is against no wall."""
     sides = []
     for x0, y0, x1, y1 in patches:
-        for wall, flush, lo, hi in ((0, x0 <= 0.0, y0, y1), (1, x1 >= width, y0, y1),
-                                    (2, y0 <= 0.0, x0, x1), (3, y1 >= height, x0, x1)):
+        for wall, flush, lo, hi, far in ((0, x0 <= 0.0, y0, y1, x1), (1, x1 >= width, y0, y1, x0),
+                                         (2, y0 <= 0.0, x0, x1, y1), (3, y1 >= height, x0, x1, y0)):
             if flush:
-                sides.append((wall, float(lo), float(hi)))
+                sides.append((wall, float(lo), float(hi), float(far)))
     return sides
 
 
@@ -243,13 +244,18 @@ def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Gener
                              f"{region} its start or target must be drawn in")
         return part
 
-    def at_wall(region: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
+    def at_wall(region: tuple[float, float, float, float]) -> tuple[tuple[float, float, float, float],
+                                                                    tuple[float, float, float, float] | None]:
         """The strip ``wall_band`` from a random wall (beside a patch against that wall with probability
-        ``wall_start_by_patch``, where one is), within ``region``."""
+        ``wall_start_by_patch``, where one is), within ``region``; and, for a start beside a patch, the
+        strip ``wall_band`` beyond that patch's far side (None otherwise)."""
         (near, far), w, h = world.wall_band, world.width, world.height
         beside = _patch_walls(layout.patches, w, h) if world.wall_start_by_patch else []
+        across = None
         if beside and rng.random() < world.wall_start_by_patch:
-            side, lo, hi = beside[int(rng.integers(len(beside)))]
+            side, lo, hi, edge = beside[int(rng.integers(len(beside)))]
+            across = ((edge + near, lo, edge + far, hi), (edge - far, lo, edge - near, hi),
+                      (lo, edge + near, hi, edge + far), (lo, edge - far, hi, edge - near))[side]
         else:
             side = int(rng.integers(4))  # 0 west, 1 east, 2 south, 3 north
             lo, hi = 0.0, (h if side < 2 else w)
@@ -258,17 +264,25 @@ def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Gener
         part = _overlap(strip, region)
         if part is None:
             raise ValueError(f"world {world.name!r}: the wall strip {strip} lies outside start_region={region}")
-        return part
+        return part, across
 
     wall_start = bool(world.start_at_wall and rng.random() < world.start_at_wall)
+    across = None
     if wall_start:
-        start = draw(at_wall(world.start_region), "start", None)
+        strip, across = at_wall(world.start_region)
+        start = draw(strip, "start", None)
     elif len(layout.patches) and world.start_in_cluster and rng.random() < world.start_in_cluster:
         start = draw(in_patch(world.start_region), "start", None)
     else:
         start = draw(world.start_region, "start", None)
     yaw = float(rng.uniform(-np.pi, np.pi))
-    if len(layout.patches) and world.target_in_cluster and rng.random() < world.target_in_cluster:
+    if across is not None and world.target_across_patch and rng.random() < world.target_across_patch:
+        part = _overlap(across, world.target_region)
+        if part is None:
+            raise ValueError(f"world {world.name!r}: the strip {across} across the patch lies outside "
+                             f"target_region={world.target_region}")
+        target = draw(part, "target", start)
+    elif len(layout.patches) and world.target_in_cluster and rng.random() < world.target_in_cluster:
         target = draw(in_patch(world.target_region), "target", start)
     else:
         target = draw(world.target_region, "target", start)
