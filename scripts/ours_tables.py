@@ -37,7 +37,8 @@ CONFIGS = {  # run name: (what it adds, world, observation, action, flying start
 }
 
 
-TEST_RUNS = {"fields": "TrainFields", "walls": "TrainWalls", "edges": "TrainEdges", "ours": "TrainClustered"}
+TEST_RUNS = {"cross": "TrainCross", "fields": "TrainFields", "walls": "TrainWalls", "edges": "TrainEdges",
+             "ours": "TrainClustered"}
 """Configurations with a Train-v0 test (``RUN=NAME ours_report.sh test``): run name, training world."""
 SHIPPED = "fields"
 """The configuration of the shipped ``ours-zeroshot``."""
@@ -163,6 +164,19 @@ def _walls_table() -> list[str]:
                                       "TrainClustered-v0"], groups)
 
 
+def _cross_table() -> list[str]:
+    """The field-crossing ablation (``ours_report.sh cross``): the configuration trained in TrainCross-v0
+    against the TrainFields seeds, in the six training worlds."""
+    runs = [(f"fields-seed{s}", f"`TrainFields`, seed {s} (6e5)") for s in range(3)]
+    runs += [(f"cross-seed{s}", f"`TrainCross`, seed {s} (6e5, process collector)") for s in range(3)]
+    title = ("**Missions across a field** (`TrainCross-v0`: TrainFields with the target of each start beside a patch "
+             "drawn 3-8 m beyond the patch's far side; tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; "
+             "success with its 95 % Wilson interval; collisions / out of bounds / time-outs)")
+    groups = [("`TrainFields`", _seeds("fields")), ("`TrainCross`", _seeds("cross"))]
+    return _world_table(title, runs, ["TrainCross-v0", "TrainFields-v0", "TrainWalls-v0", "TrainEdges-v0",
+                                      "Train-v0", "TrainClustered-v0"], groups)
+
+
 TRANSFER_CELLS = [("DenseStatic", "rl-1hz"), ("DenseStatic", "rl-10hz"), ("DenseDynamic", "rl-1hz"),
                   ("DenseDynamic", "rl-10hz")]
 RATES = {"rl-1hz": "1 Hz", "rl-10hz": "10 Hz"}
@@ -218,6 +232,7 @@ def tables() -> str:
     out += _seed_summary([f"ours-seed{s}" for s in range(3)], "`TrainClustered` at 3e5 steps")
     out += _edges_table()
     out += _walls_table()
+    out += _cross_table()
     worlds = {run: f"`{world}`" + (" (the shipped configuration)" if run == SHIPPED else "")
               for run, world in TEST_RUNS.items()}
     tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in TEST_RUNS for s in range(3)]
