@@ -10,7 +10,7 @@ Importing the package registers the Gymnasium environments (namespace ``uavnav_m
 * ``uavnav_mj/TrainEdges-v0``: as TrainClustered, the patches often against the walls, starts in them
 * ``uavnav_mj/TrainWalls-v0``: as TrainEdges, starts often 3-8 m from a wall, the target moving at 1 m/s
 * ``uavnav_mj/TrainFields-v0``: as TrainWalls, a start at a wall beside a patch against that wall
-* ``uavnav_mj/TrainCross-v0``: as TrainFields, the target of such a start across the patch
+* ``uavnav_mj/TrainCross-v0``: as TrainFields, patches as dense as the test worlds', missions across one
 
 Layers. A module imports only from its own layer and the layers above it in this table (checked
 by ``tests/test_layers.py``, lazy imports inside functions included). The ``core`` and ``control``

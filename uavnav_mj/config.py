@@ -444,11 +444,15 @@ TRAIN_FIELDS = WorldConfig(**{**TRAIN_WALLS.__dict__, "name": "TrainFields", "wa
 one (three layouts in four): a start strip along a dense field, as in a dense test world, at the
 training world's scale. Still no dense world or its seeds."""
 
-TRAIN_CROSS = WorldConfig(**{**TRAIN_FIELDS.__dict__, "name": "TrainCross", "target_across_patch": 1.0})
-"""TrainFields with the target of every start beside a patch across that patch, 3-8 m beyond its far
-side (about a third of the episodes): a mission through a whole dense field from a start at its wall,
-as a dense test world's, at the training world's scale. The field has no side walls here, and the
-other episodes are TrainFields'. Still no dense world or its seeds."""
+TRAIN_CROSS = WorldConfig(**{**TRAIN_FIELDS.__dict__, "name": "TrainCross", "target_across_patch": 1.0,
+                              "cluster_size": 82.0})
+"""TrainFields with its patches as dense as the test worlds' fields and a mission across one. The
+patches are 82 x 82 m, so their 50 cylinders are as dense as the mean of DenseStatic's (50 in
+100 x 70 m) and DenseDynamic's (50 in 80 x 80 m), where TrainClustered's 100 x 100 m patches are a third
+sparser; and the target of every start beside a patch lies 3-8 m beyond that patch's far side (about
+a third of the episodes): a mission through a whole dense field from a start at its wall, as a dense
+test world's, at the training world's scale. The field has no side walls here, its moving cylinders
+roam the whole arena, and the other episodes are as TrainFields'. Still no dense world or its seeds."""
 
 WORLDS: dict[str, WorldConfig] = {w.name: w for w in (TRAIN, TRAIN_FIXED, DENSE_STATIC, DENSE_DYNAMIC,
                                                          TRAIN_CLUSTERED, TRAIN_EDGES, TRAIN_WALLS, TRAIN_FIELDS,
