@@ -6,7 +6,7 @@ Importing the package registers the Gymnasium environments (namespace ``uavnav_m
 * ``uavnav_mj/TrainFixed-v0``: as Train with one fixed obstacle layout
 * ``uavnav_mj/DenseStatic-v0``: 100 x 100 m, 40 + 10 cylinders in the middle band, static target
 * ``uavnav_mj/DenseDynamic-v0``: 100 x 100 m, 40 + 10 cylinders, target moving in the central 80 x 80
-* ``uavnav_mj/TrainClustered-v0``: as Train, plus two 100 x 100 m patches as dense as the test worlds
+* ``uavnav_mj/TrainClustered-v0``: as Train, plus two 100 x 100 m patches with a test world's cylinders
 * ``uavnav_mj/TrainEdges-v0``: as TrainClustered, the patches often against the walls, starts in them
 * ``uavnav_mj/TrainWalls-v0``: as TrainEdges, starts often 3-8 m from a wall, the target moving at 1 m/s
 * ``uavnav_mj/TrainFields-v0``: as TrainWalls, a start at a wall beside a patch against that wall

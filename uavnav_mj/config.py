@@ -387,8 +387,9 @@ TRAIN = WorldConfig(
 TRAIN_FIXED = WorldConfig(**{**TRAIN.__dict__, "name": "TrainFixed", "fixed_layout_seed": 2024})
 
 TRAIN_CLUSTERED = WorldConfig(**{**TRAIN.__dict__, "name": "TrainClustered", "clusters": 2, "target_in_cluster": 0.5})
-"""The training world with, every episode, two 100 x 100 m patches as dense as the test
-worlds (40 static + 10 moving cylinders of 1-3 m each) among its sparse large cylinders, and the
+"""The training world with, every episode, two 100 x 100 m patches holding a test world's cylinders
+(40 static + 10 moving of 1-3 m each; a third sparser than in a test world's smaller field, see
+TRAIN_CROSS) among its sparse large cylinders, and the
 target inside a patch half the time: dense situations at the training world's scale, without a
 dense test world or its seeds."""
 
