@@ -169,8 +169,9 @@ def _cross_table() -> list[str]:
     against the TrainFields seeds, in the six training worlds."""
     runs = [(f"fields-seed{s}", f"`TrainFields`, seed {s} (6e5)") for s in range(3)]
     runs += [(f"cross-seed{s}", f"`TrainCross`, seed {s} (6e5, process collector)") for s in range(3)]
-    title = ("**Missions across a field** (`TrainCross-v0`: TrainFields with the target of each start beside a patch "
-             "drawn 3-8 m beyond the patch's far side; tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; "
+    title = ("**Patches as dense as the test worlds', missions across them** (`TrainCross-v0`: TrainFields with "
+             "82 x 82 m patches and the target of each start beside a patch drawn 3-8 m beyond the patch's far side; "
+             "tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; "
              "success with its 95 % Wilson interval; collisions / out of bounds / time-outs)")
     groups = [("`TrainFields`", _seeds("fields")), ("`TrainCross`", _seeds("cross"))]
     return _world_table(title, runs, ["TrainCross-v0", "TrainFields-v0", "TrainWalls-v0", "TrainEdges-v0",
