@@ -13,6 +13,9 @@ with exploration noise.
    (clipped to [-1, 1]; the training runs explore with 0.1), ``--noise-seeds`` noise draws per seed:
    the success rate of the *stochastic* policy, the one whose success the training log counts.
 
+An exit (out of bounds) is also told by the wall it leaves through, against the wall nearest the
+start: the start's own wall, a side wall, or the far wall.
+
 If the deterministic policy's failures are mostly time-outs that noise turns into successes, the
 gap between training success (with noise) and test success (without) is a deterministic policy
 stuck in loops, not a policy that cannot reach the target.
@@ -43,6 +46,21 @@ def _init(policy_name: str, world: str) -> None:
     _W["env"] = make_env(world, "rl-1hz", _W["policy"], track_clearance=False)
 
 
+WALLS = ("west", "east", "south", "north")
+
+
+def _nearest_wall(xy: np.ndarray, width: float, height: float) -> int:
+    """The index in ``WALLS`` of the arena wall nearest ``xy`` (beyond a wall, that wall)."""
+    return int(np.argmin([xy[0], width - xy[0], xy[1], height - xy[1]]))
+
+
+def exit_side(start: np.ndarray, end: np.ndarray, width: float, height: float) -> str:
+    """Which wall an exit at ``end`` leaves through, seen from a start at ``start``: ``start`` (the
+    start's nearest wall), ``far`` (the wall opposite it) or ``side``."""
+    a, b = _nearest_wall(start, width, height), _nearest_wall(end, width, height)
+    return "start" if a == b else "far" if a // 2 == b // 2 else "side"
+
+
 def _episode(task: tuple[int, float, int]) -> dict:
     """(seed, noise std, noise seed) -> outcome, mission time, end distance, last-60 displacement."""
     seed, sigma, noise_seed = task
@@ -62,12 +80,15 @@ def _episode(task: tuple[int, float, int]) -> dict:
     pos = np.asarray(positions)
     tail = pos[-61:]
     target = last["target"]
+    world = env.unwrapped.config.world
+    exit_wall = exit_side(pos[0], pos[-1], world.width, world.height) if row["outcome"] == "out_of_bounds" else None
     return {k: round(v, 3) if isinstance(v, float) else v for k, v in {
         "seed": seed, "noise": sigma, "noise_seed": noise_seed, "outcome": row["outcome"],
         "decisions": row["decisions"], "start_distance": row["start_distance"],
         "end_distance": float(np.linalg.norm(pos[-1] - target)),
         "last60_displacement": float(np.linalg.norm(tail[-1] - tail[0])),
         "last60_path": float(np.sum(np.linalg.norm(np.diff(tail, axis=0), axis=1))),
+        "end_x": float(pos[-1][0]), "end_y": float(pos[-1][1]), "exit": exit_wall,
     }.items()}
 
 
@@ -115,6 +136,10 @@ def main() -> None:
               f"displacement over the last 60 decisions median "
               f"{np.median([r['last60_displacement'] for r in touts]):.1f} m for a path of "
               f"{np.median([r['last60_path'] for r in touts]):.1f} m")
+    exits = Counter(r["exit"] for r in fails if r["outcome"] == "out_of_bounds")
+    if exits:
+        print(f"  exits: {exits['start']} by the start's wall, {exits['side']} by a side wall, {exits['far']} by the "
+              "far wall")
     rescued = Counter()
     for r in fails:
         ok = sum(x["outcome"] == "success" for x in by_seed[r["seed"]])

@@ -1,0 +1,23 @@
+"""The failure report's reading of an exit: which wall, seen from the start."""
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+
+_SCRIPT = Path(__file__).parents[1] / "scripts" / "failure_report.py"
+_SPEC = importlib.util.spec_from_file_location("failure_report", _SCRIPT)
+failure_report = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(failure_report)
+
+
+def test_exit_side_tells_the_start_wall_the_far_wall_and_the_sides():
+    start = np.array([40.0, 5.0])  # a dense world's start, 5 m from the south wall
+    side = failure_report.exit_side
+    assert side(start, np.array([30.0, -0.2]), 100.0, 100.0) == "start"
+    assert side(start, np.array([60.0, 100.3]), 100.0, 100.0) == "far"
+    assert side(start, np.array([-0.1, 50.0]), 100.0, 100.0) == "side"
+    assert side(start, np.array([100.2, 20.0]), 100.0, 100.0) == "side"
+    # beyond a corner's wall the wall crossed counts, and a start by the east wall has north and south as sides
+    assert side(np.array([95.0, 50.0]), np.array([101.0, 99.5]), 100.0, 100.0) == "start"
+    assert side(np.array([95.0, 50.0]), np.array([50.0, -1.0]), 100.0, 100.0) == "side"
