@@ -266,3 +266,19 @@ def test_clustered_world_runs_and_keeps_one_model():
     assert env.unwrapped.sim.model is model
     xy, r, _ = env.sim.obstacles()
     assert len(r) == 125
+
+
+def test_corners_world_puts_every_patch_in_a_corner():
+    w = WORLDS["TrainCorners"]
+    rng = np.random.default_rng(6)
+    for _ in range(30):
+        lay = sample_layout(w, rng)
+        for x0, y0, x1, y1 in lay.patches:  # flush with a west or east wall and a south or north wall
+            assert (x0 <= 0 or x1 >= w.width) and (y0 <= 0 or y1 >= w.height)
+            assert x1 - x0 == pytest.approx(w.cluster_size)
+        st = sample_start_target(w, lay, rng)
+        assert (np.hypot(*(lay.all_xy - st.start_xy).T) - lay.all_r).min() >= w.start_clearance - 1e-9
+    # off, it draws nothing: TrainCross's draws are those of the code that trained it (3a4cad6)
+    assert draws_digest(("TrainCross",)) == "991364ec53572b04e460780bff68641354ed1d17f76fcd729b89b6587859dcb4"
+    with pytest.raises(ValueError, match="cluster_in_corner must be a probability"):
+        dataclasses.replace(w, cluster_in_corner=-1.0)

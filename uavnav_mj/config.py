@@ -128,6 +128,10 @@ class WorldConfig:
     layout has one; its side and extent along the wall), as a dense test world's start strip lies
     along its field. Only a patch flush with a wall of the arena counts (one flush with the side of
     an ``obstacle_region`` inset from the walls does not)."""
+    cluster_in_corner: float = 0.0
+    """Probability that a patch lies in a corner of the obstacle region, flush with its two sides (a free
+    corner drawn uniformly; tried before ``cluster_at_wall``): a field with a wall along one side as
+    well as behind it, as a dense test world's field has."""
     target_across_patch: float = 0.0
     """Probability that, when the start lies beside a patch against a wall (``wall_start_by_patch``),
     the target is drawn across that patch: in the strip ``wall_band`` beyond the patch's far side,
@@ -163,7 +167,7 @@ class WorldConfig:
                 if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                     raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
         for name in ("target_in_cluster", "start_in_cluster", "cluster_at_wall", "start_at_wall",
-                     "wall_start_by_patch", "target_across_patch"):
+                     "wall_start_by_patch", "target_across_patch", "cluster_in_corner"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
                 raise ValueError(f"{name} must be a probability in [0, 1], got {value!r}")
@@ -455,9 +459,14 @@ a third of the episodes): a mission through a whole dense field from a start at 
 test world's, at the training world's scale. The field has no side walls here, its moving cylinders
 roam the whole arena, and the other episodes are as TrainFields'. Still no dense world or its seeds."""
 
+TRAIN_CORNERS = WorldConfig(**{**TRAIN_CROSS.__dict__, "name": "TrainCorners", "cluster_in_corner": 1.0})
+"""TrainCross with both patches in corners of the arena: a mission across a dense field from its wall
+then has a wall along one side of the field too, where TrainCross's fields are open at both sides
+(and its policies leave the dense worlds through their side walls). Still no dense world or its seeds."""
+
 WORLDS: dict[str, WorldConfig] = {w.name: w for w in (TRAIN, TRAIN_FIXED, DENSE_STATIC, DENSE_DYNAMIC,
                                                          TRAIN_CLUSTERED, TRAIN_EDGES, TRAIN_WALLS, TRAIN_FIELDS,
-                                                         TRAIN_CROSS)}
+                                                         TRAIN_CROSS, TRAIN_CORNERS)}
 
 
 def world_name(text: str) -> str:

@@ -136,7 +136,10 @@ def sample_clustered_layout(world: WorldConfig, rng: np.random.Generator) -> Lay
     patches: list[tuple[float, float, float, float]] = []
     for i in range(k):
         for _ in range(MAX_ATTEMPTS):
-            if world.cluster_at_wall and rng.random() < world.cluster_at_wall:
+            if world.cluster_in_corner and rng.random() < world.cluster_in_corner:
+                corner = int(rng.integers(4))  # 0 south-west, 1 south-east, 2 north-west, 3 north-east
+                px, py = (x0, x1 - size)[corner % 2], (y0, y1 - size)[corner // 2]
+            elif world.cluster_at_wall and rng.random() < world.cluster_at_wall:
                 side = int(rng.integers(4))  # 0 west, 1 east, 2 south, 3 north
                 along = rng.uniform(0.0, 1.0)
                 if side < 2:
