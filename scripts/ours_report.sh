@@ -8,6 +8,7 @@
 #   bash scripts/ours_report.sh walls    # tuning seeds: the TrainWalls-v0 ablation (starts at a wall, moving target)
 #   bash scripts/ours_report.sh fields   # tuning seeds: the TrainFields-v0 ablation (starts beside a field at a wall)
 #   bash scripts/ours_report.sh cross    # tuning seeds: the TrainCross-v0 ablation (missions across a field from its wall)
+#   bash scripts/ours_report.sh corners  # tuning seeds: the TrainCorners-v0 ablation (those fields in corners)
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=edges|fields raw in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
@@ -31,6 +32,7 @@ trained() {  # trained DIR STEPS: the policy in DIR is the run's export after ST
 world_suffix() {  # world_suffix WORLD: the results file's suffix for WORLD ("" for Train, -clustered, -edges)
   case $1 in Train) echo "" ;; TrainClustered) echo -clustered ;; TrainEdges) echo -edges ;;
     TrainWalls) echo -walls ;; TrainFields) echo -fields ;; TrainCross) echo -cross ;;
+    TrainCorners) echo -corners ;;
     *) echo "ours_report.sh: no results suffix for world '$1'" >&2; exit 2 ;; esac
 }
 policy_600k() {  # policy_600k NAME: the run's 6e5-step policy (kept as policy-600k once a run went on)
@@ -116,19 +118,23 @@ case ${1:-} in
           --policy "$(policy_600k "$1-seed$seed")" --episodes 500 --seed 5000
       done
     done ;;
-  cross)  # missions across a field: ours' configuration trained in TrainCross (seeds in SEEDS, default 0 1 2; 6e5
-    # steps, the process collector) in the six training worlds, and the TrainFields seeds (the control) in TrainCross-v0
-    for seed in 0 1 2; do
+  cross|corners)  # missions across a field: ours' configuration trained in TrainCross / TrainCorners (seeds in
+    # SEEDS, default 0 1 2; 6e5 steps, the process collector) in the training worlds, and the TrainFields seeds
+    # (the control) in the new world
+    new=TrainCross; worlds="TrainCross TrainFields TrainWalls TrainEdges Train TrainClustered"
+    [ "$1" = corners ] && { new=TrainCorners; worlds="TrainCorners $worlds"; }
+    suffix=$(world_suffix "$new")
+    for seed in ${CONTROLS:-0 1 2}; do
       trained "$(policy_600k "fields-seed$seed")" 600000
-      evaluate "docs/results/ours-ablation/fields-seed$seed-cross.json" --world TrainCross --method rl-1hz \
+      evaluate "docs/results/ours-ablation/fields-seed$seed$suffix.json" --world "$new" --method rl-1hz \
         --policy "$(policy_600k "fields-seed$seed")" --episodes 500 --seed 5000
     done
     for seed in ${SEEDS:-0 1 2}; do
-      trained "$(policy_600k "cross-seed$seed")" 600000
-      for world in TrainCross TrainFields TrainWalls TrainEdges Train TrainClustered; do
+      trained "$(policy_600k "$1-seed$seed")" 600000
+      for world in $worlds; do
         suffix=$(world_suffix "$world")
-        evaluate "docs/results/ours-ablation/cross-seed$seed$suffix.json" --world "$world" --method rl-1hz \
-          --policy "$(policy_600k "cross-seed$seed")" --episodes 500 --seed 5000
+        evaluate "docs/results/ours-ablation/$1-seed$seed$suffix.json" --world "$world" --method rl-1hz \
+          --policy "$(policy_600k "$1-seed$seed")" --episodes 500 --seed 5000
       done
     done ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
@@ -142,6 +148,6 @@ case ${1:-} in
         --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000 --workers 2 --no-progress \
         --json "$json" $([ -f "$json.episodes.jsonl" ] && echo --resume)
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross' or 'transfer', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners' or 'transfer', got '${1:-}'" >&2
      exit 2 ;;
 esac

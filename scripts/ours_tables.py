@@ -37,8 +37,8 @@ CONFIGS = {  # run name: (what it adds, world, observation, action, flying start
 }
 
 
-TEST_RUNS = {"cross": "TrainCross", "fields": "TrainFields", "walls": "TrainWalls", "edges": "TrainEdges",
-             "ours": "TrainClustered"}
+TEST_RUNS = {"corners": "TrainCorners", "cross": "TrainCross", "fields": "TrainFields", "walls": "TrainWalls",
+             "edges": "TrainEdges", "ours": "TrainClustered"}
 """Configurations with a Train-v0 test (``RUN=NAME ours_report.sh test``): run name, training world."""
 SHIPPED = "fields"
 """The configuration of the shipped ``ours-zeroshot``."""
@@ -178,6 +178,19 @@ def _cross_table() -> list[str]:
                                       "Train-v0", "TrainClustered-v0"], groups)
 
 
+def _corners_table() -> list[str]:
+    """The fields-in-corners ablation (``ours_report.sh corners``): the configuration trained in TrainCorners-v0
+    against the TrainFields seeds, in the seven training worlds."""
+    runs = [(f"fields-seed{s}", f"`TrainFields`, seed {s} (6e5)") for s in range(3)]
+    runs += [(f"corners-seed{s}", f"`TrainCorners`, seed {s} (6e5, process collector)") for s in range(3)]
+    title = ("**Dense fields in corners** (`TrainCorners-v0`: TrainCross with both patches in corners of the arena, so "
+             "that a field crossed from its wall has a wall along one side; tuning seeds 5000-5499, 500 episodes a "
+             "world, raw at 1 Hz; success with its 95 % Wilson interval; collisions / out of bounds / time-outs)")
+    groups = [("`TrainFields`", _seeds("fields")), ("`TrainCorners`", _seeds("corners"))]
+    return _world_table(title, runs, ["TrainCorners-v0", "TrainCross-v0", "TrainFields-v0", "TrainWalls-v0",
+                                      "TrainEdges-v0", "Train-v0", "TrainClustered-v0"], groups)
+
+
 TRANSFER_CELLS = [("DenseStatic", "rl-1hz"), ("DenseStatic", "rl-10hz"), ("DenseDynamic", "rl-1hz"),
                   ("DenseDynamic", "rl-10hz")]
 RATES = {"rl-1hz": "1 Hz", "rl-10hz": "10 Hz"}
@@ -234,6 +247,7 @@ def tables() -> str:
     out += _edges_table()
     out += _walls_table()
     out += _cross_table()
+    out += _corners_table()
     worlds = {run: f"`{world}`" + (" (the shipped configuration)" if run == SHIPPED else "")
               for run, world in TEST_RUNS.items()}
     tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in TEST_RUNS for s in range(3)]
