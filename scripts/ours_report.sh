@@ -35,6 +35,17 @@ world_suffix() {  # world_suffix WORLD: the results file's suffix for WORLD ("" 
     TrainCorners) echo -corners ;;
     *) echo "ours_report.sh: no results suffix for world '$1'" >&2; exit 2 ;; esac
 }
+tune_seeds() {  # tune_seeds RUN WORLD...: each seed in SEEDS (default 0 1 2) of RUN's 6e5-step policy in each WORLD
+  local run=$1 seed world suffix; shift
+  for seed in ${SEEDS:-0 1 2}; do
+    trained "$(policy_600k "$run-seed$seed")" 600000
+    for world in "$@"; do
+      suffix=$(world_suffix "$world")
+      evaluate "docs/results/ours-ablation/$run-seed$seed$suffix.json" --world "$world" --method rl-1hz \
+        --policy "$(policy_600k "$run-seed$seed")" --episodes 500 --seed 5000
+    done
+  done
+}
 policy_600k() {  # policy_600k NAME: the run's 6e5-step policy (kept as policy-600k once a run went on)
   if [ -d "$RUNS/$1/policy-600k" ]; then echo "$RUNS/$1/policy-600k"; else echo "$RUNS/$1/policy"; fi
 }
@@ -110,14 +121,7 @@ case ${1:-} in
         done
       done
     done
-    for seed in ${SEEDS:-0 1 2}; do
-      trained "$(policy_600k "$1-seed$seed")" 600000
-      for world in $worlds; do
-        suffix=$(world_suffix "$world")
-        evaluate "docs/results/ours-ablation/$1-seed$seed$suffix.json" --world "$world" --method rl-1hz \
-          --policy "$(policy_600k "$1-seed$seed")" --episodes 500 --seed 5000
-      done
-    done ;;
+    tune_seeds "$1" $worlds ;;
   cross|corners)  # missions across a field: ours' configuration trained in TrainCross / TrainCorners (seeds in
     # SEEDS, default 0 1 2; 6e5 steps, the process collector) in the training worlds, and the TrainFields seeds
     # (the control) in the new world
@@ -129,14 +133,7 @@ case ${1:-} in
       evaluate "docs/results/ours-ablation/fields-seed$seed$suffix.json" --world "$new" --method rl-1hz \
         --policy "$(policy_600k "fields-seed$seed")" --episodes 500 --seed 5000
     done
-    for seed in ${SEEDS:-0 1 2}; do
-      trained "$(policy_600k "$1-seed$seed")" 600000
-      for world in $worlds; do
-        suffix=$(world_suffix "$world")
-        evaluate "docs/results/ours-ablation/$1-seed$seed$suffix.json" --world "$world" --method rl-1hz \
-          --policy "$(policy_600k "$1-seed$seed")" --episodes 500 --seed 5000
-      done
-    done ;;
+    tune_seeds "$1" $worlds ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=fields, the default, edges or ours)
     run=${RUN:-fields}

@@ -164,31 +164,29 @@ def _walls_table() -> list[str]:
                                       "TrainClustered-v0"], groups)
 
 
-def _cross_table() -> list[str]:
-    """The field-crossing ablation (``ours_report.sh cross``): the configuration trained in TrainCross-v0
-    against the TrainFields seeds, in the six training worlds."""
+def _field_table(run: str, world: str, what: str, worlds: list[str]) -> list[str]:
+    """A field ablation (``ours_report.sh cross|corners``): the configuration trained in ``world`` (run name
+    ``run``, described by ``what``) against the TrainFields seeds, in ``worlds`` (the new world first)."""
     runs = [(f"fields-seed{s}", f"`TrainFields`, seed {s} (6e5)") for s in range(3)]
-    runs += [(f"cross-seed{s}", f"`TrainCross`, seed {s} (6e5, process collector)") for s in range(3)]
-    title = ("**Patches as dense as the test worlds', missions across them** (`TrainCross-v0`: TrainFields with "
-             "82 x 82 m patches and the target of each start beside a patch drawn 3-8 m beyond the patch's far side; "
-             "tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; "
-             "success with its 95 % Wilson interval; collisions / out of bounds / time-outs)")
-    groups = [("`TrainFields`", _seeds("fields")), ("`TrainCross`", _seeds("cross"))]
-    return _world_table(title, runs, ["TrainCross-v0", "TrainFields-v0", "TrainWalls-v0", "TrainEdges-v0",
-                                      "Train-v0", "TrainClustered-v0"], groups)
+    runs += [(f"{run}-seed{s}", f"`{world}`, seed {s} (6e5, process collector)") for s in range(3)]
+    title = (f"{what}; tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; success with its 95 % Wilson "
+             "interval; collisions / out of bounds / time-outs)")
+    return _world_table(title, runs, worlds, [("`TrainFields`", _seeds("fields")), (f"`{world}`", _seeds(run))])
+
+
+CROSS_WORLDS = ["TrainCross-v0", "TrainFields-v0", "TrainWalls-v0", "TrainEdges-v0", "Train-v0", "TrainClustered-v0"]
+
+
+def _cross_table() -> list[str]:
+    return _field_table("cross", "TrainCross", "**Patches as dense as the test worlds', missions across them** "
+                        "(`TrainCross-v0`: TrainFields with 82 x 82 m patches and the target of each start beside a "
+                        "patch drawn 3-8 m beyond the patch's far side", CROSS_WORLDS)
 
 
 def _corners_table() -> list[str]:
-    """The fields-in-corners ablation (``ours_report.sh corners``): the configuration trained in TrainCorners-v0
-    against the TrainFields seeds, in the seven training worlds."""
-    runs = [(f"fields-seed{s}", f"`TrainFields`, seed {s} (6e5)") for s in range(3)]
-    runs += [(f"corners-seed{s}", f"`TrainCorners`, seed {s} (6e5, process collector)") for s in range(3)]
-    title = ("**Dense fields in corners** (`TrainCorners-v0`: TrainCross with both patches in corners of the arena, so "
-             "that a field crossed from its wall has a wall along one side; tuning seeds 5000-5499, 500 episodes a "
-             "world, raw at 1 Hz; success with its 95 % Wilson interval; collisions / out of bounds / time-outs)")
-    groups = [("`TrainFields`", _seeds("fields")), ("`TrainCorners`", _seeds("corners"))]
-    return _world_table(title, runs, ["TrainCorners-v0", "TrainCross-v0", "TrainFields-v0", "TrainWalls-v0",
-                                      "TrainEdges-v0", "Train-v0", "TrainClustered-v0"], groups)
+    return _field_table("corners", "TrainCorners", "**Dense fields in corners** (`TrainCorners-v0`: TrainCross with "
+                        "both patches in corners of the arena, so that a field crossed from its wall has a wall along "
+                        "one side", ["TrainCorners-v0", *CROSS_WORLDS])
 
 
 TRANSFER_CELLS = [("DenseStatic", "rl-1hz"), ("DenseStatic", "rl-10hz"), ("DenseDynamic", "rl-1hz"),
