@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from uavnav_mj import motionloop
-from uavnav_mj.config import DENSE_DYNAMIC, DENSE_STATIC
+from uavnav_mj.config import DENSE_DYNAMIC, DENSE_STATIC, TRAIN_CONFINED, TRAIN_CORNERS
 from uavnav_mj.env import UavNavEnv
+from uavnav_mj.layout import sample_layout
 from uavnav_mj.motion import ObstacleMotion, TargetMotion, time_to_contact, time_to_walls
 
 
@@ -61,6 +62,44 @@ def test_dynamic_obstacles_never_overlap_and_keep_speed():
     assert env.sim.obstacle_motion.reflections > 50
 
 
+def test_a_confined_patch_keeps_its_moving_cylinders_and_the_others_roam():
+    env = UavNavEnv(TRAIN_CONFINED, decision_hz=1.0)
+    env.reset(seed=3)
+    lay, motion = env.layout, env.sim.obstacle_motion
+    k = TRAIN_CONFINED.cluster_dynamic
+    patches = np.repeat(lay.patches, k, axis=0)  # the patches' moving cylinders come first, patch by patch
+    n_patch = len(patches)
+    np.testing.assert_array_equal(motion.regions[:n_patch], patches)
+    np.testing.assert_array_equal(motion.regions[n_patch:], np.broadcast_to(TRAIN_CONFINED.obstacle_region,
+                                                                            (TRAIN_CONFINED.n_dynamic, 4)))
+    # the simulator's motion, stepped on its own (the slide joints follow it: see the test above)
+    xy0 = xy = env.sim.dynamic_xy()
+    r, t = lay.dynamic_r[:n_patch, None], 0.0
+    for _ in range(6000):  # 600 s: at up to 2 m/s, long enough to leave an 82 m patch many times over
+        motion.update(t, xy)
+        xy = xy + motion.vel * motion.tick
+        t += motion.tick
+        assert np.all(xy[:n_patch] - r >= patches[:, :2] - 1e-9)
+        assert np.all(xy[:n_patch] + r <= patches[:, 2:] + 1e-9)
+    assert motion.reflections > 20
+    assert np.hypot(*(xy - xy0)[n_patch:].T).max() > 100.0  # a sparse moving cylinder is not held to a patch
+
+
+def test_confined_motion_draws_the_corners_layout_and_refuses_an_inert_setting():
+    for seed in range(5):
+        a = sample_layout(TRAIN_CONFINED, np.random.default_rng(seed))
+        b = sample_layout(TRAIN_CORNERS, np.random.default_rng(seed))
+        for name in ("static_xy", "static_r", "dynamic_xy", "dynamic_r", "dynamic_vel", "patches"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+        assert b.dynamic_region is None and a.dynamic_region.shape == (len(a.dynamic_r), 4)
+    with pytest.raises(ValueError, match="cluster_motion_in_patch=True needs clusters"):
+        dataclasses.replace(DENSE_DYNAMIC, cluster_motion_in_patch=True)
+    with pytest.raises(ValueError, match="cluster_motion_in_patch must be True or False"):
+        dataclasses.replace(TRAIN_CORNERS, cluster_motion_in_patch=1)
+    with pytest.raises(ValueError, match=r"region has shape \(3,\), expected \(4,\) or \(1, 4\)"):
+        ObstacleMotion(np.zeros((1, 2)), np.ones(1), np.zeros((0, 2)), np.zeros(0), (0, 0, 10), 0.1)
+
+
 def test_moving_target_stays_in_region_clear_and_turns_at_the_hazard_rate():
     long_dynamic = dataclasses.replace(DENSE_DYNAMIC, name="LongDynamic", mission_time=600.0)
     env = UavNavEnv(long_dynamic, decision_hz=10.0, crash_altitude_error=5.0)
@@ -98,13 +137,19 @@ def _crowded_scene(rng: np.random.Generator, n: int, m: int):
 
 
 @pytest.mark.skipif(not motionloop.AVAILABLE, reason=f"compiled motion unavailable: {motionloop.REASON}")
+@pytest.mark.parametrize("per_cylinder", [False, True])
 @pytest.mark.parametrize("n,m", [(1, 0), (2, 0), (6, 0), (5, 8), (12, 20), (3, 40)])
-def test_compiled_reflections_equal_the_numpy_reference_bit_for_bit(n, m):
+def test_compiled_reflections_equal_the_numpy_reference_bit_for_bit(n, m, per_cylinder):
     rng = np.random.default_rng(100 * n + m)
     region = (0.0, 0.0, 20.0, 20.0)
     events = reflections = 0
     for _ in range(60):
         xy, vel, r, sxy, sr = _crowded_scene(rng, n, m)
+        if per_cylinder:  # each circle in its own box around it (a dense patch's), some boxes shared
+            lo = np.maximum(xy - r[:, None] - rng.uniform(0.0, 6.0, (n, 2)), 0.0)
+            hi = np.minimum(xy + r[:, None] + rng.uniform(0.0, 6.0, (n, 2)), 20.0)
+            region = np.hstack([lo, hi])
+            region[n // 2:] = (0.0, 0.0, 20.0, 20.0)
         tick = float(rng.choice([0.1, 0.5, 1.5]))  # long ticks: several contacts, several passes
         fast = ObstacleMotion(vel, r, sxy, sr, region, tick, compiled=True)
         ref = ObstacleMotion(vel, r, sxy, sr, region, tick, compiled=False)

@@ -12,6 +12,7 @@ Importing the package registers the Gymnasium environments (namespace ``uavnav_m
 * ``uavnav_mj/TrainFields-v0``: as TrainWalls, a start at a wall beside a patch against that wall
 * ``uavnav_mj/TrainCross-v0``: as TrainFields, patches as dense as the test worlds', missions across one
 * ``uavnav_mj/TrainCorners-v0``: as TrainCross, the patches in corners of the arena
+* ``uavnav_mj/TrainConfined-v0``: as TrainCorners, each patch's moving cylinders kept in their patch
 
 Layers. A module imports only from its own layer and the layers above it in this table (checked
 by ``tests/test_layers.py``, lazy imports inside functions included). The ``core`` and ``control``
@@ -78,6 +79,7 @@ ENV_IDS = {
     "uavnav_mj/TrainFields-v0": "TrainFields",
     "uavnav_mj/TrainCross-v0": "TrainCross",
     "uavnav_mj/TrainCorners-v0": "TrainCorners",
+    "uavnav_mj/TrainConfined-v0": "TrainConfined",
 }
 
 for _env_id, _world in ENV_IDS.items():

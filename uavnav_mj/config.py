@@ -137,6 +137,10 @@ class WorldConfig:
     the target is drawn across that patch: in the strip ``wall_band`` beyond the patch's far side,
     along the same extent, so that the mission crosses the whole field, as a dense test world's
     does (else the target is drawn as without this option)."""
+    cluster_motion_in_patch: bool = False
+    """Each patch's moving cylinders reflect off their patch's edges, as a dense test world's off its
+    obstacle region, so that a field keeps its moving cylinders over an episode (False: every moving
+    cylinder roams the whole obstacle region). No draw depends on it."""
 
     def __post_init__(self) -> None:
         if not self.name:
@@ -179,6 +183,11 @@ class WorldConfig:
         if self.target_across_patch and not self.wall_start_by_patch:
             raise ValueError(f"target_across_patch={self.target_across_patch!r} needs wall_start_by_patch > 0 "
                              f"(got {self.wall_start_by_patch!r}): no start would lie beside a patch to cross")
+        if not isinstance(self.cluster_motion_in_patch, bool):
+            raise ValueError(f"cluster_motion_in_patch must be True or False, got {self.cluster_motion_in_patch!r}")
+        if self.cluster_motion_in_patch and not (self.clusters and self.cluster_dynamic):
+            raise ValueError(f"cluster_motion_in_patch=True needs clusters and cluster_dynamic > 0 (got "
+                             f"{self.clusters!r}, {self.cluster_dynamic!r}): no patch has a moving cylinder to keep")
         if 2 * self.wall_band[1] >= min(self.width, self.height):
             raise ValueError(f"wall_band={self.wall_band!r} must be narrower than half the arena "
                              f"({self.width} x {self.height} m)")
@@ -464,9 +473,14 @@ TRAIN_CORNERS = WorldConfig(**{**TRAIN_CROSS.__dict__, "name": "TrainCorners", "
 then has a wall along one side of the field too, where TrainCross's fields are open at both sides
 (and its policies leave the dense worlds through their side walls). Still no dense world or its seeds."""
 
+TRAIN_CONFINED = WorldConfig(**{**TRAIN_CORNERS.__dict__, "name": "TrainConfined", "cluster_motion_in_patch": True})
+"""TrainCorners with each patch's 10 moving cylinders kept in their patch, as a dense test world keeps
+its moving cylinders in its field (in TrainCorners they roam the whole arena and leave the field
+within tens of seconds). Still no dense world or its seeds."""
+
 WORLDS: dict[str, WorldConfig] = {w.name: w for w in (TRAIN, TRAIN_FIXED, DENSE_STATIC, DENSE_DYNAMIC,
                                                          TRAIN_CLUSTERED, TRAIN_EDGES, TRAIN_WALLS, TRAIN_FIELDS,
-                                                         TRAIN_CROSS, TRAIN_CORNERS)}
+                                                         TRAIN_CROSS, TRAIN_CORNERS, TRAIN_CONFINED)}
 
 
 def world_name(text: str) -> str:

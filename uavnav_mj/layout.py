@@ -32,10 +32,17 @@ class Layout:
     dynamic_vel: np.ndarray
     patches: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 4)))
     """The dense patches (x0, y0, x1, y1) of a clustered world, (k, 4); none elsewhere."""
+    dynamic_region: np.ndarray | None = None
+    """The rectangle (x0, y0, x1, y1) each moving cylinder reflects inside, (n, 4); None: the world's
+    ``obstacle_region`` for all (``WorldConfig.cluster_motion_in_patch`` keeps a patch's in the patch)."""
 
     def __post_init__(self) -> None:
-        for name in ("static_xy", "static_r", "dynamic_xy", "dynamic_r", "dynamic_vel", "patches"):
-            getattr(self, name).setflags(write=False)
+        for name in ("static_xy", "static_r", "dynamic_xy", "dynamic_r", "dynamic_vel", "patches", "dynamic_region"):
+            if getattr(self, name) is not None:
+                getattr(self, name).setflags(write=False)
+        if self.dynamic_region is not None and self.dynamic_region.shape != (len(self.dynamic_r), 4):
+            raise ValueError(f"dynamic_region has shape {self.dynamic_region.shape}, expected "
+                             f"({len(self.dynamic_r)}, 4): one rectangle per moving cylinder")
 
     @property
     def all_xy(self) -> np.ndarray:
@@ -156,23 +163,24 @@ def sample_clustered_layout(world: WorldConfig, rng: np.random.Generator) -> Lay
         else:
             raise ValueError(f"world {world.name!r}: no room for dense patch {i + 1} of {k} "
                              f"(side {size} m) in obstacle_region={world.obstacle_region}")
-    # items: (radius, gap, bounds of the centre, dynamic?, sparse?)
+    # items: (radius, gap, bounds of the centre, dynamic?, sparse?, the region a moving one reflects inside)
     items = []
     for patch in patches:
         n_patch = world.cluster_static + world.cluster_dynamic
+        motion = patch if world.cluster_motion_in_patch else world.obstacle_region
         for j, r in enumerate(rng.uniform(*world.cluster_radius_range, size=n_patch)):
             g = world.cluster_min_gap
             items.append((r, g, (patch[0] + r + g, patch[1] + r + g, patch[2] - r - g, patch[3] - r - g),
-                          j >= world.cluster_static, False))
+                          j >= world.cluster_static, False, motion))
     for j, r in enumerate(rng.uniform(*world.radius_range, size=world.n_static + world.n_dynamic)):
-        items.append((r, world.min_gap, _centre_bounds(world, r), j >= world.n_static, True))
+        items.append((r, world.min_gap, _centre_bounds(world, r), j >= world.n_static, True, world.obstacle_region))
     boxes = np.array(patches)
     xy = np.zeros((len(items), 2))
     radii = np.array([it[0] for it in items])
     gaps = np.array([it[1] for it in items])
     placed = np.zeros(len(items), dtype=bool)
     for rank, i in enumerate(np.argsort(-radii, kind="stable")):
-        r, g, (bx0, by0, bx1, by1), _, sparse = items[i]
+        r, g, (bx0, by0, bx1, by1), _, sparse, _ = items[i]
         if bx0 > bx1 or by0 > by1:
             raise ValueError(f"world {world.name!r}: an obstacle of radius {r:.2f} m does not fit its region")
         for _ in range(MAX_ATTEMPTS):
@@ -192,7 +200,9 @@ def sample_clustered_layout(world: WorldConfig, rng: np.random.Generator) -> Lay
     moving = np.array([it[3] for it in items])
     return Layout(static_xy=xy[~moving].copy(), static_r=radii[~moving].copy(), dynamic_xy=xy[moving].copy(),
                   dynamic_r=radii[moving].copy(), dynamic_vel=_velocities(world, int(moving.sum()), rng),
-                  patches=np.array(patches).reshape(-1, 4))
+                  patches=np.array(patches).reshape(-1, 4),
+                  dynamic_region=(np.array([it[5] for it in items if it[3]], dtype=float).reshape(-1, 4)
+                                  if world.cluster_motion_in_patch else None))
 
 
 def _clear_of(layout: Layout, p: np.ndarray, clearance: float) -> bool:

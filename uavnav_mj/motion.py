@@ -44,11 +44,13 @@ def time_to_contact(rel: np.ndarray, relvel: np.ndarray, rsum: np.ndarray) -> np
     return t
 
 
-def time_to_walls(xy: np.ndarray, vel: np.ndarray, radii: np.ndarray | float, region: Rect) -> np.ndarray:
-    """Earliest time each circle (n, 2) reaches a wall of ``region`` moving with ``vel``."""
-    x0, y0, x1, y1 = region
-    lo = np.array([x0, y0]) + np.asarray(radii)[..., None]
-    hi = np.array([x1, y1]) - np.asarray(radii)[..., None]
+def time_to_walls(xy: np.ndarray, vel: np.ndarray, radii: np.ndarray | float,
+                  region: Rect | np.ndarray) -> np.ndarray:
+    """Earliest time each circle (n, 2) reaches a wall of ``region`` moving with ``vel``; ``region``
+    is one rectangle (x0, y0, x1, y1) for all, or (n, 4), one per circle."""
+    box = np.asarray(region, dtype=float)
+    lo = box[..., :2] + np.asarray(radii)[..., None]
+    hi = box[..., 2:] - np.asarray(radii)[..., None]
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.where(vel < 0, (xy - lo) / np.where(vel < 0, -vel, 1.0),
                      np.where(vel > 0, (hi - xy) / np.where(vel > 0, vel, 1.0), np.inf))
@@ -82,7 +84,8 @@ class ObstacleMotion:
     Args:
       vel: (n, 2) initial velocities, m/s. radii: (n,) m.
       static_xy, static_r: fixed cylinders that the moving ones reflect off.
-      region: rectangle the moving cylinders stay inside. tick: world tick period, s.
+      region: rectangle (x0, y0, x1, y1) the moving cylinders stay inside, or (n, 4), one per
+        cylinder (a dense patch's keep to their patch). tick: world tick period, s.
       compiled: use :func:`uavnav_mj.motionloop.reflect` (default: where numba is available);
         False: the NumPy reference.
     """
@@ -94,8 +97,11 @@ class ObstacleMotion:
         self.radii = np.asarray(radii, dtype=float)
         self.static_xy = np.ascontiguousarray(np.asarray(static_xy, dtype=float).reshape(-1, 2))
         self.static_r = np.ascontiguousarray(static_r, dtype=float)
-        self.region = region
-        self._region = np.array(region, dtype=float)
+        box = np.asarray(region, dtype=float)
+        if box.shape not in ((4,), (len(self.radii), 4)):
+            raise ValueError(f"region has shape {box.shape}, expected (4,) or ({len(self.radii)}, 4)")
+        self.regions = np.ascontiguousarray(np.broadcast_to(box, (len(self.radii), 4)))
+        """(n, 4): the rectangle each moving cylinder reflects inside."""
         self.tick = tick
         self.next_event = 0.0 if len(self.radii) else math.inf
         self.reflections = 0
@@ -110,19 +116,19 @@ class ObstacleMotion:
             return self.update_reference(t, xy)
         changed, self.next_event, passes = motionloop.reflect(
             t, np.ascontiguousarray(xy, dtype=float), self.vel, self.radii, self.static_xy, self.static_r,
-            self._region, self.tick, _PASSES)
+            self.regions, self.tick, _PASSES)
         self.reflections += passes
         return changed
 
     def update_reference(self, t: float, xy: np.ndarray) -> bool:
         """:meth:`update` in NumPy (the reference the compiled step is tested against)."""
         vel, r, h = self.vel, self.radii, self.tick
-        x0, y0, x1, y1 = self.region
         changed_any = False
         for _ in range(_PASSES):
             changed = False
-            t_walls = time_to_walls(xy, vel, r, self.region)
+            t_walls = time_to_walls(xy, vel, r, self.regions)
             for i in np.flatnonzero(t_walls <= h):
+                x0, y0, x1, y1 = self.regions[i]
                 nxt = xy[i] + vel[i] * h
                 if (nxt[0] - r[i] <= x0 and vel[i, 0] < 0) or (nxt[0] + r[i] >= x1 and vel[i, 0] > 0):
                     vel[i, 0] = -vel[i, 0]

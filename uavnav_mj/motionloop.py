@@ -93,7 +93,6 @@ def _reflect(t, xy, vel, r, static_xy, static_r, region, h, passes, fused):
     """Mirror, in place in ``vel`` (n, 2), what would touch within one tick ``h`` from time ``t``;
     returns (any velocity changed, the next event time, the passes that changed something)."""
     n, m = r.shape[0], static_r.shape[0]
-    x0, y0, x1, y1 = region[0], region[1], region[2], region[3]
     t_walls = np.empty(n)
     tc_static = np.empty((n, m))
     tc_pair = np.empty((n, n))
@@ -102,12 +101,13 @@ def _reflect(t, xy, vel, r, static_xy, static_r, region, h, passes, fused):
         changed = False
         t_next = math.inf
         for i in range(n):
-            tx = _wall_time(xy[i, 0], vel[i, 0], x0 + r[i], x1 - r[i])
-            ty = _wall_time(xy[i, 1], vel[i, 1], y0 + r[i], y1 - r[i])
+            tx = _wall_time(xy[i, 0], vel[i, 0], region[i, 0] + r[i], region[i, 2] - r[i])
+            ty = _wall_time(xy[i, 1], vel[i, 1], region[i, 1] + r[i], region[i, 3] - r[i])
             t_walls[i] = min(tx, ty)
             t_next = min(t_next, t_walls[i])
         for i in range(n):
             if t_walls[i] <= h:
+                x0, y0, x1, y1 = region[i, 0], region[i, 1], region[i, 2], region[i, 3]
                 nx = xy[i, 0] + vel[i, 0] * h
                 ny = xy[i, 1] + vel[i, 1] * h
                 if (nx - r[i] <= x0 and vel[i, 0] < 0) or (nx + r[i] >= x1 and vel[i, 0] > 0):
@@ -201,8 +201,9 @@ if AVAILABLE:
 
 def reflect(t: float, xy: np.ndarray, vel: np.ndarray, r: np.ndarray, static_xy: np.ndarray,
             static_r: np.ndarray, region: np.ndarray, h: float, passes: int) -> tuple[bool, float, int]:
-    """``ObstacleMotion.update``'s step: mirrors ``vel`` (n, 2) in place; returns (any velocity
-    changed, the next event time, the passes that changed something)."""
+    """``ObstacleMotion.update``'s step: mirrors ``vel`` (n, 2) in place, each cylinder inside its
+    rectangle ``region[i]`` ((n, 4), x0, y0, x1, y1); returns (any velocity changed, the next event
+    time, the passes that changed something)."""
     if not AVAILABLE:
         raise RuntimeError(f"the compiled motion is not available: {REASON}")
     return _reflect(t, xy, vel, r, static_xy, static_r, region, h, passes, FUSED_DOT)

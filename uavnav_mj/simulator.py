@@ -182,7 +182,9 @@ class Simulator:
         b.qpos_uav[3:] = (math.cos(start.start_yaw / 2), 0.0, 0.0, math.sin(start.start_yaw / 2))
         tick = 1.0 / cfg.tick_hz
         self.obstacle_motion = ObstacleMotion(layout.dynamic_vel, layout.dynamic_r, layout.static_xy,
-                                              layout.static_r, world.obstacle_region, tick)
+                                              layout.static_r,
+                                              world.obstacle_region if layout.dynamic_region is None
+                                              else layout.dynamic_region, tick)
         self._set_dynamic_velocity(self.obstacle_motion.vel)
         self._chunks.load(layout.static_xy, layout.static_r, b.dyn_qpos, m.body_pos[b.dyn_body, :2], layout.dynamic_r)
         self.target_motion = TargetMotion(start.target_xy, start.target_vel, world.target_region,
