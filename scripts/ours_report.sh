@@ -9,6 +9,7 @@
 #   bash scripts/ours_report.sh fields   # tuning seeds: the TrainFields-v0 ablation (starts beside a field at a wall)
 #   bash scripts/ours_report.sh cross    # tuning seeds: the TrainCross-v0 ablation (missions across a field from its wall)
 #   bash scripts/ours_report.sh corners  # tuning seeds: the TrainCorners-v0 ablation (those fields in corners)
+#   bash scripts/ours_report.sh confined # tuning seeds: the TrainConfined-v0 ablation (patches keep their moving ones)
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=edges|fields raw in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
@@ -32,7 +33,7 @@ trained() {  # trained DIR STEPS: the policy in DIR is the run's export after ST
 world_suffix() {  # world_suffix WORLD: the results file's suffix for WORLD ("" for Train, -clustered, -edges)
   case $1 in Train) echo "" ;; TrainClustered) echo -clustered ;; TrainEdges) echo -edges ;;
     TrainWalls) echo -walls ;; TrainFields) echo -fields ;; TrainCross) echo -cross ;;
-    TrainCorners) echo -corners ;;
+    TrainCorners) echo -corners ;; TrainConfined) echo -confined ;;
     *) echo "ours_report.sh: no results suffix for world '$1'" >&2; exit 2 ;; esac
 }
 tune_seeds() {  # tune_seeds RUN WORLD...: each seed in SEEDS (default 0 1 2) of RUN's 6e5-step policy in each WORLD
@@ -122,16 +123,17 @@ case ${1:-} in
       done
     done
     tune_seeds "$1" $worlds ;;
-  cross|corners)  # missions across a field: ours' configuration trained in TrainCross / TrainCorners (seeds in
-    # SEEDS, default 0 1 2; 6e5 steps, the process collector) in the training worlds, and the TrainFields seeds
-    # (the control) in the new world
-    new=TrainCross; worlds="TrainCross TrainFields TrainWalls TrainEdges Train TrainClustered"
+  cross|corners|confined)  # missions across a field: ours' configuration trained in TrainCross / TrainCorners /
+    # TrainConfined (seeds in SEEDS, default 0 1 2; 6e5 steps, the process collector) in the training worlds, and the
+    # control's seeds in CONTROLS (TrainFields for cross and corners, TrainCorners for confined) in the new world
+    new=TrainCross; control=fields; worlds="TrainCross TrainFields TrainWalls TrainEdges Train TrainClustered"
     [ "$1" = corners ] && { new=TrainCorners; worlds="TrainCorners $worlds"; }
+    [ "$1" = confined ] && { new=TrainConfined; control=corners; worlds="TrainConfined TrainCorners $worlds"; }
     suffix=$(world_suffix "$new")
     for seed in ${CONTROLS:-0 1 2}; do
-      trained "$(policy_600k "fields-seed$seed")" 600000
-      evaluate "docs/results/ours-ablation/fields-seed$seed$suffix.json" --world "$new" --method rl-1hz \
-        --policy "$(policy_600k "fields-seed$seed")" --episodes 500 --seed 5000
+      trained "$(policy_600k "$control-seed$seed")" 600000
+      evaluate "docs/results/ours-ablation/$control-seed$seed$suffix.json" --world "$new" --method rl-1hz \
+        --policy "$(policy_600k "$control-seed$seed")" --episodes 500 --seed 5000
     done
     tune_seeds "$1" $worlds ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
@@ -145,6 +147,6 @@ case ${1:-} in
         --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000 --workers 2 --no-progress \
         --json "$json" $([ -f "$json.episodes.jsonl" ] && echo --resume)
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners' or 'transfer', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined' or 'transfer', got '${1:-}'" >&2
      exit 2 ;;
 esac

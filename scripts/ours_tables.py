@@ -37,10 +37,10 @@ CONFIGS = {  # run name: (what it adds, world, observation, action, flying start
 }
 
 
-TEST_RUNS = {"corners": "TrainCorners", "cross": "TrainCross", "fields": "TrainFields", "walls": "TrainWalls",
+TEST_RUNS = {"confined": "TrainConfined", "corners": "TrainCorners", "cross": "TrainCross", "fields": "TrainFields", "walls": "TrainWalls",
              "edges": "TrainEdges", "ours": "TrainClustered"}
 """Configurations with a Train-v0 test (``RUN=NAME ours_report.sh test``): run name, training world."""
-SHIPPED = "fields"
+SHIPPED = "corners"
 """The configuration of the shipped ``ours-zeroshot``."""
 
 
@@ -164,14 +164,16 @@ def _walls_table() -> list[str]:
                                       "TrainClustered-v0"], groups)
 
 
-def _field_table(run: str, world: str, what: str, worlds: list[str]) -> list[str]:
-    """A field ablation (``ours_report.sh cross|corners``): the configuration trained in ``world`` (run name
-    ``run``, described by ``what``) against the TrainFields seeds, in ``worlds`` (the new world first)."""
-    runs = [(f"fields-seed{s}", f"`TrainFields`, seed {s} (6e5)") for s in range(3)]
+def _field_table(run: str, world: str, what: str, worlds: list[str], control: str = "fields") -> list[str]:
+    """A field ablation (``ours_report.sh cross|corners|confined``): the configuration trained in ``world`` (run
+    name ``run``, described by ``what``) against the seeds of the run ``control``, in ``worlds`` (the new world
+    first)."""
+    cworld = TEST_RUNS[control]
+    runs = [(f"{control}-seed{s}", f"`{cworld}`, seed {s} (6e5)") for s in range(3)]
     runs += [(f"{run}-seed{s}", f"`{world}`, seed {s} (6e5, process collector)") for s in range(3)]
     title = (f"{what}; tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; success with its 95 % Wilson "
              "interval; collisions / out of bounds / time-outs)")
-    return _world_table(title, runs, worlds, [("`TrainFields`", _seeds("fields")), (f"`{world}`", _seeds(run))])
+    return _world_table(title, runs, worlds, [(f"`{cworld}`", _seeds(control)), (f"`{world}`", _seeds(run))])
 
 
 CROSS_WORLDS = ["TrainCross-v0", "TrainFields-v0", "TrainWalls-v0", "TrainEdges-v0", "Train-v0", "TrainClustered-v0"]
@@ -187,6 +189,13 @@ def _corners_table() -> list[str]:
     return _field_table("corners", "TrainCorners", "**Dense fields in corners** (`TrainCorners-v0`: TrainCross with "
                         "both patches in corners of the arena, so that a field crossed from its wall has a wall along "
                         "one side", ["TrainCorners-v0", *CROSS_WORLDS])
+
+
+def _confined_table() -> list[str]:
+    return _field_table("confined", "TrainConfined", "**Dense fields that keep their moving cylinders** "
+                        "(`TrainConfined-v0`: TrainCorners with each patch's 10 moving cylinders reflecting off the "
+                        "patch's edges, as a dense world's off its field's", ["TrainConfined-v0", "TrainCorners-v0",
+                                                                            *CROSS_WORLDS], control="corners")
 
 
 TRANSFER_CELLS = [("DenseStatic", "rl-1hz"), ("DenseStatic", "rl-10hz"), ("DenseDynamic", "rl-1hz"),
@@ -246,6 +255,7 @@ def tables() -> str:
     out += _walls_table()
     out += _cross_table()
     out += _corners_table()
+    out += _confined_table()
     worlds = {run: f"`{world}`" + (" (the shipped configuration)" if run == SHIPPED else "")
               for run, world in TEST_RUNS.items()}
     tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in TEST_RUNS for s in range(3)]
