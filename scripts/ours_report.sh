@@ -2,7 +2,7 @@
 # Everything measured of ours-zeroshot after its training runs (issue 12), each step resumable:
 #   bash scripts/ours_report.sh ablation # tuning seeds: the 3e5-step runs in TrainClustered-v0 (ablation.sh did Train-v0)
 #   bash scripts/ours_report.sh select   # tuning seeds: ours' three seeds after 6e5 steps, in both training worlds
-#   bash scripts/ours_report.sh test     # Train-v0 test of the three seeds (RUN=edges|ours): 1000 episodes, seeds 1000-1999
+#   bash scripts/ours_report.sh test     # Train-v0 test of the three seeds (RUN=corners|...): 1000 episodes, seeds 1000-1999
 #   bash scripts/ours_report.sh edges    # tuning seeds: the TrainEdges-v0 ablation (patches against the walls)
 #   bash scripts/ours_report.sh longer   # tuning seeds: the TrainEdges runs continued to 1.2e6 steps
 #   bash scripts/ours_report.sh walls    # tuning seeds: the TrainWalls-v0 ablation (starts at a wall, moving target)
@@ -10,7 +10,7 @@
 #   bash scripts/ours_report.sh cross    # tuning seeds: the TrainCross-v0 ablation (missions across a field from its wall)
 #   bash scripts/ours_report.sh corners  # tuning seeds: the TrainCorners-v0 ablation (those fields in corners)
 #   bash scripts/ours_report.sh confined # tuning seeds: the TrainConfined-v0 ablation (patches keep their moving ones)
-#   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=edges|fields raw in the dense worlds
+#   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
 # Tuning seeds (5000-5499) only for the choice; no dense world before the policy is shipped.
@@ -78,9 +78,9 @@ case ${1:-} in
           --policy "$RUNS/edges-seed$seed/policy" --episodes 500 --seed 5000
       done
     done ;;
-  test)  # a configuration's three seeds (6e5 steps): Train-v0's test, 1000 episodes; RUN=edges (the final
-    # configuration, the default), RUN=ours (the TrainClustered one shipped before it), RUN=walls or RUN=fields
-    run=${RUN:-edges}
+  test)  # a configuration's three seeds (6e5 steps): Train-v0's test, 1000 episodes; RUN=corners (the shipped
+    # configuration, the default), or another run name (ours: the TrainClustered one shipped first; edges, fields, ...)
+    run=${RUN:-corners}
     for seed in 0 1 2; do
       trained "$(policy_600k "$run-seed$seed")" 600000
       evaluate "docs/results/ours/train-test-$run-seed$seed.json" --world Train --method rl-1hz \
@@ -137,8 +137,9 @@ case ${1:-} in
     done
     tune_seeds "$1" $worlds ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
-    # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=fields, the default, edges or ours)
-    run=${RUN:-fields}
+    # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped
+    # configuration and the default, or any other run name: fields, edges, ours, cross, confined)
+    run=${RUN:-corners}
     for seed in 0 1 2; do
       json="docs/results/ours/transfer-$run-seed$seed.json"
       [ -f "$json" ] || [ ! -d "$RUNS/$run-seed$seed" ] && continue

@@ -91,7 +91,7 @@ class ObstacleMotion:
     """
 
     def __init__(self, vel: np.ndarray, radii: np.ndarray, static_xy: np.ndarray, static_r: np.ndarray,
-                 region: Rect, tick: float, compiled: bool | None = None) -> None:
+                 region: Rect | np.ndarray, tick: float, compiled: bool | None = None) -> None:
         self.compiled = _compiled(compiled)
         self.vel = np.array(vel, dtype=float).reshape(-1, 2)
         self.radii = np.asarray(radii, dtype=float)
@@ -100,7 +100,7 @@ class ObstacleMotion:
         box = np.asarray(region, dtype=float)
         if box.shape not in ((4,), (len(self.radii), 4)):
             raise ValueError(f"region has shape {box.shape}, expected (4,) or ({len(self.radii)}, 4)")
-        self.regions = np.ascontiguousarray(np.broadcast_to(box, (len(self.radii), 4)))
+        self.regions = np.array(np.broadcast_to(box, (len(self.radii), 4)), order="C")  # a writable copy
         """(n, 4): the rectangle each moving cylinder reflects inside."""
         self.tick = tick
         self.next_event = 0.0 if len(self.radii) else math.inf
