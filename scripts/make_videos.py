@@ -11,7 +11,11 @@ with the outcome):
 * ``dense-static-lidar-cbf.mp4`` and ``dense-dynamic-lidar-cbf.mp4``: the policy through ``lidar-cbf``
   at 10 Hz (seed 1000), 10 frames per simulated second played at 20 fps (2x);
 * ``dense-static-no-filter.mp4``: the same start as ``dense-static-lidar-cbf.mp4`` flown by the
-  policy alone at 10 Hz (``rl-10hz``).
+  policy alone at 10 Hz (``rl-10hz``);
+* ``dense-static-ours-raw.mp4``: the same start flown zero-shot by our own policy alone at 1 Hz
+  (``ours-rl-1hz``, which is bound to ``ours-zeroshot`` whatever ``--policy`` says).
+
+``--clip NAME`` (repeatable) renders only those clips and keeps the others' entries of ``videos.json``.
 
 Each run prints the episode's outcome, so the README can say what each video shows.
 """
@@ -32,6 +36,7 @@ CLIPS = (
     ("dense-static-lidar-cbf.mp4", "DenseStatic", "lidar-cbf", 1000, 10.0, 20.0),
     ("dense-dynamic-lidar-cbf.mp4", "DenseDynamic", "lidar-cbf", 1000, 10.0, 20.0),
     ("dense-static-no-filter.mp4", "DenseStatic", "rl-10hz", 1000, 10.0, 20.0),
+    ("dense-static-ours-raw.mp4", "DenseStatic", "ours-rl-1hz", 1000, 10.0, 20.0),
 )
 
 
@@ -39,6 +44,8 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--out", type=Path, default=ROOT / "videos")
     p.add_argument("--policy", default="mptd3-pbrs-random")
+    p.add_argument("--clip", action="append", choices=[c[0] for c in CLIPS],
+                   help="render only this clip (repeatable; default: all)")
     args = p.parse_args()
     from uavnav_mj.env import UavNavEnv
     from uavnav_mj.methods import method
@@ -46,20 +53,28 @@ def main() -> None:
     from uavnav_mj.video import record_episode
 
     policy = Policy.load(args.policy)
+    listing = args.out / "videos.json"
+    kept = json.loads(listing.read_text())["clips"] if args.clip and listing.exists() else {}
     summary = {}
     for name, world, meth, seed, fps, playback in CLIPS:
+        if args.clip and name not in args.clip:
+            if name in kept:
+                summary[name] = kept[name]
+            continue
         m = method(meth)
-        env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=m.make_filter(), track_clearance=True)
-        policy.check_env(env.config)
-        row, path, frames = record_episode(env, policy if m.uses_policy else None, seed, args.out / name,
+        driver = Policy.load(m.policy) if m.policy else policy
+        env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=m.make_filter(), track_clearance=True,
+                        **(driver.env_options() if m.uses_policy else {}))
+        driver.check_env(env.config)
+        row, path, frames = record_episode(env, driver if m.uses_policy else None, seed, args.out / name,
                                            fps=fps, playback_fps=playback, method=meth)
         size = path.stat().st_size / 1e6
-        summary[name] = {"world": world, "method": meth, "seed": seed, "outcome": row["outcome"],
+        summary[name] = {"world": world, "method": meth, "policy": driver.name, "seed": seed, "outcome": row["outcome"],
                          "mission_time_s": round(row["mission_time"], 1), "frames": frames, "MB": round(size, 2)}
         print(f"{name}: {world} {meth} seed {seed}: {row['outcome']} after {row['mission_time']:.1f} s, "
               f"{frames} frames, {size:.2f} MB")
         env.close()
-    (args.out / "videos.json").write_text(json.dumps({"policy": policy.name, "clips": summary}, indent=1) + "\n")
+    listing.write_text(json.dumps({"policy": policy.name, "clips": summary}, indent=1) + "\n")
     if args.out.resolve() == (ROOT / "videos").resolve():
         lines = ["| video | world | method | seed | outcome | mission time | size |", "|---|---|---|---|---|---|---|"]
         for name, c in summary.items():
