@@ -37,8 +37,8 @@ CONFIGS = {  # run name: (what it adds, world, observation, action, flying start
 }
 
 
-TEST_RUNS = {"confined": "TrainConfined", "corners": "TrainCorners", "cross": "TrainCross", "fields": "TrainFields", "walls": "TrainWalls",
-             "edges": "TrainEdges", "ours": "TrainClustered"}
+TEST_RUNS = {"confined": "TrainConfined", "corners": "TrainCorners", "cross": "TrainCross", "fields": "TrainFields",
+             "walls": "TrainWalls", "edges": "TrainEdges", "ours": "TrainClustered"}
 """Configurations with a Train-v0 test (``RUN=NAME ours_report.sh test``): run name, training world."""
 SHIPPED = "corners"
 """The configuration of the shipped ``ours-zeroshot``."""
