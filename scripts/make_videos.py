@@ -47,7 +47,7 @@ def main() -> None:
     p.add_argument("--clip", action="append", choices=[c[0] for c in CLIPS],
                    help="render only this clip (repeatable; default: all)")
     args = p.parse_args()
-    from uavnav_mj.env import UavNavEnv
+    from uavnav_mj.eval import make_env
     from uavnav_mj.methods import method
     from uavnav_mj.policy import Policy
     from uavnav_mj.video import record_episode
@@ -63,9 +63,7 @@ def main() -> None:
             continue
         m = method(meth)
         driver = Policy.load(m.policy) if m.policy else policy
-        env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=m.make_filter(), track_clearance=True,
-                        **(driver.env_options() if m.uses_policy else {}))
-        driver.check_env(env.config)
+        env = make_env(world, m, driver)  # the benchmark's env of the method, checked against its policy
         row, path, frames = record_episode(env, driver if m.uses_policy else None, seed, args.out / name,
                                            fps=fps, playback_fps=playback, method=meth)
         size = path.stat().st_size / 1e6

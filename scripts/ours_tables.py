@@ -164,11 +164,10 @@ def _walls_table() -> list[str]:
                                       "TrainClustered-v0"], groups)
 
 
-def _field_table(run: str, world: str, what: str, worlds: list[str], control: str = "fields") -> list[str]:
-    """A field ablation (``ours_report.sh cross|corners|confined``): the configuration trained in ``world`` (run
-    name ``run``, described by ``what``) against the seeds of the run ``control``, in ``worlds`` (the new world
-    first)."""
-    cworld = TEST_RUNS[control]
+def _field_table(run: str, what: str, worlds: list[str], control: str = "fields") -> list[str]:
+    """A field ablation (``ours_report.sh cross|corners|confined``): the configuration of run name ``run``
+    (described by ``what``) against the seeds of the run ``control``, in ``worlds`` (the new world first)."""
+    world, cworld = TEST_RUNS[run], TEST_RUNS[control]
     runs = [(f"{control}-seed{s}", f"`{cworld}`, seed {s} (6e5)") for s in range(3)]
     runs += [(f"{run}-seed{s}", f"`{world}`, seed {s} (6e5, process collector)") for s in range(3)]
     title = (f"{what}; tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; success with its 95 % Wilson "
@@ -180,19 +179,19 @@ CROSS_WORLDS = ["TrainCross-v0", "TrainFields-v0", "TrainWalls-v0", "TrainEdges-
 
 
 def _cross_table() -> list[str]:
-    return _field_table("cross", "TrainCross", "**Patches as dense as the test worlds', missions across them** "
+    return _field_table("cross", "**Patches as dense as the test worlds', missions across them** "
                         "(`TrainCross-v0`: TrainFields with 82 x 82 m patches and the target of each start beside a "
                         "patch drawn 3-8 m beyond the patch's far side", CROSS_WORLDS)
 
 
 def _corners_table() -> list[str]:
-    return _field_table("corners", "TrainCorners", "**Dense fields in corners** (`TrainCorners-v0`: TrainCross with "
+    return _field_table("corners", "**Dense fields in corners** (`TrainCorners-v0`: TrainCross with "
                         "both patches in corners of the arena, so that a field crossed from its wall has a wall along "
                         "one side", ["TrainCorners-v0", *CROSS_WORLDS])
 
 
 def _confined_table() -> list[str]:
-    return _field_table("confined", "TrainConfined", "**Dense fields that keep their moving cylinders** "
+    return _field_table("confined", "**Dense fields that keep their moving cylinders** "
                         "(`TrainConfined-v0`: TrainCorners with each patch's 10 moving cylinders reflecting off the "
                         "patch's edges, as a dense world's off its field's", ["TrainConfined-v0", "TrainCorners-v0",
                                                                             *CROSS_WORLDS], control="corners")
