@@ -301,7 +301,7 @@ class BaselineReward:
         _check_positive(prox_range=self.prox_range)
 
 
-OBSERVATIONS = ("paper", "metric")
+OBSERVATIONS = ("paper", "metric", "metric-motion")
 """The observation variants (``EnvConfig.observation``; ``uavnav_mj.observation``)."""
 ACTIONS = ("paper", "speed")
 """The action's meanings (``EnvConfig.action``)."""
@@ -328,7 +328,9 @@ class EnvConfig:
     gains: ControllerGains = field(default_factory=ControllerGains)
     observation: str = "paper"
     """The observation variant: ``"paper"`` (the paper's, SPEC section 2) or ``"metric"`` (lengths
-    in metres over r_cap, wall distances instead of positions); see ``uavnav_mj.observation``."""
+    in metres over r_cap, wall distances instead of positions) or ``"metric-motion"`` (the metric
+    one, plus the previous decision's scan in the current fan's directions and the displacement
+    since then, so that motion can be seen); see ``uavnav_mj.observation``."""
     action: str = "paper"
     """The action's meaning: ``"paper"`` (lambda_v accelerates the commanded speed at a_max,
     clipped at 0 and v_max) or ``"speed"`` (lambda_v sets it: (lambda_v + 1) / 2 v_max); the

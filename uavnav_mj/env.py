@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+from collections import deque
 from typing import Any
 
 import gymnasium as gym
@@ -18,8 +19,8 @@ from uavnav_mj.config import WORLDS, BaselineReward, EnvConfig, PBRSReward, Worl
 from uavnav_mj.filters import FilterInput, VelocityFilter
 from uavnav_mj.geometry import wrap_angle
 from uavnav_mj.layout import sample_layout, sample_start_target
+from uavnav_mj.observation import MOTION_LOOKBACK, motion_entries, observe, target_geometry
 from uavnav_mj.observation import bounds as observation_bounds
-from uavnav_mj.observation import observe, target_geometry
 from uavnav_mj.outcomes import OUTCOMES, RUNNING
 from uavnav_mj.rewards import REWARDS, RewardState, baseline_terms, pbrs_terms, potential_terms
 from uavnav_mj.simulator import Simulator
@@ -43,7 +44,8 @@ class UavNavEnv(gym.Env):
     is applied and (v_A, theta_A) re-synchronised to v* (theta_A kept when |v*| < 1e-3 m/s).
 
     **Observation** (18,) float32, see ``uavnav_mj.observation`` for the table and bounds: the
-    paper's, or with ``observation="metric"`` the variant whose lengths are metres over r_cap.
+    paper's, or with ``observation="metric"`` the variant whose lengths are metres over r_cap;
+    ``observation="metric-motion"`` (29,) adds the scan of 1 s ago and the displacement since.
     ``start_speed_max`` (m/s) gives the UAV a flying start along its random heading (except a start
     in a wall strip, ``WorldConfig.start_at_wall``, which is at rest as in a dense world).
     ``action="speed"``: lambda_v sets the commanded speed, (lambda_v + 1) / 2 v_max, instead of
@@ -95,6 +97,9 @@ class UavNavEnv(gym.Env):
         self._outcome: str | None = None
         self._prev_reward_state: RewardState | None = None
         self._prev_potential: dict[str, float] | None = None
+        # "metric-motion": the scans of the last MOTION_LOOKBACK s, (ring, ring azimuths, x, y), oldest first
+        self._scans: deque[tuple[np.ndarray, np.ndarray, float, float]] = deque(
+            maxlen=max(1, round(MOTION_LOOKBACK * self.config.decision_hz)) + 1)
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -114,6 +119,7 @@ class UavNavEnv(gym.Env):
         self._outcome = None
         if self.velocity_filter is not None:
             self.velocity_filter.reset()
+        self._scans.clear()
         obs, self._prev_reward_state = self._sensed()
         info = self._info(0.0, {})
         self._prev_potential = None
@@ -180,8 +186,13 @@ class UavNavEnv(gym.Env):
         p, v, t, fan = sim.position, sim.velocity, sim.target, sim.fan_ranges
         x, y, xt, yt = float(p[0]), float(p[1]), float(t[0]), float(t[1])
         geometry = target_geometry(x, y, sim.yaw, xt, yt)
+        motion = None
+        if cfg.observation == "metric-motion":
+            self._scans.append((sim.ring_ranges, sim.ring_azimuths, x, y))
+            ring, azimuths, x0, y0 = self._scans[0]
+            motion = motion_entries(ring, azimuths, sim.fan_azimuths, (x - x0, y - y0), sim.yaw, cfg.v_max, cfg.r_cap)
         obs = observe(cfg.observation, x, y, sim.yaw, math.hypot(v[0], v[1]), xt, yt, fan, cfg.world.width,
-                      cfg.world.height, cfg.v_max, cfg.r_cap, geometry)
+                      cfg.world.height, cfg.v_max, cfg.r_cap, geometry, motion)
         return obs, RewardState(d_t=geometry[1], alpha=geometry[2], fan=fan / cfg.r_cap)
 
     def filter_input(self, v_des: np.ndarray) -> FilterInput:

@@ -29,6 +29,20 @@ the target distance by its diagonal, so the same obstacle situation reads differ
 | 15 | beta / pi | [-1, 1] |
 | 16 | min(d_t, r_cap) / r_cap | [0, 1] |
 | 17 | alpha / pi | [0, 1] |
+
+The motion variant, ``EnvConfig(observation="metric-motion")``: one scan shows a moving cylinder
+as a static one. This variant appends what was seen ``MOTION_LOOKBACK`` = 1 s earlier (ten
+decisions at 10 Hz, one at 1 Hz: the same meaning at both rates), in the current fan's directions,
+and how far the UAV has flown since, so that the change a static world explains is a linear
+function of the entries and what is left is the obstacles' own motion:
+
+| index | entry | bounds |
+|---|---|---|
+| 0-17 | the metric observation | as above |
+| 18-26 | the ring scan of 1 s ago, interpolated in angle at the current fan rays' world azimuths, / r_cap | [0, 1] |
+| 27, 28 | the displacement since that scan in the current body frame (forward, left) / (v_max * 1 s) | [-1.5, 1.5] |
+
+Younger than 1 s, an episode compares with its first scan (the displacement says how far it came).
 """
 
 from __future__ import annotations
@@ -107,13 +121,49 @@ def metric_observation(x: float, y: float, yaw: float, speed: float, fan: np.nda
     return _clip(obs, METRIC_LOW, METRIC_HIGH)
 
 
+MOTION_LOOKBACK = 1.0
+"""How far back the motion variant looks, s."""
+PAST_FAN = slice(OBS_DIM, OBS_DIM + len(FAN_ANGLES))
+"""The motion variant's past scan entries, one per fan ray."""
+DISPLACEMENT = slice(PAST_FAN.stop, PAST_FAN.stop + 2)
+MOTION_DIM = DISPLACEMENT.stop
+MOTION_LOW = np.concatenate([METRIC_LOW, np.zeros(len(FAN_ANGLES)), [-1.5, -1.5]]).astype(np.float32)
+MOTION_HIGH = np.concatenate([METRIC_HIGH, np.ones(len(FAN_ANGLES)), [1.5, 1.5]]).astype(np.float32)
+
+
+def resample_scan(ranges: np.ndarray, azimuths: np.ndarray, directions: np.ndarray) -> np.ndarray:
+    """A scan of ``ranges`` (k,) taken along the world ``azimuths`` (k,, rad), linearly interpolated
+    in angle (periodic in 2 pi) at the world azimuths ``directions`` (m,, rad)."""
+    tau = 2.0 * math.pi
+    return np.interp(np.mod(directions, tau), np.mod(azimuths, tau), ranges, period=tau)
+
+
+def motion_entries(past_ranges: np.ndarray, past_azimuths: np.ndarray, fan_azimuths: np.ndarray,
+                   displacement: tuple[float, float], yaw: float, v_max: float, r_cap: float) -> np.ndarray:
+    """The motion variant's entries 18-28 (float64, unclipped): the past ring scan read along the
+    current fan rays, / r_cap, and the world ``displacement`` (dx, dy, m) since it in the body frame
+    of ``yaw``, / (v_max ``MOTION_LOOKBACK``)."""
+    past = resample_scan(past_ranges, past_azimuths, fan_azimuths) / r_cap
+    c, s = math.cos(yaw), math.sin(yaw)
+    dx, dy = displacement
+    scale = v_max * MOTION_LOOKBACK
+    return np.concatenate([past, [(c * dx + s * dy) / scale, (c * dy - s * dx) / scale]])
+
+
 def observe(variant: str, x: float, y: float, yaw: float, speed: float, xt: float, yt: float, fan: np.ndarray,
             width: float, height: float, v_max: float, r_cap: float,
-            geometry: tuple[float, float, float]) -> np.ndarray:
-    """The observation of ``variant`` ("paper" or "metric"); ``geometry`` is ``target_geometry(...)``."""
+            geometry: tuple[float, float, float], motion: np.ndarray | None = None) -> np.ndarray:
+    """The observation of ``variant`` (one of ``OBSERVATIONS``); ``geometry`` is
+    ``target_geometry(...)``; ``motion``: ``motion_entries(...)``, which "metric-motion" needs."""
     if variant == "paper":
         return observation(x, y, yaw, speed, xt, yt, fan, width, height, v_max, r_cap, geometry)
-    return metric_observation(x, y, yaw, speed, fan, width, height, v_max, r_cap, geometry)
+    obs = metric_observation(x, y, yaw, speed, fan, width, height, v_max, r_cap, geometry)
+    if variant == "metric":
+        return obs
+    if motion is None or np.shape(motion) != (MOTION_DIM - OBS_DIM,):
+        raise ValueError(f"observation={variant!r} needs motion entries of shape ({MOTION_DIM - OBS_DIM},), got "
+                         f"{None if motion is None else np.shape(motion)}")
+    return _clip(np.concatenate([obs, np.asarray(motion, dtype=np.float32)]), MOTION_LOW, MOTION_HIGH)
 
 
 def bounds(variant: str) -> tuple[np.ndarray, np.ndarray]:
@@ -122,4 +172,11 @@ def bounds(variant: str) -> tuple[np.ndarray, np.ndarray]:
         return OBS_LOW, OBS_HIGH
     if variant == "metric":
         return METRIC_LOW, METRIC_HIGH
+    if variant == "metric-motion":
+        return MOTION_LOW, MOTION_HIGH
     raise ValueError(f"observation={variant!r} must be one of {OBSERVATIONS}")
+
+
+def obs_dim(variant: str) -> int:
+    """The observation size of a variant (18, or 29 for "metric-motion")."""
+    return len(bounds(variant)[0])

@@ -27,8 +27,8 @@ from typing import Any
 
 import numpy as np
 
-from uavnav_mj.config import EnvConfig
-from uavnav_mj.observation import OBS_DIM
+from uavnav_mj.config import OBSERVATIONS, EnvConfig
+from uavnav_mj.observation import obs_dim
 
 FORMAT = "uavnav_mj.policy/1"
 WEIGHTS_FILE = "actor.npz"
@@ -45,7 +45,9 @@ LATER_FIELDS = {"observation": "paper", "action": "paper"}
 """Interface fields added after policies were shipped, and what a policy without them was trained with."""
 
 ACTION_DIM = 2
-"""The environment's action size (``OBS_DIM`` is the observation's, from ``uavnav_mj.observation``)."""
+"""The environment's action size (``observation.obs_dim(variant)`` is the observation's)."""
+OBS_DIMS = sorted({obs_dim(variant) for variant in OBSERVATIONS})
+"""The observation sizes of the variants (an SB3 zip's actor must map one of them)."""
 
 
 def _leaky_relu(x: np.ndarray) -> np.ndarray:
@@ -222,9 +224,10 @@ class Policy:
 
         A policy read from an SB3 zip records no environment configuration: only its observation
         and action sizes are checked (they were checked against the zip's spaces on loading)."""
-        if self.obs_dim != OBS_DIM or self.action_dim != ACTION_DIM:
+        size = obs_dim(config.observation)
+        if self.obs_dim != size or self.action_dim != ACTION_DIM:
             raise ValueError(f"policy {self.name!r} maps {self.obs_dim} observations to {self.action_dim} actions; "
-                             f"the environment has {OBS_DIM} and {ACTION_DIM}")
+                             f"the environment (observation={config.observation!r}) has {size} and {ACTION_DIM}")
         if self.metadata.get("format") == SB3_FORMAT:
             return
         trained = self.metadata.get("env_config")
@@ -289,7 +292,7 @@ def load_sb3_zip(path: str | Path) -> Policy:
     then ``actor.mu``, and the tanh of that mean (``predict(..., deterministic=True)``). The hidden
     activation is read from the readable ``policy_kwargs`` in the zip's ``data`` (ReLU, SB3's
     default, when it names none); layer sizes come from the weights' shapes. The zip's spaces must
-    be the environment's: Box(18,) observations and Box(2,) actions in [-1, 1]. Raises
+    be the environment's: Box(18,) (Box(29,) for "metric-motion") observations and Box(2,) actions in [-1, 1]. Raises
     ``FileNotFoundError`` / ``ValueError`` in one line naming the file and what was expected."""
     path = Path(path)
     if not path.is_file():
@@ -354,10 +357,11 @@ def load_sb3_zip(path: str | Path) -> Policy:
                              f"torch.nn.{', torch.nn.'.join(_SB3_ACTIVATIONS)}")
         activation = _SB3_ACTIVATIONS[found.group(1)]
 
-    for key, size, bounds in (("observation_space", OBS_DIM, None), ("action_space", ACTION_DIM, (-1.0, 1.0))):
+    for key, sizes, bounds in (("observation_space", OBS_DIMS, None), ("action_space", [ACTION_DIM], (-1.0, 1.0))):
         shape, low, high = _box(data.get(key))
-        if shape is not None and shape != [size]:
-            raise ValueError(f"{path}: {key} has shape {tuple(shape)}, the environment's is ({size},)")
+        if shape is not None and (len(shape) != 1 or shape[0] not in sizes):
+            raise ValueError(f"{path}: {key} has shape {tuple(shape)}, the environment's is "
+                             f"{' or '.join(f'({n},)' for n in sizes)}")
         if bounds is not None and low is not None and high is not None and not (
                 np.allclose(low, bounds[0]) and np.allclose(high, bounds[1])):
             raise ValueError(f"{path}: {key} bounds {low.tolist()} .. {high.tolist()}, expected "
@@ -372,7 +376,7 @@ def load_sb3_zip(path: str | Path) -> Policy:
     except ValueError as exc:
         raise ValueError(f"{path}: the {algorithm} actor's layers do not chain ({exc}); expected {_SB3_EXPECTED}"
                          ) from None
-    if policy.obs_dim != OBS_DIM or policy.action_dim != ACTION_DIM:
+    if policy.obs_dim not in OBS_DIMS or policy.action_dim != ACTION_DIM:
         raise ValueError(f"{path}: the {algorithm} actor maps {policy.obs_dim} observations to {policy.action_dim} "
-                         f"actions; the environment has {OBS_DIM} and {ACTION_DIM}")
+                         f"actions; the environment has {' or '.join(map(str, OBS_DIMS))} and {ACTION_DIM}")
     return policy

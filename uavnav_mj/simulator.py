@@ -141,7 +141,7 @@ class Simulator:
         self.event: str | None = None
         self.crash = False
         self.min_clearance = math.inf
-        self._fan = self._ring = self._ring_azimuth = np.zeros(0)
+        self._fan = self._fan_azimuth = self._ring = self._ring_azimuth = np.zeros(0)
         self._yaw = 0.0
 
     # ------------------------------------------------------------------ copy and pickle
@@ -323,7 +323,8 @@ class Simulator:
                 self.event = "collision"
         nfan = len(FAN_ANGLES)
         horiz, azimuth = horizontal_ranges(d.sensordata[b.ray_sensors], d.site_xmat[b.ray_sites], self.config.r_cap)
-        self._fan, self._ring, self._ring_azimuth = horiz[:nfan], horiz[nfan:], azimuth[nfan:]
+        self._fan, self._fan_azimuth = horiz[:nfan], azimuth[:nfan]
+        self._ring, self._ring_azimuth = horiz[nfan:], azimuth[nfan:]
         self._yaw = yaw_from_quat(*b.qpos_uav[3:7].tolist())
 
     def set_velocity(self, vx: float, vy: float) -> None:
@@ -364,6 +365,8 @@ class Simulator:
     ring_ranges = property(lambda self: self._ring.copy(), doc="Latest ring ranges (24,), m, rays at RING_ANGLES.")
     ring_azimuths = property(lambda self: self._ring_azimuth.copy(),
                              doc="World-frame azimuth of each ring ray at the latest sensing, rad.")
+    fan_azimuths = property(lambda self: self._fan_azimuth.copy(),
+                            doc="World-frame azimuth of each fan ray at the latest sensing, rad.")
 
 
 __all__ = ["LAYOUT_FIELDS", "Simulator"]
