@@ -1,6 +1,6 @@
 """Environment options beyond the paper's: the metric observation (lengths in metres over r_cap,
-the same in an arena of any size) and flying starts; the paper's stay the default, bit for bit,
-and a policy refuses an environment whose observation means something else."""
+the same in an arena of any size), the motion variant (the scan of 1 s ago beside the present one)
+and flying starts; the paper's stay the default, bit for bit, and a policy refuses an environment whose observation means something else."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 
+from uavnav_mj import observation as ob
 from uavnav_mj.config import WORLDS
 from uavnav_mj.env import UavNavEnv
 from uavnav_mj.observation import DISTANCE, FAN, METRIC_HIGH, METRIC_LOW, bounds, metric_observation
@@ -145,3 +146,58 @@ def test_every_world_has_its_gymnasium_id():
     obs, _ = env.reset(seed=5000)
     assert env.observation_space.contains(obs)
     env.close()
+
+
+def test_resample_scan_against_analytic_geometry():
+    # a straight wall 10 m east of the sensor: d(phi) = 10 / cos(phi); 24 rays at 15 deg, the last
+    # ones given as negative azimuths (the scan wraps at 2 pi)
+    az = np.radians(np.arange(24) * 15.0 - 180.0)
+    ranges = np.where(np.cos(az) > 0.2, 10.0 / np.maximum(np.cos(az), 1e-9), 50.0)
+    on_rays = ob.resample_scan(ranges, az, np.radians([-45.0, 0.0, 30.0, 360.0]))
+    np.testing.assert_allclose(on_rays, 10.0 / np.cos(np.radians([-45.0, 0.0, 30.0, 0.0])))
+    halfway = ob.resample_scan(ranges, az, np.radians([7.5]))  # linear in angle between two rays
+    np.testing.assert_allclose(halfway, [0.5 * (10.0 + 10.0 / np.cos(np.radians(15.0)))])
+
+
+def test_motion_observation_shows_the_scan_of_one_second_ago():
+    r_cap = 50.0
+    for hz in (1.0, 10.0):
+        env = UavNavEnv("DenseDynamic", observation="metric-motion", action="speed", decision_hz=hz)
+        obs, info = env.reset(seed=5002)
+        assert obs.shape == (29,) and env.observation_space.shape == (29,)
+        space = env.observation_space
+        assert (space.low == ob.MOTION_LOW).all() and (space.high == ob.MOTION_HIGH).all()
+        # at the start the past scan is the present one: the ring holds the fan's directions
+        np.testing.assert_allclose(obs[ob.PAST_FAN], obs[FAN], atol=1e-5)
+        assert (obs[ob.DISPLACEMENT] == 0.0).all()
+        np.testing.assert_array_equal(obs[:18], UavNavEnv("DenseDynamic", observation="metric", action="speed",
+                                                          decision_hz=hz).reset(seed=5002)[0])
+        ring, azimuths, start = env.sim.ring_ranges, env.sim.ring_azimuths, info["position"][:2].copy()
+        for _ in range(round(hz)):  # one second of decisions
+            obs, _, done, cut, info = env.step(np.array([0.6, 0.3]))
+            assert not (done or cut) and env.observation_space.contains(obs)
+        past = ob.resample_scan(ring, azimuths, env.sim.fan_azimuths) / r_cap
+        np.testing.assert_allclose(obs[ob.PAST_FAN], np.minimum(past, 1.0), rtol=1e-6, atol=1e-6)
+        dx, dy = info["position"][:2] - start
+        yaw = env.sim.yaw
+        body = np.array([np.cos(yaw) * dx + np.sin(yaw) * dy, np.cos(yaw) * dy - np.sin(yaw) * dx]) / 5.0
+        np.testing.assert_allclose(obs[ob.DISPLACEMENT], body, rtol=1e-5, atol=1e-6)
+        assert np.hypot(dx, dy) > 1.0  # it flew, so the entries were tested on a real displacement
+    with pytest.raises(ValueError, match="needs motion entries"):
+        ob.observe("metric-motion", 1.0, 1.0, 0.0, 0.0, 5.0, 5.0, np.full(9, 50.0), 100.0, 100.0, 5.0, 50.0,
+                (0.0, 5.0, 0.0))
+
+
+def test_a_motion_policy_refuses_an_environment_without_motion():
+    paper = Policy.load(DEFAULT_POLICY)
+    motion_env = UavNavEnv("DenseStatic", observation="metric-motion")
+    with pytest.raises(ValueError, match=r"maps 18 observations .* \(observation='metric-motion'\) has 29"):
+        paper.check_env(motion_env.config)
+    rng = np.random.default_rng(0)
+    weights = [rng.normal(size=(29, 8)), rng.normal(size=(8, 2))]
+    meta = {**paper.metadata, "env_config": config_to_dict(motion_env.config)}
+    motion = Policy(weights, [np.zeros(8), np.zeros(2)], meta)
+    motion.check_env(motion_env.config)
+    assert motion.env_options()["observation"] == "metric-motion"
+    with pytest.raises(ValueError, match=r"maps 29 observations .* \(observation='metric'\) has 18"):
+        motion.check_env(dataclasses.replace(motion_env.config, observation="metric"))

@@ -372,7 +372,7 @@ def test_malformed_policy_zips_are_one_line_errors(tmp_path, capsys, monkeypatch
         (zip_with("shape.zip", data=good_data, **{"policy.pth": state({
             "actor.mu.0.weight": torch.zeros(8, 10), "actor.mu.0.bias": torch.zeros(8),
             "actor.mu.2.weight": torch.zeros(2, 8), "actor.mu.2.bias": torch.zeros(2)})}),
-         "maps 10 observations to 2 actions; the environment has 18 and 2"),
+         "maps 10 observations to 2 actions; the environment has 18 or 29 and 2"),
         (zip_with("space.zip", data=json.dumps({"action_space": {":type:": "Box", ":serialized:": "AAAA",
                                                                  "_shape": [3]}}),
                   **{"policy.pth": state({"actor.mu.0.weight": torch.zeros(3, 18),
