@@ -10,6 +10,7 @@
 #   bash scripts/ours_report.sh cross    # tuning seeds: the TrainCross-v0 ablation (missions across a field from its wall)
 #   bash scripts/ours_report.sh corners  # tuning seeds: the TrainCorners-v0 ablation (those fields in corners)
 #   bash scripts/ours_report.sh confined # tuning seeds: the TrainConfined-v0 ablation (patches keep their moving ones)
+#   bash scripts/ours_report.sh motion   # tuning seeds: the motion observation (the scan of 1 s ago beside today's)
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
@@ -136,6 +137,9 @@ case ${1:-} in
         --policy "$(policy_600k "$control-seed$seed")" --episodes 500 --seed 5000
     done
     tune_seeds "$1" $worlds ;;
+  motion)  # the motion observation: TrainCorners' configuration with --observation metric-motion (seeds in SEEDS,
+    # default 0 1 2; 6e5 steps) in the eight training worlds; its control, TrainCorners, has them all already
+    tune_seeds motion TrainConfined TrainCorners TrainCross TrainFields TrainWalls TrainEdges Train TrainClustered ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped
     # configuration and the default, or any other run name: fields, edges, ours, cross, confined)

@@ -37,9 +37,11 @@ CONFIGS = {  # run name: (what it adds, world, observation, action, flying start
 }
 
 
-TEST_RUNS = {"confined": "TrainConfined", "corners": "TrainCorners", "cross": "TrainCross", "fields": "TrainFields",
-             "walls": "TrainWalls", "edges": "TrainEdges", "ours": "TrainClustered"}
+TEST_RUNS = {"motion": "TrainCorners", "confined": "TrainConfined", "corners": "TrainCorners", "cross": "TrainCross",
+             "fields": "TrainFields", "walls": "TrainWalls", "edges": "TrainEdges", "ours": "TrainClustered"}
 """Configurations with a Train-v0 test (``RUN=NAME ours_report.sh test``): run name, training world."""
+LABELS = {run: f"`{world}`" for run, world in TEST_RUNS.items()} | {"motion": "`TrainCorners`, motion observation"}
+"""How the tables name a configuration: its training world, and what else sets it apart."""
 SHIPPED = "corners"
 """The configuration of the shipped ``ours-zeroshot``."""
 
@@ -202,6 +204,19 @@ TRANSFER_CELLS = [("DenseStatic", "rl-1hz"), ("DenseStatic", "rl-10hz"), ("Dense
 RATES = {"rl-1hz": "1 Hz", "rl-10hz": "10 Hz"}
 
 
+def _motion_table() -> list[str]:
+    """The motion observation (``ours_report.sh motion``): TrainCorners' configuration with the scan of 1 s ago in
+    the observation, against TrainCorners' seeds, in the eight training worlds."""
+    runs = [(f"corners-seed{s}", f"`TrainCorners`, seed {s} (6e5)") for s in range(3)]
+    runs += [(f"motion-seed{s}", f"{LABELS['motion']}, seed {s} (6e5)") for s in range(3)]
+    title = ("**Motion in the observation** (`--observation metric-motion`: the metric observation plus the ring scan "
+             "of 1 s ago read along the current fan rays and the displacement since, everything else TrainCorners'; "
+             "tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; success with its 95 % Wilson interval; "
+             "collisions / out of bounds / time-outs)")
+    return _world_table(title, runs, ["TrainConfined-v0", "TrainCorners-v0", *CROSS_WORLDS],
+                        [("`TrainCorners`", _seeds("corners")), (LABELS["motion"], _seeds("motion"))])
+
+
 def _transfer_table() -> list[str]:
     """Every seed of a configuration raw in the dense worlds (``ours_report.sh transfer``): a report made after
     the shipped policy was chosen on the training worlds, never a choice."""
@@ -222,7 +237,7 @@ def _transfer_table() -> list[str]:
 
     for (run, s), results in rows.items():
         cells = [cell(results, w, m) for w, m in TRANSFER_CELLS]
-        out.append(f"| `{TEST_RUNS[run]}` | {s} | " + " | ".join(f"{r['success']} ({_outcomes(r)})" for r in cells)
+        out.append(f"| {LABELS[run]} | {s} | " + " | ".join(f"{r['success']} ({_outcomes(r)})" for r in cells)
                    + " |")
     out.append("")
     for run in TEST_RUNS:
@@ -230,7 +245,7 @@ def _transfer_table() -> list[str]:
         if len(seeds) > 1:
             parts = [f"{w}-v0 {RATES[m]} {_over_seeds([_pct(cell(r, w, m)) for r in seeds])}"
                      for w, m in TRANSFER_CELLS]
-            out.append(f"* `{TEST_RUNS[run]}`: " + "; ".join(parts) + ".")
+            out.append(f"* {LABELS[run]}: " + "; ".join(parts) + ".")
     return out
 
 
@@ -255,8 +270,8 @@ def tables() -> str:
     out += _cross_table()
     out += _corners_table()
     out += _confined_table()
-    worlds = {run: f"`{world}`" + (" (the shipped configuration)" if run == SHIPPED else "")
-              for run, world in TEST_RUNS.items()}
+    out += _motion_table()
+    worlds = {run: label + (" (the shipped configuration)" if run == SHIPPED else "") for run, label in LABELS.items()}
     tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in TEST_RUNS for s in range(3)]
     tests = [t for t in tests if t[2] is not None]
     if tests:
