@@ -1,7 +1,7 @@
 """Simulation speed: decisions per second per world at 1 Hz and 10 Hz, and the overhead of
 ``env.step`` over the bare ``mj_step`` cost of the same physics steps, measured side by side.
 
-    python scripts/bench_sim.py [--decisions 3000] [--seed 0] [--reference]
+    python scripts/bench_sim.py [--decisions 3000] [--seed 0] [--reference] [--observation V] [--worlds W ...]
 
 For each world and rate: a fixed seeded policy (full speed, gentle turns) is stepped, after a
 few untimed decisions that load the compiled loop; episode resets are excluded from the step
@@ -22,14 +22,15 @@ import mujoco
 import numpy as np
 
 from uavnav_mj import fastloop
-from uavnav_mj.config import WORLDS
+from uavnav_mj.config import OBSERVATIONS, WORLDS
 from uavnav_mj.env import UavNavEnv
 
 WARMUP = 3
 
 
-def bench(world: str, hz: float, decisions: int, seed: int, compiled: bool = True) -> dict[str, float]:
-    env = UavNavEnv(world, decision_hz=hz)
+def bench(world: str, hz: float, decisions: int, seed: int, compiled: bool = True,
+          observation: str = "paper") -> dict[str, float]:
+    env = UavNavEnv(world, decision_hz=hz, observation=observation)
     env.sim.compiled = compiled
     rng = np.random.default_rng(seed)
     for k in range(WARMUP):  # untimed: the first call of the compiled loop loads it (~1 s, once a process)
@@ -79,16 +80,19 @@ def main() -> None:
     ap.add_argument("--decisions", type=int, default=3000)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--reference", action="store_true", help="the pure-Python substep loop (compiled off)")
+    ap.add_argument("--observation", default="paper", choices=OBSERVATIONS, help="the observation variant")
+    ap.add_argument("--worlds", nargs="+", default=list(WORLDS), choices=list(WORLDS), metavar="WORLD",
+                    help="worlds to time (default: all)")
     args = ap.parse_args()
     compiled = fastloop.AVAILABLE and not args.reference
     print(f"# {platform.processor() or platform.machine()}, mujoco {mujoco.__version__}, substep loop "
-          f"{'compiled (numba)' if compiled else 'reference (Python)'}")
+          f"{'compiled (numba)' if compiled else 'reference (Python)'}, observation {args.observation!r}")
     print(f"{'world':<14}{'Hz':>4}{'decisions/s':>13}{'ms/decision':>13}{'us/step':>9}"
           f"{'bare us':>9}{'ratio':>7}{'x realtime':>12}{'ms/reset':>10}")
-    for world in WORLDS:
+    for world in args.worlds:
         for hz in (1.0, 10.0):
             decisions = args.decisions if hz == 1.0 else args.decisions * 3
-            r = bench(world, hz, decisions, args.seed, compiled)
+            r = bench(world, hz, decisions, args.seed, compiled, args.observation)
             print(f"{world:<14}{hz:>4.0f}{r['decisions_per_s']:>13.0f}{r['ms_per_decision']:>13.3f}"
                   f"{r['us_per_physics_step']:>9.2f}{r['bare_us_per_mj_step']:>9.2f}{r['overhead_ratio']:>7.2f}"
                   f"{r['realtime_factor']:>12.0f}{r['ms_per_reset']:>10.1f}")
