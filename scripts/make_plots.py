@@ -19,14 +19,14 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 
-from uavnav_mj.env import UavNavEnv  # noqa: E402
+from uavnav_mj.eval import make_env  # noqa: E402
 from uavnav_mj.methods import METHODS, method  # noqa: E402
 from uavnav_mj.policy import Policy  # noqa: E402
 
 
 def fly(world: str, name: str, policy: Policy, seed: int) -> dict:
     m = method(name)
-    env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=m.make_filter(), track_clearance=True)
+    env = make_env(world, m, policy)  # the benchmark's env: the policy's observation and action variants
     obs, info = env.reset(seed=seed)
     xy, r, _ = env.obstacles()
     n_static = len(env.layout.static_r)

@@ -1,6 +1,7 @@
 """Environment options beyond the paper's: the metric observation (lengths in metres over r_cap,
 the same in an arena of any size), the motion variant (the scan of 1 s ago beside the present one)
-and flying starts; the paper's stay the default, bit for bit, and a policy refuses an environment whose observation means something else."""
+and flying starts; the paper's stay the default, bit for bit, and a policy refuses an environment
+whose observation means something else."""
 
 from __future__ import annotations
 
@@ -155,15 +156,26 @@ def test_resample_scan_against_analytic_geometry():
     ranges = np.where(np.cos(az) > 0.2, 10.0 / np.maximum(np.cos(az), 1e-9), 50.0)
     on_rays = ob.resample_scan(ranges, az, np.radians([-45.0, 0.0, 30.0, 360.0]))
     np.testing.assert_allclose(on_rays, 10.0 / np.cos(np.radians([-45.0, 0.0, 30.0, 0.0])))
-    halfway = ob.resample_scan(ranges, az, np.radians([7.5]))  # linear in angle between two rays
-    np.testing.assert_allclose(halfway, [0.5 * (10.0 + 10.0 / np.cos(np.radians(15.0)))])
+    # linear in angle between two rays, also across the wrap (-15 deg, given as 165 + 180, and 0)
+    halfway = ob.resample_scan(ranges, az, np.radians([7.5, -7.5, 352.5]))
+    np.testing.assert_allclose(halfway, 0.5 * (10.0 + 10.0 / np.cos(np.radians(15.0))))
+
+
+def _between_rays(ranges: np.ndarray, azimuths: np.ndarray, phi: float) -> float:
+    """The scan at world azimuth ``phi``, linear in angle between the two rays either side of it (the test's
+    own reading, not ``resample_scan``)."""
+    offset = (azimuths - phi + math.pi) % (2 * math.pi) - math.pi  # each ray's signed angle from phi
+    below, above = np.flatnonzero(offset <= 0.0), np.flatnonzero(offset > 0.0)
+    lo, hi = below[np.argmax(offset[below])], above[np.argmin(offset[above])]
+    w = -offset[lo] / (offset[hi] - offset[lo])
+    return float((1.0 - w) * ranges[lo] + w * ranges[hi])
 
 
 def test_motion_observation_shows_the_scan_of_one_second_ago():
     r_cap = 50.0
     for hz in (1.0, 10.0):
         env = UavNavEnv("DenseDynamic", observation="metric-motion", action="speed", decision_hz=hz)
-        obs, info = env.reset(seed=5002)
+        obs, info = env.reset(seed=5003)
         assert obs.shape == (29,) and env.observation_space.shape == (29,)
         space = env.observation_space
         assert (space.low == ob.MOTION_LOW).all() and (space.high == ob.MOTION_HIGH).all()
@@ -171,18 +183,24 @@ def test_motion_observation_shows_the_scan_of_one_second_ago():
         np.testing.assert_allclose(obs[ob.PAST_FAN], obs[FAN], atol=1e-5)
         assert (obs[ob.DISPLACEMENT] == 0.0).all()
         np.testing.assert_array_equal(obs[:18], UavNavEnv("DenseDynamic", observation="metric", action="speed",
-                                                          decision_hz=hz).reset(seed=5002)[0])
-        ring, azimuths, start = env.sim.ring_ranges, env.sim.ring_azimuths, info["position"][:2].copy()
-        for _ in range(round(hz)):  # one second of decisions
+                                                          decision_hz=hz).reset(seed=5003)[0])
+        back = round(hz)  # decisions in 1 s
+        scans = [(env.sim.ring_ranges, env.sim.ring_azimuths, info["position"][:2].copy())]
+        for k in range(1, 3 * back + 1):  # three seconds, turning: the look-back is 1 s, not the episode's start
             obs, _, done, cut, info = env.step(np.array([0.6, 0.3]))
             assert not (done or cut) and env.observation_space.contains(obs)
-        past = ob.resample_scan(ring, azimuths, env.sim.fan_azimuths) / r_cap
-        np.testing.assert_allclose(obs[ob.PAST_FAN], np.minimum(past, 1.0), rtol=1e-6, atol=1e-6)
-        dx, dy = info["position"][:2] - start
-        yaw = env.sim.yaw
-        body = np.array([np.cos(yaw) * dx + np.sin(yaw) * dy, np.cos(yaw) * dy - np.sin(yaw) * dx]) / 5.0
-        np.testing.assert_allclose(obs[ob.DISPLACEMENT], body, rtol=1e-5, atol=1e-6)
+            scans.append((env.sim.ring_ranges, env.sim.ring_azimuths, info["position"][:2].copy()))
+            ring, azimuths, then = scans[max(0, k - back)]
+            past = [_between_rays(ring, azimuths, phi) / r_cap for phi in env.sim.fan_azimuths]
+            np.testing.assert_allclose(obs[ob.PAST_FAN], np.minimum(past, 1.0), rtol=1e-6, atol=1e-6)
+            dx, dy = info["position"][:2] - then
+            yaw = env.sim.yaw
+            body = np.array([np.cos(yaw) * dx + np.sin(yaw) * dy, np.cos(yaw) * dy - np.sin(yaw) * dx]) / 5.0
+            np.testing.assert_allclose(obs[ob.DISPLACEMENT], body, rtol=1e-5, atol=1e-6)
         assert np.hypot(dx, dy) > 1.0  # it flew, so the entries were tested on a real displacement
+    for hz in (0.5, 2.5):  # 1 s is no whole number of decision periods
+        with pytest.raises(ValueError, match=f"looks back 1.0 s.*decision_hz={hz}"):
+            UavNavEnv("DenseDynamic", observation="metric-motion", decision_hz=hz)
     with pytest.raises(ValueError, match="needs motion entries"):
         ob.observe("metric-motion", 1.0, 1.0, 0.0, 0.0, 5.0, 5.0, np.full(9, 50.0), 100.0, 100.0, 5.0, 50.0,
                 (0.0, 5.0, 0.0))

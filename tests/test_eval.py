@@ -346,7 +346,7 @@ def test_malformed_policy_zips_are_one_line_errors(tmp_path, capsys, monkeypatch
 
     import torch
 
-    from uavnav_mj.eval import main
+    from uavnav_mj.eval import main, make_env
     from uavnav_mj.policy import Policy
 
     def zip_with(name, **files):
@@ -396,6 +396,12 @@ def test_malformed_policy_zips_are_one_line_errors(tmp_path, capsys, monkeypatch
     good = zip_with("good.zip", data=good_data, **{"policy.pth": state({
         "actor.mu.0.weight": torch.zeros(2, 18), "actor.mu.0.bias": torch.zeros(2)})})
     assert Policy.load(good)(np.zeros(18)).shape == (2,)
+    # a zip records no environment: 29 entries can only be the motion observation, and the benchmark builds it
+    motion = Policy.load(zip_with("motion.zip", data=good_data, **{"policy.pth": state({
+        "actor.mu.0.weight": torch.zeros(2, 29), "actor.mu.0.bias": torch.zeros(2)})}))
+    assert Policy.load(good).env_options()["observation"] == "paper"
+    assert motion.env_options()["observation"] == "metric-motion"
+    assert make_env("DenseStatic", "rl-1hz", motion).observation_space.shape == (29,)
     monkeypatch.setitem(sys.modules, "torch", None)
     with pytest.raises(ValueError, match=r"good\.zip: reading a Stable-Baselines3 zip needs torch"):
         Policy.load(good)

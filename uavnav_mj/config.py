@@ -303,6 +303,8 @@ class BaselineReward:
 
 OBSERVATIONS = ("paper", "metric", "metric-motion")
 """The observation variants (``EnvConfig.observation``; ``uavnav_mj.observation``)."""
+MOTION_LOOKBACK = 1.0
+"""How far back the "metric-motion" observation looks, s."""
 ACTIONS = ("paper", "speed")
 """The action's meanings (``EnvConfig.action``)."""
 
@@ -329,8 +331,9 @@ class EnvConfig:
     observation: str = "paper"
     """The observation variant: ``"paper"`` (the paper's, SPEC section 2) or ``"metric"`` (lengths
     in metres over r_cap, wall distances instead of positions) or ``"metric-motion"`` (the metric
-    one, plus the previous decision's scan in the current fan's directions and the displacement
-    since then, so that motion can be seen); see ``uavnav_mj.observation``."""
+    one, plus the ring scan of 1 s ago in the current fan's directions and the displacement since
+    then, so that motion can be seen; 1 s must be a whole number of decision periods); see
+    ``uavnav_mj.observation``."""
     action: str = "paper"
     """The action's meaning: ``"paper"`` (lambda_v accelerates the commanded speed at a_max,
     clipped at 0 and v_max) or ``"speed"`` (lambda_v sets it: (lambda_v + 1) / 2 v_max); the
@@ -362,6 +365,10 @@ class EnvConfig:
                 )
         if not isinstance(self.reward, (PBRSReward, BaselineReward)):
             raise ValueError(f"reward must be PBRSReward or BaselineReward, got {self.reward!r}")
+        back = MOTION_LOOKBACK * self.decision_hz
+        if self.observation == "metric-motion" and (abs(back - round(back)) > 1e-9 * back or round(back) < 1):
+            raise ValueError(f"observation='metric-motion' looks back {MOTION_LOOKBACK} s, which must be a whole "
+                             f"number of decision periods; decision_hz={self.decision_hz!r} gives {back:g}")
         steps = self.world.mission_time * self.decision_hz
         if abs(steps - round(steps)) > 1e-9 * steps:
             raise ValueError(

@@ -99,7 +99,7 @@ class UavNavEnv(gym.Env):
         self._prev_potential: dict[str, float] | None = None
         # "metric-motion": the scans of the last MOTION_LOOKBACK s, (ring, ring azimuths, x, y), oldest first
         self._scans: deque[tuple[np.ndarray, np.ndarray, float, float]] = deque(
-            maxlen=max(1, round(MOTION_LOOKBACK * self.config.decision_hz)) + 1)
+            maxlen=round(MOTION_LOOKBACK * self.config.decision_hz) + 1)
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):

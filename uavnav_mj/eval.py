@@ -610,8 +610,9 @@ def benchmark(policy: Any = None, filter: Any = None, worlds: Sequence[str] | No
     """The benchmark from Python: ``episodes`` seeded episodes (seeds ``seed``, ``seed + 1``, ...) of
     every world and filter. Returns ``(rows, summaries, interrupted)``.
 
-    * ``policy``: any callable ``obs (18,) -> action (2,)`` in [-1, 1], a :class:`Policy`, a shipped
-      policy's name, a policy directory or an SB3 TD3 / SAC ``.zip`` (``None``: the main shipped policy).
+    * ``policy``: any callable ``obs (18,) -> action (2,)`` in [-1, 1] (29 entries for ``metric-motion``), a
+      :class:`Policy`, a shipped policy's name, a policy directory or an SB3 TD3 / SAC ``.zip`` (``None``: the main
+      shipped policy).
     * ``filter``: a method name (``uavnav_mj.methods.method_names()``), a factory ``factory() ->
       VelocityFilter`` (its rows are named ``filter_name`` or ``user:<module>:<factory>`` and it runs at
       ``decision_hz``), or a list of these (``None``: the default methods).

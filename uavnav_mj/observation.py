@@ -51,7 +51,7 @@ import math
 
 import numpy as np
 
-from uavnav_mj.config import FAN_ANGLES, OBSERVATIONS
+from uavnav_mj.config import FAN_ANGLES, MOTION_LOOKBACK, OBSERVATIONS
 
 FAN = slice(6, 6 + len(FAN_ANGLES))
 """The fan ranges' entries, one per ray of ``config.FAN_ANGLES``."""
@@ -121,8 +121,6 @@ def metric_observation(x: float, y: float, yaw: float, speed: float, fan: np.nda
     return _clip(obs, METRIC_LOW, METRIC_HIGH)
 
 
-MOTION_LOOKBACK = 1.0
-"""How far back the motion variant looks, s."""
 PAST_FAN = slice(OBS_DIM, OBS_DIM + len(FAN_ANGLES))
 """The motion variant's past scan entries, one per fan ray."""
 DISPLACEMENT = slice(PAST_FAN.stop, PAST_FAN.stop + 2)

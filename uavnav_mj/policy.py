@@ -100,7 +100,7 @@ def _values_differ(a: Any, b: Any) -> bool:
 
 
 class Policy:
-    """A deterministic MLP actor ``obs (18,) -> action in [-1, 1]^2`` (hidden layers with
+    """A deterministic MLP actor ``obs (18,) or (29,) -> action in [-1, 1]^2`` (hidden layers with
     ``activation``, ReLU unless the metadata says otherwise; tanh out)."""
 
     def __init__(self, weights: list[np.ndarray], biases: list[np.ndarray], metadata: dict[str, Any],
@@ -217,6 +217,9 @@ class Policy:
         no environment), to pass to ``UavNavEnv``."""
         trained = self.metadata.get("env_config")
         trained = {**LATER_FIELDS, **(trained if isinstance(trained, Mapping) else {})}
+        if self.metadata.get("format") == SB3_FORMAT and self.obs_dim != obs_dim("paper"):
+            # a zip records no environment: a size that only one variant has names it
+            trained["observation"] = next(v for v in OBSERVATIONS if obs_dim(v) == self.obs_dim)
         return {name: trained[name] for name in LATER_FIELDS}
 
     def check_env(self, config: EnvConfig) -> None:

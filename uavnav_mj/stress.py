@@ -155,8 +155,12 @@ def stress_episode(world, method_name: str, seed: int, policy=None, attacker: st
         from uavnav_mj.config import WORLDS
 
         world = dataclasses.replace(WORLDS[world] if isinstance(world, str) else world, mission_time=float(duration))
-    env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=filt, track_clearance=True)
     use_policy = policy if (attacker is None and m.uses_policy) else None
+    # the policy's observation and action variants, as the benchmark's make_env gives them
+    options = use_policy.env_options() if hasattr(use_policy, "env_options") else {}
+    env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=filt, track_clearance=True, **options)
+    if hasattr(use_policy, "check_env"):
+        use_policy.check_env(env.config)
     row = run_episode(env, use_policy, seed, explain=explain)
     env.close()
     row.update({"method": method_name, "attacker": attacker, "fault": fault,
