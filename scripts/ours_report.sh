@@ -142,9 +142,9 @@ case ${1:-} in
     tune_seeds motion TrainConfined TrainCorners TrainCross TrainFields TrainWalls TrainEdges Train TrainClustered ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped
-    # configuration and the default, or any other run name: fields, edges, ours, cross, confined)
+    # configuration and the default, or any other run name: fields, edges, ours, cross, confined, motion; SEEDS picks)
     run=${RUN:-corners}
-    for seed in 0 1 2; do
+    for seed in ${SEEDS:-0 1 2}; do
       json="docs/results/ours/transfer-$run-seed$seed.json"
       [ -f "$json" ] || [ ! -d "$RUNS/$run-seed$seed" ] && continue
       trained "$(policy_600k "$run-seed$seed")" 600000
