@@ -317,13 +317,20 @@ def _wait_for_checkpoint(out, proc=None, timeout=60.0):
         time.sleep(0.01)
 
 
-def test_sigterm_saves_a_checkpoint_exits_cleanly_and_resume_completes(tmp_path):
+@pytest.mark.parametrize("group", [False, True], ids=["learner", "process-group"])
+def test_sigterm_saves_a_checkpoint_exits_cleanly_and_resume_completes(tmp_path, group):
+    # group: the signal reaches the collector process too, as Ctrl-C in a terminal or `kill -- -PGID` does; the
+    # collector leaves the stopping to the learner, which still saves its checkpoint
     out = tmp_path / "run"
     env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "osmesa")}
-    proc = subprocess.Popen(_run_cmd(out), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    proc = subprocess.Popen(_run_cmd(out), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                            start_new_session=group)
     try:
         _wait_for_checkpoint(out, proc)  # the first periodic checkpoint, at step 100 of 600
-        proc.send_signal(signal.SIGTERM)
+        if group:
+            os.killpg(proc.pid, signal.SIGTERM)
+        else:
+            proc.send_signal(signal.SIGTERM)
         stdout, stderr = proc.communicate(timeout=60)
     finally:
         proc.kill()

@@ -100,9 +100,14 @@ class _WeightBoard:
 def _collector_main(conn, spec: dict[str, Any]) -> None:
     """The collector process: see the module docstring. Messages in: ("weights", round),
     ("stop",). Out: ("reset", obs), then ("round", r, actions, new_obs, rewards, dones, infos) per
-    round, or ("error", text)."""
+    round, or ("error", text). SIGINT and SIGTERM are ignored: a signal to the whole process group
+    (Ctrl-C in a terminal, ``kill -- -PGID``) is the learner's to handle, which saves its checkpoint
+    and then stops the collector with ("stop",)."""
+    import signal
     import traceback
 
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     board = None
     try:
         import gymnasium as gym
@@ -248,8 +253,8 @@ def pipelined_env(spec: dict[str, Any], observation_space, action_space):
                 except (BrokenPipeError, OSError):
                     pass
                 self._proc.join(timeout=10)
-                if self._proc.is_alive():
-                    self._proc.terminate()
+                if self._proc.is_alive():  # the collector ignores SIGTERM (see _collector_main)
+                    self._proc.kill()
                     self._proc.join()
                 self._conn.close()
                 self._proc = self._conn = None
