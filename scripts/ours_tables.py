@@ -167,14 +167,14 @@ def _walls_table() -> list[str]:
 
 
 def _field_table(run: str, what: str, worlds: list[str], control: str = "fields") -> list[str]:
-    """A field ablation (``ours_report.sh cross|corners|confined``): the configuration of run name ``run``
+    """A field ablation (``ours_report.sh cross|corners|confined|motion``): the configuration of run name ``run``
     (described by ``what``) against the seeds of the run ``control``, in ``worlds`` (the new world first)."""
-    world, cworld = TEST_RUNS[run], TEST_RUNS[control]
-    runs = [(f"{control}-seed{s}", f"`{cworld}`, seed {s} (6e5)") for s in range(3)]
-    runs += [(f"{run}-seed{s}", f"`{world}`, seed {s} (6e5, process collector)") for s in range(3)]
+    label, clabel = LABELS[run], LABELS[control]
+    runs = [(f"{control}-seed{s}", f"{clabel}, seed {s} (6e5)") for s in range(3)]
+    runs += [(f"{run}-seed{s}", f"{label}, seed {s} (6e5, process collector)") for s in range(3)]
     title = (f"{what}; tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; success with its 95 % Wilson "
              "interval; collisions / out of bounds / time-outs)")
-    return _world_table(title, runs, worlds, [(f"`{cworld}`", _seeds(control)), (f"`{world}`", _seeds(run))])
+    return _world_table(title, runs, worlds, [(clabel, _seeds(control)), (label, _seeds(run))])
 
 
 CROSS_WORLDS = ["TrainCross-v0", "TrainFields-v0", "TrainWalls-v0", "TrainEdges-v0", "Train-v0", "TrainClustered-v0"]
@@ -205,16 +205,10 @@ RATES = {"rl-1hz": "1 Hz", "rl-10hz": "10 Hz"}
 
 
 def _motion_table() -> list[str]:
-    """The motion observation (``ours_report.sh motion``): TrainCorners' configuration with the scan of 1 s ago in
-    the observation, against TrainCorners' seeds, in the eight training worlds."""
-    runs = [(f"corners-seed{s}", f"`TrainCorners`, seed {s} (6e5)") for s in range(3)]
-    runs += [(f"motion-seed{s}", f"{LABELS['motion']}, seed {s} (6e5)") for s in range(3)]
-    title = ("**Motion in the observation** (`--observation metric-motion`: the metric observation plus the ring scan "
-             "of 1 s ago read along the current fan rays and the displacement since, everything else TrainCorners'; "
-             "tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; success with its 95 % Wilson interval; "
-             "collisions / out of bounds / time-outs)")
-    return _world_table(title, runs, ["TrainConfined-v0", "TrainCorners-v0", *CROSS_WORLDS],
-                        [("`TrainCorners`", _seeds("corners")), (LABELS["motion"], _seeds("motion"))])
+    return _field_table("motion", "**Motion in the observation** (`--observation metric-motion`: the metric "
+                        "observation plus the ring scan of 1 s ago read along the current fan rays and the "
+                        "displacement since, everything else TrainCorners'",
+                        ["TrainConfined-v0", "TrainCorners-v0", *CROSS_WORLDS], control="corners")
 
 
 def _transfer_table() -> list[str]:
