@@ -351,20 +351,17 @@ def _init_worker(policy: Any, methods: Mapping[str, Method], video_dir: str | No
     _WORKER["video_options"] = dict(video_options or {})
 
 
-def make_env(world: str | Any, m: Method | str, policy: Any = None, track_clearance: bool = True,
-             velocity_filter: Any = None):
-    """The benchmark's environment of method ``m`` in ``world`` (a name or a ``WorldConfig``): its
-    decision rate, a fresh filter of it (or ``velocity_filter``, e.g. one wrapped by a stress test)
-    and ground-truth clearance tracking (which doubles the cost of a policy-only episode; turn it
-    off where ``min_clearance`` is not wanted). When the method uses the policy, the env takes the
-    policy's ``env_options()`` (its observation and action variants) and a ``policy`` with
+def make_env(world: str, m: Method | str, policy: Any = None, track_clearance: bool = True):
+    """The benchmark's environment of method ``m`` in ``world``: its decision rate, a fresh filter of
+    it and ground-truth clearance tracking (which doubles the cost of a policy-only episode; turn
+    it off where ``min_clearance`` is not wanted). When the method uses the policy, the env takes
+    the policy's ``env_options()`` (its observation and action variants) and a ``policy`` with
     ``check_env`` is checked against it."""
     from uavnav_mj.env import UavNavEnv
 
     m = method(m) if isinstance(m, str) else m
     options = policy.env_options() if policy is not None and m.uses_policy and hasattr(policy, "env_options") else {}
-    env = UavNavEnv(world, decision_hz=m.decision_hz,
-                    velocity_filter=m.make_filter() if velocity_filter is None else velocity_filter,
+    env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=m.make_filter(),
                     track_clearance=track_clearance, **options)
     if policy is not None and m.uses_policy and hasattr(policy, "check_env"):
         policy.check_env(env.config)

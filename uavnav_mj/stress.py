@@ -138,7 +138,7 @@ def stress_episode(world, method_name: str, seed: int, policy=None, attacker: st
     ``duration`` caps the episode (s; attacks run 60 s); ``explain`` runs the hindsight search on a
     collision; ``shield`` (``ShieldParams``) replaces the method's shield settings (tuning).
     Returns ``run_episode``'s row plus the stress."""
-    from uavnav_mj.eval import make_env
+    from uavnav_mj.env import UavNavEnv
     from uavnav_mj.methods import method, run_episode
 
     m = method(method_name)
@@ -156,7 +156,11 @@ def stress_episode(world, method_name: str, seed: int, policy=None, attacker: st
 
         world = dataclasses.replace(WORLDS[world] if isinstance(world, str) else world, mission_time=float(duration))
     use_policy = policy if (attacker is None and m.uses_policy) else None
-    env = make_env(world, m, use_policy, velocity_filter=filt)  # the policy's observation and action variants
+    # the policy's observation and action variants, as the benchmark's make_env gives them
+    options = use_policy.env_options() if hasattr(use_policy, "env_options") else {}
+    env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=filt, track_clearance=True, **options)
+    if hasattr(use_policy, "check_env"):
+        use_policy.check_env(env.config)
     row = run_episode(env, use_policy, seed, explain=explain)
     env.close()
     row.update({"method": method_name, "attacker": attacker, "fault": fault,
