@@ -55,6 +55,20 @@ def test_failure_and_success_terms():
             assert info["reward_C"] == 0.0 and info["reward_T"] == 0.0
 
 
+def test_cautious_reward_changes_the_failure_penalty_only():
+    """Same seeded flight under "pbrs" and "pbrs-cautious": every logged term equal but reward_C,
+    which is -300 instead of -100 at the failure."""
+    plain, cautious = (run(UavNavEnv("DenseStatic", reward=name), 0, steps=400) for name in ("pbrs", "pbrs-cautious"))
+    assert len(plain) == len(cautious)
+    assert plain[-1][1]["outcome"] in ("collision", "out_of_bounds")  # the failure was exercised
+    for (r0, a), (r1, b) in zip(plain[1:], cautious[1:]):
+        terms = [k for k in a if k.startswith("reward_")]
+        assert all(a[k] == b[k] for k in terms if k != "reward_C")
+        assert b["reward_C"] == 3.0 * a["reward_C"]
+        assert r1 - r0 == pytest.approx(b["reward_C"] - a["reward_C"], abs=1e-9)
+    assert cautious[-1][1]["reward_C"] == -300.0
+
+
 def test_wilson_interval_against_known_values():
     from uavnav_mj.stats import wilson
 

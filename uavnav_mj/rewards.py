@@ -10,8 +10,13 @@ import numpy as np
 
 from uavnav_mj.config import BaselineReward, PBRSReward
 
-REWARDS = {"pbrs": PBRSReward(), "pbrs-exact": PBRSReward(gamma=0.99), "baseline": BaselineReward()}
-"""The reward names the environment (``UavNavEnv(reward=...)``) and ``train --reward`` accept."""
+REWARDS = {"pbrs": PBRSReward(), "pbrs-exact": PBRSReward(gamma=0.99), "baseline": BaselineReward(),
+           "pbrs-cautious": PBRSReward(k_C=300.0)}
+"""The reward names the environment (``UavNavEnv(reward=...)``) and ``train --reward`` accept.
+``pbrs-cautious`` is ours, not the paper's: its reward with a failure (collision or exit) costing
+300 instead of 100, so that a risky shortcut through a dense field stops paying (a diagnostic,
+``scripts/collision_geometry.py``: the raw policy's fan returned the cylinder it hit at its last
+sensing in 9 of 10 collisions, 1.4 m away)."""
 
 FAILURES = ("collision", "out_of_bounds")
 

@@ -1,0 +1,147 @@
+"""What the policy could see of the cylinder it hit: for every collision of a policy flown raw at
+1 Hz in a world, the hit cylinder at each of the last sensings before the contact.
+
+    .venv/bin/python scripts/collision_geometry.py --policy ours-zeroshot --world TrainCorners \
+        --episodes 500 --seed 5000 [--lookback 3] [--workers 2] [--json F]
+
+The policy's observation holds the forward fan only (9 rays at -60 ... +60 deg, 15 deg apart); the
+24-ray ring (every 15 deg around) is sensed at every decision as well (the filters use it). For each
+of the last ``--lookback`` sensings this reports, from the ground truth (``Simulator.obstacles``) and
+the sensed ranges: the hit cylinder's bearing from the heading, its distance (surface), whether it
+lay inside the fan's +-60 deg, whether a fan ray and whether a ring ray returned it (a ray whose
+range equals its analytic distance to that cylinder within ``TOL``), and the cylinder's speed
+towards the UAV. A cylinder no fan ray returned at the last sensings was invisible to the policy.
+Use tuning seeds (5000-9999) in training worlds: this is a design diagnostic.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+from uavnav_mj.eval import make_env, run_pool
+from uavnav_mj.methods import run_episode
+from uavnav_mj.policy import Policy
+
+TOL = 0.1
+"""A ray returned a cylinder when its range is within this of the ray's analytic distance to it, m."""
+
+_W: dict = {}
+
+
+def _init(policy_name: str, world: str) -> None:
+    _W["policy"] = Policy.load(policy_name)
+    _W["env"] = make_env(world, "rl-1hz", _W["policy"], track_clearance=False)
+
+
+def ray_circle(origin: np.ndarray, azimuths: np.ndarray, centre: np.ndarray, radius: float) -> np.ndarray:
+    """Distance along each ray (world azimuths, rad) from ``origin`` to the circle, inf where it misses."""
+    d = np.stack([np.cos(azimuths), np.sin(azimuths)], axis=1)
+    oc = centre - origin
+    b = d @ oc
+    disc = b * b - (oc @ oc - radius * radius)
+    out = np.full(len(azimuths), np.inf)
+    hit = (disc >= 0) & (b - np.sqrt(np.maximum(disc, 0.0)) > 0)
+    out[hit] = b[hit] - np.sqrt(disc[hit])
+    return out
+
+
+def _sensing(sim) -> dict:
+    xy, radii, vel = sim.obstacles()
+    return {"p": sim.position[:2].copy(), "v": sim.velocity.copy(), "yaw": float(sim.yaw),
+            "fan": sim.fan_ranges, "fan_az": sim.fan_azimuths, "ring": sim.ring_ranges,
+            "ring_az": sim.ring_azimuths, "xy": xy.copy(), "r": radii.copy(), "vel": vel.copy()}
+
+
+def _describe(s: dict, k: int) -> dict:
+    c, r, p = s["xy"][k], float(s["r"][k]), s["p"]
+    rel = c - p
+    dist = float(np.hypot(*rel))
+    bearing = math.remainder(math.atan2(rel[1], rel[0]) - s["yaw"], math.tau)
+    fan_d = ray_circle(p, s["fan_az"], c, r)
+    ring_d = ray_circle(p, s["ring_az"], c, r)
+    closing = float(-(s["vel"][k] - s["v"]) @ rel / max(dist, 1e-9))  # > 0: the gap shrinks
+    return {"bearing_deg": round(math.degrees(bearing), 1), "surface_m": round(dist - r, 2),
+            "in_fan_sector": abs(bearing) <= math.radians(60.0) + math.asin(min(1.0, r / max(dist, r))),
+            "fan_returned": bool(np.any(np.abs(s["fan"] - fan_d) < TOL)),
+            "ring_returned": bool(np.any(np.abs(s["ring"] - ring_d) < TOL)),
+            "closing_speed": round(closing, 2), "obstacle_speed": round(float(np.hypot(*s["vel"][k])), 2)}
+
+
+def _episode(task: tuple[int, int]) -> dict:
+    seed, lookback = task
+    env, policy = _W["env"], _W["policy"]
+    trail: list[dict] = []
+
+    def track(env, info):
+        trail.append(_sensing(env.sim))
+        del trail[:-(lookback + 1)]
+
+    row = run_episode(env, policy, seed, frame_hook=track)
+    out = {"seed": seed, "outcome": row["outcome"], "decisions": row["decisions"]}
+    if row["outcome"] == "collision":
+        k = int(row["collision_report"]["obstacle"])
+        # the sensing after the contact (the last frame) is not one the policy acted on
+        out["obstacle"], out["moving"] = k, bool(row["collision_report"]["obstacle_moving"])
+        out["before"] = [_describe(s, k) for s in trail[:-1][::-1]]  # newest first
+    return out
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--policy", default="ours-zeroshot")
+    p.add_argument("--world", default="TrainCorners")
+    p.add_argument("--episodes", type=int, default=500)
+    p.add_argument("--seed", type=int, default=5000)
+    p.add_argument("--lookback", type=int, default=3)
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--json", type=Path, default=None)
+    args = p.parse_args()
+    if min(args.episodes, args.lookback, args.workers) < 1:
+        p.error("--episodes, --lookback and --workers must be >= 1")
+    if 1000 <= args.seed < 2000 or args.seed + args.episodes > 20000:
+        p.error(f"--seed {args.seed}: a design diagnostic uses tuning seeds (5000-9999), never the benchmark's "
+                "(1000-1999) or those at and above 20000")
+    try:
+        Policy.load(args.policy)
+    except (FileNotFoundError, ValueError, OSError) as exc:
+        p.error(f"--policy: {exc}")
+    tasks = [(s, args.lookback) for s in range(args.seed, args.seed + args.episodes)]
+    rows, interrupted = run_pool(_episode, tasks, workers=args.workers, initializer=_init,
+                                 initargs=(args.policy, args.world), progress=True)
+    rows = [r for r in rows if r is not None]
+    hits = [r for r in rows if r["outcome"] == "collision"]
+    print(f"{args.policy} raw at 1 Hz in {args.world}, {len(rows)} episodes from seed {args.seed}"
+          + (" (interrupted)" if interrupted else "") + f": {len(hits)} collisions "
+          f"({sum(r['moving'] for r in hits)} with a moving cylinder)")
+    for j in range(args.lookback):
+        seen = [r["before"][j] for r in hits if len(r["before"]) > j]
+        if not seen:
+            break
+        print(f"  {j + 1} sensing(s) before contact ({len(seen)}): in the fan's sector "
+              f"{sum(d['in_fan_sector'] for d in seen)}, returned by a fan ray {sum(d['fan_returned'] for d in seen)}, "
+              f"by a ring ray {sum(d['ring_returned'] for d in seen)}; surface median "
+              f"{np.median([d['surface_m'] for d in seen]):.1f} m, closing speed median "
+              f"{np.median([d['closing_speed'] for d in seen]):.1f} m/s")
+    never = [r for r in hits if not any(d["fan_returned"] for d in r["before"])]
+    print(f"  never returned by a fan ray over the last {args.lookback} sensings: {len(never)} "
+          f"({sum(r['moving'] for r in never)} moving); bearings at the last sensing: "
+          f"{Counter(int(abs(r['before'][0]['bearing_deg']) // 30 * 30) for r in never if r['before'])}")
+    if args.json:
+        from uavnav_mj.provenance import software_versions
+
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        doc = {"command": " ".join(["scripts/collision_geometry.py", *sys.argv[1:]]),
+               "args": vars(args) | {"json": str(args.json)}, "versions": software_versions(), "episodes": rows}
+        args.json.write_text(json.dumps(doc, separators=(",", ":")).replace("},{", "},\n{") + "\n")
+
+
+if __name__ == "__main__":
+    main()
