@@ -35,6 +35,7 @@ def _toy_policy(tmp_path):
 
 def test_eval_cli_one_episode_writes_valid_json(tmp_path):
     from uavnav_mj.eval import main
+    from uavnav_mj.provenance import cpu_model
 
     policy = _toy_policy(tmp_path)
     out = tmp_path / "r.json"
@@ -49,6 +50,7 @@ def test_eval_cli_one_episode_writes_valid_json(tmp_path):
         for key in ("min_clearance_m", "qp_infeasible", "qp_solve_us_p50", "qp_solve_us_p99", "intervention_mean"):
             assert key in r
     assert doc["meta"]["interrupted"] is False and len(doc["episodes"]) == 2
+    assert doc["meta"]["cpu"] == cpu_model() != "unknown"  # floating point, hence a long flight, depends on the CPU
     # every finished row was streamed beside the JSON, with its per-decision timings
     lines = [json.loads(line) for line in (tmp_path / "r.json.episodes.jsonl").read_text().splitlines()]
     assert lines[0]["plan"] == doc["meta"]["plan"] and len(lines) == 3

@@ -198,6 +198,7 @@ def test_tiny_training_run_checkpoints_resumes_and_exports(tmp_path):
     meta = json.loads((out / "metadata.json").read_text())
     assert meta["num_timesteps"] == 400 and meta["resumed"] is True
     assert meta["env_config"]["world"]["name"] == "Train" and meta["versions"]["mujoco"] == "4.0.1"
+    assert meta["cpu"] and meta["cpu"] != "unknown" and meta["host"]  # the CPU is part of a result's provenance
     assert meta["train_config"]["seed"] == 0 and meta["wall_time_s"] > 0
     with (out / "episodes.csv").open() as f:
         rows = list(csv.DictReader(f))

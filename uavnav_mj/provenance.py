@@ -1,4 +1,10 @@
-"""Software versions recorded beside every result (training metadata, benchmark JSON)."""
+"""Software versions and the machine recorded beside every result (training metadata, benchmark JSON).
+
+The CPU is part of a result's provenance: MuJoCo and numpy pick SIMD kernels by CPU, so the same
+code, seed and policy can round differently on another CPU, and a long chaotic flight then ends
+otherwise (measured: re-run on an AMD EPYC here, 3 of the 500 TrainCorners-v0 and 11 of the 500
+TrainConfined-v0 tuning episodes of ours-zeroshot changed outcome, every changed one over 160
+decisions long, the median one 45; on one machine every run repeats bit for bit)."""
 
 from __future__ import annotations
 
@@ -15,3 +21,17 @@ def software_versions(*extra: str) -> dict[str, str]:
     for dist in (*CORE, *extra):
         out[dist.replace("-", "_")] = version(dist)
     return out
+
+
+def cpu_model() -> str:
+    """The CPU's model name (Linux: ``/proc/cpuinfo``; elsewhere ``platform.processor()``), or
+    ``"unknown"``."""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine() or "unknown"
+

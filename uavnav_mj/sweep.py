@@ -46,6 +46,7 @@ from typing import Any
 
 import numpy as np
 
+from uavnav_mj import provenance
 from uavnav_mj.outcomes import count as count_outcomes
 from uavnav_mj.stats import bootstrap_ci, iqm
 from uavnav_mj.train import TrainConfig, TrainingInterrupted, find_checkpoint, read_episodes, training_summary
@@ -225,7 +226,7 @@ def _train_and_test(spec: Mapping[str, Any], stop: StopFile) -> dict[str, Any]:
         "test": {**test_metrics(rows, float(policy.metadata["env_config"]["v_max"])),
                  "seeds": [tasks[0][2], tasks[-1][2]], "wall_time_s": round(time.time() - trained, 1)},
         "wall_time_s": round(time.time() - started, 1), "versions": meta["versions"],
-        "git_commit": meta.get("git_commit"), "host": platform.node(),
+        "git_commit": meta.get("git_commit"), "host": platform.node(), "cpu": provenance.cpu_model(),
         "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     tmp = folder / "result.json.tmp"
@@ -429,8 +430,6 @@ def write_tables(out_json: Path, out_md: Path, results: Sequence[Mapping[str, An
 
 
 def software_versions() -> dict[str, str]:
-    from uavnav_mj import provenance
-
     extra = [d for d in ("torch", "stable-baselines3", "ray") if _installed(d)]
     return provenance.software_versions(*extra)
 
@@ -555,7 +554,7 @@ def main(argv: list[str] | None = None) -> int:
         "interrupted": interrupted, "out": str(args.out), "ray_address": args.ray_address or "local",
         "num_cpus": args.num_cpus, "bootstrap": {"reps": BOOTSTRAP_REPS, "seed": BOOTSTRAP_SEED, "level": 0.95},
         "wall_time_s": round(time.time() - started, 1), "versions": software_versions(), "git_commit": git_commit(),
-        "host": platform.node(), "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "host": platform.node(), "cpu": provenance.cpu_model(), "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     table = args.table or args.out
     write_tables(table / "sweep.json", table / "sweep.md", results, meta)

@@ -36,6 +36,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from uavnav_mj import provenance
+
 TUNING_SEEDS = range(5000, 10000)
 """The only seeds tuning (and the sweep's evaluation) may use."""
 HELD_OUT = "the benchmark's seeds 1000-1999 and the acceptance seeds >= 20000 are held out"
@@ -272,7 +274,8 @@ def write_results(out: Path, record: Mapping[str, Any], command: str) -> tuple[P
               "policy_sha256": policy_digest(Policy.load(s["policy"])), "seeds": seeds,
               "objective": "collisions + errors + mean(mission time / time limit): collisions first, then time",
               "versions": {**node_versions(), "ray": _version("ray")}, "git_commit": git_commit(),
-              "host": platform.node(), "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+              "host": platform.node(), "cpu": provenance.cpu_model(),
+              "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
     search_doc = {**common, "search_space": {k: list(v) for k, v in SEARCH_SPACE.items()},
                   "search": {"algorithm": "random search (Ray Tune BasicVariantGenerator), the shipped values first",
                              "trials": len(record["trials"]), "seed": record["search_seed"],
