@@ -11,11 +11,13 @@
 #   bash scripts/ours_report.sh corners  # tuning seeds: the TrainCorners-v0 ablation (those fields in corners)
 #   bash scripts/ours_report.sh confined # tuning seeds: the TrainConfined-v0 ablation (patches keep their moving ones)
 #   bash scripts/ours_report.sh motion   # tuning seeds: the motion observation (the scan of 1 s ago beside today's)
+#   bash scripts/ours_report.sh cautious # tuning seeds: the cautious reward (a failure costs 300, not 100)
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
 # Tuning seeds (5000-5499) only for the choice; no dense world before the policy is shipped.
 # RUNS=DIR (default runs/ablation) holds the runs; results go to docs/results/ours-ablation and docs/results/ours.
+# WORKERS=N (default 1) evaluation processes (the episodes are seeded one by one: the same results with any N).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
@@ -25,7 +27,7 @@ evaluate() {  # evaluate JSON ARGS...: run (or resume, or skip if done) one eval
   local json=$1; shift
   [ -f "$json" ] && return 0
   local resume=(); [ -f "$json.episodes.jsonl" ] && resume=(--resume)
-  "$PY" -m uavnav_mj.eval "$@" --workers 1 --no-progress --json "$json" "${resume[@]}"
+  "$PY" -m uavnav_mj.eval "$@" --workers "${WORKERS:-1}" --no-progress --json "$json" "${resume[@]}"
 }
 trained() {  # trained DIR STEPS: the policy in DIR is the run's export after STEPS steps
   "$PY" -c "import json, sys; m = json.load(open(sys.argv[1] + '/policy.json')); sys.exit(m['num_timesteps'] != int(sys.argv[2]))" "$1" "$2" \
@@ -137,12 +139,13 @@ case ${1:-} in
         --policy "$(policy_600k "$control-seed$seed")" --episodes 500 --seed 5000
     done
     tune_seeds "$1" $worlds ;;
-  motion)  # the motion observation: TrainCorners' configuration with --observation metric-motion (seeds in SEEDS,
-    # default 0 1 2; 6e5 steps) in the eight training worlds; its control, TrainCorners, has them all already
-    tune_seeds motion TrainConfined TrainCorners TrainCross TrainFields TrainWalls TrainEdges Train TrainClustered ;;
+  motion|cautious)  # TrainCorners' configuration with --observation metric-motion / --reward pbrs-cautious (seeds in
+    # SEEDS, default 0 1 2; 6e5 steps) in the eight training worlds; their control, TrainCorners, has them all already
+    tune_seeds "$1" TrainConfined TrainCorners TrainCross TrainFields TrainWalls TrainEdges Train TrainClustered ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped
-    # configuration and the default, or any other run name: fields, edges, ours, cross, confined, motion; SEEDS picks)
+    # configuration and the default, or any other run name: fields, edges, ours, cross, confined, motion, cautious;
+    # SEEDS picks)
     run=${RUN:-corners}
     for seed in ${SEEDS:-0 1 2}; do
       json="docs/results/ours/transfer-$run-seed$seed.json"
@@ -152,6 +155,6 @@ case ${1:-} in
         --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000 --workers 2 --no-progress \
         --json "$json" $([ -f "$json.episodes.jsonl" ] && echo --resume)
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined' or 'transfer', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious' or 'transfer', got '${1:-}'" >&2
      exit 2 ;;
 esac

@@ -37,10 +37,12 @@ CONFIGS = {  # run name: (what it adds, world, observation, action, flying start
 }
 
 
-TEST_RUNS = {"motion": "TrainCorners", "confined": "TrainConfined", "corners": "TrainCorners", "cross": "TrainCross",
+TEST_RUNS = {"cautious": "TrainCorners", "motion": "TrainCorners", "confined": "TrainConfined",
+             "corners": "TrainCorners", "cross": "TrainCross",
              "fields": "TrainFields", "walls": "TrainWalls", "edges": "TrainEdges", "ours": "TrainClustered"}
 """Configurations with a Train-v0 test (``RUN=NAME ours_report.sh test``): run name, training world."""
-LABELS = {run: f"`{world}`" for run, world in TEST_RUNS.items()} | {"motion": "`TrainCorners`, motion observation"}
+LABELS = {run: f"`{world}`" for run, world in TEST_RUNS.items()} | {"motion": "`TrainCorners`, motion observation",
+                                                                     "cautious": "`TrainCorners`, cautious reward"}
 """How the tables name a configuration: its training world, and what else sets it apart."""
 SHIPPED = "corners"
 """The configuration of the shipped ``ours-zeroshot``."""
@@ -166,15 +168,17 @@ def _walls_table() -> list[str]:
                                       "TrainClustered-v0"], groups)
 
 
-def _field_table(run: str, what: str, worlds: list[str], control: str = "fields") -> list[str]:
-    """A field ablation (``ours_report.sh cross|corners|confined|motion``): the configuration of run name ``run``
-    (described by ``what``) against the seeds of the run ``control``, in ``worlds`` (the new world first)."""
-    label, clabel = LABELS[run], LABELS[control]
+def _field_table(run: str | tuple[str, ...], what: str, worlds: list[str], control: str = "fields") -> list[str]:
+    """A field ablation (``ours_report.sh cross|corners|confined|motion|cautious``): the configuration of run name
+    ``run`` (or of each of several, described together by ``what``) against the seeds of the run ``control``, in
+    ``worlds`` (the new world first)."""
+    variants = (run,) if isinstance(run, str) else run
+    clabel = LABELS[control]
     runs = [(f"{control}-seed{s}", f"{clabel}, seed {s} (6e5)") for s in range(3)]
-    runs += [(f"{run}-seed{s}", f"{label}, seed {s} (6e5, process collector)") for s in range(3)]
+    runs += [(f"{v}-seed{s}", f"{LABELS[v]}, seed {s} (6e5, process collector)") for v in variants for s in range(3)]
     title = (f"{what}; tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; success with its 95 % Wilson "
              "interval; collisions / out of bounds / time-outs)")
-    return _world_table(title, runs, worlds, [(clabel, _seeds(control)), (label, _seeds(run))])
+    return _world_table(title, runs, worlds, [(clabel, _seeds(control))] + [(LABELS[v], _seeds(v)) for v in variants])
 
 
 CROSS_WORLDS = ["TrainCross-v0", "TrainFields-v0", "TrainWalls-v0", "TrainEdges-v0", "Train-v0", "TrainClustered-v0"]
@@ -204,10 +208,11 @@ TRANSFER_CELLS = [("DenseStatic", "rl-1hz"), ("DenseStatic", "rl-10hz"), ("Dense
 RATES = {"rl-1hz": "1 Hz", "rl-10hz": "10 Hz"}
 
 
-def _motion_table() -> list[str]:
-    return _field_table("motion", "**Motion in the observation** (`--observation metric-motion`: the metric "
-                        "observation plus the ring scan of 1 s ago read along the current fan rays and the "
-                        "displacement since, everything else TrainCorners'",
+def _changes_table() -> list[str]:
+    return _field_table(("motion", "cautious"), "**One change to the shipped configuration** (TrainCorners' "
+                        "configuration with `--observation metric-motion`, the metric observation plus the ring scan "
+                        "of 1 s ago read along the current fan rays and the displacement since, or with `--reward "
+                        "pbrs-cautious`, the paper's reward with a failure costing 300 instead of 100",
                         ["TrainConfined-v0", "TrainCorners-v0", *CROSS_WORLDS], control="corners")
 
 
@@ -264,7 +269,7 @@ def tables() -> str:
     out += _cross_table()
     out += _corners_table()
     out += _confined_table()
-    out += _motion_table()
+    out += _changes_table()
     worlds = {run: label + (" (the shipped configuration)" if run == SHIPPED else "") for run, label in LABELS.items()}
     tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in TEST_RUNS for s in range(3)]
     tests = [t for t in tests if t[2] is not None]
