@@ -17,7 +17,6 @@ Use tuning seeds (5000-9999) in training worlds: this is a design diagnostic.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import sys
@@ -29,6 +28,7 @@ import numpy as np
 from uavnav_mj.eval import make_env, run_pool
 from uavnav_mj.methods import run_episode
 from uavnav_mj.policy import Policy
+from uavnav_mj.provenance import write_episode_report
 
 TOL = 0.1
 """A ray returned a cylinder when its range is within this of the ray's analytic distance to it, m."""
@@ -135,12 +135,8 @@ def main() -> None:
           f"({sum(r['moving'] for r in never)} moving); bearings at the last sensing: "
           f"{Counter(int(abs(r['before'][0]['bearing_deg']) // 30 * 30) for r in never if r['before'])}")
     if args.json:
-        from uavnav_mj.provenance import software_versions
-
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        doc = {"command": " ".join(["scripts/collision_geometry.py", *sys.argv[1:]]),
-               "args": vars(args) | {"json": str(args.json)}, "versions": software_versions(), "episodes": rows}
-        args.json.write_text(json.dumps(doc, separators=(",", ":")).replace("},{", "},\n{") + "\n")
+        write_episode_report(args.json, " ".join(["scripts/collision_geometry.py", *sys.argv[1:]]),
+                             vars(args) | {"json": str(args.json)}, rows)
 
 
 if __name__ == "__main__":

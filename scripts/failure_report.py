@@ -24,7 +24,6 @@ stuck in loops, not a policy that cannot reach the target.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import time
@@ -36,6 +35,7 @@ import numpy as np
 from uavnav_mj.eval import make_env, run_pool
 from uavnav_mj.methods import run_episode
 from uavnav_mj.policy import Policy
+from uavnav_mj.provenance import write_episode_report
 
 _W: dict = {}
 
@@ -150,12 +150,8 @@ def main() -> None:
     print(f"with action noise {args.noise:g} ({args.noise_seeds} draws per seed): {n_ok}/{len(noisy)} = "
           f"{n_ok / len(noisy):.1%} success; outcomes {dict(Counter(r['outcome'] for r in noisy))}")
     if args.json:
-        from uavnav_mj.provenance import software_versions
-
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        doc = {"command": " ".join(["scripts/failure_report.py", *sys.argv[1:]]),
-               "args": vars(args) | {"json": str(args.json)}, "versions": software_versions(), "episodes": rows}
-        args.json.write_text(json.dumps(doc, separators=(",", ":")).replace("},{", "},\n{") + "\n")
+        write_episode_report(args.json, " ".join(["scripts/failure_report.py", *sys.argv[1:]]),
+                             vars(args) | {"json": str(args.json)}, rows)
 
 
 if __name__ == "__main__":

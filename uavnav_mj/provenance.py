@@ -8,8 +8,10 @@ decisions long, the median one 45; on one machine every run repeats bit for bit)
 
 from __future__ import annotations
 
+import json
 import platform
 from importlib.metadata import version
+from pathlib import Path
 
 CORE = ("uavnav_mj", "mujoco", "gymnasium", "numpy")
 
@@ -35,3 +37,13 @@ def cpu_model() -> str:
         pass
     return platform.processor() or platform.machine() or "unknown"
 
+
+
+def write_episode_report(path: str | Path, command: str, args: dict, episodes: list[dict]) -> None:
+    """Write a script's episode report as JSON to ``path`` (its folders made): the command that made
+    it, its arguments, the versions, the CPU and the episodes, one per line."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    doc = {"command": command, "args": args, "versions": software_versions(), "cpu": cpu_model(),
+           "episodes": episodes}
+    path.write_text(json.dumps(doc, separators=(",", ":")).replace("},{", "},\n{") + "\n")
