@@ -29,6 +29,7 @@ from uavnav_mj.eval import make_env, run_pool
 from uavnav_mj.methods import run_episode
 from uavnav_mj.policy import Policy
 from uavnav_mj.provenance import write_episode_report
+from uavnav_mj.tune import check_tuning_seeds
 
 TOL = 0.1
 """A ray returned a cylinder when its range is within this of the ray's analytic distance to it, m."""
@@ -106,14 +107,15 @@ def main() -> None:
     args = p.parse_args()
     if min(args.episodes, args.lookback, args.workers) < 1:
         p.error("--episodes, --lookback and --workers must be >= 1")
-    if 1000 <= args.seed < 2000 or args.seed + args.episodes > 20000:
-        p.error(f"--seed {args.seed}: a design diagnostic uses tuning seeds (5000-9999), never the benchmark's "
-                "(1000-1999) or those at and above 20000")
+    try:  # a design diagnostic: tuning seeds only
+        seeds = check_tuning_seeds(args.seed, args.episodes, "--seed/--episodes")
+    except ValueError as exc:
+        p.error(str(exc))
     try:
         Policy.load(args.policy)
     except (FileNotFoundError, ValueError, OSError) as exc:
         p.error(f"--policy: {exc}")
-    tasks = [(s, args.lookback) for s in range(args.seed, args.seed + args.episodes)]
+    tasks = [(s, args.lookback) for s in seeds]
     rows, interrupted = run_pool(_episode, tasks, workers=args.workers, initializer=_init,
                                  initargs=(args.policy, args.world), progress=True)
     rows = [r for r in rows if r is not None]
