@@ -8,9 +8,11 @@ The policy's observation holds the forward fan only (9 rays at -60 ... +60 deg, 
 24-ray ring (every 15 deg around) is sensed at every decision as well (the filters use it). For each
 of the last ``--lookback`` sensings this reports, from the ground truth (``Simulator.obstacles``) and
 the sensed ranges: the hit cylinder's bearing from the heading, its distance (surface), whether it
-lay inside the fan's +-60 deg, whether a fan ray and whether a ring ray returned it (a ray whose
-range equals its analytic distance to that cylinder within ``TOL``), and the cylinder's speed
-towards the UAV. A cylinder no fan ray returned at the last sensings was invisible to the policy.
+lay inside the fan's sector (its outer rays' world azimuths, which tilt moves), whether a fan ray
+and whether a ring ray returned it (a ray that read a return, below r_cap, within ``TOL`` of its
+analytic distance to that cylinder), and the cylinder's speed towards the UAV. A cylinder no fan
+ray returned at the last sensings was invisible to the policy. A crash (altitude lost, which also
+ends as a collision) is counted apart: it hit no cylinder.
 Use tuning seeds (5000-9999) in training worlds: this is a design diagnostic.
 """
 
@@ -25,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from uavnav_mj.config import world_name
 from uavnav_mj.eval import make_env, run_pool
 from uavnav_mj.methods import run_episode
 from uavnav_mj.policy import Policy
@@ -58,21 +61,38 @@ def _sensing(sim) -> dict:
     xy, radii, vel = sim.obstacles()
     return {"p": sim.position[:2].copy(), "v": sim.velocity.copy(), "yaw": float(sim.yaw),
             "fan": sim.fan_ranges, "fan_az": sim.fan_azimuths, "ring": sim.ring_ranges,
-            "ring_az": sim.ring_azimuths, "xy": xy.copy(), "r": radii.copy(), "vel": vel.copy()}
+            "ring_az": sim.ring_azimuths, "xy": xy.copy(), "r": radii.copy(), "vel": vel.copy(),
+            "r_cap": float(sim.config.r_cap)}
 
 
-def _describe(s: dict, k: int) -> dict:
+def returned(ranges: np.ndarray, analytic: np.ndarray, r_cap: float) -> bool:
+    """Whether any ray read a return (below ``r_cap``) within ``TOL`` of its analytic distance."""
+    return bool(np.any((ranges < r_cap) & (np.abs(ranges - analytic) < TOL)))
+
+
+def in_sector(azimuth: float, fan_az: np.ndarray, angular_radius: float) -> bool:
+    """Whether a world azimuth (rad), widened by ``angular_radius``, meets the fan's sector, whose
+    edges are its outer rays' world azimuths ``fan_az[0]`` and ``fan_az[-1]`` (ordered, < pi apart)."""
+    lo, hi = float(fan_az[0]), float(fan_az[-1])
+    centre = lo + math.remainder(hi - lo, math.tau) / 2
+    half = abs(math.remainder(hi - lo, math.tau)) / 2
+    return abs(math.remainder(azimuth - centre, math.tau)) <= half + angular_radius
+
+
+def describe(s: dict, k: int) -> dict:
+    """Cylinder ``k`` at one sensing ``s`` (a dict of the UAV's and the cylinders' state and the ranges)."""
     c, r, p = s["xy"][k], float(s["r"][k]), s["p"]
     rel = c - p
     dist = float(np.hypot(*rel))
-    bearing = math.remainder(math.atan2(rel[1], rel[0]) - s["yaw"], math.tau)
+    azimuth = math.atan2(rel[1], rel[0])
+    bearing = math.remainder(azimuth - s["yaw"], math.tau)
     fan_d = ray_circle(p, s["fan_az"], c, r)
     ring_d = ray_circle(p, s["ring_az"], c, r)
     closing = float(-(s["vel"][k] - s["v"]) @ rel / max(dist, 1e-9))  # > 0: the gap shrinks
     return {"bearing_deg": round(math.degrees(bearing), 1), "surface_m": round(dist - r, 2),
-            "in_fan_sector": abs(bearing) <= math.radians(60.0) + math.asin(min(1.0, r / max(dist, r))),
-            "fan_returned": bool(np.any(np.abs(s["fan"] - fan_d) < TOL)),
-            "ring_returned": bool(np.any(np.abs(s["ring"] - ring_d) < TOL)),
+            "in_fan_sector": in_sector(azimuth, s["fan_az"], math.asin(min(1.0, r / max(dist, r)))),
+            "fan_returned": returned(s["fan"], fan_d, s["r_cap"]),
+            "ring_returned": returned(s["ring"], ring_d, s["r_cap"]),
             "closing_speed": round(closing, 2), "obstacle_speed": round(float(np.hypot(*s["vel"][k])), 2)}
 
 
@@ -86,12 +106,12 @@ def _episode(task: tuple[int, int]) -> dict:
         del trail[:-(lookback + 1)]
 
     row = run_episode(env, policy, seed, frame_hook=track)
-    out = {"seed": seed, "outcome": row["outcome"], "decisions": row["decisions"]}
-    if row["outcome"] == "collision":
+    out = {"seed": seed, "outcome": row["outcome"], "decisions": row["decisions"], "crash": row["crash"]}
+    if row["outcome"] == "collision" and not row["crash"]:
         k = int(row["collision_report"]["obstacle"])
         # the sensing after the contact (the last frame) is not one the policy acted on
         out["obstacle"], out["moving"] = k, bool(row["collision_report"]["obstacle_moving"])
-        out["before"] = [_describe(s, k) for s in trail[:-1][::-1]]  # newest first
+        out["before"] = [describe(s, k) for s in trail[:-1][::-1]]  # newest first
     return out
 
 
@@ -105,8 +125,13 @@ def main() -> None:
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p.add_argument("--json", type=Path, default=None)
     args = p.parse_args()
-    if min(args.episodes, args.lookback, args.workers) < 1:
-        p.error("--episodes, --lookback and --workers must be >= 1")
+    for option in ("episodes", "lookback", "workers"):
+        if getattr(args, option) < 1:
+            p.error(f"--{option}: expected >= 1, got {getattr(args, option)}")
+    try:
+        world_name(args.world)
+    except ValueError as exc:
+        p.error(f"--world: {exc}")
     try:  # a design diagnostic: tuning seeds only
         seeds = check_tuning_seeds(args.seed, args.episodes, "--seed/--episodes")
     except ValueError as exc:
@@ -119,10 +144,12 @@ def main() -> None:
     rows, interrupted = run_pool(_episode, tasks, workers=args.workers, initializer=_init,
                                  initargs=(args.policy, args.world), progress=True)
     rows = [r for r in rows if r is not None]
-    hits = [r for r in rows if r["outcome"] == "collision"]
-    print(f"{args.policy} raw at 1 Hz in {args.world}, {len(rows)} episodes from seed {args.seed}"
-          + (" (interrupted)" if interrupted else "") + f": {len(hits)} collisions "
-          f"({sum(r['moving'] for r in hits)} with a moving cylinder)")
+    if interrupted:  # a report of part of the seeds would read as the whole run's
+        sys.exit(f"interrupted after {len(rows)} of {len(tasks)} episodes; nothing written")
+    hits = [r for r in rows if "before" in r]
+    print(f"{args.policy} raw at 1 Hz in {args.world}, {len(rows)} episodes from seed {args.seed}: "
+          f"{len(hits)} collisions with a cylinder ({sum(r['moving'] for r in hits)} moving), "
+          f"{sum(r['crash'] for r in rows)} crashes")
     for j in range(args.lookback):
         seen = [r["before"][j] for r in hits if len(r["before"]) > j]
         if not seen:

@@ -44,3 +44,33 @@ def test_every_fan_and_ring_return_is_a_cylinder_at_its_analytic_distance():
         if term or trunc:
             break
     assert checked > 20  # the dense world put cylinders in front of the rays
+
+
+def test_a_reading_at_r_cap_is_no_return_even_at_the_cylinders_distance():
+    analytic = np.array([50.0, 12.0])
+    assert not geometry.returned(np.array([50.0, 30.0]), analytic, r_cap=50.0)  # r_cap: nothing hit
+    assert geometry.returned(np.array([49.95, 30.0]), np.array([50.0, 12.0]), r_cap=50.0)
+    assert geometry.returned(np.array([50.0, 12.05]), analytic, r_cap=50.0)
+
+
+def test_the_fan_sector_follows_its_outer_rays_across_the_wrap():
+    fan = np.radians(np.linspace(150.0, 270.0, 9))  # a fan centred on 210 deg, across +-180 deg
+    assert geometry.in_sector(math.radians(-150.0), fan, 0.0)  # 210 deg
+    assert geometry.in_sector(math.radians(-95.0), fan, 0.0)  # 265 deg, inside its edge
+    assert not geometry.in_sector(math.radians(-80.0), fan, 0.0)  # 280 deg, outside
+    assert geometry.in_sector(math.radians(-80.0), fan, math.radians(11.0))  # a wide cylinder reaches in
+
+
+def test_describe_reads_a_cylinder_ahead_that_closes_in():
+    fan_az = np.radians(np.linspace(-60.0, 60.0, 9))
+    ring_az = np.radians(np.arange(24) * 15.0)
+    s = {"p": np.zeros(2), "v": np.array([2.0, 0.0]), "yaw": 0.0, "xy": np.array([[10.0, 0.0], [0.0, -20.0]]),
+         "r": np.array([2.0, 1.0]), "vel": np.array([[-1.0, 0.0], [0.0, 0.0]]), "r_cap": 50.0,
+         "fan_az": fan_az, "ring_az": ring_az, "fan": np.full(9, 50.0), "ring": np.full(24, 50.0)}
+    s["fan"][4] = s["ring"][0] = 8.0  # the centre ray and the ring's first ray see cylinder 0
+    ahead = geometry.describe(s, 0)
+    assert ahead["bearing_deg"] == 0.0 and ahead["surface_m"] == 8.0 and ahead["closing_speed"] == 3.0
+    assert ahead["in_fan_sector"] and ahead["fan_returned"] and ahead["ring_returned"]
+    aside = geometry.describe(s, 1)  # 90 deg to the right, outside the fan, seen by no ray
+    assert aside["bearing_deg"] == -90.0 and not aside["in_fan_sector"]
+    assert not aside["fan_returned"] and not aside["ring_returned"] and aside["closing_speed"] == 0.0

@@ -4,7 +4,9 @@ The CPU is part of a result's provenance: MuJoCo and numpy pick SIMD kernels by 
 code, seed and policy can round differently on another CPU, and a long chaotic flight then ends
 otherwise (measured: re-run on an AMD EPYC here, 3 of the 500 TrainCorners-v0 and 11 of the 500
 TrainConfined-v0 tuning episodes of ours-zeroshot changed outcome, every changed one over 160
-decisions long, the median one 45; on one machine every run repeats bit for bit)."""
+decisions long where the median episode is 45; on one machine every run repeats bit for bit).
+The earlier results record only the host, so that the CPU made the difference is our inference:
+the code, the seeds and the policy were the same."""
 
 from __future__ import annotations
 
@@ -26,8 +28,8 @@ def software_versions(*extra: str) -> dict[str, str]:
 
 
 def cpu_model() -> str:
-    """The CPU's model name (Linux: ``/proc/cpuinfo``; elsewhere ``platform.processor()``), or
-    ``"unknown"``."""
+    """The CPU's model name (Linux: ``/proc/cpuinfo``; elsewhere ``platform.processor()``, then
+    ``platform.machine()``), or ``"unknown"``."""
     try:
         with open("/proc/cpuinfo", encoding="utf-8") as f:
             for line in f:
@@ -41,7 +43,8 @@ def cpu_model() -> str:
 
 def write_episode_report(path: str | Path, command: str, args: dict, episodes: list[dict]) -> None:
     """Write a script's episode report as JSON to ``path`` (its folders made): the command that made
-    it, its arguments, the versions, the CPU and the episodes, one per line."""
+    it, its arguments, the versions, the CPU and the episodes (a line break between the JSON objects,
+    so that a diff reads episode by episode; an episode's nested objects break too)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     doc = {"command": command, "args": args, "versions": software_versions(), "cpu": cpu_model(),
