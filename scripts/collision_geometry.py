@@ -40,7 +40,8 @@ TOL = 0.1
 _W: dict = {}
 
 
-def _init(policy_name: str, world: str) -> None:
+def init_worker(policy_name: str, world: str) -> None:
+    """Load the policy and build the world's environment for :func:`episode` (one per process)."""
     _W["policy"] = Policy.load(policy_name)
     _W["env"] = make_env(world, "rl-1hz", _W["policy"], track_clearance=False)
 
@@ -57,7 +58,8 @@ def ray_circle(origin: np.ndarray, azimuths: np.ndarray, centre: np.ndarray, rad
     return out
 
 
-def _sensing(sim) -> dict:
+def sensing(sim) -> dict:
+    """The UAV's and the cylinders' state and the ranges of the simulator's latest sensing."""
     xy, radii, vel = sim.obstacles()
     return {"p": sim.position[:2].copy(), "v": sim.velocity.copy(), "yaw": float(sim.yaw),
             "fan": sim.fan_ranges, "fan_az": sim.fan_azimuths, "ring": sim.ring_ranges,
@@ -96,13 +98,16 @@ def describe(s: dict, k: int) -> dict:
             "closing_speed": round(closing, 2), "obstacle_speed": round(float(np.hypot(*s["vel"][k])), 2)}
 
 
-def _episode(task: tuple[int, int]) -> dict:
+def episode(task: tuple[int, int]) -> dict:
+    """One seeded episode (``task`` = (seed, lookback)) in :func:`init_worker`'s environment; a
+    collision with a cylinder gets ``before``: the cylinder at each of the last ``lookback``
+    sensings the policy acted on, newest first."""
     seed, lookback = task
     env, policy = _W["env"], _W["policy"]
     trail: list[dict] = []
 
     def track(env, info):
-        trail.append(_sensing(env.sim))
+        trail.append(sensing(env.sim))
         del trail[:-(lookback + 1)]
 
     row = run_episode(env, policy, seed, frame_hook=track)
@@ -141,7 +146,7 @@ def main() -> None:
     except (FileNotFoundError, ValueError, OSError) as exc:
         p.error(f"--policy: {exc}")
     tasks = [(s, args.lookback) for s in seeds]
-    rows, interrupted = run_pool(_episode, tasks, workers=args.workers, initializer=_init,
+    rows, interrupted = run_pool(episode, tasks, workers=args.workers, initializer=init_worker,
                                  initargs=(args.policy, args.world), progress=True)
     rows = [r for r in rows if r is not None]
     if interrupted:  # a report of part of the seeds would read as the whole run's

@@ -74,3 +74,25 @@ def test_describe_reads_a_cylinder_ahead_that_closes_in():
     aside = geometry.describe(s, 1)  # 90 deg to the right, outside the fan, seen by no ray
     assert aside["bearing_deg"] == -90.0 and not aside["in_fan_sector"]
     assert not aside["fan_returned"] and not aside["ring_returned"] and aside["closing_speed"] == 0.0
+
+
+def test_before_holds_the_last_sensings_the_policy_acted_on_newest_first():
+    from uavnav_mj.eval import make_env
+    from uavnav_mj.methods import run_episode
+    from uavnav_mj.policy import Policy
+
+    geometry.init_worker("ours-zeroshot", "TrainCorners")
+    policy = Policy.load("ours-zeroshot")
+    for seed in (5052, 5250, 5313, 5336):  # tuning seeds whose flights end in a collision within 5 s
+        out = geometry.episode((seed, 3))
+        if "before" in out and out["decisions"] >= 4:
+            break
+    else:
+        pytest.fail("none of the short collision seeds collided: pick others")
+    env = make_env("TrainCorners", "rl-1hz", policy, track_clearance=False)  # the same flight, every sensing
+    every: list[dict] = []
+    row = run_episode(env, policy, seed, frame_hook=lambda e, info: every.append(geometry.sensing(e.sim)))
+    assert row["collision_report"]["obstacle"] == out["obstacle"]
+    assert len(every) == out["decisions"] + 1  # after the reset and after every decision
+    k = out["obstacle"]
+    assert out["before"] == [geometry.describe(s, k) for s in every[-2:-5:-1]]  # the contact's own frame excluded
