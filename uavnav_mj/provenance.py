@@ -40,6 +40,10 @@ def cpu_model() -> str:
     return platform.processor() or platform.machine() or "unknown"
 
 
+def machine() -> dict[str, str]:
+    """Where a result was made: ``{"host": the network name, "cpu": cpu_model()}``."""
+    return {"host": platform.node(), "cpu": cpu_model()}
+
 
 def write_episode_report(path: str | Path, command: str, args: dict, episodes: list[dict]) -> None:
     """Write a script's episode report as JSON to ``path`` (its folders made): the command that made

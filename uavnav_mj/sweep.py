@@ -34,7 +34,6 @@ import itertools
 import json
 import math
 import os
-import platform
 import shutil
 import signal
 import sys
@@ -226,7 +225,7 @@ def _train_and_test(spec: Mapping[str, Any], stop: StopFile) -> dict[str, Any]:
         "test": {**test_metrics(rows, float(policy.metadata["env_config"]["v_max"])),
                  "seeds": [tasks[0][2], tasks[-1][2]], "wall_time_s": round(time.time() - trained, 1)},
         "wall_time_s": round(time.time() - started, 1), "versions": meta["versions"],
-        "git_commit": meta.get("git_commit"), "host": platform.node(), "cpu": provenance.cpu_model(),
+        "git_commit": meta.get("git_commit"), **provenance.machine(),
         "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     tmp = folder / "result.json.tmp"
@@ -554,7 +553,7 @@ def main(argv: list[str] | None = None) -> int:
         "interrupted": interrupted, "out": str(args.out), "ray_address": args.ray_address or "local",
         "num_cpus": args.num_cpus, "bootstrap": {"reps": BOOTSTRAP_REPS, "seed": BOOTSTRAP_SEED, "level": 0.95},
         "wall_time_s": round(time.time() - started, 1), "versions": software_versions(), "git_commit": git_commit(),
-        "host": platform.node(), "cpu": provenance.cpu_model(), "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        **provenance.machine(), "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     table = args.table or args.out
     write_tables(table / "sweep.json", table / "sweep.md", results, meta)

@@ -33,7 +33,6 @@ import dataclasses
 import functools
 import json
 import os
-import platform
 import random
 import shutil
 import signal
@@ -604,7 +603,7 @@ def train(cfg: TrainConfig, out: str | Path, resume: bool = False, progress: boo
             "env_config": config_to_dict(env_cfg), "versions": software_versions(), "git_commit": git_commit(),
             "num_timesteps": int(model.num_timesteps), "wall_time_s": round(wall, 1), "resumed": resume,
             "training": training_summary(read_episodes(out / "episodes.csv")),
-            "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "host": platform.node(), "cpu": provenance.cpu_model(),
+            "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"), **provenance.machine(),
             "command": " ".join([Path(sys.executable).name, "-m", "uavnav_mj.train", *sys.argv[1:]]),
         }
         (out / "metadata.json").write_text(json.dumps(meta, indent=2) + "\n")

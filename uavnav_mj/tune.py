@@ -29,7 +29,6 @@ import importlib
 import json
 import math
 import os
-import platform
 import sys
 import time
 from collections.abc import Mapping, Sequence
@@ -274,7 +273,7 @@ def write_results(out: Path, record: Mapping[str, Any], command: str) -> tuple[P
               "policy_sha256": policy_digest(Policy.load(s["policy"])), "seeds": seeds,
               "objective": "collisions + errors + mean(mission time / time limit): collisions first, then time",
               "versions": {**node_versions(), "ray": _version("ray")}, "git_commit": git_commit(),
-              "host": platform.node(), "cpu": provenance.cpu_model(),
+              **provenance.machine(),
               "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
     search_doc = {**common, "search_space": {k: list(v) for k, v in SEARCH_SPACE.items()},
                   "search": {"algorithm": "random search (Ray Tune BasicVariantGenerator), the shipped values first",
