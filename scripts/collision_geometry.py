@@ -29,6 +29,7 @@ import numpy as np
 
 from uavnav_mj.config import world_name
 from uavnav_mj.eval import make_env, run_pool
+from uavnav_mj.geometry import ray_circle, wrap_angle
 from uavnav_mj.methods import run_episode
 from uavnav_mj.policy import Policy
 from uavnav_mj.provenance import write_episode_report
@@ -46,24 +47,12 @@ def init_worker(policy_name: str, world: str) -> None:
     _W["env"] = make_env(world, "rl-1hz", _W["policy"], track_clearance=False)
 
 
-def ray_circle(origin: np.ndarray, azimuths: np.ndarray, centre: np.ndarray, radius: float) -> np.ndarray:
-    """Distance along each ray (world azimuths, rad) from ``origin`` to the circle, inf where it misses."""
-    d = np.stack([np.cos(azimuths), np.sin(azimuths)], axis=1)
-    oc = centre - origin
-    b = d @ oc
-    disc = b * b - (oc @ oc - radius * radius)
-    out = np.full(len(azimuths), np.inf)
-    hit = (disc >= 0) & (b - np.sqrt(np.maximum(disc, 0.0)) > 0)
-    out[hit] = b[hit] - np.sqrt(disc[hit])
-    return out
-
-
 def sensing(sim) -> dict:
     """The UAV's and the cylinders' state and the ranges of the simulator's latest sensing."""
-    xy, radii, vel = sim.obstacles()
-    return {"p": sim.position[:2].copy(), "v": sim.velocity.copy(), "yaw": float(sim.yaw),
+    xy, radii, vel = sim.obstacles()  # fresh arrays but the layout's radii; the simulator's properties copy
+    return {"p": sim.position[:2], "v": sim.velocity, "yaw": float(sim.yaw),
             "fan": sim.fan_ranges, "fan_az": sim.fan_azimuths, "ring": sim.ring_ranges,
-            "ring_az": sim.ring_azimuths, "xy": xy.copy(), "r": radii.copy(), "vel": vel.copy(),
+            "ring_az": sim.ring_azimuths, "xy": xy, "r": radii.copy(), "vel": vel,
             "r_cap": float(sim.config.r_cap)}
 
 
@@ -76,9 +65,9 @@ def in_sector(azimuth: float, fan_az: np.ndarray, angular_radius: float) -> bool
     """Whether a world azimuth (rad), widened by ``angular_radius``, meets the fan's sector, whose
     edges are its outer rays' world azimuths ``fan_az[0]`` and ``fan_az[-1]`` (ordered, < pi apart)."""
     lo, hi = float(fan_az[0]), float(fan_az[-1])
-    centre = lo + math.remainder(hi - lo, math.tau) / 2
-    half = abs(math.remainder(hi - lo, math.tau)) / 2
-    return abs(math.remainder(azimuth - centre, math.tau)) <= half + angular_radius
+    centre = lo + wrap_angle(hi - lo) / 2
+    half = abs(wrap_angle(hi - lo)) / 2
+    return abs(wrap_angle(azimuth - centre)) <= half + angular_radius
 
 
 def describe(s: dict, k: int) -> dict:
@@ -87,7 +76,7 @@ def describe(s: dict, k: int) -> dict:
     rel = c - p
     dist = float(np.hypot(*rel))
     azimuth = math.atan2(rel[1], rel[0])
-    bearing = math.remainder(azimuth - s["yaw"], math.tau)
+    bearing = wrap_angle(azimuth - s["yaw"])
     fan_d = ray_circle(p, s["fan_az"], c, r)
     ring_d = ray_circle(p, s["ring_az"], c, r)
     closing = float(-(s["vel"][k] - s["v"]) @ rel / max(dist, 1e-9))  # > 0: the gap shrinks

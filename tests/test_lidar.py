@@ -8,22 +8,13 @@ import pytest
 
 from uavnav_mj.config import DENSE_STATIC, FAN_ANGLES, RING_ANGLES, TRAIN
 from uavnav_mj.env import UavNavEnv
+from uavnav_mj.geometry import ray_circle as circle_distance
 
 
 def ray_circle(p, angle, centres, radii, r_cap):
-    """Distance along the horizontal ray from p at ``angle`` to the nearest circle, capped."""
-    u = np.array([math.cos(angle), math.sin(angle)])
-    best = r_cap
-    for c, r in zip(centres, radii):
-        m = p - c
-        b = m @ u
-        disc = b * b - (m @ m - r * r)
-        if disc < 0:
-            continue
-        t = -b - math.sqrt(disc)
-        if t >= 0:
-            best = min(best, t)
-    return best
+    """Distance along the horizontal ray from p at ``angle`` to the nearest circle, capped
+    (``uavnav_mj.geometry.ray_circle``, tested against analytic cases in test_collision_geometry.py)."""
+    return min([r_cap, *(float(circle_distance(p, np.array([angle]), c, r)[0]) for c, r in zip(centres, radii))])
 
 
 def place_uav(env, xy, yaw, roll=0.0, pitch=0.0):

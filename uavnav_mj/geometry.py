@@ -22,4 +22,17 @@ def range_points(origin: np.ndarray, ranges: np.ndarray, azimuths: np.ndarray, r
     return origin + np.stack([r * np.cos(a), r * np.sin(a)], axis=1)
 
 
-__all__ = ["range_points", "wrap_angle"]
+def ray_circle(origin: np.ndarray, azimuths: np.ndarray, centre: np.ndarray, radius: float) -> np.ndarray:
+    """Distance along each horizontal ray from ``origin`` (world ``azimuths``, rad) to the circle
+    (``centre``, ``radius``), ``inf`` where the ray misses it."""
+    d = np.stack([np.cos(azimuths), np.sin(azimuths)], axis=1)
+    oc = centre - origin
+    b = d @ oc
+    disc = b * b - (oc @ oc - radius * radius)
+    out = np.full(len(azimuths), np.inf)
+    hit = (disc >= 0) & (b - np.sqrt(np.maximum(disc, 0.0)) > 0)
+    out[hit] = b[hit] - np.sqrt(disc[hit])
+    return out
+
+
+__all__ = ["range_points", "ray_circle", "wrap_angle"]
