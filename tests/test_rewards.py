@@ -69,6 +69,19 @@ def test_cautious_reward_changes_the_failure_penalty_only():
     assert cautious[-1][1]["reward_C"] == -300.0
 
 
+def test_2hz_reward_halves_the_speed_term_only():
+    """Same seeded flight at 2 Hz under "pbrs" and "pbrs-2hz": every logged term equal but the
+    speed term reward_V, which is half (the paper's reward per second of flight at twice its rate)."""
+    plain, half = (run(UavNavEnv("DenseStatic", decision_hz=2.0, reward=name), 1, steps=300)
+                   for name in ("pbrs", "pbrs-2hz"))
+    assert len(plain) == len(half) > 10
+    assert any(info["reward_V"] != 0.0 for _, info in plain[1:])
+    for (r0, a), (r1, b) in zip(plain[1:], half[1:]):
+        assert all(a[k] == b[k] for k in a if k.startswith("reward_") and k != "reward_V")
+        assert b["reward_V"] == pytest.approx(0.5 * a["reward_V"], rel=1e-12, abs=1e-15)
+        assert r1 - r0 == pytest.approx(b["reward_V"] - a["reward_V"], abs=1e-9)
+
+
 def test_wilson_interval_against_known_values():
     from uavnav_mj.stats import wilson
 

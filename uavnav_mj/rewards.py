@@ -11,13 +11,16 @@ import numpy as np
 from uavnav_mj.config import BaselineReward, PBRSReward
 
 REWARDS = {"pbrs": PBRSReward(), "pbrs-exact": PBRSReward(gamma=0.99), "baseline": BaselineReward(),
-           "pbrs-cautious": PBRSReward(k_C=300.0)}
+           "pbrs-cautious": PBRSReward(k_C=300.0), "pbrs-2hz": PBRSReward(k_V=0.025)}
 """The reward names the environment (``UavNavEnv(reward=...)``) and ``train --reward`` accept.
 ``pbrs-cautious`` is ours, not the paper's: its reward with a failure (collision or exit) costing
 300 instead of 100, so that a risky shortcut through a dense field stops paying (a diagnostic,
 ``scripts/collision_geometry.py``: the raw policy's fan returned the cylinder it hit at its last
 sensing in 9 of 10 collisions, 1.4 m away). Measured and not adopted: trained with it, the
-shipped configuration collided more, not less (README, "A failure that costs more")."""
+shipped configuration collided more, not less (README, "A failure that costs more").
+``pbrs-2hz`` is the paper's reward per second of flight for decisions at 2 Hz: the speed term
+k_V (v_cmd - v_c) is paid once a decision, so k_V is halved (0.025); the shaping terms telescope
+and the terminal ones are paid once, at any rate."""
 
 FAILURES = ("collision", "out_of_bounds")
 
