@@ -12,6 +12,7 @@
 #   bash scripts/ours_report.sh confined # tuning seeds: the TrainConfined-v0 ablation (patches keep their moving ones)
 #   bash scripts/ours_report.sh motion   # tuning seeds: the motion observation (the scan of 1 s ago beside today's)
 #   bash scripts/ours_report.sh cautious # tuning seeds: the cautious reward (a failure costs 300, not 100)
+#   bash scripts/ours_report.sh 2hz      # tuning seeds: decisions at 2 Hz in training, tested at 2 Hz (rl-2hz)
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
@@ -39,14 +40,15 @@ world_suffix() {  # world_suffix WORLD: the results file's suffix for WORLD ("" 
     TrainCorners) echo -corners ;; TrainConfined) echo -confined ;;
     *) echo "ours_report.sh: no results suffix for world '$1'" >&2; exit 2 ;; esac
 }
-tune_seeds() {  # tune_seeds RUN WORLD...: each seed in SEEDS (default 0 1 2) of RUN's 6e5-step policy in each WORLD
+tune_seeds() {  # tune_seeds RUN WORLD...: each seed in SEEDS (default 0 1 2) of RUN's 6e5-step policy in each WORLD,
+  # raw at TUNE_METHOD (default rl-1hz: the rate the runs were trained at)
   local run=$1 seed world suffix; shift
   for seed in ${SEEDS:-0 1 2}; do
     trained "$(policy_600k "$run-seed$seed")" 600000
     for world in "$@"; do
       suffix=$(world_suffix "$world")
-      evaluate "docs/results/ours-ablation/$run-seed$seed$suffix.json" --world "$world" --method rl-1hz \
-        --policy "$(policy_600k "$run-seed$seed")" --episodes 500 --seed 5000
+      evaluate "docs/results/ours-ablation/$run-seed$seed$suffix.json" --world "$world" \
+        --method "${TUNE_METHOD:-rl-1hz}" --policy "$(policy_600k "$run-seed$seed")" --episodes 500 --seed 5000
     done
   done
 }
@@ -142,6 +144,10 @@ case ${1:-} in
   motion|cautious)  # TrainCorners' configuration with --observation metric-motion / --reward pbrs-cautious (seeds in
     # SEEDS, default 0 1 2; 6e5 steps) in the eight training worlds; their control, TrainCorners, has them all already
     tune_seeds "$1" TrainConfined TrainCorners TrainCross TrainFields TrainWalls TrainEdges Train TrainClustered ;;
+  2hz)  # TrainCorners' configuration with decisions at 2 Hz (--decision-hz 2 --gamma 0.995 --temp-size 200 --reward
+    # pbrs-2hz: the 1 Hz runs' horizon, outcome window and reward per second; SEEDS, default 0 1 2), tested at 2 Hz
+    TUNE_METHOD=rl-2hz tune_seeds 2hz TrainCorners TrainConfined TrainCross TrainFields TrainWalls TrainEdges Train \
+      TrainClustered ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped
     # configuration and the default, or any other run name: fields, edges, ours, cross, confined, motion, cautious;
@@ -155,6 +161,6 @@ case ${1:-} in
         --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000 --workers 2 --no-progress \
         --json "$json" $([ -f "$json.episodes.jsonl" ] && echo --resume)
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious' or 'transfer', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz' or 'transfer', got '${1:-}'" >&2
      exit 2 ;;
 esac

@@ -42,10 +42,10 @@ def test_methods_registry():
 
 def test_method_lists_derive_from_the_registry():
     assert METHODS == ("rl-1hz", "rl-10hz", "clf-qp", "clf-cbf-qp", "clf-cbf-qp-novmax", "lidar-cbf", "goal-cbf",
-                       "oracle-cbf", "lidar-cbf-v1", "ours-rl-1hz", "ours-rl-10hz", "ours-lidar-cbf")
+                       "oracle-cbf", "lidar-cbf-v1", "rl-2hz", "ours-rl-1hz", "ours-rl-10hz", "ours-lidar-cbf")
     assert PAPER_METHODS == METHODS[:5] and DEFAULT_METHODS == (*METHODS[:8], *OURS_METHODS)
-    assert OURS_METHODS == METHODS[9:] and all(method(n).policy == OURS_POLICY for n in OURS_METHODS)
-    assert all(method(n).policy is None for n in METHODS[:9])
+    assert OURS_METHODS == METHODS[10:] and all(method(n).policy == OURS_POLICY for n in OURS_METHODS)
+    assert all(method(n).policy is None for n in METHODS[:10])
     assert SAFETY_METHODS == ("lidar-cbf", "goal-cbf", "oracle-cbf", "ours-lidar-cbf")
     for name in OURS_METHODS:  # the paper's method, bound to our policy: same rate, same filter
         base = method(name.removeprefix("ours-"))
@@ -56,7 +56,8 @@ def test_method_lists_derive_from_the_registry():
 
 
 def test_each_method_builds_the_filter_it_names():
-    assert method("rl-1hz").make_filter() is None and method("rl-10hz").make_filter() is None
+    assert all(method(n).make_filter() is None for n in ("rl-1hz", "rl-2hz", "rl-10hz"))
+    assert [method(n).decision_hz for n in ("rl-1hz", "rl-2hz", "rl-10hz")] == [1.0, 2.0, 10.0]
     expect = {  # name: (params, source, fallback, escape, shield)
         "clf-qp": (PAPER_PARAMS, "none", "hover", False, False),
         "clf-cbf-qp": (PAPER_PARAMS, "paper", "hover", False, False),

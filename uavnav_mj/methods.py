@@ -228,6 +228,11 @@ register_method(
             "escape (slow for 2 s: 2 s of tangential velocity around the nearest circle, toward the target's "
             "side)")
 
+register_method(
+    "rl-2hz", _policy_alone, "none", decision_hz=2.0,
+    details="the policy alone, queried at 2 Hz (not in the default run: the rate of a 2 Hz training ablation, "
+            "tested at its own rate)")
+
 # ours-zeroshot (issue 12): the policy of our own design, raw at 1 and 10 Hz and through lidar-cbf, on the
 # same seeds as the paper's policy in the default run.
 OURS_POLICY = "ours-zeroshot"
