@@ -71,3 +71,46 @@ def test_filter_ring_points_lie_on_obstacles():
         if len(pts):
             d = np.hypot(*(pts[:, None] - inp.oracle_obstacle_xy[None]).transpose(2, 0, 1)) - inp.oracle_obstacle_r
             assert np.all(np.abs(d).min(axis=1) < 0.05)  # every return is on some cylinder's surface
+
+
+def test_filter_rate_runs_the_filter_within_the_decision_on_fresh_sensings():
+    """filter_hz=10 at decision_hz=1: ten calls a decision, 0.1 s apart, each with the decision's
+    v_des, the period 0.1 s and the sensing of its own instant (the ring moves as the UAV flies)."""
+    rec = Recorder(lambda inp: inp.v_des)
+    env = UavNavEnv("DenseStatic", decision_hz=1.0, velocity_filter=rec, filter_hz=10.0, action="speed")
+    env.reset(seed=3)
+    assert env.config.filter_calls == 10
+    _, _, term, _, info = env.step(np.array([0.5, 0.0]))
+    assert not term and len(rec.inputs) == 10
+    np.testing.assert_allclose([inp.time for inp in rec.inputs], np.arange(10) * 0.1, atol=1e-9)
+    assert all(inp.period == pytest.approx(0.1) for inp in rec.inputs)
+    assert all(np.array_equal(inp.v_des, info["v_des"]) for inp in rec.inputs)
+    positions = np.array([inp.position for inp in rec.inputs])
+    assert np.all(np.linalg.norm(np.diff(positions, axis=0), axis=1) > 1e-3)  # each call saw the UAV moved on
+    assert any(not np.array_equal(a.ring_ranges, b.ring_ranges) for a, b in zip(rec.inputs, rec.inputs[1:]))
+    assert info["mission_time"] == pytest.approx(1.0)
+
+
+def test_identity_filter_at_10hz_flies_as_no_filter():
+    """Splitting a decision into ten filtered parts changes nothing when the filter returns v_des:
+    the flight is the unfiltered one (the heading re-synchronised by atan2 to within rounding)."""
+    def flight(**kw):
+        env = UavNavEnv("DenseDynamic", decision_hz=1.0, action="speed", **kw)
+        env.reset(seed=11)
+        rng, out = np.random.default_rng(5), []
+        for _ in range(8):
+            _, _, term, trunc, info = env.step(rng.uniform(-1, 1, size=2))
+            out.append((info["position"].copy(), info["outcome"]))
+            if term or trunc:
+                break
+        return out
+
+    plain, split = flight(), flight(velocity_filter=Recorder(lambda inp: inp.v_des), filter_hz=10.0)
+    assert [o for _, o in plain] == [o for _, o in split]
+    np.testing.assert_allclose([p for p, _ in plain], [p for p, _ in split], atol=1e-7)
+
+
+@pytest.mark.parametrize("filter_hz", [0.5, 1.5, 15.0, float("nan"), True])
+def test_filter_rate_must_split_the_decision_evenly(filter_hz):
+    with pytest.raises(ValueError, match=r"filter_hz="):
+        UavNavEnv("DenseStatic", decision_hz=1.0, filter_hz=filter_hz)

@@ -341,6 +341,11 @@ class EnvConfig:
     start_speed_max: float = 0.0
     """The UAV starts flying along its (random) heading at a speed drawn uniformly in
     [0, start_speed_max] m/s; 0: at rest, as in the paper (and no draw is made)."""
+    filter_hz: float | None = None
+    """Rate of the velocity filter (``UavNavEnv(velocity_filter=...)``), Hz: ``None`` runs it once a
+    decision, on the decision's v_des; a rate that is a whole multiple of decision_hz runs it that
+    many times a decision on the same v_des, with a sensing before each call (a policy at 1 Hz
+    above a filter at 10 Hz, as deployed). No effect without a filter."""
 
     def __post_init__(self) -> None:
         if not isinstance(self.world, WorldConfig):
@@ -363,6 +368,15 @@ class EnvConfig:
                     f"the {name} = {period!r} s must be an integer multiple of the physics step "
                     f"dt = {self.dt!r} s"
                 )
+        if self.filter_hz is not None:
+            if isinstance(self.filter_hz, bool) or not isinstance(self.filter_hz, (int, float)):
+                raise ValueError(f"filter_hz={self.filter_hz!r} must be None or a number of Hz")
+            calls = self.filter_hz / self.decision_hz
+            if not math.isfinite(calls) or abs(calls - round(calls)) > 1e-9 * calls or round(calls) < 1 or (
+                    self.substeps % round(calls)):
+                raise ValueError(
+                    f"filter_hz={self.filter_hz!r} must be a whole multiple of decision_hz={self.decision_hz!r} that "
+                    f"splits the decision's {self.substeps} physics steps evenly")
         if not isinstance(self.reward, (PBRSReward, BaselineReward)):
             raise ValueError(f"reward must be PBRSReward or BaselineReward, got {self.reward!r}")
         back = MOTION_LOOKBACK * self.decision_hz
@@ -380,6 +394,11 @@ class EnvConfig:
     def substeps(self) -> int:
         """Physics steps per decision."""
         return round(1.0 / (self.decision_hz * self.dt))
+
+    @property
+    def filter_calls(self) -> int:
+        """Velocity-filter calls per decision (1 unless ``filter_hz`` asks for more)."""
+        return 1 if self.filter_hz is None else round(self.filter_hz / self.decision_hz)
 
     @property
     def tick_substeps(self) -> int:

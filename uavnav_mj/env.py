@@ -41,7 +41,9 @@ class UavNavEnv(gym.Env):
     ``v_A <- clip(v_A + a[0] a_max dt_d, 0, v_max)``, ``theta_A <- wrap(theta_A + a[1] omega_max
     dt_d)``, ``v_des = v_A (cos theta_A, sin theta_A)``. Out-of-range actions are clipped; a wrong
     shape or a non-finite entry raises ``ValueError``. With a ``velocity_filter``, v* = filter(v_des)
-    is applied and (v_A, theta_A) re-synchronised to v* (theta_A kept when |v*| < 1e-3 m/s).
+    is applied and (v_A, theta_A) re-synchronised to v* (theta_A kept when |v*| < 1e-3 m/s); with
+    ``filter_hz`` (an ``EnvConfig`` option, e.g. 10 at decision_hz 1) the filter runs that often
+    within the decision, each time on the decision's v_des and a fresh sensing.
 
     **Observation** (18,) float32, see ``uavnav_mj.observation`` for the table and bounds: the
     paper's, or with ``observation="metric"`` the variant whose lengths are metres over r_cap;
@@ -145,17 +147,20 @@ class UavNavEnv(gym.Env):
             self._v_cmd = 0.5 * (lam_v + 1.0) * cfg.v_max
         self._theta_cmd = wrap_angle(self._theta_cmd + lam_th * cfg.omega_max * period)
         v_des = np.array([self._v_cmd * math.cos(self._theta_cmd), self._v_cmd * math.sin(self._theta_cmd)])
-        v_star = v_des
-        if self.velocity_filter is not None:
-            v_star = np.asarray(self.velocity_filter(self.filter_input(v_des)), dtype=np.float64)
-            if v_star.shape != (2,) or not np.all(np.isfinite(v_star)):
-                raise ValueError(f"velocity_filter returned {v_star!r}; expected a finite array of shape (2,)")
-            speed = float(np.hypot(*v_star))
-            self._v_cmd = min(cfg.v_max, speed)
-            if speed > 1e-3:
-                self._theta_cmd = math.atan2(v_star[1], v_star[0])
-        self._v_star = v_star
-        sim.fly(float(v_star[0]), float(v_star[1]), self._theta_cmd)
+        if self.velocity_filter is None:
+            self._v_star = v_des
+            sim.fly(float(v_des[0]), float(v_des[1]), self._theta_cmd)
+        else:  # the filter cfg.filter_calls times a decision, on this decision's v_des, each on a fresh sensing
+            calls = cfg.filter_calls
+            for call in range(calls):
+                if call:
+                    sim.sense()
+                    if sim.event is not None:
+                        break
+                self._filtered(v_des)
+                if sim.fly(float(self._v_star[0]), float(self._v_star[1]), self._theta_cmd,
+                           None if calls == 1 else cfg.substeps // calls) is not None:
+                    break
         self._decisions += 1
         sim.sense()
         self._outcome = sim.event
@@ -195,13 +200,25 @@ class UavNavEnv(gym.Env):
                       cfg.world.height, cfg.v_max, cfg.r_cap, geometry, motion)
         return obs, RewardState(d_t=geometry[1], alpha=geometry[2], fan=fan / cfg.r_cap)
 
+    def _filtered(self, v_des: np.ndarray) -> None:
+        """v* = filter(v_des) as the setpoint to fly, and (v_A, theta_A) re-synchronised to it."""
+        cfg = self.config
+        v_star = np.asarray(self.velocity_filter(self.filter_input(v_des)), dtype=np.float64)
+        if v_star.shape != (2,) or not np.all(np.isfinite(v_star)):
+            raise ValueError(f"velocity_filter returned {v_star!r}; expected a finite array of shape (2,)")
+        speed = float(np.hypot(*v_star))
+        self._v_cmd = min(cfg.v_max, speed)
+        if speed > 1e-3:
+            self._theta_cmd = math.atan2(v_star[1], v_star[0])
+        self._v_star = v_star
+
     def filter_input(self, v_des: np.ndarray) -> FilterInput:
         """What the velocity filter sees at this decision, for the velocity ``v_des`` (m/s)."""
         cfg, sim = self.config, self.sim
         xy, r, vel = sim.obstacles()
         target = sim.target_motion
         return FilterInput(
-            time=sim.time, period=1.0 / cfg.decision_hz,
+            time=sim.time, period=1.0 / (cfg.decision_hz * cfg.filter_calls),
             position=sim.position[:2], velocity=sim.velocity, yaw=sim.yaw, v_des=np.array(v_des, dtype=np.float64),
             ring_ranges=sim.ring_ranges, ring_angles=sim.ring_azimuths,
             r_cap=cfg.r_cap, v_max=cfg.v_max, target=sim.target,
