@@ -408,3 +408,18 @@ def test_malformed_policy_zips_are_one_line_errors(tmp_path, capsys, monkeypatch
     with pytest.raises(ValueError, match=r"good\.zip: reading a Stable-Baselines3 zip needs torch"):
         Policy.load(good)
 
+
+
+def test_a_method_with_a_filter_rate_gets_an_env_that_runs_the_filter_at_it():
+    """``rl-1hz-lidar-cbf``: the policy's decisions at 1 Hz, lidar-cbf at 10 Hz within each."""
+    from uavnav_mj.eval import make_env
+    from uavnav_mj.methods import OURS_POLICY
+    from uavnav_mj.policy import Policy
+
+    policy = Policy.load(OURS_POLICY)
+    env = make_env("DenseStatic", "rl-1hz-lidar-cbf", policy, track_clearance=False)
+    assert (env.config.decision_hz, env.config.filter_hz, env.config.filter_calls) == (1.0, 10.0, 10)
+    assert env.config.observation == policy.env_options()["observation"]
+    obs, _ = env.reset(seed=5000)
+    _, _, _, _, info = env.step(policy(obs))
+    assert info["mission_time"] == pytest.approx(1.0) and info["decisions"] == 1

@@ -42,10 +42,11 @@ def test_methods_registry():
 
 def test_method_lists_derive_from_the_registry():
     assert METHODS == ("rl-1hz", "rl-10hz", "clf-qp", "clf-cbf-qp", "clf-cbf-qp-novmax", "lidar-cbf", "goal-cbf",
-                       "oracle-cbf", "lidar-cbf-v1", "rl-2hz", "ours-rl-1hz", "ours-rl-10hz", "ours-lidar-cbf")
+                       "oracle-cbf", "lidar-cbf-v1", "rl-1hz-lidar-cbf", "rl-2hz",
+                       "ours-rl-1hz", "ours-rl-10hz", "ours-lidar-cbf")
     assert PAPER_METHODS == METHODS[:5] and DEFAULT_METHODS == (*METHODS[:8], *OURS_METHODS)
-    assert OURS_METHODS == METHODS[10:] and all(method(n).policy == OURS_POLICY for n in OURS_METHODS)
-    assert all(method(n).policy is None for n in METHODS[:10])
+    assert OURS_METHODS == METHODS[11:] and all(method(n).policy == OURS_POLICY for n in OURS_METHODS)
+    assert all(method(n).policy is None for n in METHODS[:11])
     assert SAFETY_METHODS == ("lidar-cbf", "goal-cbf", "oracle-cbf", "ours-lidar-cbf")
     for name in OURS_METHODS:  # the paper's method, bound to our policy: same rate, same filter
         base = method(name.removeprefix("ours-"))
@@ -65,7 +66,10 @@ def test_each_method_builds_the_filter_it_names():
         "lidar-cbf": (LIDAR_PARAMS, "clusters", "shield", True, True),
         "oracle-cbf": (LIDAR_PARAMS, "oracle", "shield", True, True),
         "lidar-cbf-v1": (LIDAR_PARAMS, "clusters", "soften", True, False),
+        "rl-1hz-lidar-cbf": (LIDAR_PARAMS, "clusters", "shield", True, True),
     }
+    assert {n: method(n).filter_hz for n in METHODS if method(n).filter_hz is not None} == {"rl-1hz-lidar-cbf": 10.0}
+    assert method("rl-1hz-lidar-cbf").decision_hz == 1.0
     for name, (params, source, fallback, escape, shield) in expect.items():
         f = method(name).make_filter("proxsuite")
         assert isinstance(f, SafetyFilter) and f.backend == "proxsuite", name
@@ -105,7 +109,8 @@ def test_register_method_adds_a_user_method_without_editing_the_package():
     for kwargs, needle in (({"name": "has space"}, "without whitespace"), ({"factory": 3}, "not callable"),
                            ({"summary": "two\nlines"}, "one line"), ({"decision_hz": 0}, "decision_hz=0"),
                            ({"policy": "mptd3-pbrs-fixed", "uses_policy": False}, "policy='mptd3-pbrs-fixed'"),
-                           ({"policy": ""}, "policy=''")):
+                           ({"policy": ""}, "policy=''"), ({"filter_hz": 15.0}, "filter_hz=15.0"),
+                           ({"filter_hz": 5.0}, "whole multiple of decision_hz=10.0")):
         args = {"name": "x-test", "factory": lambda backend: None, "summary": "s", **kwargs}
         with pytest.raises((ValueError, TypeError), match=needle):
             register_method(args.pop("name"), args.pop("factory"), args.pop("summary"), **args)

@@ -23,7 +23,7 @@ from uavnav_mj.config import DENSE_STATIC, TRAIN, EnvConfig
 from uavnav_mj.outcomes import OUTCOMES
 from uavnav_mj.policy import INTERFACE_FIELDS, Policy, config_to_dict
 from uavnav_mj.td3 import BatchedTwinCritic, FastTD3
-from uavnav_mj.train import TrainConfig, TrainingInterrupted, main, rng_state, set_rng_state, train
+from uavnav_mj.train import TrainConfig, TrainingInterrupted, env_kwargs, main, rng_state, set_rng_state, train
 
 
 def _spaces():
@@ -426,3 +426,41 @@ def test_shipped_policies_load_fit_their_world_and_fly():
                     break
             runs.append(np.array(actions))
         assert np.array_equal(runs[0], runs[1]), name
+
+
+def test_the_filter_in_the_loop_is_named_checked_and_flies_every_call(tmp_path):
+    """``--filter METHOD --filter-hz HZ``: the run's name and metadata say so; bad values are refused
+    by name; a recording filter in the loop is called filter_hz / decision_hz times a decision."""
+    from uavnav_mj.methods import register_method, unregister_method
+
+    cfg = TrainConfig(world="TrainCorners", filter="lidar-cbf", filter_hz=10.0)
+    assert cfg.name == "mptd3-pbrs-corners-filter-lidar-cbf-10hz"
+    assert env_kwargs(cfg)["filter_hz"] == 10.0 and "filter" not in env_kwargs(cfg)
+    for kwargs, needle in (({"filter": "rl-1hz"}, "filter='rl-1hz' must be a method with a velocity filter"),
+                           ({"filter": "nope"}, "method='nope'"), ({"filter_hz": 10.0}, "needs a filter"),
+                           ({"filter": "lidar-cbf", "filter_hz": 15.5}, "filter_hz=15.5")):
+        with pytest.raises(ValueError, match=needle):
+            TrainConfig(**kwargs)
+    calls = []
+
+    class Count:
+        def reset(self):
+            pass
+
+        def __call__(self, inp):
+            calls.append(inp.period)
+            return inp.v_des
+
+    register_method("count-test", lambda backend: Count(), "counts its calls")
+    try:
+        cfg = TrainConfig(steps=150, learning_starts=100, checkpoint_every=1000, net_arch=(16, 16), temp_size=20,
+                          action="speed", filter="count-test", filter_hz=5.0, collector="inline")
+        policy = Policy.load(train(cfg, tmp_path / "run", progress=False))
+    finally:
+        unregister_method("count-test")
+    assert policy.metadata["train_config"]["filter"] == "count-test"
+    assert policy.metadata["env_config"]["filter_hz"] == 5.0
+    episodes = len(_episode_log(tmp_path / "run"))
+    steps = policy.metadata["num_timesteps"]
+    assert 5 * steps - 4 * episodes <= len(calls) <= 5 * steps  # an episode can end mid-decision
+    assert all(period == pytest.approx(0.2) for period in calls)

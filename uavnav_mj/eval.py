@@ -352,14 +352,16 @@ def _init_worker(policy: Any, methods: Mapping[str, Method], video_dir: str | No
 
 def make_env(world: str, m: Method | str, policy: Any = None, track_clearance: bool = True):
     """The benchmark's environment of method ``m`` in ``world``: its decision rate, a fresh filter of
-    it and ground-truth clearance tracking (which doubles the cost of a policy-only episode; turn
-    it off where ``min_clearance`` is not wanted). When the method uses the policy, the env takes
-    the policy's ``env_options()`` (its observation and action variants) and a ``policy`` with
-    ``check_env`` is checked against it."""
+    it (at its ``filter_hz`` where it has one) and ground-truth clearance tracking (which
+    doubles the cost of a policy-only episode; turn it off where ``min_clearance`` is not
+    wanted). When the method uses the policy, the env takes the policy's ``env_options()`` (its
+    observation and action variants) and a ``policy`` with ``check_env`` is checked against it."""
     from uavnav_mj.env import UavNavEnv
 
     m = method(m) if isinstance(m, str) else m
     options = policy.env_options() if policy is not None and m.uses_policy and hasattr(policy, "env_options") else {}
+    if m.filter_hz is not None:
+        options["filter_hz"] = m.filter_hz
     env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=m.make_filter(),
                     track_clearance=track_clearance, **options)
     if policy is not None and m.uses_policy and hasattr(policy, "check_env"):

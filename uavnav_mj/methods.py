@@ -85,6 +85,9 @@ class Method:
     policy: str | None = None
     """The shipped policy that drives this method whatever policy the run was given (``None``: the
     run's policy, ``--policy``); ours-zeroshot's rows are the paper's methods bound to it."""
+    filter_hz: float | None = None
+    """The filter's own rate when it runs faster than the decisions (``EnvConfig.filter_hz``: a
+    policy at 1 Hz above a filter at 10 Hz); ``None``: once a decision."""
 
     def make_filter(self, backend: str = "daqp") -> VelocityFilter | None:
         """A fresh filter of this method (``None`` for the policy alone)."""
@@ -100,14 +103,16 @@ _REGISTRY: dict[str, Method] = {}
 
 def register_method(name: str, factory: FilterFactory, summary: str, *, decision_hz: float = 10.0,
                     uses_policy: bool = True, details: str = "", default: bool = False, paper: bool = False,
-                    safety: bool = False, policy: str | None = None, replace: bool = False) -> Method:
+                    safety: bool = False, policy: str | None = None, filter_hz: float | None = None,
+                    replace: bool = False) -> Method:
     """Add a method to the registry (``replace``: overwrite one of that name) and return it.
 
     ``factory(backend)`` builds a fresh filter (or returns ``None``: the policy alone). To run in
     ``uavnav_mj.eval``'s worker processes (``workers > 1``) the factory must be picklable (a
     module-level function, not a lambda) and the registration must happen on import of a module
     the workers import; with one worker anything goes. ``policy``: a shipped policy's name that
-    drives this method whatever the run's policy (``None``: the run's)."""
+    drives this method whatever the run's policy (``None``: the run's). ``filter_hz``: the filter's
+    rate, a whole multiple of ``decision_hz`` (``None``: once a decision)."""
     if not isinstance(name, str) or not name or name != name.strip() or any(c.isspace() for c in name):
         raise ValueError(f"method name {name!r}: expected a non-empty string without whitespace")
     if name in _REGISTRY and not replace:
@@ -124,8 +129,15 @@ def register_method(name: str, factory: FilterFactory, summary: str, *, decision
     if policy is not None and (not isinstance(policy, str) or not policy or not uses_policy):
         raise ValueError(f"method {name!r}: policy={policy!r} must be a shipped policy's name, for a method "
                          "that uses the policy")
+    if filter_hz is not None:
+        calls = filter_hz / decision_hz if isinstance(filter_hz, (int, float)) and not isinstance(filter_hz, bool) \
+            else math.nan
+        if not (math.isfinite(calls) and calls >= 1 and abs(calls - round(calls)) <= 1e-9 * calls):
+            raise ValueError(f"method {name!r}: filter_hz={filter_hz!r} must be None or a whole multiple of "
+                             f"decision_hz={decision_hz!r}")
+        filter_hz = float(filter_hz)
     m = Method(name, float(decision_hz), bool(uses_policy), factory, summary, details, bool(default), bool(paper),
-               bool(safety), policy)
+               bool(safety), policy, filter_hz)
     _REGISTRY[name] = m
     return m
 
@@ -228,6 +240,12 @@ register_method(
             "escape (slow for 2 s: 2 s of tangential velocity around the nearest circle, toward the target's "
             "side)")
 
+register_method(
+    "rl-1hz-lidar-cbf", _lidar_cbf, "the policy at 1 Hz above ``lidar-cbf`` at 10 Hz", decision_hz=1.0,
+    filter_hz=10.0,
+    details="the policy queried at 1 Hz, as trained, its v_des held for the second and filtered by `lidar-cbf` at "
+            "10 Hz (not in the default run: the deployment of a policy trained with the filter in the loop; the "
+            "hindsight search of `uavnav_mj.forensics` replays one command a decision, so it is not run here)")
 register_method(
     "rl-2hz", _policy_alone, "none", decision_hz=2.0,
     details="the policy alone, queried at 2 Hz (not in the default run: the rate of a 2 Hz training ablation, "

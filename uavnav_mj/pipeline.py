@@ -110,14 +110,14 @@ def _collector_main(conn, spec: dict[str, Any]) -> None:
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     board = None
     try:
-        import gymnasium as gym
         from stable_baselines3.common.monitor import Monitor
         from stable_baselines3.common.vec_env import DummyVecEnv
 
-        import uavnav_mj  # noqa: F401  (registers the ids)
+        from uavnav_mj.train import training_env  # registers the ids
 
         kwargs = spec["env_kwargs"]
-        venv = DummyVecEnv([lambda: Monitor(gym.make(spec["env_id"], **kwargs)) for _ in range(spec["n_envs"])])
+        venv = DummyVecEnv([lambda: Monitor(training_env(spec["env_id"], kwargs, spec.get("filter")))
+                            for _ in range(spec["n_envs"])])
         rng = np.random.default_rng(collector_seed(spec["seed"], spec["start_step"]))
         venv.seed(int(rng.integers(2**31)))
         board = _WeightBoard(spec["shapes"], name=spec["shm"])
@@ -177,8 +177,9 @@ def pipelined_env(spec: dict[str, Any], observation_space, action_space):
     class PipelinedVecEnv(VecEnv):
         """The learner's end of the collector: SB3 sees a vector env whose steps arrive a round at a
         time (:meth:`next_round`); :class:`PipelinedTD3` consumes them. ``spec``: env_id,
-        env_kwargs, n_envs, train_freq, noise, learning_starts, seed; ``start_step`` is set by the
-        trainer before ``learn`` (0, or the step of the checkpoint resumed from)."""
+        env_kwargs, filter (a method whose filter is in the loop, or None), n_envs, train_freq,
+        noise, learning_starts, seed; ``start_step`` is set by the trainer before ``learn`` (0, or
+        the step of the checkpoint resumed from)."""
 
         def __init__(self) -> None:
             self.spec = dict(spec)

@@ -158,6 +158,8 @@ def stress_episode(world, method_name: str, seed: int, policy=None, attacker: st
     use_policy = policy if (attacker is None and m.uses_policy) else None
     # the policy's observation and action variants, as the benchmark's make_env gives them
     options = use_policy.env_options() if hasattr(use_policy, "env_options") else {}
+    if m.filter_hz is not None:
+        options["filter_hz"] = m.filter_hz
     env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=filt, track_clearance=True, **options)
     if hasattr(use_policy, "check_env"):
         use_policy.check_env(env.config)

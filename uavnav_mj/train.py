@@ -32,6 +32,7 @@ import csv
 import dataclasses
 import functools
 import json
+import math
 import os
 import random
 import shutil
@@ -56,7 +57,7 @@ LAYOUT_NAMES = {"TrainFixed": "fixed", "TrainClustered": "clustered", "TrainEdge
                 "TrainCorners": "corners", "TrainConfined": "confined"}
 """A training world's part of a run's name (``random`` for Train)."""
 TRAIN_WORLDS = ("Train", *LAYOUT_NAMES)
-ENV_OPTIONS = ("observation", "action", "start_speed_max", "decision_hz")
+ENV_OPTIONS = ("observation", "action", "start_speed_max", "decision_hz", "filter_hz")
 """TrainConfig fields passed to the environment when they differ from their (the paper's) defaults."""
 REWARDS = tuple(reward_configs)
 BUFFERS = ("mptd3", "plain")
@@ -123,6 +124,13 @@ class TrainConfig:
     collector: str = "process"
     """``process``: a collector process steps the environment while the learner updates
     (:mod:`uavnav_mj.pipeline`); ``inline``: SB3's own loop, collection and updates in turn."""
+    filter: str | None = None
+    """A benchmark method (``uavnav_mj.methods``) whose velocity filter flies the policy's v_des
+    during training, each environment with a fresh one: the safety filter in the loop (``None``: the
+    policy alone, the paper's)."""
+    filter_hz: float | None = None
+    """The filter's rate (``EnvConfig.filter_hz``: e.g. 10 above 1 Hz decisions; ``None``: once a
+    decision)."""
 
     def __post_init__(self) -> None:
         choices = {"world": TRAIN_WORLDS, "reward": REWARDS, "buffer": BUFFERS, "collector": COLLECTORS,
@@ -143,6 +151,16 @@ class TrainConfig:
             raise ValueError(f"decision_hz must be a number > 0 (Hz), got {self.decision_hz!r}")
         if isinstance(self.gamma, bool) or not (isinstance(self.gamma, (int, float)) and 0.0 < self.gamma <= 1.0):
             raise ValueError(f"gamma must be a number in (0, 1], got {self.gamma!r}")
+        if self.filter is not None:
+            from uavnav_mj.methods import method
+
+            if not isinstance(self.filter, str) or method(self.filter).make_filter() is None:
+                raise ValueError(f"filter={self.filter!r} must be a method with a velocity filter (e.g. lidar-cbf)")
+        if self.filter_hz is not None:
+            calls = self.filter_hz / self.decision_hz if isinstance(self.filter_hz, (int, float)) else math.nan
+            if self.filter is None or not (math.isfinite(calls) and calls >= 1 and abs(calls - round(calls)) < 1e-9):
+                raise ValueError(f"filter_hz={self.filter_hz!r} needs a filter and must be a whole multiple of "
+                                 f"decision_hz={self.decision_hz!r}")
         if self.reward == "pbrs-exact" and self.gamma != 0.99:
             raise ValueError(f"gamma={self.gamma!r}: the pbrs-exact reward telescopes with gamma 0.99 only")
         if not 0.0 <= self.eta <= 1.0:
@@ -168,6 +186,8 @@ class TrainConfig:
             base += f"-g{float(self.gamma)!r}"  # every digit: 0.9999999 is not 1
         if self.temp_size != 100:
             base += f"-temp{self.temp_size}"
+        if self.filter is not None:
+            base += f"-filter-{self.filter}" + ("" if self.filter_hz is None else f"-{self.filter_hz:g}hz")
         return base if self.seed == 0 else f"{base}-seed{self.seed}"
 
 
@@ -191,25 +211,23 @@ def git_commit() -> str | None:
 def make_vec_env(cfg: TrainConfig):
     """The training vector env: ``DummyVecEnv`` of ``Monitor``-wrapped envs, in this process
     (``inline``) or in a collector process (``process``, see :mod:`uavnav_mj.pipeline`)."""
-    import gymnasium as gym
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.vec_env import DummyVecEnv
-
-    import uavnav_mj  # noqa: F401  (registers the ids)
 
     env_id, kwargs = f"uavnav_mj/{cfg.world}-v0", env_kwargs(cfg)
     if cfg.collector == "process":
         from uavnav_mj.pipeline import pipelined_env
 
-        probe = gym.make(env_id, **kwargs)
+        probe = training_env(env_id, kwargs, cfg.filter)
         spaces = probe.observation_space, probe.action_space
         probe.close()
-        spec = {"env_id": env_id, "env_kwargs": kwargs, "n_envs": cfg.n_envs, "train_freq": cfg.train_freq,
-                "noise": cfg.action_noise, "learning_starts": cfg.learning_starts, "seed": cfg.seed}
+        spec = {"env_id": env_id, "env_kwargs": kwargs, "filter": cfg.filter, "n_envs": cfg.n_envs,
+                "train_freq": cfg.train_freq, "noise": cfg.action_noise, "learning_starts": cfg.learning_starts,
+                "seed": cfg.seed}
         return pipelined_env(spec, *spaces)
 
     def factory():
-        return Monitor(gym.make(env_id, **kwargs))
+        return Monitor(training_env(env_id, kwargs, cfg.filter))
 
     return DummyVecEnv([factory for _ in range(cfg.n_envs)])
 
@@ -375,6 +393,20 @@ def find_checkpoint(out: Path) -> Path | None:
 
 def _config_from_dict(d: dict[str, Any]) -> TrainConfig:
     return TrainConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in d.items()})
+
+
+def training_env(env_id: str, kwargs: dict[str, Any], filter_method: str | None = None):
+    """``gym.make(env_id, **kwargs)``, with a fresh velocity filter of the benchmark method
+    ``filter_method`` in the loop when one is named (``TrainConfig.filter``)."""
+    import gymnasium as gym
+
+    import uavnav_mj  # noqa: F401  (registers the ids)
+
+    if filter_method is not None:
+        from uavnav_mj.methods import method
+
+        kwargs = {**kwargs, "velocity_filter": method(filter_method).make_filter()}
+    return gym.make(env_id, **kwargs)
 
 
 def env_kwargs(cfg: TrainConfig) -> dict[str, Any]:
@@ -677,6 +709,11 @@ def main(argv: list[str] | None = None) -> int:
                    help="TD3's discount (default 0.99, a 100 s horizon at 1 Hz; 0.999 keeps it at 10 Hz)")
     p.add_argument("--temp-size", type=int, default=TrainConfig.temp_size,
                    help="decisions an episode's outcome labels (default 100, 100 s at 1 Hz)")
+    p.add_argument("--filter", default=None, metavar="METHOD",
+                   help="a benchmark method whose velocity filter flies the policy during training (e.g. lidar-cbf; "
+                   "default: none, the paper's)")
+    p.add_argument("--filter-hz", type=float, default=None, metavar="HZ",
+                   help="the filter's rate, a whole multiple of --decision-hz (default: once a decision)")
     p.add_argument("--steps", type=int, default=TrainConfig.steps)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--n-envs", type=int, default=1)
@@ -698,7 +735,7 @@ def main(argv: list[str] | None = None) -> int:
                           gamma=args.gamma, temp_size=args.temp_size, buffer=args.buffer, steps=args.steps,
                           seed=args.seed, n_envs=args.n_envs, learning_starts=args.learning_starts,
                           checkpoint_every=args.checkpoint_every, torch_threads=args.threads,
-                          collector=args.collector)
+                          collector=args.collector, filter=args.filter, filter_hz=args.filter_hz)
         out = args.out or Path("runs") / cfg.name
         check_out(cfg, out, args.resume)
         require_train_extra()
