@@ -37,12 +37,13 @@ CONFIGS = {  # run name: (what it adds, world, observation, action, flying start
 }
 
 
-TEST_RUNS = {"cautious": "TrainCorners", "motion": "TrainCorners", "confined": "TrainConfined",
+TEST_RUNS = {"2hz": "TrainCorners", "cautious": "TrainCorners", "motion": "TrainCorners", "confined": "TrainConfined",
              "corners": "TrainCorners", "cross": "TrainCross",
              "fields": "TrainFields", "walls": "TrainWalls", "edges": "TrainEdges", "ours": "TrainClustered"}
 """Configurations with a Train-v0 test (``RUN=NAME ours_report.sh test``): run name, training world."""
 LABELS = {run: f"`{world}`" for run, world in TEST_RUNS.items()} | {"motion": "`TrainCorners`, motion observation",
-                                                                     "cautious": "`TrainCorners`, cautious reward"}
+                                                                     "cautious": "`TrainCorners`, cautious reward",
+                                                                     "2hz": "`TrainCorners`, 2 Hz decisions"}
 """How the tables name a configuration: its training world, and what else sets it apart."""
 SHIPPED = "corners"
 """The configuration of the shipped ``ours-zeroshot``."""
@@ -168,15 +169,16 @@ def _walls_table() -> list[str]:
                                       "TrainClustered-v0"], groups)
 
 
-def _field_table(run: str | tuple[str, ...], what: str, worlds: list[str], control: str = "fields") -> list[str]:
-    """A field ablation (``ours_report.sh cross|corners|confined|motion|cautious``): the configuration of run name
-    ``run`` (or of each of several, described together by ``what``) against the seeds of the run ``control``, in
-    ``worlds`` (the new world first)."""
+def _field_table(run: str | tuple[str, ...], what: str, worlds: list[str], control: str = "fields",
+                 rates: str = "raw at 1 Hz") -> list[str]:
+    """A field ablation (``ours_report.sh cross|corners|confined|motion|cautious|2hz``): the configuration of run
+    name ``run`` (or of each of several, described together by ``what``) against the seeds of the run ``control``, in
+    ``worlds`` (the new world first); ``rates`` says at which decision rates the policies were tested."""
     variants = (run,) if isinstance(run, str) else run
     clabel = LABELS[control]
     runs = [(f"{control}-seed{s}", f"{clabel}, seed {s} (6e5)") for s in range(3)]
     runs += [(f"{v}-seed{s}", f"{LABELS[v]}, seed {s} (6e5, process collector)") for v in variants for s in range(3)]
-    title = (f"{what}; tuning seeds 5000-5499, 500 episodes a world, raw at 1 Hz; success with its 95 % Wilson "
+    title = (f"{what}; tuning seeds 5000-5499, 500 episodes a world, {rates}; success with its 95 % Wilson "
              "interval; collisions / out of bounds / time-outs)")
     return _world_table(title, runs, worlds, [(clabel, _seeds(control))] + [(LABELS[v], _seeds(v)) for v in variants])
 
@@ -209,11 +211,14 @@ RATES = {"rl-1hz": "1 Hz", "rl-10hz": "10 Hz"}
 
 
 def _changes_table() -> list[str]:
-    return _field_table(("motion", "cautious"), "**One change to the shipped configuration** (TrainCorners' "
+    return _field_table(("motion", "cautious", "2hz"), "**One change to the shipped configuration** (TrainCorners' "
                         "configuration with `--observation metric-motion`, the metric observation plus the ring scan "
                         "of 1 s ago read along the current fan rays and the displacement since, or with `--reward "
-                        "pbrs-cautious`, the paper's reward with a failure costing 300 instead of 100",
-                        ["TrainConfined-v0", "TrainCorners-v0", *CROSS_WORLDS], control="corners")
+                        "pbrs-cautious`, the paper's reward with a failure costing 300 instead of 100, or with "
+                        "decisions at 2 Hz, `--decision-hz 2 --gamma 0.995 --temp-size 200 --reward pbrs-2hz`: the "
+                        "1 Hz runs' 100 s horizon and outcome window, and their reward per second of flight",
+                        ["TrainConfined-v0", "TrainCorners-v0", *CROSS_WORLDS], control="corners",
+                        rates="raw at the rate each was trained at (1 Hz; the 2 Hz run at 2 Hz, `rl-2hz`)")
 
 
 def _transfer_table() -> list[str]:
