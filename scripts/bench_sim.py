@@ -2,6 +2,7 @@
 ``env.step`` over the bare ``mj_step`` cost of the same physics steps, measured side by side.
 
     python scripts/bench_sim.py [--decisions 3000] [--seed 0] [--reference] [--observation V] [--worlds W ...]
+                                [--filter METHOD]
 
 For each world and rate: a fixed seeded policy (full speed, gentle turns) is stepped, after a
 few untimed decisions that load the compiled loop; episode resets are excluded from the step
@@ -9,7 +10,9 @@ timing (they are reported separately: a new layout is written into the model). `
 times the pure-Python substep loop instead of the compiled one. The bare cost is measured in
 the same loop: before every decision the state is copied (untimed) and the same number of
 ``mj_step`` calls are timed on the copy (same model, sensors off as in the substeps, the rotor
-commands held), so both see the same scenes.
+commands held), so both see the same scenes. ``--filter METHOD`` adds a row per world: 1 Hz
+decisions with that method's filter in the loop at 10 Hz, as ``train --filter METHOD --filter-hz
+10`` flies them.
 """
 
 from __future__ import annotations
@@ -24,13 +27,17 @@ import numpy as np
 from uavnav_mj import fastloop
 from uavnav_mj.config import OBSERVATIONS, WORLDS
 from uavnav_mj.env import UavNavEnv
+from uavnav_mj.methods import method
 
 WARMUP = 3
 
 
 def bench(world: str, hz: float, decisions: int, seed: int, compiled: bool = True,
-          observation: str = "paper") -> dict[str, float]:
-    env = UavNavEnv(world, decision_hz=hz, observation=observation)
+          observation: str = "paper", filter_method: str | None = None) -> dict[str, float]:
+    """One world at one decision rate; ``filter_method``: that method's filter in the loop at 10 Hz."""
+    options = {} if filter_method is None else {"velocity_filter": method(filter_method).make_filter(),
+                                                 "filter_hz": 10.0}
+    env = UavNavEnv(world, decision_hz=hz, observation=observation, **options)
     env.sim.compiled = compiled
     rng = np.random.default_rng(seed)
     for k in range(WARMUP):  # untimed: the first call of the compiled loop loads it (~1 s, once a process)
@@ -81,19 +88,30 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--reference", action="store_true", help="the pure-Python substep loop (compiled off)")
     ap.add_argument("--observation", default="paper", choices=OBSERVATIONS, help="the observation variant")
+    ap.add_argument("--filter", default=None, metavar="METHOD",
+                    help="also time 1 Hz decisions with METHOD's filter in the loop at 10 Hz (train --filter METHOD "
+                    "--filter-hz 10), e.g. lidar-cbf")
     ap.add_argument("--worlds", nargs="+", default=list(WORLDS), choices=list(WORLDS), metavar="WORLD",
                     help="worlds to time (default: all)")
     args = ap.parse_args()
+    if args.filter is not None:
+        try:
+            if method(args.filter).make_filter() is None:
+                ap.error(f"--filter {args.filter!r}: that method has no velocity filter")
+        except ValueError as exc:
+            ap.error(str(exc))
     compiled = fastloop.AVAILABLE and not args.reference
     print(f"# {platform.processor() or platform.machine()}, mujoco {mujoco.__version__}, substep loop "
           f"{'compiled (numba)' if compiled else 'reference (Python)'}, observation {args.observation!r}")
-    print(f"{'world':<14}{'Hz':>4}{'decisions/s':>13}{'ms/decision':>13}{'us/step':>9}"
+    print(f"{'world':<24}{'Hz':>4}{'decisions/s':>13}{'ms/decision':>13}{'us/step':>9}"
           f"{'bare us':>9}{'ratio':>7}{'x realtime':>12}{'ms/reset':>10}")
+    runs = [(1.0, None), (10.0, None)] + ([(1.0, args.filter)] if args.filter else [])
     for world in args.worlds:
-        for hz in (1.0, 10.0):
+        for hz, filt in runs:
             decisions = args.decisions if hz == 1.0 else args.decisions * 3
-            r = bench(world, hz, decisions, args.seed, compiled, args.observation)
-            print(f"{world:<14}{hz:>4.0f}{r['decisions_per_s']:>13.0f}{r['ms_per_decision']:>13.3f}"
+            r = bench(world, hz, decisions, args.seed, compiled, args.observation, filt)
+            label = f"{world}{'' if filt is None else ' +' + filt}"
+            print(f"{label:<24}{hz:>4.0f}{r['decisions_per_s']:>13.0f}{r['ms_per_decision']:>13.3f}"
                   f"{r['us_per_physics_step']:>9.2f}{r['bare_us_per_mj_step']:>9.2f}{r['overhead_ratio']:>7.2f}"
                   f"{r['realtime_factor']:>12.0f}{r['ms_per_reset']:>10.1f}")
 
