@@ -13,6 +13,7 @@
 #   bash scripts/ours_report.sh motion   # tuning seeds: the motion observation (the scan of 1 s ago beside today's)
 #   bash scripts/ours_report.sh cautious # tuning seeds: the cautious reward (a failure costs 300, not 100)
 #   bash scripts/ours_report.sh 2hz      # tuning seeds: decisions at 2 Hz in training, tested at 2 Hz (rl-2hz)
+#   bash scripts/ours_report.sh filter   # tuning seeds: lidar-cbf in the training loop, judged through lidar-cbf
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
@@ -148,6 +149,21 @@ case ${1:-} in
     # pbrs-2hz: the 1 Hz runs' horizon, outcome window and reward per second; SEEDS, default 0 1 2), tested at 2 Hz
     TUNE_METHOD=rl-2hz tune_seeds 2hz TrainCorners TrainConfined TrainCross TrainFields TrainWalls TrainEdges Train \
       TrainClustered ;;
+  filter)  # TrainCorners' configuration with lidar-cbf in the training loop at 10 Hz (train --filter lidar-cbf
+    # --filter-hz 10; SEEDS, default 0 1 2): through the filter as trained (rl-1hz-lidar-cbf) and at 10 Hz
+    # (lidar-cbf) beside goal-cbf, 100 tuning episodes of TrainCorners-v0 (time ratios: scripts/time_ratio.py
+    # --json F --pair rl-1hz-lidar-cbf:goal-cbf), then raw at 1 Hz in the eight training worlds; the control, the
+    # shipped ours-zeroshot, through the same filters first
+    evaluate docs/results/ours-ablation/corners-seed0-corners-filtered.json --world TrainCorners \
+      --method goal-cbf --method rl-1hz-lidar-cbf --method lidar-cbf --policy ours-zeroshot --episodes 100 --seed 5000
+    for seed in ${SEEDS:-0 1 2}; do
+      [ -d "$RUNS/filter-seed$seed" ] || continue
+      trained "$(policy_600k "filter-seed$seed")" 600000
+      evaluate "docs/results/ours-ablation/filter-seed$seed-corners-filtered.json" --world TrainCorners \
+        --method goal-cbf --method rl-1hz-lidar-cbf --method lidar-cbf --policy "$(policy_600k "filter-seed$seed")" \
+        --episodes 100 --seed 5000
+    done
+    tune_seeds filter TrainCorners TrainConfined TrainCross TrainFields TrainWalls TrainEdges Train TrainClustered ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped
     # configuration and the default, or any other run name: fields, edges, ours, cross, confined, motion, cautious;
@@ -161,6 +177,6 @@ case ${1:-} in
         --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000 --workers 2 --no-progress \
         --json "$json" $([ -f "$json.episodes.jsonl" ] && echo --resume)
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz' or 'transfer', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter' or 'transfer', got '${1:-}'" >&2
      exit 2 ;;
 esac
