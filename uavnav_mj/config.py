@@ -60,6 +60,17 @@ def _check_range(name: str, rng: tuple[float, float], lo_min: float = 0.0, stric
         raise ValueError(f"{name}={rng!r} must satisfy min {op} {lo_min} and max >= min")
 
 
+def filter_calls(filter_hz: float, decision_hz: float) -> int:
+    """Velocity-filter calls per decision at ``filter_hz``: ``filter_hz / decision_hz``, which must
+    be a whole number >= 1 (else ``ValueError`` naming both rates)."""
+    calls = (filter_hz / decision_hz if isinstance(filter_hz, (int, float)) and not isinstance(filter_hz, bool)
+             else math.nan)
+    if not (math.isfinite(calls) and round(calls) >= 1 and abs(calls - round(calls)) <= 1e-9 * calls):
+        raise ValueError(f"filter_hz={filter_hz!r} must be a whole multiple of decision_hz={decision_hz!r} "
+                         "(the filter's calls within each decision)")
+    return round(calls)
+
+
 def _check_positive(**values: float) -> None:
     for name, value in values.items():
         if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
@@ -368,15 +379,9 @@ class EnvConfig:
                     f"the {name} = {period!r} s must be an integer multiple of the physics step "
                     f"dt = {self.dt!r} s"
                 )
-        if self.filter_hz is not None:
-            if isinstance(self.filter_hz, bool) or not isinstance(self.filter_hz, (int, float)):
-                raise ValueError(f"filter_hz={self.filter_hz!r} must be None or a number of Hz")
-            calls = self.filter_hz / self.decision_hz
-            if not math.isfinite(calls) or abs(calls - round(calls)) > 1e-9 * calls or round(calls) < 1 or (
-                    self.substeps % round(calls)):
-                raise ValueError(
-                    f"filter_hz={self.filter_hz!r} must be a whole multiple of decision_hz={self.decision_hz!r} that "
-                    f"splits the decision's {self.substeps} physics steps evenly")
+        if self.filter_hz is not None and self.substeps % filter_calls(self.filter_hz, self.decision_hz):
+            raise ValueError(f"filter_hz={self.filter_hz!r} must split the decision's {self.substeps} physics steps "
+                             "evenly")
         if not isinstance(self.reward, (PBRSReward, BaselineReward)):
             raise ValueError(f"reward must be PBRSReward or BaselineReward, got {self.reward!r}")
         back = MOTION_LOOKBACK * self.decision_hz
@@ -398,7 +403,7 @@ class EnvConfig:
     @property
     def filter_calls(self) -> int:
         """Velocity-filter calls per decision (1 unless ``filter_hz`` asks for more)."""
-        return 1 if self.filter_hz is None else round(self.filter_hz / self.decision_hz)
+        return 1 if self.filter_hz is None else filter_calls(self.filter_hz, self.decision_hz)
 
     @property
     def tick_substeps(self) -> int:

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from uavnav_mj.cbf import FilterStats, GoalSeeker, SafetyFilter
-from uavnav_mj.config import LIDAR_PARAMS, LIDAR_SPEED_MARGIN, PAPER_PARAMS, SHIELD_PARAMS, SNAP_SPEED
+from uavnav_mj.config import LIDAR_PARAMS, LIDAR_SPEED_MARGIN, PAPER_PARAMS, SHIELD_PARAMS, SNAP_SPEED, filter_calls
 from uavnav_mj.filters import FilterInput, FilterWrapper, VelocityFilter
 from uavnav_mj.shield import Shield
 
@@ -130,11 +130,10 @@ def register_method(name: str, factory: FilterFactory, summary: str, *, decision
         raise ValueError(f"method {name!r}: policy={policy!r} must be a shipped policy's name, for a method "
                          "that uses the policy")
     if filter_hz is not None:
-        calls = filter_hz / decision_hz if isinstance(filter_hz, (int, float)) and not isinstance(filter_hz, bool) \
-            else math.nan
-        if not (math.isfinite(calls) and calls >= 1 and abs(calls - round(calls)) <= 1e-9 * calls):
-            raise ValueError(f"method {name!r}: filter_hz={filter_hz!r} must be None or a whole multiple of "
-                             f"decision_hz={decision_hz!r}")
+        try:
+            filter_calls(filter_hz, decision_hz)
+        except ValueError as exc:
+            raise ValueError(f"method {name!r}: {exc}") from None
         filter_hz = float(filter_hz)
     m = Method(name, float(decision_hz), bool(uses_policy), factory, summary, details, bool(default), bool(paper),
                bool(safety), policy, filter_hz)

@@ -32,7 +32,6 @@ import csv
 import dataclasses
 import functools
 import json
-import math
 import os
 import random
 import shutil
@@ -49,7 +48,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from uavnav_mj import provenance
-from uavnav_mj.config import ACTIONS, OBSERVATIONS, world_name
+from uavnav_mj.config import ACTIONS, OBSERVATIONS, filter_calls, world_name
 from uavnav_mj.rewards import REWARDS as reward_configs
 
 LAYOUT_NAMES = {"TrainFixed": "fixed", "TrainClustered": "clustered", "TrainEdges": "edges", "TrainWalls": "walls",
@@ -157,10 +156,9 @@ class TrainConfig:
             if not isinstance(self.filter, str) or method(self.filter).make_filter() is None:
                 raise ValueError(f"filter={self.filter!r} must be a method with a velocity filter (e.g. lidar-cbf)")
         if self.filter_hz is not None:
-            calls = self.filter_hz / self.decision_hz if isinstance(self.filter_hz, (int, float)) else math.nan
-            if self.filter is None or not (math.isfinite(calls) and calls >= 1 and abs(calls - round(calls)) < 1e-9):
-                raise ValueError(f"filter_hz={self.filter_hz!r} needs a filter and must be a whole multiple of "
-                                 f"decision_hz={self.decision_hz!r}")
+            if self.filter is None:
+                raise ValueError(f"filter_hz={self.filter_hz!r} needs a filter (--filter METHOD)")
+            filter_calls(self.filter_hz, self.decision_hz)
         if self.reward == "pbrs-exact" and self.gamma != 0.99:
             raise ValueError(f"gamma={self.gamma!r}: the pbrs-exact reward telescopes with gamma 0.99 only")
         if not 0.0 <= self.eta <= 1.0:
