@@ -83,6 +83,9 @@ class UavNavEnv(gym.Env):
         self.config = make_config(world, decision_hz, reward, overrides)
         _check_options(velocity_filter, render_mode, camera, render_size)
         self.velocity_filter = velocity_filter
+        # the filter's calls a decision and its period, read on every step: computed once
+        self._filter_calls = self.config.filter_calls
+        self._filter_period = 1.0 / (self.config.decision_hz * self._filter_calls)
         self.render_mode = render_mode
         self.render_size = (int(render_size[0]), int(render_size[1]))
         self.camera = camera
@@ -151,7 +154,7 @@ class UavNavEnv(gym.Env):
             self._v_star = v_des
             sim.fly(float(v_des[0]), float(v_des[1]), self._theta_cmd)
         else:  # the filter cfg.filter_calls times a decision, on this decision's v_des, each on a fresh sensing
-            calls = cfg.filter_calls
+            calls = self._filter_calls
             for call in range(calls):
                 if call:
                     sim.sense()
@@ -218,7 +221,7 @@ class UavNavEnv(gym.Env):
         xy, r, vel = sim.obstacles()
         target = sim.target_motion
         return FilterInput(
-            time=sim.time, period=1.0 / (cfg.decision_hz * cfg.filter_calls),
+            time=sim.time, period=self._filter_period,
             position=sim.position[:2], velocity=sim.velocity, yaw=sim.yaw, v_des=np.array(v_des, dtype=np.float64),
             ring_ranges=sim.ring_ranges, ring_angles=sim.ring_azimuths,
             r_cap=cfg.r_cap, v_max=cfg.v_max, target=sim.target,
