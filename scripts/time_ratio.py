@@ -1,4 +1,4 @@
-"""Paired mission-time ratios between methods of one benchmark JSON, with a bootstrap over seeds.
+"""Paired mission-time ratios between methods of benchmark JSONs, with a bootstrap over seeds.
 
     .venv/bin/python scripts/time_ratio.py [--json docs/results/benchmark.json] [--pair A:B ...]
 
@@ -6,6 +6,8 @@ For each world and each pair ``A:B`` (default: ``ours-lidar-cbf`` against ``goal
 ``lidar-cbf``) it takes the seeds that both methods ran in that world and both reached the target,
 and prints the ratio of their summed mission times (A's over B's), with a percentile-bootstrap
 95 % interval over those seeds (``uavnav_mj.stats.bootstrap_ci``, resampling seeds with their pair).
+A side written ``METHOD@PATH`` takes that method's episodes from another JSON (two policies flown
+by the same method on the same seeds: ``--pair rl-1hz-lidar-cbf:lidar-cbf@control.json``).
 """
 
 from __future__ import annotations
@@ -22,15 +24,23 @@ ROOT = Path(__file__).resolve().parents[1]
 PAIRS = ("ours-lidar-cbf:goal-cbf", "ours-lidar-cbf:lidar-cbf")
 
 
-def ratios(episodes: list[dict], a: str, b: str) -> dict[str, dict]:
-    """``{world: {"ratio", "ci95", "seeds", "mean_a", "mean_b"}}`` for the worlds where both ran."""
-    times: dict[tuple[str, str], dict[int, float]] = {}
+def success_times(episodes: list[dict], method: str) -> dict[str, dict[int, float]]:
+    """``{world: {seed: mission_time}}`` of the method's successful episodes."""
+    times: dict[str, dict[int, float]] = {}
     for e in episodes:
-        if e["outcome"] == "success":
-            times.setdefault((e["world"], e["method"]), {})[e["seed"]] = e["mission_time"]
+        if e["method"] == method and e["outcome"] == "success":
+            times.setdefault(e["world"], {})[e["seed"]] = e["mission_time"]
+    return times
+
+
+def ratios(episodes: list[dict], a: str, b: str, episodes_b: list[dict] | None = None) -> dict[str, dict]:
+    """``{world: {"ratio", "ci95", "seeds", "mean_a", "mean_b"}}`` for the worlds where both ran;
+    B's episodes from ``episodes_b`` when given, else from ``episodes``."""
+    times_a = success_times(episodes, a)
+    times_b = success_times(episodes if episodes_b is None else episodes_b, b)
     out = {}
-    for world in sorted({w for w, _ in times}):
-        ta, tb = times.get((world, a), {}), times.get((world, b), {})
+    for world in sorted(set(times_a) & set(times_b)):
+        ta, tb = times_a[world], times_b[world]
         seeds = sorted(set(ta) & set(tb))
         if not seeds:
             continue
@@ -45,29 +55,45 @@ def ratios(episodes: list[dict], a: str, b: str) -> dict[str, dict]:
     return out
 
 
-def _pair(text: str) -> tuple[str, str]:
+def parse_side(text: str) -> tuple[str, Path | None]:
+    method, sep, path = text.partition("@")
+    if not method or (sep and not path):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected METHOD or METHOD@PATH")
+    return method, Path(path) if sep else None
+
+
+def parse_pair(text: str) -> tuple[tuple[str, Path | None], tuple[str, Path | None]]:
     a, sep, b = text.partition(":")
     if not (sep and a and b):
         raise argparse.ArgumentTypeError(f"--pair {text!r}: expected METHOD_A:METHOD_B")
-    return a, b
+    return parse_side(a), parse_side(b)
 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--json", type=Path, default=ROOT / "docs" / "results" / "benchmark.json")
-    p.add_argument("--pair", type=_pair, action="append", help="METHOD_A:METHOD_B (repeatable)")
+    p.add_argument("--pair", type=parse_pair, action="append",
+                   help="METHOD_A:METHOD_B, either side as METHOD@PATH for another JSON (repeatable)")
     args = p.parse_args()
-    if not args.json.is_file():
-        p.error(f"--json {args.json}: no such file")
-    episodes = json.loads(args.json.read_text())["episodes"]
-    methods = {e["method"] for e in episodes}
-    for a, b in args.pair or [_pair(x) for x in PAIRS]:
-        missing = [m for m in (a, b) if m not in methods]
-        if missing:
-            p.error(f"{args.json} has no episodes of {', '.join(missing)} (it has: {', '.join(sorted(methods))})")
-        for world, r in ratios(episodes, a, b).items():
+    loaded: dict[Path, list[dict]] = {}
+
+    def episodes(path: Path | None) -> list[dict]:
+        path = args.json if path is None else path
+        if path not in loaded:
+            if not path.is_file():
+                p.error(f"{path}: no such file")
+            loaded[path] = json.loads(path.read_text())["episodes"]
+        return loaded[path]
+
+    for (a, path_a), (b, path_b) in args.pair or [parse_pair(x) for x in PAIRS]:
+        for m, path in ((a, path_a), (b, path_b)):
+            methods = {e["method"] for e in episodes(path)}
+            if m not in methods:
+                p.error(f"{path or args.json} has no episodes of {m} (it has: {', '.join(sorted(methods))})")
+        name_a, name_b = (m if path is None else f"{m}@{path.name}" for m, path in ((a, path_a), (b, path_b)))
+        for world, r in ratios(episodes(path_a), a, b, episodes(path_b)).items():
             lo, hi = r["ci95"]
-            print(f"{world:14s} {a} / {b}: {r['mean_a']:.1f} / {r['mean_b']:.1f} s = {r['ratio']:.3f} "
+            print(f"{world:14s} {name_a} / {name_b}: {r['mean_a']:.1f} / {r['mean_b']:.1f} s = {r['ratio']:.3f} "
                   f"({lo:.3f}-{hi:.3f}) over {r['seeds']} seeds both reached")
 
 

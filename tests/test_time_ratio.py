@@ -1,0 +1,40 @@
+"""The paired mission-time ratio: seeds both reached, ratio of sums, a method from a second JSON."""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+_SCRIPT = Path(__file__).parents[1] / "scripts" / "time_ratio.py"
+_SPEC = importlib.util.spec_from_file_location("time_ratio", _SCRIPT)
+time_ratio = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(time_ratio)
+
+
+def _ep(method, seed, time, outcome="success", world="W"):
+    return {"world": world, "method": method, "seed": seed, "mission_time": time, "outcome": outcome}
+
+
+def test_ratio_pairs_the_seeds_both_reached_and_divides_the_sums():
+    episodes = [_ep("a", 1, 10.0), _ep("a", 2, 30.0), _ep("a", 3, 99.0, "collision"),
+                _ep("b", 1, 20.0), _ep("b", 2, 20.0), _ep("b", 3, 5.0), _ep("b", 4, 7.0)]
+    r = time_ratio.ratios(episodes, "a", "b")["W"]
+    assert r["seeds"] == 2 and r["ratio"] == pytest.approx(40.0 / 40.0)
+    assert (r["mean_a"], r["mean_b"]) == (20.0, 20.0)
+    lo, hi = r["ci95"]
+    assert lo <= 1.0 <= hi and lo >= 0.5 and hi <= 1.5  # resampled from the ratios 0.5 and 1.5 of the pairs
+
+
+def test_ratio_takes_the_second_side_from_another_json():
+    mine = [_ep("m", s, 9.0) for s in range(20)] + [_ep("m", 0, 1.0, world="V")]
+    control = [_ep("m", s, 10.0) for s in range(20)]
+    out = time_ratio.ratios(mine, "m", "m", control)
+    assert list(out) == ["W"]  # V has no control episodes
+    assert out["W"]["ratio"] == pytest.approx(0.9) and out["W"]["ci95"] == pytest.approx((0.9, 0.9))
+
+
+def test_pair_arguments_name_a_method_or_a_method_in_a_file():
+    assert time_ratio.parse_pair("a:b@x.json") == (("a", None), ("b", Path("x.json")))
+    for bad in ("a", "a:", "a:@x.json", "@x.json:b"):
+        with pytest.raises(Exception, match="expected"):
+            time_ratio.parse_pair(bad)
