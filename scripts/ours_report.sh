@@ -14,10 +14,11 @@
 #   bash scripts/ours_report.sh cautious # tuning seeds: the cautious reward (a failure costs 300, not 100)
 #   bash scripts/ours_report.sh 2hz      # tuning seeds: decisions at 2 Hz in training, tested at 2 Hz (rl-2hz)
 #   bash scripts/ours_report.sh filter   # tuning seeds: lidar-cbf in the training loop, judged through lidar-cbf
+#   bash scripts/ours_report.sh filter3  # tuning seeds: round 9, the filter in the loop over three seeds (filter_rule.py)
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
-# Tuning seeds (5000-5499) only for the choice; no dense world before the policy is shipped.
+# Tuning seeds (5000-5699) only for the choice; no dense world before the policy is shipped.
 # RUNS=DIR (default runs/ablation) holds the runs; results go to docs/results/ours-ablation and docs/results/ours.
 # WORKERS=N (default 1) evaluation processes (the episodes are seeded one by one: the same results with any N).
 set -euo pipefail
@@ -164,6 +165,20 @@ case ${1:-} in
         --episodes 100 --seed 5000
     done
     tune_seeds filter TrainCorners TrainConfined TrainCross TrainFields TrainWalls TrainEdges Train TrainClustered ;;
+  filter3)  # round 9 (scripts/filter_rule.py states the rule): on TrainCorners-v0 tuning seeds 5500-5699, never
+    # used before it, goal-cbf and the shipped policy through lidar-cbf at 10 Hz (the control, as the benchmark
+    # flies it), then each seed of the filter runs through lidar-cbf as trained and at 10 Hz; then raw at 1 Hz in Train-v0 and
+    # TrainCorners-v0 (500 tuning episodes, seeds 5000-5499); then the rule's verdict
+    evaluate docs/results/ours-ablation/corners-seed0-corners-5500.json --world TrainCorners \
+      --method goal-cbf --method lidar-cbf --policy ours-zeroshot --episodes 200 --seed 5500
+    for seed in ${SEEDS:-0 1 2}; do
+      trained "$(policy_600k "filter-seed$seed")" 600000
+      evaluate "docs/results/ours-ablation/filter-seed$seed-corners-5500.json" --world TrainCorners \
+        --method rl-1hz-lidar-cbf --method lidar-cbf --policy "$(policy_600k "filter-seed$seed")" \
+        --episodes 200 --seed 5500
+    done
+    tune_seeds filter Train TrainCorners
+    "$PY" scripts/filter_rule.py --seeds ${SEEDS:-0 1 2} ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped
     # configuration and the default, or any other run name: fields, edges, ours, cross, confined, motion, cautious;

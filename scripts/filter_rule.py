@@ -1,0 +1,100 @@
+"""Round 9's rule for the filter in the training loop, applied to its result files (issue 12).
+
+    .venv/bin/python scripts/filter_rule.py [--dir docs/results/ours-ablation] [--seeds 0 1 2]
+
+Written before any of its episodes were run (README, "The filter in the loop over three seeds").
+On TrainCorners-v0 tuning seeds 5500-5699, each training seed S of the configuration
+(``filter-seedS-corners-5500.json``: the policy as trained, ``rl-1hz-lidar-cbf``, and at 10 Hz,
+``lidar-cbf``) is paired episode by episode with the shipped policy flown as the benchmark flies it
+(``corners-seed0-corners-5500.json``: ``lidar-cbf``, beside ``goal-cbf`` for the report).
+The configuration is adopted iff
+
+* (a) at least two seeds have both paired mission-time ratios (as trained, and at 10 Hz) with
+  their bootstrap 95 % interval below 1, and no seed has either interval above 1;
+* (b) success through the filter, pooled over the seeds and both ways, is not below the
+  control's with the Wilson intervals apart;
+
+and the seed shipped is, among those meeting (a)'s "both below 1" whose raw Train-v0 tuning
+success (``filter-seedS.json``, 500 episodes, seeds 5000-5499) is at least 97 %, the one with the
+lowest ratio at 10 Hz. Raw success in TrainCorners-v0 is reported, not a criterion.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+from pathlib import Path
+
+from uavnav_mj.stats import wilson
+
+ROOT = Path(__file__).resolve().parents[1]
+_SPEC = importlib.util.spec_from_file_location("time_ratio", Path(__file__).with_name("time_ratio.py"))
+time_ratio = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(time_ratio)
+
+WORLD = "TrainCorners"
+WAYS = ("rl-1hz-lidar-cbf", "lidar-cbf")
+CONTROL = "lidar-cbf"
+RAW_FLOOR = 0.97
+
+
+def successes(episodes: list[dict], method: str) -> tuple[int, int]:
+    mine = [e for e in episodes if e["method"] == method and e["world"] == WORLD]
+    return sum(e["outcome"] == "success" for e in mine), len(mine)
+
+
+def verdict(seeds: dict[int, list[dict]], control: list[dict], raw_train: dict[int, tuple[int, int]]) -> dict:
+    """The rule's verdict from each seed's episodes, the control's and each seed's raw Train-v0 (k, n)."""
+    per_seed, k_all, n_all = {}, 0, 0
+    for seed, episodes in sorted(seeds.items()):
+        ways = {way: time_ratio.ratios(episodes, way, CONTROL, control).get(WORLD) for way in WAYS}
+        if None in ways.values():
+            raise ValueError(f"seed {seed}: no {WORLD} episode that both it and the control reached")
+        below = all(r["ci95"][1] < 1.0 for r in ways.values())
+        above = any(r["ci95"][0] > 1.0 for r in ways.values())
+        for way in WAYS:
+            k, n = successes(episodes, way)
+            k_all, n_all = k_all + k, n_all + n
+        k, n = raw_train[seed]
+        per_seed[seed] = {"ratios": ways, "below": below, "above": above,
+                          "raw_train": (k, n), "raw_ok": n > 0 and k / n >= RAW_FLOOR}
+    k_c, n_c = successes(control, CONTROL)
+    a = sum(s["below"] for s in per_seed.values()) >= 2 and not any(s["above"] for s in per_seed.values())
+    b = not (k_all / n_all < k_c / n_c and wilson(k_all, n_all)[1] < wilson(k_c, n_c)[0])
+    eligible = [s for s, r in per_seed.items() if r["below"] and r["raw_ok"]]
+    ship = min(eligible, key=lambda s: per_seed[s]["ratios"]["lidar-cbf"]["ratio"]) if a and b and eligible else None
+    return {"per_seed": per_seed, "a": a, "b": b, "success": (k_all, n_all), "control_success": (k_c, n_c),
+            "adopted": a and b, "ship": ship}
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--dir", type=Path, default=ROOT / "docs" / "results" / "ours-ablation")
+    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    args = p.parse_args()
+
+    def load(name: str) -> list[dict]:
+        path = args.dir / name
+        if not path.is_file():
+            p.error(f"{path}: no such file (run: bash scripts/ours_report.sh filter3)")
+        return json.loads(path.read_text())["episodes"]
+
+    seeds = {s: load(f"filter-seed{s}-corners-5500.json") for s in args.seeds}
+    raw = {s: successes(load(f"filter-seed{s}.json"), "rl-1hz") for s in args.seeds}
+    v = verdict(seeds, load("corners-seed0-corners-5500.json"), raw)
+    for seed, r in v["per_seed"].items():
+        text = ", ".join(f"{way} {x['ratio']:.3f} ({x['ci95'][0]:.3f}-{x['ci95'][1]:.3f}, {x['seeds']} ep.)"
+                         for way, x in r["ratios"].items())
+        k, n = r["raw_train"]
+        print(f"seed {seed}: against the control's {CONTROL}: {text}; both below 1: {r['below']}; "
+              f"raw Train-v0 {k}/{n}")
+    k, n = v["success"]
+    kc, nc = v["control_success"]
+    print(f"(a) {v['a']}; (b) {v['b']}: success through the filter {k}/{n} against the control's {kc}/{nc}")
+    ship = "none" if v["ship"] is None else f"seed {v['ship']}"
+    print(f"adopted: {v['adopted']}; ship: {ship}")
+
+
+if __name__ == "__main__":
+    main()
