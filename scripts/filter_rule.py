@@ -39,8 +39,9 @@ CONTROL = "lidar-cbf"
 RAW_FLOOR = 0.97
 
 
-def successes(episodes: list[dict], method: str) -> tuple[int, int]:
-    mine = [e for e in episodes if e["method"] == method and e["world"] == WORLD]
+def successes(episodes: list[dict], method: str, world: str = WORLD) -> tuple[int, int]:
+    """(successes, episodes) of the method in the world."""
+    mine = [e for e in episodes if e["method"] == method and e["world"] == world]
     return sum(e["outcome"] == "success" for e in mine), len(mine)
 
 
@@ -81,7 +82,7 @@ def main() -> None:
         return json.loads(path.read_text())["episodes"]
 
     seeds = {s: load(f"filter-seed{s}-corners-5500.json") for s in args.seeds}
-    raw = {s: successes(load(f"filter-seed{s}.json"), "rl-1hz") for s in args.seeds}
+    raw = {s: successes(load(f"filter-seed{s}.json"), "rl-1hz", "Train") for s in args.seeds}
     v = verdict(seeds, load("corners-seed0-corners-5500.json"), raw)
     for seed, r in v["per_seed"].items():
         text = ", ".join(f"{way} {x['ratio']:.3f} ({x['ci95'][0]:.3f}-{x['ci95'][1]:.3f}, {x['seeds']} ep.)"

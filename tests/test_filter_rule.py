@@ -47,3 +47,10 @@ def test_a_slower_seed_or_one_faster_seed_does_not_adopt():
 def test_lower_success_through_the_filter_does_not_adopt():
     v = filter_rule.verdict({s: _seed(0.9, failures=10) for s in range(3)}, CONTROL, ALL_OK)
     assert v["a"] and not v["b"] and not v["adopted"] and v["success"] == (180, 240)
+
+
+def test_raw_success_is_counted_in_the_world_asked():
+    raw = [{"world": "Train", "method": "rl-1hz", "seed": s, "outcome": "success" if s else "collision",
+            "mission_time": 1.0} for s in range(10)]
+    assert filter_rule.successes(raw, "rl-1hz", "Train") == (9, 10)
+    assert filter_rule.successes(raw, "rl-1hz") == (0, 0)  # TrainCorners by default
