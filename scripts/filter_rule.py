@@ -16,7 +16,14 @@ The configuration is adopted iff
 
 and the seed shipped is, among those meeting (a)'s "both below 1" whose raw Train-v0 tuning
 success (``filter-seedS.json``, 500 episodes, seeds 5000-5499) is at least 97 %, the one with the
-lowest ratio at 10 Hz. Raw success in TrainCorners-v0 is reported, not a criterion.
+lowest ratio at 10 Hz. Raw success in TrainCorners-v0 (``filter-seedS-corners.json``) is reported,
+not a criterion, beside the control's raw files (``corners-seed0.json``, ``corners-seed0-corners.json``).
+
+Two cases the rule's text left open, settled before seeds 1 and 2 finished (nothing of theirs had
+been evaluated): a seed with no episode that both it and the control reached counts as neither
+below 1 nor above 1; and an adopted configuration with no seed above the raw floor ships nothing
+(``ours-zeroshot`` stays). A run over other seeds than 0, 1 and 2 prints a partial report, not
+the verdict.
 """
 
 from __future__ import annotations
@@ -37,6 +44,7 @@ WORLD = "TrainCorners"
 WAYS = ("rl-1hz-lidar-cbf", "lidar-cbf")
 CONTROL = "lidar-cbf"
 RAW_FLOOR = 0.97
+RULE_SEEDS = (0, 1, 2)
 
 
 def successes(episodes: list[dict], method: str, world: str = WORLD) -> tuple[int, int]:
@@ -46,21 +54,25 @@ def successes(episodes: list[dict], method: str, world: str = WORLD) -> tuple[in
 
 
 def verdict(seeds: dict[int, list[dict]], control: list[dict], raw_train: dict[int, tuple[int, int]]) -> dict:
-    """The rule's verdict from each seed's episodes, the control's and each seed's raw Train-v0 (k, n)."""
+    """The rule's verdict from each seed's episodes, the control's and each seed's raw Train-v0 (k, n).
+
+    ``ratios[way]`` is None for a way with no episode that both the seed and the control reached."""
     per_seed, k_all, n_all = {}, 0, 0
     for seed, episodes in sorted(seeds.items()):
         ways = {way: time_ratio.ratios(episodes, way, CONTROL, control).get(WORLD) for way in WAYS}
-        if None in ways.values():
-            raise ValueError(f"seed {seed}: no {WORLD} episode that both it and the control reached")
-        below = all(r["ci95"][1] < 1.0 for r in ways.values())
-        above = any(r["ci95"][0] > 1.0 for r in ways.values())
+        below = all(r is not None and r["ci95"][1] < 1.0 for r in ways.values())
+        above = any(r is not None and r["ci95"][0] > 1.0 for r in ways.values())
         for way in WAYS:
             k, n = successes(episodes, way)
             k_all, n_all = k_all + k, n_all + n
         k, n = raw_train[seed]
+        if n == 0:
+            raise ValueError(f"seed {seed}: no raw Train-v0 episode to test the {RAW_FLOOR:.0%} floor on")
         per_seed[seed] = {"ratios": ways, "below": below, "above": above,
-                          "raw_train": (k, n), "raw_ok": n > 0 and k / n >= RAW_FLOOR}
+                          "raw_train": (k, n), "raw_ok": k / n >= RAW_FLOOR}
     k_c, n_c = successes(control, CONTROL)
+    if n_all == 0 or n_c == 0:
+        raise ValueError(f"no {WORLD} episode through the filter ({n_all} of the seeds', {n_c} of the control's)")
     a = sum(s["below"] for s in per_seed.values()) >= 2 and not any(s["above"] for s in per_seed.values())
     b = not (k_all / n_all < k_c / n_c and wilson(k_all, n_all)[1] < wilson(k_c, n_c)[0])
     eligible = [s for s, r in per_seed.items() if r["below"] and r["raw_ok"]]
@@ -69,10 +81,15 @@ def verdict(seeds: dict[int, list[dict]], control: list[dict], raw_train: dict[i
             "adopted": a and b, "ship": ship}
 
 
+def _ratio_text(way: str, r: dict | None) -> str:
+    return f"{way}: none paired" if r is None else \
+        f"{way} {r['ratio']:.3f} ({r['ci95'][0]:.3f}-{r['ci95'][1]:.3f}, {r['seeds']} ep.)"
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--dir", type=Path, default=ROOT / "docs" / "results" / "ours-ablation")
-    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    p.add_argument("--seeds", type=int, nargs="+", default=list(RULE_SEEDS))
     args = p.parse_args()
 
     def load(name: str) -> list[dict]:
@@ -81,20 +98,42 @@ def main() -> None:
             p.error(f"{path}: no such file (run: bash scripts/ours_report.sh filter3)")
         return json.loads(path.read_text())["episodes"]
 
+    def raw(name: str, world: str) -> tuple[int, int]:
+        k, n = successes(load(name), "rl-1hz", world)
+        if n == 0:
+            p.error(f"{args.dir / name}: no raw rl-1hz episode in {world} (expected 500, seeds 5000-5499)")
+        return k, n
+
+    control = load("corners-seed0-corners-5500.json")
     seeds = {s: load(f"filter-seed{s}-corners-5500.json") for s in args.seeds}
-    raw = {s: successes(load(f"filter-seed{s}.json"), "rl-1hz", "Train") for s in args.seeds}
-    v = verdict(seeds, load("corners-seed0-corners-5500.json"), raw)
+    raw_train = {s: raw(f"filter-seed{s}.json", "Train") for s in args.seeds}
+    try:
+        v = verdict(seeds, control, raw_train)
+    except ValueError as exc:
+        p.error(str(exc))
+    kg, ng = successes(control, "goal-cbf")
+    k0, n0 = raw("corners-seed0.json", "Train")
+    kc0, nc0 = raw("corners-seed0-corners.json", WORLD)
+    print(f"control (the shipped policy): raw Train-v0 {k0}/{n0}, raw {WORLD}-v0 {kc0}/{nc0}; goal-cbf {kg}/{ng}")
     for seed, r in v["per_seed"].items():
-        text = ", ".join(f"{way} {x['ratio']:.3f} ({x['ci95'][0]:.3f}-{x['ci95'][1]:.3f}, {x['seeds']} ep.)"
-                         for way, x in r["ratios"].items())
         k, n = r["raw_train"]
-        print(f"seed {seed}: against the control's {CONTROL}: {text}; both below 1: {r['below']}; "
-              f"raw Train-v0 {k}/{n}")
+        kc, nc = raw(f"filter-seed{seed}-corners.json", WORLD)
+        print(f"seed {seed}: against the control's {CONTROL}: "
+              + ", ".join(_ratio_text(way, x) for way, x in r["ratios"].items())
+              + f"; both below 1: {r['below']}; raw Train-v0 {k}/{n}, raw {WORLD}-v0 {kc}/{nc} (reported)")
     k, n = v["success"]
     kc, nc = v["control_success"]
     print(f"(a) {v['a']}; (b) {v['b']}: success through the filter {k}/{n} against the control's {kc}/{nc}")
-    ship = "none" if v["ship"] is None else f"seed {v['ship']}"
-    print(f"adopted: {v['adopted']}; ship: {ship}")
+    if tuple(sorted(args.seeds)) != RULE_SEEDS:
+        print(f"partial report over seeds {sorted(args.seeds)}: the rule's verdict needs seeds 0, 1 and 2")
+        return
+    if not v["adopted"]:
+        print("verdict: not adopted")
+    elif v["ship"] is None:
+        print(f"verdict: adopted, but no seed faster both ways reaches the raw floor of {RAW_FLOOR:.0%}: "
+              "nothing shipped (ours-zeroshot stays)")
+    else:
+        print(f"verdict: adopted; ship seed {v['ship']}")
 
 
 if __name__ == "__main__":

@@ -192,6 +192,6 @@ case ${1:-} in
         --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000 --workers 2 --no-progress \
         --json "$json" $([ -f "$json.episodes.jsonl" ] && echo --resume)
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter' or 'transfer', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3' or 'transfer', got '${1:-}'" >&2
      exit 2 ;;
 esac

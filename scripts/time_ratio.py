@@ -91,7 +91,11 @@ def main() -> None:
             if m not in methods:
                 p.error(f"{path or args.json} has no episodes of {m} (it has: {', '.join(sorted(methods))})")
         name_a, name_b = (m if path is None else f"{m}@{path.name}" for m, path in ((a, path_a), (b, path_b)))
-        for world, r in ratios(episodes(path_a), a, b, episodes(path_b)).items():
+        paired = ratios(episodes(path_a), a, b, episodes(path_b))
+        if not paired:
+            p.error(f"{name_a} ({path_a or args.json}) and {name_b} ({path_b or args.json}) reached the target "
+                    "in no common world and seed: nothing to pair")
+        for world, r in paired.items():
             lo, hi = r["ci95"]
             print(f"{world:14s} {name_a} / {name_b}: {r['mean_a']:.1f} / {r['mean_b']:.1f} s = {r['ratio']:.3f} "
                   f"({lo:.3f}-{hi:.3f}) over {r['seeds']} seeds both reached")

@@ -1,6 +1,10 @@
 """The paired mission-time ratio: seeds both reached, ratio of sums, a method from a second JSON."""
 
+import argparse
 import importlib.util
+import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -21,8 +25,7 @@ def test_ratio_pairs_the_seeds_both_reached_and_divides_the_sums():
     r = time_ratio.ratios(episodes, "a", "b")["W"]
     assert r["seeds"] == 2 and r["ratio"] == pytest.approx(40.0 / 40.0)
     assert (r["mean_a"], r["mean_b"]) == (20.0, 20.0)
-    lo, hi = r["ci95"]
-    assert lo <= 1.0 <= hi and lo >= 0.5 and hi <= 1.5  # resampled from the ratios 0.5 and 1.5 of the pairs
+    assert r["ci95"] == pytest.approx((0.5, 1.5))  # resamples of the pairs (10, 20) and (30, 20)
 
 
 def test_ratio_takes_the_second_side_from_another_json():
@@ -36,5 +39,21 @@ def test_ratio_takes_the_second_side_from_another_json():
 def test_pair_arguments_name_a_method_or_a_method_in_a_file():
     assert time_ratio.parse_pair("a:b@x.json") == (("a", None), ("b", Path("x.json")))
     for bad in ("a", "a:", "a:@x.json", "@x.json:b"):
-        with pytest.raises(Exception, match="expected"):
+        with pytest.raises(argparse.ArgumentTypeError, match="expected"):
             time_ratio.parse_pair(bad)
+
+
+def test_the_script_pairs_across_files_and_refuses_an_empty_pairing(tmp_path):
+    mine, control = tmp_path / "mine.json", tmp_path / "control.json"
+    mine.write_text(json.dumps({"episodes": [_ep("m", s, 9.0) for s in range(5)]}))
+    control.write_text(json.dumps({"episodes": [_ep("m", s, 10.0) for s in range(5)]
+                                   + [_ep("c", 100 + s, 10.0) for s in range(5)]}))
+
+    def run(pair):
+        return subprocess.run([sys.executable, str(_SCRIPT), "--json", str(mine), "--pair", pair],
+                              capture_output=True, text=True)
+
+    done = run(f"m:m@{control}")
+    assert done.returncode == 0 and "m / m@control.json: 9.0 / 10.0 s = 0.900 (0.900-0.900) over 5" in done.stdout
+    empty = run(f"m:c@{control}")
+    assert empty.returncode == 2 and "nothing to pair" in empty.stderr and "Traceback" not in empty.stderr

@@ -1,0 +1,37 @@
+"""The episode trace: the benchmark's own episode, sampled every N decisions, in ground truth."""
+
+import importlib.util
+import subprocess
+import sys
+from pathlib import Path
+
+from uavnav_mj.eval import make_env
+from uavnav_mj.methods import run_episode
+
+_SCRIPT = Path(__file__).parents[1] / "scripts" / "trace_episode.py"
+_SPEC = importlib.util.spec_from_file_location("trace_episode", _SCRIPT)
+trace_episode = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(trace_episode)
+
+
+def test_trace_is_the_benchmark_episode_sampled_to_its_end():
+    records, row = trace_episode.trace("DenseStatic", "goal-cbf", 1000, every=25)
+    plain = run_episode(make_env("DenseStatic", "goal-cbf"), None, 1000)
+    assert (row["outcome"], row["mission_time"], row["min_clearance"]) == \
+        (plain["outcome"], plain["mission_time"], plain["min_clearance"])  # tracing changes nothing
+    decisions = [r["decision"] for r in records]
+    assert decisions[:-1] == list(range(0, 25 * (len(decisions) - 1), 25))
+    assert decisions[-1] == row["decisions"] and records[-1]["time"] == row["mission_time"]
+    # the clearance over every physics step is at most any sampled gap to the nearest cylinder
+    assert min(r["gap"] for r in records) >= row["min_clearance"] - 1e-9
+
+
+def test_bad_arguments_are_named_without_a_traceback():
+    def run(*args):
+        return subprocess.run([sys.executable, str(_SCRIPT), *args], capture_output=True, text=True)
+
+    no_policy = run("--world", "DenseStatic", "--method", "rl-1hz", "--seed", "1000")
+    assert no_policy.returncode == 2 and "--method rl-1hz flies a policy" in no_policy.stderr
+    bad = run("--world", "DenseStatic", "--method", "goal-cbf", "--seed", "1000", "--obstacle", "999")
+    assert bad.returncode == 2 and "--obstacle 999: the world has cylinders 0-" in bad.stderr
+    assert "Traceback" not in no_policy.stderr + bad.stderr
