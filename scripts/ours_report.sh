@@ -15,6 +15,7 @@
 #   bash scripts/ours_report.sh 2hz      # tuning seeds: decisions at 2 Hz in training, tested at 2 Hz (rl-2hz)
 #   bash scripts/ours_report.sh filter   # tuning seeds: lidar-cbf in the training loop, judged through lidar-cbf
 #   bash scripts/ours_report.sh filter3  # tuning seeds: round 9, the filter in the loop over three seeds (filter_rule.py)
+#   bash scripts/ours_report.sh four     # tuning seeds: round 10, TrainFourCorners (a dense field in each corner)
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
@@ -39,7 +40,7 @@ trained() {  # trained DIR STEPS: the policy in DIR is the run's export after ST
 world_suffix() {  # world_suffix WORLD: the results file's suffix for WORLD ("" for Train, -clustered, -edges)
   case $1 in Train) echo "" ;; TrainClustered) echo -clustered ;; TrainEdges) echo -edges ;;
     TrainWalls) echo -walls ;; TrainFields) echo -fields ;; TrainCross) echo -cross ;;
-    TrainCorners) echo -corners ;; TrainConfined) echo -confined ;;
+    TrainCorners) echo -corners ;; TrainConfined) echo -confined ;; TrainFourCorners) echo -four ;;
     *) echo "ours_report.sh: no results suffix for world '$1'" >&2; exit 2 ;; esac
 }
 tune_seeds() {  # tune_seeds RUN WORLD...: each seed in SEEDS (default 0 1 2) of RUN's 6e5-step policy in each WORLD,
@@ -179,6 +180,13 @@ case ${1:-} in
     done
     tune_seeds filter Train TrainCorners
     "$PY" scripts/filter_rule.py --seeds ${SEEDS:-0 1 2} ;;
+  four)  # round 10: TrainCorners' configuration trained in TrainFourCorners (SEEDS, default 0 1 2), raw at 1 Hz in
+    # TrainFourCorners-v0 and the eight training worlds (the control, TrainCorners seed 0, has those already); the
+    # control, the shipped ours-zeroshot (that seed's policy), in TrainFourCorners-v0, reported beside it
+    evaluate docs/results/ours-ablation/corners-seed0-four.json --world TrainFourCorners --method rl-1hz \
+      --policy ours-zeroshot --episodes 500 --seed 5000
+    tune_seeds four TrainFourCorners TrainCorners TrainConfined TrainCross TrainFields TrainWalls TrainEdges Train \
+      TrainClustered ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped
     # configuration and the default, or any other run name: fields, edges, ours, cross, confined, motion, cautious;
@@ -192,6 +200,6 @@ case ${1:-} in
         --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000 --workers 2 --no-progress \
         --json "$json" $([ -f "$json.episodes.jsonl" ] && echo --resume)
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3' or 'transfer', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four' or 'transfer', got '${1:-}'" >&2
      exit 2 ;;
 esac

@@ -13,6 +13,7 @@ Importing the package registers the Gymnasium environments (namespace ``uavnav_m
 * ``uavnav_mj/TrainCross-v0``: as TrainFields, patches as dense as the test worlds', missions across one
 * ``uavnav_mj/TrainCorners-v0``: as TrainCross, the patches in corners of the arena
 * ``uavnav_mj/TrainConfined-v0``: as TrainCorners, each patch's moving cylinders kept in their patch
+* ``uavnav_mj/TrainFourCorners-v0``: as TrainCorners, a dense field in each of the four corners
 
 Layers. A module imports only from its own layer and the layers above it in this table (checked
 by ``tests/test_layers.py``, lazy imports inside functions included). The ``core`` and ``control``
@@ -80,6 +81,7 @@ ENV_IDS = {
     "uavnav_mj/TrainCross-v0": "TrainCross",
     "uavnav_mj/TrainCorners-v0": "TrainCorners",
     "uavnav_mj/TrainConfined-v0": "TrainConfined",
+    "uavnav_mj/TrainFourCorners-v0": "TrainFourCorners",
 }
 
 for _env_id, _world in ENV_IDS.items():

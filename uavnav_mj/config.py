@@ -511,9 +511,17 @@ TRAIN_CONFINED = WorldConfig(**{**TRAIN_CORNERS.__dict__, "name": "TrainConfined
 its moving cylinders in its field (in TrainCorners they roam the whole arena and leave the field
 within tens of seconds). Still no dense world or its seeds."""
 
+TRAIN_FOUR_CORNERS = WorldConfig(**{**TRAIN_CORNERS.__dict__, "name": "TrainFourCorners", "clusters": 4})
+"""TrainCorners with a dense field in each of the four corners: twice the dense fields of TrainCorners
+(each holding a dense test world's 50 cylinders in 82 x 82 m, 10 of them moving over the whole
+arena), so that every wall has a field at each end and every start at a wall lies beside one, and
+more of the training's flight is spent among the test worlds' cylinders. Still no dense world or its
+seeds."""
+
 WORLDS: dict[str, WorldConfig] = {w.name: w for w in (TRAIN, TRAIN_FIXED, DENSE_STATIC, DENSE_DYNAMIC,
                                                          TRAIN_CLUSTERED, TRAIN_EDGES, TRAIN_WALLS, TRAIN_FIELDS,
-                                                         TRAIN_CROSS, TRAIN_CORNERS, TRAIN_CONFINED)}
+                                                         TRAIN_CROSS, TRAIN_CORNERS, TRAIN_CONFINED,
+                                                         TRAIN_FOUR_CORNERS)}
 
 
 def world_name(text: str) -> str:
