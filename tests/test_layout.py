@@ -282,3 +282,29 @@ def test_corners_world_puts_every_patch_in_a_corner():
     assert draws_digest(("TrainCross",)) == "991364ec53572b04e460780bff68641354ed1d17f76fcd729b89b6587859dcb4"
     with pytest.raises(ValueError, match="cluster_in_corner must be a probability"):
         dataclasses.replace(w, cluster_in_corner=-1.0)
+
+
+def test_four_corners_world_fills_every_corner_with_a_dense_field():
+    w = WORLDS["TrainFourCorners"]
+    n_patch = w.cluster_static + w.cluster_dynamic
+    rng = np.random.default_rng(7)
+    for _ in range(10):
+        lay = sample_layout(w, rng)
+        corners = {(x0 <= 0, y0 <= 0) for x0, y0, x1, y1 in lay.patches
+                   if (x0 <= 0 or x1 >= w.width) and (y0 <= 0 or y1 >= w.height)}
+        assert len(lay.patches) == 4 and len(corners) == 4
+        xy, r = lay.all_xy, lay.all_r
+        for x0, y0, x1, y1 in lay.patches:  # each holds a dense test world's cylinders, inside the field
+            inside = (xy[:, 0] - r >= x0) & (xy[:, 0] + r <= x1) & (xy[:, 1] - r >= y0) & (xy[:, 1] + r <= y1)
+            assert inside.sum() >= n_patch
+        assert len(r) == 4 * n_patch + w.n_static + w.n_dynamic
+        gap = np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1)) - r[:, None] - r[None]
+        np.fill_diagonal(gap, np.inf)
+        assert gap.min() >= min(w.min_gap, w.cluster_min_gap) - 1e-9
+        st = sample_start_target(w, lay, rng)
+        assert (np.hypot(*(xy - st.start_xy).T) - r).min() >= w.start_clearance - 1e-9
+    # the draws of the code that trained round 10's runs (TrainCorners' own draws unchanged by it)
+    assert draws_digest(("TrainFourCorners",)) == "d61f6097c28b063e5e4500d7cd25e445b7d9c644d9654e117fb8c720726ad793"
+    env = UavNavEnv("TrainFourCorners")
+    env.reset(seed=5000)
+    assert len(env.sim.obstacles()[1]) == 4 * n_patch + w.n_static + w.n_dynamic
