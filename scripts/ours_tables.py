@@ -43,7 +43,8 @@ TEST_RUNS = {"2hz": "TrainCorners", "cautious": "TrainCorners", "motion": "Train
 """Configurations with a Train-v0 test (``RUN=NAME ours_report.sh test``): run name, training world."""
 LABELS = {run: f"`{world}`" for run, world in TEST_RUNS.items()} | {"motion": "`TrainCorners`, motion observation",
                                                                      "cautious": "`TrainCorners`, cautious reward",
-                                                                     "2hz": "`TrainCorners`, 2 Hz decisions"}
+                                                                     "2hz": "`TrainCorners`, 2 Hz decisions",
+                                                                     "four": "`TrainFourCorners`"}
 """How the tables name a configuration: its training world, and what else sets it apart."""
 SHIPPED = "corners"
 """The configuration of the shipped ``ours-zeroshot``."""
@@ -205,6 +206,12 @@ def _confined_table() -> list[str]:
                                                                             *CROSS_WORLDS], control="corners")
 
 
+def _four_table() -> list[str]:
+    return _field_table("four", "**Four dense fields** (round 10; `TrainFourCorners-v0`: TrainCorners with a dense "
+                        "field in each of the four corners", ["TrainFourCorners-v0", "TrainCorners-v0",
+                                                             "TrainConfined-v0", *CROSS_WORLDS], control="corners")
+
+
 TRANSFER_CELLS = [("DenseStatic", "rl-1hz"), ("DenseStatic", "rl-10hz"), ("DenseDynamic", "rl-1hz"),
                   ("DenseDynamic", "rl-10hz")]
 RATES = {"rl-1hz": "1 Hz", "rl-10hz": "10 Hz"}
@@ -275,6 +282,7 @@ def tables() -> str:
     out += _corners_table()
     out += _confined_table()
     out += _changes_table()
+    out += _four_table()
     worlds = {run: label + (" (the shipped configuration)" if run == SHIPPED else "") for run, label in LABELS.items()}
     tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in TEST_RUNS for s in range(3)]
     tests = [t for t in tests if t[2] is not None]
