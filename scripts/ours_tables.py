@@ -231,7 +231,7 @@ def _changes_table() -> list[str]:
 def _transfer_table() -> list[str]:
     """Every seed of a configuration raw in the dense worlds (``ours_report.sh transfer``): a report made after
     the shipped policy was chosen on the training worlds, never a choice."""
-    rows = {(run, s): json.loads(p.read_text())["results"] for run in TEST_RUNS for s in range(3)
+    rows = {(run, s): json.loads(p.read_text())["results"] for run in LABELS for s in range(3)
             if (p := TEST / f"transfer-{run}-seed{s}.json").exists()}
     if not rows:
         return []
@@ -251,7 +251,7 @@ def _transfer_table() -> list[str]:
         out.append(f"| {LABELS[run]} | {s} | " + " | ".join(f"{r['success']} ({_outcomes(r)})" for r in cells)
                    + " |")
     out.append("")
-    for run in TEST_RUNS:
+    for run in LABELS:
         seeds = [results for (x, _), results in rows.items() if x == run]
         if len(seeds) > 1:
             parts = [f"{w}-v0 {RATES[m]} {_over_seeds([_pct(cell(r, w, m)) for r in seeds])}"
