@@ -8,6 +8,12 @@ and prints the ratio of their summed mission times (A's over B's), with a percen
 95 % interval over those seeds (``uavnav_mj.stats.bootstrap_ci``, resampling seeds with their pair).
 A side written ``METHOD@PATH`` takes that method's episodes from another JSON (two policies flown
 by the same method on the same seeds: ``--pair rl-1hz-lidar-cbf:lidar-cbf@control.json``).
+
+``--straight-line METHOD`` (repeatable) prints instead how far each method's flights are from the
+straight line: over its successful episodes, the sum of mission times over the sum of start
+distance / v_max (``EnvConfig.v_max``, 5 m/s), with the same bootstrap. Where the target is static
+that is a lower bound's multiple (1 is unreachable: the start is at rest and the goal radius is
+ignored); where it moves, the straight line to where it started is only a reference.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from uavnav_mj.config import EnvConfig
 from uavnav_mj.stats import bootstrap_ci
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -55,6 +62,26 @@ def ratios(episodes: list[dict], a: str, b: str, episodes_b: list[dict] | None =
     return out
 
 
+def over_straight_line(episodes: list[dict], method: str, v_max: float = EnvConfig.v_max) -> dict[str, dict]:
+    """``{world: {"ratio", "ci95", "seeds"}}``: the method's summed mission times over its summed straight-line
+    times (start distance / ``v_max``), over its successful episodes in each world."""
+    out = {}
+    for world in sorted({e["world"] for e in episodes if e["method"] == method}):
+        succ = [e for e in episodes if e["world"] == world and e["method"] == method and e["outcome"] == "success"]
+        if not succ:
+            continue
+        x = np.array([e["mission_time"] for e in succ])
+        y = np.array([e["start_distance"] / v_max for e in succ])
+
+        def ratio(idx, axis=-1, x=x, y=y):
+            idx = idx.astype(int)
+            return x[idx].sum(axis=axis) / y[idx].sum(axis=axis)
+
+        out[world] = {"ratio": float(x.sum() / y.sum()), "ci95": bootstrap_ci(np.arange(len(succ)), ratio),
+                      "seeds": len(succ)}
+    return out
+
+
 def parse_side(text: str) -> tuple[str, Path | None]:
     method, sep, path = text.partition("@")
     if not method or (sep and not path):
@@ -74,7 +101,11 @@ def main() -> None:
     p.add_argument("--json", type=Path, default=ROOT / "docs" / "results" / "benchmark.json")
     p.add_argument("--pair", type=parse_pair, action="append",
                    help="METHOD_A:METHOD_B, either side as METHOD@PATH for another JSON (repeatable)")
+    p.add_argument("--straight-line", metavar="METHOD", action="append",
+                   help="print the method's mission time over the straight line's instead (repeatable)")
     args = p.parse_args()
+    if args.straight_line and args.pair:
+        p.error("--straight-line and --pair are two reports: give one of them")
     loaded: dict[Path, list[dict]] = {}
 
     def episodes(path: Path | None) -> list[dict]:
@@ -85,6 +116,16 @@ def main() -> None:
             loaded[path] = json.loads(path.read_text())["episodes"]
         return loaded[path]
 
+    for method in args.straight_line or []:
+        methods = {e["method"] for e in episodes(None)}
+        if method not in methods:
+            p.error(f"{args.json} has no episodes of {method} (it has: {', '.join(sorted(methods))})")
+        for world, r in over_straight_line(episodes(None), method).items():
+            lo, hi = r["ci95"]
+            print(f"{world:14s} {method} / straight line at v_max: {r['ratio']:.3f} ({lo:.3f}-{hi:.3f}) over "
+                  f"{r['seeds']} successes")
+    if args.straight_line:
+        return
     for (a, path_a), (b, path_b) in args.pair or [parse_pair(x) for x in PAIRS]:
         for m, path in ((a, path_a), (b, path_b)):
             methods = {e["method"] for e in episodes(path)}

@@ -57,3 +57,16 @@ def test_the_script_pairs_across_files_and_refuses_an_empty_pairing(tmp_path):
     assert done.returncode == 0 and "m / m@control.json: 9.0 / 10.0 s = 0.900 (0.900-0.900) over 5" in done.stdout
     empty = run(f"m:c@{control}")
     assert empty.returncode == 2 and "nothing to pair" in empty.stderr and "Traceback" not in empty.stderr
+
+
+def test_straight_line_divides_summed_times_by_summed_distances_over_v_max_for_successes_only():
+    def ep(method, seed, time, distance, outcome="success"):
+        return {**_ep(method, seed, time, outcome), "start_distance": distance}
+
+    episodes = [ep("g", 1, 30.0, 100.0), ep("g", 2, 10.0, 50.0), ep("g", 3, 1.0, 500.0, "collision"),
+                ep("o", 1, 99.0, 10.0)]
+    r = time_ratio.over_straight_line(episodes, "g", v_max=5.0)["W"]
+    assert r["seeds"] == 2 and r["ratio"] == pytest.approx(40.0 / 30.0)  # (30 + 10) s over (100 + 50) m / 5 m/s
+    assert r["ci95"] == pytest.approx((1.0, 1.5))  # resamples of the episodes 30 s / 20 s and 10 s / 10 s
+    assert time_ratio.over_straight_line(episodes, "g")["W"]["ratio"] == pytest.approx(r["ratio"])  # v_max 5 m/s
+    assert time_ratio.over_straight_line([ep("g", 1, 5.0, 1.0, "timeout")], "g") == {}
