@@ -7,7 +7,9 @@ For each world and each pair ``A:B`` (default: ``ours-lidar-cbf`` against ``goal
 and prints the ratio of their summed mission times (A's over B's), with a percentile-bootstrap
 95 % interval over those seeds (``uavnav_mj.stats.bootstrap_ci``, resampling seeds with their pair).
 A side written ``METHOD@PATH`` takes that method's episodes from another JSON (two policies flown
-by the same method on the same seeds: ``--pair rl-1hz-lidar-cbf:lidar-cbf@control.json``).
+by the same method on the same seeds: ``--pair rl-1hz-lidar-cbf:lidar-cbf@control.json``). A path that is a folder stands for all its
+``*.json`` together (an acceptance run's chunks: ``--json docs/results/acceptance-ours --pair
+ours-lidar-cbf:goal-cbf@docs/results/acceptance-2``).
 
 ``--straight-line METHOD`` (repeatable) prints instead how far each method's flights are from the
 straight line: over its successful episodes, the sum of mission times over the sum of start
@@ -98,7 +100,8 @@ def parse_pair(text: str) -> tuple[tuple[str, Path | None], tuple[str, Path | No
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--json", type=Path, default=ROOT / "docs" / "results" / "benchmark.json")
+    p.add_argument("--json", type=Path, default=ROOT / "docs" / "results" / "benchmark.json",
+                   help="a benchmark JSON, or a folder of them read together")
     p.add_argument("--pair", type=parse_pair, action="append",
                    help="METHOD_A:METHOD_B, either side as METHOD@PATH for another JSON (repeatable)")
     p.add_argument("--straight-line", metavar="METHOD", action="append",
@@ -111,9 +114,10 @@ def main() -> None:
     def episodes(path: Path | None) -> list[dict]:
         path = args.json if path is None else path
         if path not in loaded:
-            if not path.is_file():
-                p.error(f"{path}: no such file")
-            loaded[path] = json.loads(path.read_text())["episodes"]
+            files = sorted(path.glob("*.json")) if path.is_dir() else [path] if path.is_file() else []
+            if not files:
+                p.error(f"{path}: no such file, nor a folder of result JSONs")
+            loaded[path] = [e for f in files for e in json.loads(f.read_text())["episodes"]]
         return loaded[path]
 
     for method in args.straight_line or []:

@@ -70,3 +70,21 @@ def test_straight_line_divides_summed_times_by_summed_distances_over_v_max_for_s
     assert r["ci95"] == pytest.approx((1.0, 1.5))  # resamples of the episodes 30 s / 20 s and 10 s / 10 s
     assert time_ratio.over_straight_line(episodes, "g")["W"]["ratio"] == pytest.approx(r["ratio"])  # v_max 5 m/s
     assert time_ratio.over_straight_line([ep("g", 1, 5.0, 1.0, "timeout")], "g") == {}
+
+
+def test_the_script_reads_a_folder_of_chunks_as_one_run_and_names_a_missing_path(tmp_path):
+    chunks, control = tmp_path / "chunks", tmp_path / "control.json"
+    chunks.mkdir()
+    for first in (0, 5):  # two chunks of an acceptance run, seeds 0-4 and 5-9
+        (chunks / f"W-m-{first}.json").write_text(json.dumps({"episodes": [_ep("m", s, 8.0) for s in
+                                                                            range(first, first + 5)]}))
+    control.write_text(json.dumps({"episodes": [_ep("g", s, 10.0) for s in range(10)]}))
+
+    def run(*args):
+        return subprocess.run([sys.executable, str(_SCRIPT), *args], capture_output=True, text=True)
+
+    done = run("--json", str(chunks), "--pair", f"m:g@{control}")
+    assert done.returncode == 0 and "m / g@control.json: 8.0 / 10.0 s = 0.800 (0.800-0.800) over 10" in done.stdout
+    missing = run("--json", str(tmp_path / "nowhere"), "--straight-line", "m")
+    assert missing.returncode == 2 and "nowhere: no such file, nor a folder" in missing.stderr
+    assert "Traceback" not in missing.stderr
