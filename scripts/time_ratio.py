@@ -7,9 +7,9 @@ For each world and each pair ``A:B`` (default: ``ours-lidar-cbf`` against ``goal
 and prints the ratio of their summed mission times (A's over B's), with a percentile-bootstrap
 95 % interval over those seeds (``uavnav_mj.stats.bootstrap_ci``, resampling seeds with their pair).
 A side written ``METHOD@PATH`` takes that method's episodes from another JSON (two policies flown
-by the same method on the same seeds: ``--pair rl-1hz-lidar-cbf:lidar-cbf@control.json``). A path that is a folder stands for all its
-``*.json`` together (an acceptance run's chunks: ``--json docs/results/acceptance-ours --pair
-ours-lidar-cbf:goal-cbf@docs/results/acceptance-2``).
+by the same method on the same seeds: ``--pair rl-1hz-lidar-cbf:lidar-cbf@control.json``). A path
+that is a folder stands for all its ``*.json`` together (an acceptance run's chunks: ``--json
+docs/results/acceptance-ours --pair ours-lidar-cbf:goal-cbf@docs/results/acceptance-2``).
 
 ``--straight-line METHOD`` (repeatable) prints instead how far each method's flights are from the
 straight line: over its successful episodes, the sum of mission times over the sum of start
