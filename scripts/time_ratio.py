@@ -5,7 +5,8 @@
 For each world and each pair ``A:B`` (default: ``ours-lidar-cbf`` against ``goal-cbf`` and against
 ``lidar-cbf``) it takes the seeds that both methods ran in that world and both reached the target,
 and prints the ratio of their summed mission times (A's over B's), with a percentile-bootstrap
-95 % interval over those seeds (``uavnav_mj.stats.bootstrap_ci``, resampling seeds with their pair).
+95 % interval over those seeds (``uavnav_mj.stats.bootstrap_ci``, resampling seeds with their pair),
+then the share of those seeds where A was faster and the median of the per-seed ratios.
 A side written ``METHOD@PATH`` takes that method's episodes from another JSON (two policies flown
 by the same method on the same seeds: ``--pair rl-1hz-lidar-cbf:lidar-cbf@control.json``). A path
 that is a folder stands for all its ``*.json`` together (an acceptance run's chunks: ``--json
@@ -60,7 +61,8 @@ def ratios(episodes: list[dict], a: str, b: str, episodes_b: list[dict] | None =
             return x[idx].sum(axis=axis) / y[idx].sum(axis=axis)
 
         out[world] = {"ratio": float(x.sum() / y.sum()), "ci95": bootstrap_ci(np.arange(len(seeds)), ratio),
-                      "seeds": len(seeds), "mean_a": float(x.mean()), "mean_b": float(y.mean())}
+                      "seeds": len(seeds), "mean_a": float(x.mean()), "mean_b": float(y.mean()),
+                      "a_faster": float(np.mean(x < y)), "median_episode_ratio": float(np.median(x / y))}
     return out
 
 
@@ -143,7 +145,8 @@ def main() -> None:
         for world, r in paired.items():
             lo, hi = r["ci95"]
             print(f"{world:14s} {name_a} / {name_b}: {r['mean_a']:.1f} / {r['mean_b']:.1f} s = {r['ratio']:.3f} "
-                  f"({lo:.3f}-{hi:.3f}) over {r['seeds']} seeds both reached")
+                  f"({lo:.3f}-{hi:.3f}) over {r['seeds']} seeds both reached; {name_a} faster in "
+                  f"{100 * r['a_faster']:.1f} % of them, median episode ratio {r['median_episode_ratio']:.3f}")
 
 
 if __name__ == "__main__":

@@ -26,6 +26,7 @@ def test_ratio_pairs_the_seeds_both_reached_and_divides_the_sums():
     assert r["seeds"] == 2 and r["ratio"] == pytest.approx(40.0 / 40.0)
     assert (r["mean_a"], r["mean_b"]) == (20.0, 20.0)
     assert r["ci95"] == pytest.approx((0.5, 1.5))  # resamples of the pairs (10, 20) and (30, 20)
+    assert r["a_faster"] == 0.5 and r["median_episode_ratio"] == pytest.approx((0.5 + 1.5) / 2)
 
 
 def test_ratio_takes_the_second_side_from_another_json():
