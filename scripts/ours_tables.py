@@ -133,8 +133,12 @@ def _world_table(title: str, runs: list[tuple[str, str]], worlds: list[str],
     return out
 
 
+SEEDS = range(4)
+"""A configuration's training seeds: 0-2, and 3 where one was trained (the shipped configuration's fourth)."""
+
+
 def _seeds(run: str) -> list[str]:
-    return [f"{run}-seed{s}" for s in range(3)]
+    return [f"{run}-seed{s}" for s in SEEDS]
 
 
 def _edges_table() -> list[str]:
@@ -177,8 +181,8 @@ def _field_table(run: str | tuple[str, ...], what: str, worlds: list[str], contr
     ``worlds`` (the new world first); ``rates`` says at which decision rates the policies were tested."""
     variants = (run,) if isinstance(run, str) else run
     clabel = LABELS[control]
-    runs = [(f"{control}-seed{s}", f"{clabel}, seed {s} (6e5)") for s in range(3)]
-    runs += [(f"{v}-seed{s}", f"{LABELS[v]}, seed {s} (6e5, process collector)") for v in variants for s in range(3)]
+    runs = [(f"{control}-seed{s}", f"{clabel}, seed {s} (6e5)") for s in SEEDS]
+    runs += [(f"{v}-seed{s}", f"{LABELS[v]}, seed {s} (6e5, process collector)") for v in variants for s in SEEDS]
     title = (f"{what}; tuning seeds 5000-5499, 500 episodes a world, {rates}; success with its 95 % Wilson "
              "interval; collisions / out of bounds / time-outs)")
     return _world_table(title, runs, worlds, [(clabel, _seeds(control))] + [(LABELS[v], _seeds(v)) for v in variants])
@@ -231,7 +235,7 @@ def _changes_table() -> list[str]:
 def _transfer_table() -> list[str]:
     """Every seed of a configuration raw in the dense worlds (``ours_report.sh transfer``): a report made after
     the shipped policy was chosen on the training worlds, never a choice."""
-    rows = {(run, s): json.loads(p.read_text())["results"] for run in LABELS for s in range(3)
+    rows = {(run, s): json.loads(p.read_text())["results"] for run in LABELS for s in SEEDS
             if (p := TEST / f"transfer-{run}-seed{s}.json").exists()}
     if not rows:
         return []
