@@ -43,6 +43,17 @@ def success_times(episodes: list[dict], method: str) -> dict[str, dict[int, floa
     return times
 
 
+def sum_ratio(x: np.ndarray, y: np.ndarray) -> dict:
+    """``{"ratio", "ci95", "seeds"}``: sum(x) / sum(y) over paired entries, with a percentile-bootstrap 95 %
+    interval that resamples the pairs."""
+
+    def ratio(idx, axis=-1):
+        idx = idx.astype(int)
+        return x[idx].sum(axis=axis) / y[idx].sum(axis=axis)
+
+    return {"ratio": float(x.sum() / y.sum()), "ci95": bootstrap_ci(np.arange(len(x)), ratio), "seeds": len(x)}
+
+
 def ratios(episodes: list[dict], a: str, b: str, episodes_b: list[dict] | None = None) -> dict[str, dict]:
     """``{world: {"ratio", "ci95", "seeds", "mean_a", "mean_b"}}`` for the worlds where both ran;
     B's episodes from ``episodes_b`` when given, else from ``episodes``."""
@@ -55,13 +66,7 @@ def ratios(episodes: list[dict], a: str, b: str, episodes_b: list[dict] | None =
         if not seeds:
             continue
         x, y = np.array([ta[s] for s in seeds]), np.array([tb[s] for s in seeds])
-
-        def ratio(idx, axis=-1, x=x, y=y):
-            idx = idx.astype(int)
-            return x[idx].sum(axis=axis) / y[idx].sum(axis=axis)
-
-        out[world] = {"ratio": float(x.sum() / y.sum()), "ci95": bootstrap_ci(np.arange(len(seeds)), ratio),
-                      "seeds": len(seeds), "mean_a": float(x.mean()), "mean_b": float(y.mean()),
+        out[world] = {**sum_ratio(x, y), "mean_a": float(x.mean()), "mean_b": float(y.mean()),
                       "a_faster": float(np.mean(x < y)), "median_episode_ratio": float(np.median(x / y))}
     return out
 
@@ -74,15 +79,8 @@ def over_straight_line(episodes: list[dict], method: str, v_max: float = EnvConf
         succ = [e for e in episodes if e["world"] == world and e["method"] == method and e["outcome"] == "success"]
         if not succ:
             continue
-        x = np.array([e["mission_time"] for e in succ])
-        y = np.array([e["start_distance"] / v_max for e in succ])
-
-        def ratio(idx, axis=-1, x=x, y=y):
-            idx = idx.astype(int)
-            return x[idx].sum(axis=axis) / y[idx].sum(axis=axis)
-
-        out[world] = {"ratio": float(x.sum() / y.sum()), "ci95": bootstrap_ci(np.arange(len(succ)), ratio),
-                      "seeds": len(succ)}
+        out[world] = sum_ratio(np.array([e["mission_time"] for e in succ]),
+                               np.array([e["start_distance"] / v_max for e in succ]))
     return out
 
 
@@ -122,10 +120,13 @@ def main() -> None:
             loaded[path] = [e for f in files for e in json.loads(f.read_text())["episodes"]]
         return loaded[path]
 
-    for method in args.straight_line or []:
-        methods = {e["method"] for e in episodes(None)}
+    def require(method: str, path: Path | None) -> None:
+        methods = {e["method"] for e in episodes(path)}
         if method not in methods:
-            p.error(f"{args.json} has no episodes of {method} (it has: {', '.join(sorted(methods))})")
+            p.error(f"{path or args.json} has no episodes of {method} (it has: {', '.join(sorted(methods))})")
+
+    for method in args.straight_line or []:
+        require(method, None)
         for world, r in over_straight_line(episodes(None), method).items():
             lo, hi = r["ci95"]
             print(f"{world:14s} {method} / straight line at v_max: {r['ratio']:.3f} ({lo:.3f}-{hi:.3f}) over "
@@ -134,9 +135,7 @@ def main() -> None:
         return
     for (a, path_a), (b, path_b) in args.pair or [parse_pair(x) for x in PAIRS]:
         for m, path in ((a, path_a), (b, path_b)):
-            methods = {e["method"] for e in episodes(path)}
-            if m not in methods:
-                p.error(f"{path or args.json} has no episodes of {m} (it has: {', '.join(sorted(methods))})")
+            require(m, path)
         name_a, name_b = (m if path is None else f"{m}@{path.name}" for m, path in ((a, path_a), (b, path_b)))
         paired = ratios(episodes(path_a), a, b, episodes(path_b))
         if not paired:
