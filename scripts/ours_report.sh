@@ -16,6 +16,7 @@
 #   bash scripts/ours_report.sh filter   # tuning seeds: lidar-cbf in the training loop, judged through lidar-cbf
 #   bash scripts/ours_report.sh filter3  # tuning seeds: round 9, the filter in the loop over three seeds (filter_rule.py)
 #   bash scripts/ours_report.sh four     # tuning seeds: round 10, TrainFourCorners (a dense field in each corner)
+#   bash scripts/ours_report.sh bearing  # tuning seeds: round 11, the bearing action (heading relative to the target's)
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
@@ -187,6 +188,16 @@ case ${1:-} in
       --policy ours-zeroshot --episodes 500 --seed 5000
     tune_seeds four TrainFourCorners TrainCorners TrainConfined TrainCross TrainFields TrainWalls TrainEdges Train \
       TrainClustered ;;
+  bearing)  # round 11: TrainCorners' configuration with the bearing action (train --action bearing; SEEDS, default
+    # 0 1): through lidar-cbf at 10 Hz on TrainCorners-v0 tuning seeds 5500-5599, paired with the control's
+    # corners-seed0-corners-5500.json (filter3 made it), then raw at 1 Hz in TrainCorners-v0 and Train-v0 (500
+    # tuning episodes, seeds 5000-5499); the rule is the README's "The bearing action" (round 11)
+    for seed in ${SEEDS:-0 1}; do
+      trained "$(policy_600k "bearing-seed$seed")" 600000
+      evaluate "docs/results/ours-ablation/bearing-seed$seed-corners-5500.json" --world TrainCorners \
+        --method lidar-cbf --policy "$(policy_600k "bearing-seed$seed")" --episodes 100 --seed 5500
+    done
+    tune_seeds bearing TrainCorners Train ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped
     # configuration and the default, or any other run name: fields, edges, ours, cross, confined, motion, cautious;
@@ -200,6 +211,6 @@ case ${1:-} in
         --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000 --workers 2 --no-progress \
         --json "$json" $([ -f "$json.episodes.jsonl" ] && echo --resume)
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four' or 'transfer', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing' or 'transfer', got '${1:-}'" >&2
      exit 2 ;;
 esac

@@ -14,6 +14,7 @@ import pytest
 from uavnav_mj import observation as ob
 from uavnav_mj.config import WORLDS
 from uavnav_mj.env import UavNavEnv
+from uavnav_mj.geometry import wrap_angle
 from uavnav_mj.observation import DISTANCE, FAN, METRIC_HIGH, METRIC_LOW, bounds, metric_observation
 from uavnav_mj.policy import DEFAULT_POLICY, Policy, config_to_dict
 
@@ -122,6 +123,29 @@ def test_speed_action_sets_the_speed_and_braking_is_no_fixed_point():
         UavNavEnv("Train", action="jump")
     with pytest.raises(ValueError, match="action: policy 'paper' vs env 'speed'"):
         Policy.load(DEFAULT_POLICY).check_env(env.config)
+
+
+def test_bearing_action_heads_relative_to_the_target_bearing():
+    env = UavNavEnv("DenseDynamic", action="bearing")  # a moving target: the bearing is read at each decision
+    env.reset(seed=5003)
+    for lam_th in (0.0, 0.5, -0.25, 1.0, 0.0):
+        p, t = env.sim.position.copy(), env.target.copy()
+        bearing = math.atan2(t[1] - p[1], t[0] - p[0])
+        _, _, term, trunc, info = env.step(np.array([0.6, lam_th]))
+        want = bearing + lam_th * math.pi
+        assert np.hypot(*info["v_des"]) == pytest.approx(0.8 * env.config.v_max)
+        np.testing.assert_allclose(info["v_des"], 0.8 * env.config.v_max * np.array([math.cos(want), math.sin(want)]),
+                                   atol=1e-9)
+        assert abs(wrap_angle(env.heading_command - want)) < 1e-12
+        if term or trunc:
+            break
+    # no rate limit: a half turn in one decision at 10 Hz, where the rate action turns omega_max / 10
+    fast = UavNavEnv("Train", action="bearing", decision_hz=10)
+    fast.reset(seed=5004)
+    fast.step(np.array([0.0, 0.0]))
+    before = fast.heading_command
+    fast.step(np.array([0.0, 1.0]))
+    assert abs(wrap_angle(fast.heading_command - before)) == pytest.approx(math.pi, abs=0.05)  # the bearing moved a little
 
 
 def test_the_benchmark_gives_a_policy_the_environment_it_was_trained_for():

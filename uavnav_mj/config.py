@@ -316,7 +316,7 @@ OBSERVATIONS = ("paper", "metric", "metric-motion")
 """The observation variants (``EnvConfig.observation``; ``uavnav_mj.observation``)."""
 MOTION_LOOKBACK = 1.0
 """How far back the "metric-motion" observation looks, s."""
-ACTIONS = ("paper", "speed")
+ACTIONS = ("paper", "speed", "bearing")
 """The action's meanings (``EnvConfig.action``)."""
 
 
@@ -348,7 +348,9 @@ class EnvConfig:
     action: str = "paper"
     """The action's meaning: ``"paper"`` (lambda_v accelerates the commanded speed at a_max,
     clipped at 0 and v_max) or ``"speed"`` (lambda_v sets it: (lambda_v + 1) / 2 v_max); the
-    heading is rate-limited at omega_max in both."""
+    heading is rate-limited at omega_max in both. ``"bearing"``: the speed as ``"speed"``, and
+    lambda_th sets the heading relative to the target's bearing, theta_A = bearing + lambda_th pi,
+    so that the zero action flies straight at the target (no rate limit but the vehicle's own)."""
     start_speed_max: float = 0.0
     """The UAV starts flying along its (random) heading at a speed drawn uniformly in
     [0, start_speed_max] m/s; 0: at rest, as in the paper (and no draw is made)."""

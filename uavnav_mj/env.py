@@ -52,6 +52,8 @@ class UavNavEnv(gym.Env):
     in a wall strip, ``WorldConfig.start_at_wall``, which is at rest as in a dense world).
     ``action="speed"``: lambda_v sets the commanded speed, (lambda_v + 1) / 2 v_max, instead of
     accelerating it (the paper's action, whose clip at v = 0 makes braking a fixed point).
+    ``action="bearing"``: the speed as ``"speed"``, and theta_A = bearing to the target + lambda_th pi
+    instead of the rate above, so that the zero action flies straight at the target.
 
     **Reward** ``"pbrs"`` (default, the paper's) or ``"baseline"`` (heuristic); every term is in
     ``info["reward_*"]`` and the reward is their sum. See ``uavnav_mj.rewards``.
@@ -146,9 +148,14 @@ class UavNavEnv(gym.Env):
         lam_v, lam_th = float(min(1.0, max(-1.0, a[0]))), float(min(1.0, max(-1.0, a[1])))
         if cfg.action == "paper":  # an acceleration, clipped at 0 and v_max
             self._v_cmd = min(cfg.v_max, max(0.0, self._v_cmd + lam_v * cfg.a_max * period))
-        else:  # "speed": the speed itself, so that no speed is a fixed point of braking
+        else:  # "speed", "bearing": the speed itself, so that no speed is a fixed point of braking
             self._v_cmd = 0.5 * (lam_v + 1.0) * cfg.v_max
-        self._theta_cmd = wrap_angle(self._theta_cmd + lam_th * cfg.omega_max * period)
+        if cfg.action == "bearing":  # the heading relative to the target's bearing now: 0 flies at it
+            p, t = sim.position, sim.target
+            bearing = math.atan2(float(t[1]) - float(p[1]), float(t[0]) - float(p[0]))
+            self._theta_cmd = wrap_angle(bearing + lam_th * math.pi)
+        else:
+            self._theta_cmd = wrap_angle(self._theta_cmd + lam_th * cfg.omega_max * period)
         v_des = np.array([self._v_cmd * math.cos(self._theta_cmd), self._v_cmd * math.sin(self._theta_cmd)])
         if self.velocity_filter is None:
             self._v_star = v_des

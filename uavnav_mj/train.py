@@ -698,7 +698,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--observation", default=TrainConfig.observation, choices=OBSERVATIONS,
                    help="observation variant (default: the paper's)")
     p.add_argument("--action", default=TrainConfig.action, choices=ACTIONS,
-                   help="action meaning (default: the paper's acceleration; speed: lambda_v sets the speed)")
+                   help="action meaning (default: the paper's acceleration; speed: lambda_v sets the speed; "
+                        "bearing: the speed, and the heading relative to the target's bearing)")
     p.add_argument("--start-speed-max", type=float, default=TrainConfig.start_speed_max, metavar="M_S",
                    help="flying starts up to this speed (default 0: at rest, the paper's)")
     p.add_argument("--decision-hz", type=float, default=TrainConfig.decision_hz,
