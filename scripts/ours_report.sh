@@ -191,13 +191,14 @@ case ${1:-} in
   bearing)  # round 11: TrainCorners' configuration with the bearing action (train --action bearing; SEEDS, default
     # 0 1): through lidar-cbf at 10 Hz on TrainCorners-v0 tuning seeds 5500-5599, paired with the control's
     # corners-seed0-corners-5500.json (filter3 made it), then raw at 1 Hz in TrainCorners-v0 and Train-v0 (500
-    # tuning episodes, seeds 5000-5499); the rule is the README's "The bearing action" (round 11)
+    # tuning episodes, seeds 5000-5499); then the verdict of the README's rule (scripts/bearing_rule.py)
     for seed in ${SEEDS:-0 1}; do
       trained "$(policy_600k "bearing-seed$seed")" 600000
       evaluate "docs/results/ours-ablation/bearing-seed$seed-corners-5500.json" --world TrainCorners \
         --method lidar-cbf --policy "$(policy_600k "bearing-seed$seed")" --episodes 100 --seed 5500
     done
-    tune_seeds bearing TrainCorners Train ;;
+    tune_seeds bearing TrainCorners Train
+    "$PY" scripts/bearing_rule.py --seeds ${SEEDS:-0 1} ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped
     # configuration and the default, or any other run name: fields, edges, ours, cross, confined, motion, cautious;

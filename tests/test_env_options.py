@@ -145,7 +145,8 @@ def test_bearing_action_heads_relative_to_the_target_bearing():
     fast.step(np.array([0.0, 0.0]))
     before = fast.heading_command
     fast.step(np.array([0.0, 1.0]))
-    assert abs(wrap_angle(fast.heading_command - before)) == pytest.approx(math.pi, abs=0.05)  # the bearing moved a little
+    turned = abs(wrap_angle(fast.heading_command - before))
+    assert turned == pytest.approx(math.pi, abs=0.05)  # the bearing itself moved a little in 0.1 s
 
 
 def test_the_benchmark_gives_a_policy_the_environment_it_was_trained_for():
