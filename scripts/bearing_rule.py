@@ -20,9 +20,7 @@ with no episode that both it and the control reached counts as not below 1.
 
 from __future__ import annotations
 
-import argparse
 import importlib.util
-import json
 from pathlib import Path
 
 from uavnav_mj.stats import wilson
@@ -82,22 +80,8 @@ def verdict(filtered: dict[int, list[dict]], control: list[dict], raw_corners: d
             "adopted": a and b}
 
 
-def _ratio_text(name: str, r: dict | None) -> str:
-    return f"{name}: none paired" if r is None else \
-        f"{name} {r['ratio']:.3f} ({r['ci95'][0]:.3f}-{r['ci95'][1]:.3f}, {r['seeds']} ep.)"
-
-
 def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--dir", type=Path, default=ROOT / "docs" / "results" / "ours-ablation")
-    p.add_argument("--seeds", type=int, nargs="+", default=list(RULE_SEEDS))
-    args = p.parse_args()
-
-    def load(name: str) -> list[dict]:
-        path = args.dir / name
-        if not path.is_file():
-            p.error(f"{path}: no such file (run: bash scripts/ours_report.sh bearing)")
-        return json.loads(path.read_text())["episodes"]
+    p, args, load = filter_rule.rule_arguments(__doc__, RULE_SEEDS, "bearing")
 
     def raw(name: str, world: str) -> tuple[int, int]:
         return successes(load(name), "rl-1hz", world)
@@ -112,8 +96,8 @@ def main() -> None:
         p.error(str(exc))
     for seed, r in v["per_seed"].items():
         (k, n), (kc, nc), (kt, nt) = r["success"], r["raw_corners"], r["raw_train"]
-        print(f"seed {seed}: through {METHOD} {k}/{n}; " + _ratio_text("against the control", r["ratio"])
-              + "; " + _ratio_text("against goal-cbf (reported)", r["goal_ratio"])
+        print(f"seed {seed}: through {METHOD} {k}/{n}; " + filter_rule.ratio_text("against the control", r["ratio"])
+              + "; " + filter_rule.ratio_text("against goal-cbf (reported)", r["goal_ratio"])
               + f"; raw {WORLD}-v0 {kc}/{nc}, raw Train-v0 {kt}/{nt}")
     (k, n), (kc, nc) = v["success"], v["control_success"]
     print(f"(a) {v['a']}: pooled success through the filter {k}/{n} against the control's {kc}/{nc}; (b) {v['b']}")

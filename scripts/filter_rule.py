@@ -81,22 +81,31 @@ def verdict(seeds: dict[int, list[dict]], control: list[dict], raw_train: dict[i
             "adopted": a and b, "ship": ship}
 
 
-def _ratio_text(way: str, r: dict | None) -> str:
-    return f"{way}: none paired" if r is None else \
-        f"{way} {r['ratio']:.3f} ({r['ci95'][0]:.3f}-{r['ci95'][1]:.3f}, {r['seeds']} ep.)"
+def ratio_text(name: str, r: dict | None) -> str:
+    """One paired ratio (``time_ratio.ratios``' entry, or None) as the rules print it."""
+    return f"{name}: none paired" if r is None else \
+        f"{name} {r['ratio']:.3f} ({r['ci95'][0]:.3f}-{r['ci95'][1]:.3f}, {r['seeds']} ep.)"
 
 
-def main() -> None:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def rule_arguments(doc: str, seeds: tuple[int, ...], case: str):
+    """A rule script's ``--dir`` and ``--seeds``: ``(parser, args, load)``, where ``load(name)`` gives
+    the episodes of ``--dir``/name, or a usage error naming ``ours_report.sh CASE``, which makes it."""
+    p = argparse.ArgumentParser(description=doc.split("\n\n")[0])
     p.add_argument("--dir", type=Path, default=ROOT / "docs" / "results" / "ours-ablation")
-    p.add_argument("--seeds", type=int, nargs="+", default=list(RULE_SEEDS))
+    p.add_argument("--seeds", type=int, nargs="+", default=list(seeds))
     args = p.parse_args()
 
     def load(name: str) -> list[dict]:
         path = args.dir / name
         if not path.is_file():
-            p.error(f"{path}: no such file (run: bash scripts/ours_report.sh filter3)")
+            p.error(f"{path}: no such file (run: bash scripts/ours_report.sh {case})")
         return json.loads(path.read_text())["episodes"]
+
+    return p, args, load
+
+
+def main() -> None:
+    p, args, load = rule_arguments(__doc__, RULE_SEEDS, "filter3")
 
     def raw(name: str, world: str) -> tuple[int, int]:
         k, n = successes(load(name), "rl-1hz", world)
@@ -119,7 +128,7 @@ def main() -> None:
         k, n = r["raw_train"]
         kc, nc = raw(f"filter-seed{seed}-corners.json", WORLD)
         print(f"seed {seed}: against the control's {CONTROL}: "
-              + ", ".join(_ratio_text(way, x) for way, x in r["ratios"].items())
+              + ", ".join(ratio_text(way, x) for way, x in r["ratios"].items())
               + f"; both below 1: {r['below']}; raw Train-v0 {k}/{n}, raw {WORLD}-v0 {kc}/{nc} (reported)")
     k, n = v["success"]
     kc, nc = v["control_success"]
