@@ -197,7 +197,7 @@ case ${1:-} in
       evaluate "docs/results/ours-ablation/bearing-seed$seed-corners-5500.json" --world TrainCorners \
         --method lidar-cbf --policy "$(policy_600k "bearing-seed$seed")" --episodes 100 --seed 5500
     done
-    tune_seeds bearing TrainCorners Train
+    SEEDS=${SEEDS:-0 1} tune_seeds bearing TrainCorners Train
     "$PY" scripts/bearing_rule.py --seeds ${SEEDS:-0 1} ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped
