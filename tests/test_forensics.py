@@ -4,6 +4,7 @@ hindsight search finds an escape on the real physics when one exists."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from uavnav_mj.env import UavNavEnv
 from uavnav_mj.forensics import ReplayFilter, hindsight
@@ -55,3 +56,35 @@ def test_collision_rows_carry_a_report():
     assert row["outcome"] == "collision" and rep["gap_at_end_m"] <= 0.01
     assert rep["obstacle_moving"] in (True, False) and rep["hindsight"] is None
     assert rep["last_2s_tracking_error_mean"] is not None
+
+
+class _ZeroEveryThird:
+    """A velocity filter that passes v_des and answers zero at every third call: there the env keeps the
+    action's own heading, which v* does not carry."""
+
+    def reset(self) -> None:
+        self.k = 0
+
+    def __call__(self, inp) -> np.ndarray:
+        self.k += 1
+        return np.zeros(2) if self.k % 3 == 0 else inp.v_des
+
+
+def test_a_replay_needs_the_heading_log_where_v_star_is_zero():
+    from uavnav_mj.forensics import replay
+
+    env = UavNavEnv("DenseStatic", decision_hz=10.0, action="bearing", velocity_filter=_ZeroEveryThird())
+    env.reset(seed=5005)
+    actions = np.random.default_rng(5005).uniform(-1.0, 1.0, size=(30, 2))
+    v_stars, headings = [], []
+    for a in actions:
+        _, _, terminated, truncated, info = env.step(a)
+        v_stars.append(info["v_star"])
+        headings.append(env.heading_command)
+        assert not (terminated or truncated)
+    faithful = replay("DenseStatic", 5005, np.array(v_stars), len(v_stars), heading_log=np.array(headings))
+    assert np.array_equal(faithful.position, env.position) and np.array_equal(faithful.velocity, env.velocity)
+    blind = replay("DenseStatic", 5005, np.array(v_stars), len(v_stars))  # the yaw drifts where v* is zero
+    assert not np.array_equal(blind.position, env.position)
+    with pytest.raises(ValueError, match="decisions=31 must be in"):
+        replay("DenseStatic", 5005, np.array(v_stars), 31)

@@ -1,8 +1,10 @@
 """Every collision explained: what was hit, what the filter did before, and whether it was avoidable.
 
 The cylinders' motion and the target's do not depend on the UAV and replay exactly from the
-seed, and the UAV's flight depends only on the velocity setpoints v* it was given. So a collision
-can be replayed bit for bit from its seed and its v* log, and changed at any decision: the
+seed, and the UAV's flight depends only on the setpoints it was given: the velocity v* and the
+heading theta_A (the yaw the attitude loop tracks, which the env re-synchronises to v* except when
+|v*| < 1e-3 m/s, where the action's own heading stays). So a collision can be replayed bit for bit
+from its seed and its v* and heading logs (``replay``), and changed at any decision: the
 hindsight search (``hindsight``) starts from the state at decisions in the last 2 s before impact
 and holds evasive commands on the real physics (full braking, full speed to either side of the
 flown velocity, reversal, and eight headings at full speed). A collision is *unavoidable* only if
@@ -69,30 +71,56 @@ def evasive_commands(velocity: np.ndarray, v_max: float) -> list[tuple[str, np.n
     return out
 
 
-def hindsight(world, seed: int, v_star_log: np.ndarray, impact_decision: int, decision_hz: float = 10.0,
-              window_s: float = 2.0, after_s: float = 2.0, every: int = 2) -> dict[str, Any]:
-    """Search for an escape from the state at every ``every``-th decision of the last ``window_s``
-    before impact: replay the logged v*, then hold each evasive command until ``after_s`` after the
-    original impact. Returns ``{"avoidable": bool, "escape": {...} or None, "tried": n}``."""
+def replay(world, seed: int, v_star_log: np.ndarray, decisions: int, decision_hz: float = 10.0,
+           heading_log: np.ndarray | None = None, command: np.ndarray | None = None):
+    """A ``UavNavEnv`` of ``world`` reset at ``seed`` and flown ``decisions`` decisions on the logged
+    v* (and, given ``heading_log``, the logged heading commands theta_A: ``env.heading_command``
+    after each original step); then its filter holds ``command`` (default zero) for every later
+    step. The original episode is reproduced bit for bit when both logs are given; without
+    ``heading_log`` only where the heading follows v* (a filter's policy-free command, as
+    ``goal-cbf``'s). Raises ``RuntimeError`` if the replay ends before ``decisions`` (the logs do not
+    reproduce a flight that went on that long). The caller closes the env."""
     from uavnav_mj.env import UavNavEnv
 
+    log = np.asarray(v_star_log, float)
+    if not 0 <= decisions <= len(log):
+        raise ValueError(f"decisions={decisions} must be in [0, {len(log)}], the v* log's length")
+    if heading_log is not None and len(heading_log) < decisions:
+        raise ValueError(f"heading_log has {len(heading_log)} entries, expected at least decisions={decisions}")
+    env = UavNavEnv(world, decision_hz=decision_hz,
+                    velocity_filter=ReplayFilter(log, decisions, np.zeros(2) if command is None else command))
+    env.reset(seed=seed)
+    for k in range(decisions):
+        if heading_log is not None:
+            env.heading_command = float(heading_log[k])
+        _, _, terminated, truncated, info = env.step(np.zeros(2))
+        if (terminated or truncated) and k < decisions - 1:
+            env.close()
+            raise RuntimeError(f"the replay of seed {seed} ended at decision {k + 1} ({info['outcome']}), before "
+                               f"decision {decisions}: the logs do not reproduce the episode")
+    return env
+
+
+def hindsight(world, seed: int, v_star_log: np.ndarray, impact_decision: int, decision_hz: float = 10.0,
+              window_s: float = 2.0, after_s: float = 2.0, every: int = 2,
+              heading_log: np.ndarray | None = None) -> dict[str, Any]:
+    """Search for an escape from the state at every ``every``-th decision of the last ``window_s``
+    before impact: replay the logged v* (and headings, ``replay``), then hold each evasive command
+    until ``after_s`` after the original impact. Returns ``{"avoidable": bool, "escape": {...} or
+    None, "tried": n}``."""
     log = np.asarray(v_star_log, float)
     n_window = round(window_s * decision_hz)
     end = impact_decision + round(after_s * decision_hz)
     tried = 0
     for switch in range(impact_decision - 1, max(-1, impact_decision - 1 - n_window), -every):
-        probe = UavNavEnv(world, decision_hz=decision_hz, velocity_filter=ReplayFilter(log, switch, np.zeros(2)))
-        probe.reset(seed=seed)
-        for _ in range(switch):
-            probe.step(np.zeros(2))
+        probe = replay(world, seed, log, switch, decision_hz, heading_log)
         vel = probe.velocity
         probe.close()
         for name, cmd in evasive_commands(vel, probe.config.v_max):
             tried += 1
-            env = UavNavEnv(world, decision_hz=decision_hz, velocity_filter=ReplayFilter(log, switch, cmd))
-            env.reset(seed=seed)
+            env = replay(world, seed, log, switch, decision_hz, heading_log, cmd)
             outcome = "running"
-            for _ in range(end):
+            for _ in range(end - switch):
                 _, _, terminated, truncated, info = env.step(np.zeros(2))
                 outcome = info["outcome"]
                 if terminated or truncated:

@@ -334,11 +334,12 @@ def run_episode(env, policy, seed: int, frame_hook=None, explain: bool = False) 
         frame_hook(env, info)
     done = False
     zero = np.zeros(2)
-    v_stars = []
+    v_stars, headings = [], []
     while not done:
         action = policy(obs) if policy is not None else zero
         obs, _, terminated, truncated, info = env.step(action)
         v_stars.append(info["v_star"])
+        headings.append(env.heading_command)
         done = terminated or truncated
         if frame_hook is not None:
             frame_hook(env, info)
@@ -356,7 +357,8 @@ def run_episode(env, policy, seed: int, frame_hook=None, explain: bool = False) 
         events = getattr(st, "events", None)
         report = forensics.collision_record(env, events if isinstance(events, list) else [])
         report["hindsight"] = (forensics.hindsight(env.config.world, seed, np.array(v_stars), len(v_stars),
-                                                   env.config.decision_hz) if explain else None)
+                                                   env.config.decision_hz, heading_log=np.array(headings))
+                               if explain else None)
         row["collision_report"] = report
     if isinstance(st, FilterStats):
         times = np.asarray(st.solve_times)
