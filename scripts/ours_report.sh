@@ -18,6 +18,7 @@
 #   bash scripts/ours_report.sh four     # tuning seeds: round 10, TrainFourCorners (a dense field in each corner)
 #   bash scripts/ours_report.sh bearing  # tuning seeds: round 11, the bearing action (heading relative to the target's)
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
+#   bash scripts/ours_report.sh filtered # after the choice: every seed of RUN through lidar-cbf in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
 # Tuning seeds (5000-5699) only for the choice; no dense world before the policy is shipped.
@@ -212,6 +213,16 @@ case ${1:-} in
         --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000 --workers 2 --no-progress \
         --json "$json" $([ -f "$json.episodes.jsonl" ] && echo --resume)
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing' or 'transfer', got '${1:-}'" >&2
+  filtered)  # a report after the decision, never a choice: each seed of RUN (SEEDS, default 0 1 2) through lidar-cbf at
+    # 10 Hz in both dense worlds on the default benchmark's seeds, for the time ratio against goal-cbf there
+    # (scripts/time_ratio.py --json F --pair lidar-cbf:goal-cbf@docs/results/benchmark.json)
+    run=${RUN:-corners}
+    for seed in ${SEEDS:-0 1 2}; do
+      [ -d "$RUNS/$run-seed$seed" ] || continue
+      trained "$(policy_600k "$run-seed$seed")" 600000
+      evaluate "docs/results/ours/filtered-$run-seed$seed.json" --world DenseStatic --world DenseDynamic \
+        --method lidar-cbf --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000
+    done ;;
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'transfer' or 'filtered', got '${1:-}'" >&2
      exit 2 ;;
 esac
