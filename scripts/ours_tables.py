@@ -44,7 +44,8 @@ TEST_RUNS = {"2hz": "TrainCorners", "cautious": "TrainCorners", "motion": "Train
 LABELS = {run: f"`{world}`" for run, world in TEST_RUNS.items()} | {"motion": "`TrainCorners`, motion observation",
                                                                      "cautious": "`TrainCorners`, cautious reward",
                                                                      "2hz": "`TrainCorners`, 2 Hz decisions",
-                                                                     "four": "`TrainFourCorners`"}
+                                                                     "four": "`TrainFourCorners`",
+                                                                     "bearing": "`TrainCorners`, bearing action"}
 """How the tables name a configuration: its training world, and what else sets it apart."""
 SHIPPED = "corners"
 """The configuration of the shipped ``ours-zeroshot``."""
@@ -216,6 +217,12 @@ def _four_table() -> list[str]:
                                                              "TrainConfined-v0", *CROSS_WORLDS], control="corners")
 
 
+def _bearing_table() -> list[str]:
+    return _field_table("bearing", "**The bearing action** (round 11; TrainCorners' configuration with `--action "
+                        "bearing`: the heading relative to the target's bearing, theta_A = bearing + lambda_th pi",
+                        ["TrainCorners-v0", "Train-v0"], control="corners")
+
+
 TRANSFER_CELLS = [("DenseStatic", "rl-1hz"), ("DenseStatic", "rl-10hz"), ("DenseDynamic", "rl-1hz"),
                   ("DenseDynamic", "rl-10hz")]
 RATES = {"rl-1hz": "1 Hz", "rl-10hz": "10 Hz"}
@@ -287,6 +294,7 @@ def tables() -> str:
     out += _confined_table()
     out += _changes_table()
     out += _four_table()
+    out += _bearing_table()
     worlds = {run: label + (" (the shipped configuration)" if run == SHIPPED else "") for run, label in LABELS.items()}
     tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in TEST_RUNS for s in range(3)]
     tests = [t for t in tests if t[2] is not None]
