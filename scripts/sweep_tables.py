@@ -27,10 +27,9 @@ from pathlib import Path
 
 from train_report import PAPER_T1, PAPER_T2, test_policy, training_stats
 
-from uavnav_mj.provenance import software_versions
+from uavnav_mj.provenance import git_commit, software_versions
 from uavnav_mj.readme import replace_block
 from uavnav_mj.sweep import interval
-from uavnav_mj.train import git_commit
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "docs" / "results" / "tables"

@@ -35,7 +35,7 @@ def _toy_policy(tmp_path):
 
 def test_eval_cli_one_episode_writes_valid_json(tmp_path):
     from uavnav_mj.eval import main
-    from uavnav_mj.provenance import cpu_model
+    from uavnav_mj.provenance import cpu_model, git_commit
 
     policy = _toy_policy(tmp_path)
     out = tmp_path / "r.json"
@@ -51,6 +51,7 @@ def test_eval_cli_one_episode_writes_valid_json(tmp_path):
             assert key in r
     assert doc["meta"]["interrupted"] is False and len(doc["episodes"]) == 2
     assert doc["meta"]["cpu"] == cpu_model() != "unknown"  # floating point, hence a long flight, depends on the CPU
+    assert doc["meta"]["git_commit"] == git_commit()  # a file made by older code may not replay with today's
     # every finished row was streamed beside the JSON, with its per-decision timings
     lines = [json.loads(line) for line in (tmp_path / "r.json.episodes.jsonl").read_text().splitlines()]
     assert lines[0]["plan"] == doc["meta"]["plan"] and len(lines) == 3
@@ -423,3 +424,21 @@ def test_a_method_with_a_filter_rate_gets_an_env_that_runs_the_filter_at_it():
     obs, _ = env.reset(seed=5000)
     _, _, _, _, info = env.step(policy(obs))
     assert info["mission_time"] == pytest.approx(1.0) and info["decisions"] == 1
+
+
+def test_git_commit_names_the_checkout_and_is_none_without_git(monkeypatch):
+    from uavnav_mj import provenance
+
+    head = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                          cwd=Path(provenance.__file__).parent)
+    got = provenance.git_commit()
+    if head.returncode == 0:  # a checkout (CI clones one): the commit, dirty or not
+        assert got is not None and got.removesuffix("-dirty") == head.stdout.strip() and len(head.stdout.strip()) == 40
+    else:
+        assert got is None
+
+    def no_git(*args, **kwargs):
+        raise FileNotFoundError("git")
+
+    monkeypatch.setattr(subprocess, "run", no_git)
+    assert provenance.git_commit() is None

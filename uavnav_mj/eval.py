@@ -964,7 +964,7 @@ def main(argv: list[str] | None = None) -> int:
             "tasks_resumed": len(done), "plan": plan_doc, "stream": str(stream_file),
             "video": None if args.video is None else {"dir": str(args.video), "episodes": args.video_episodes,
                                                       **video_options, "backend": os.environ["MUJOCO_GL"]},
-            "versions": software_versions(), **provenance.machine(),
+            "versions": software_versions(), "git_commit": provenance.git_commit(), **provenance.machine(),
             "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
         }
         doc = write_json(args.json, rows, meta)

@@ -1,4 +1,4 @@
-"""Software versions and the machine recorded beside every result (training metadata, benchmark JSON).
+"""Software versions, the code's commit and the machine beside every result (training metadata, benchmark JSON).
 
 The CPU is part of a result's provenance: MuJoCo and numpy pick SIMD kernels by CPU, so the same
 code, seed and policy can round differently on another CPU, and a long chaotic flight then ends
@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import platform
+import subprocess
 from importlib.metadata import version
 from pathlib import Path
 
@@ -25,6 +26,22 @@ def software_versions(*extra: str) -> dict[str, str]:
     for dist in (*CORE, *extra):
         out[dist.replace("-", "_")] = version(dist)
     return out
+
+
+def git_commit() -> str | None:
+    """The commit of the checkout this package runs from, with ``-dirty`` where tracked files differ
+    from it, or ``None`` outside a git checkout (an installed wheel) or without git. A result file
+    made by other code than today's may not replay with today's: the commit says which code it was."""
+    here = Path(__file__).resolve().parent
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10, cwd=here)
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
+                               text=True, timeout=10, cwd=here)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if out.returncode != 0:
+        return None
+    return out.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
 
 
 def cpu_model() -> str:
@@ -51,6 +68,6 @@ def write_episode_report(path: str | Path, command: str, args: dict, episodes: l
     so that a diff reads episode by episode; an episode's nested objects break too)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    doc = {"command": command, "args": args, "versions": software_versions(), "cpu": cpu_model(),
-           "episodes": episodes}
+    doc = {"command": command, "args": args, "versions": software_versions(), "git_commit": git_commit(),
+           "cpu": cpu_model(), "episodes": episodes}
     path.write_text(json.dumps(doc, separators=(",", ":")).replace("},{", "},\n{") + "\n")

@@ -542,7 +542,7 @@ def main(argv: list[str] | None = None) -> int:
         stop_file.unlink(missing_ok=True)
     statuses = [r["status"] if r is not None else "lost" for r in results]
     interrupted = interrupted or bool(received) or any(s in ("interrupted", "lost") for s in statuses)
-    from uavnav_mj.train import git_commit
+    from uavnav_mj.provenance import git_commit
 
     meta = {
         "command": " ".join(["python -m uavnav_mj.sweep", *(argv if argv is not None else sys.argv[1:])]),

@@ -36,7 +36,6 @@ import os
 import random
 import shutil
 import signal
-import subprocess
 import sys
 import threading
 import time
@@ -191,19 +190,6 @@ class TrainConfig:
 
 def software_versions() -> dict[str, str]:
     return provenance.software_versions("stable-baselines3", "torch")
-
-
-def git_commit() -> str | None:
-    try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10,
-                             cwd=Path(__file__).resolve().parent)
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
-                               text=True, timeout=10, cwd=Path(__file__).resolve().parent)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    if out.returncode != 0:
-        return None
-    return out.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
 
 
 def make_vec_env(cfg: TrainConfig):
@@ -630,7 +616,8 @@ def train(cfg: TrainConfig, out: str | Path, resume: bool = False, progress: boo
         meta = {
             "name": cfg.name, "algorithm": "MPTD3" if cfg.buffer == "mptd3" else "TD3",
             "train_config": dataclasses.asdict(cfg), "env_id": f"uavnav_mj/{cfg.world}-v0",
-            "env_config": config_to_dict(env_cfg), "versions": software_versions(), "git_commit": git_commit(),
+            "env_config": config_to_dict(env_cfg), "versions": software_versions(),
+            "git_commit": provenance.git_commit(),
             "num_timesteps": int(model.num_timesteps), "wall_time_s": round(wall, 1), "resumed": resume,
             "training": training_summary(read_episodes(out / "episodes.csv")),
             "finished_at": time.strftime("%Y-%m-%dT%H:%M:%S%z"), **provenance.machine(),

@@ -259,8 +259,8 @@ def write_results(out: Path, record: Mapping[str, Any], command: str) -> tuple[P
     trial's gains), both labelled with what they are; plus search.md, the trials as a table."""
     from uavnav_mj.eval import policy_digest
     from uavnav_mj.policy import Policy
+    from uavnav_mj.provenance import git_commit
     from uavnav_mj.ray_backend import node_versions
-    from uavnav_mj.train import git_commit
 
     s = record["settings"]
     n = len(s["worlds"]) * s["episodes"]
