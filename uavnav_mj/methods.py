@@ -32,6 +32,7 @@ import numpy as np
 from uavnav_mj.cbf import FilterStats, GoalSeeker, SafetyFilter
 from uavnav_mj.config import LIDAR_PARAMS, LIDAR_SPEED_MARGIN, PAPER_PARAMS, SHIELD_PARAMS, SNAP_SPEED, filter_calls
 from uavnav_mj.filters import FilterInput, FilterWrapper, VelocityFilter
+from uavnav_mj.planner import PathPlanner, PlannerParams
 from uavnav_mj.shield import Shield
 
 # ---------------------------------------------------------------------------------- presets
@@ -56,6 +57,25 @@ class GoalFilter(FilterWrapper):
 
     def transform(self, inp: FilterInput) -> FilterInput:
         return dataclasses.replace(inp, v_des=self.seek(inp.position, inp.target, inp.v_max))
+
+
+class PathFilter(FilterWrapper):
+    """Replaces the policy's v_des by :class:`~uavnav_mj.planner.PathPlanner`'s (v_max along the shortest
+    path around the static cylinders, from ground truth) before the inner filter sees it."""
+
+    def __init__(self, inner: SafetyFilter, params: PlannerParams | None = None) -> None:
+        super().__init__(inner)
+        self.plan = PathPlanner(params)
+
+    def reset(self) -> None:
+        super().reset()
+        self.plan.reset()
+
+    def transform(self, inp: FilterInput) -> FilterInput:
+        static = ~np.any(inp.oracle_obstacle_vel != 0.0, axis=1)
+        v_des = self.plan(inp.position, inp.target, inp.v_max, inp.oracle_obstacle_xy[static],
+                          inp.oracle_obstacle_r[static], inp.arena)
+        return dataclasses.replace(inp, v_des=v_des)
 
 
 # ---------------------------------------------------------------------------------- registry
@@ -188,6 +208,10 @@ def _goal_cbf(backend: str) -> GoalFilter:
     return GoalFilter(SafetyFilter(LIDAR_PARAMS, **ours(backend)))
 
 
+def _path_cbf(backend: str) -> PathFilter:
+    return PathFilter(SafetyFilter(LIDAR_PARAMS, **ours(backend)))
+
+
 def _oracle_cbf(backend: str) -> SafetyFilter:
     return SafetyFilter(LIDAR_PARAMS, **ours(backend, source="oracle"))
 
@@ -239,6 +263,12 @@ register_method(
             "escape (slow for 2 s: 2 s of tangential velocity around the nearest circle, toward the target's "
             "side)")
 
+register_method(
+    "path-cbf", _path_cbf, "a reference, no learning: v_des at v_max along the ground-truth shortest path around "
+    "the static cylinders, through ``lidar-cbf``", uses_policy=False, safety=True,
+    details="a reference, not a method a UAV could fly (not in the default run): v_des at v_max along the shortest "
+            "path around the static cylinders, known from ground truth (`uavnav_mj.planner`), through `lidar-cbf`; "
+            "its time against `goal-cbf`'s is what a better path is worth to the filter")
 register_method(
     "rl-1hz-lidar-cbf", _lidar_cbf, "the policy at 1 Hz above ``lidar-cbf`` at 10 Hz", decision_hz=1.0,
     filter_hz=10.0,

@@ -1,0 +1,99 @@
+"""The ground-truth path reference (uavnav_mj.planner, the method path-cbf): its geometry against analytic
+answers, and its episodes reproduced."""
+
+import math
+
+import numpy as np
+import pytest
+from helpers import strip_timings
+
+from uavnav_mj.cbf import GoalSeeker
+from uavnav_mj.planner import PathPlanner, PlannerParams, segment_clear
+
+ARENA = (100.0, 100.0)
+
+
+def test_segment_clear_against_the_distance_to_a_disc():
+    a = np.array([0.0, 0.0])
+    centres, radii = np.array([[5.0, 1.0]]), np.array([1.2])
+    ends = np.array([[10.0, 0.0], [10.0, -1.0], [4.0, 4.0], [6.0, 1.5]])
+    # the segments' distances to (5, 1): 1.0, 15 / sqrt(101) = 1.49, 4 / sqrt(2) = 2.83, 1.5 / sqrt(38.25) = 0.24
+    expected = [False, True, True, False]
+    np.testing.assert_array_equal(segment_clear(a, ends, centres, radii), expected)
+    # a disc that holds the start is ignored; none at all: every segment is clear
+    assert segment_clear(np.array([5.0, 1.5]), ends[:1], centres, radii).all()
+    assert segment_clear(a, ends, np.zeros((0, 2)), np.zeros(0)).all()
+
+
+def test_with_nothing_in_the_way_it_is_the_goal_seeker():
+    plan = PathPlanner()
+    for pos, target in [((10.0, 10.0), (90.0, 80.0)), ((50.0, 5.0), (50.0, 95.0))]:
+        pos, target = np.array(pos), np.array(target)
+        v = plan(pos, target, 5.0, np.array([[80.0, 20.0]]), np.array([2.0]), ARENA)
+        np.testing.assert_array_equal(v, GoalSeeker()(pos, target, 5.0))
+    assert plan.plans == 0  # a clear segment needs no field
+
+
+def test_cost_to_go_is_the_distance_within_the_grid_bound():
+    plan = PathPlanner(PlannerParams(margin=0.0))
+    cost = plan.cost_to_go(np.array([50.0, 50.0]), ARENA, np.zeros((0, 2)), np.zeros(0))
+    res = 0.5
+    x = (np.arange(200) + 0.5) * res
+    d = np.hypot(x[:, None] - 50.25, x[None, :] - 50.25)  # from the target cell's centre
+    # an 8-connected grid is exact along its axes and diagonals and at most 1.0824x longer between them
+    assert np.all(cost >= d - 1e-9) and np.all(cost <= d * 1.0824 + 1e-9)
+    assert cost[100, 180] == pytest.approx(d[100, 180])
+
+
+def test_a_cylinder_between_start_and_target_is_passed_at_its_tangent():
+    # start and target 60 m apart, a cylinder of radius 4 m (5 m with the margin) halfway: the shortest path
+    # leaves the start along a tangent of the inflated disc, asin(5 / 30) = 9.6 degrees off the line
+    centre, r, margin = np.array([50.0, 50.0]), 4.0, 1.0
+    start, target = np.array([20.0, 50.0]), np.array([80.0, 50.0])
+    plan = PathPlanner(PlannerParams(margin=margin, lookahead=40.0))
+    v = plan(start, target, 5.0, centre[None], np.array([r]), ARENA)
+    assert np.hypot(*v) == pytest.approx(5.0)
+    off = math.degrees(abs(math.atan2(v[1], v[0])))
+    assert off == pytest.approx(math.degrees(math.asin((r + margin) / 30.0)), abs=2.0)
+    assert plan.plans == 1
+    # the command's segment (to the waypoint) misses the inflated disc
+    wp = plan.waypoint(start, target, centre[None], np.array([r]), ARENA)
+    assert segment_clear(start, wp[None], centre[None], np.array([r + margin]))[0]
+    # a target that moves less than replan_distance reuses the field; more, and it is computed again
+    plan(start, target + [0.0, 0.5], 5.0, centre[None], np.array([r]), ARENA)
+    assert plan.plans == 1
+    plan(start, target + [0.0, 2.0], 5.0, centre[None], np.array([r]), ARENA)
+    assert plan.plans == 2
+
+
+def test_a_wall_of_cylinders_is_gone_round_through_its_gap():
+    # a row of cylinders across x = 50 with one gap at y = 80: the path from (30, 40) to (70, 40) heads
+    # for the gap (up and right), where the goal seeker heads into the row
+    ys = [y for y in np.arange(2.0, 99.0, 4.0) if abs(y - 80.0) > 4.0]
+    centres = np.array([[50.0, y] for y in ys])
+    radii = np.full(len(ys), 1.9)
+    plan = PathPlanner(PlannerParams(margin=0.5, lookahead=60.0))
+    v = plan(np.array([30.0, 40.0]), np.array([70.0, 40.0]), 5.0, centres, radii, ARENA)
+    assert v[1] > 0 and math.degrees(math.atan2(v[1], v[0])) == pytest.approx(
+        math.degrees(math.atan2(40.0, 20.0)), abs=5.0)
+
+
+def test_bad_parameters_are_refused_by_name():
+    with pytest.raises(ValueError, match="margin=-1"):
+        PlannerParams(margin=-1)
+    with pytest.raises(ValueError, match="resolution=0"):
+        PlannerParams(resolution=0)
+    with pytest.raises(ValueError, match="max_cells=2"):
+        PlannerParams(max_cells=2)
+
+
+def test_path_cbf_episodes_reproduce_bit_for_bit():
+    from uavnav_mj.eval import make_env
+    from uavnav_mj.methods import method, run_episode
+    from uavnav_mj.policy import Policy
+
+    policy = Policy.load("ours-zeroshot")
+    rows = strip_timings([run_episode(make_env("DenseStatic", method("path-cbf"), policy), policy, 5003)
+                          for _ in range(2)])
+    assert rows[0]["outcome"] == "success"
+    assert rows[0] == rows[1]
