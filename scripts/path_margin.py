@@ -56,6 +56,7 @@ def main() -> None:
     for seed in range(args.seed, args.seed + args.episodes):
         for name in ("goal-cbf", *names.values()):
             row = run_episode(make_env(args.world, method(name), policy), policy, seed, explain=True)
+            row = {k: v for k, v in row.items() if k not in ("qp_times_us", "filter_times_us")}  # wall clock
             rows.append({"world": args.world, "method": name, "seed": seed, **row})
         print(f"seed {seed}: " + ", ".join(f"{r['method']} {r['outcome']} {r['mission_time']:.1f} s"
                                             for r in rows[-len(names) - 1:]), file=sys.stderr, flush=True)
