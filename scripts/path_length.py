@@ -1,0 +1,71 @@
+"""How long is the path reference's route? The planned path against the straight line, geometry only.
+
+    .venv/bin/python scripts/path_length.py --world DenseStatic --seed 1000 --episodes 100
+
+For each seed, the route that ``path-cbf``'s planner (:class:`uavnav_mj.planner.PathPlanner`, its
+default margin) lays around the static cylinders from the start to the target, followed in 2 m
+steps with a new waypoint at each (no vehicle, no filter, the target where it starts). Printed: the
+summed route lengths over the summed straight-line distances, and the median and largest episode
+ratio. With the path reference's mission time over the straight line at v_max, it splits
+``path-cbf``'s time into its route and its speed.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from uavnav_mj.eval import make_env
+from uavnav_mj.methods import method
+from uavnav_mj.planner import PathPlanner
+from uavnav_mj.policy import Policy
+
+STEP = 2.0
+"""m flown toward the waypoint before the next one is asked for."""
+
+
+def route(planner: PathPlanner, start: np.ndarray, target: np.ndarray, centres: np.ndarray, radii: np.ndarray,
+          arena: tuple[float, float], reach: float = 0.5, max_steps: int = 10_000) -> float:
+    """The length of the planner's route from ``start`` to within ``reach`` m of ``target``, m."""
+    pos, length = np.array(start, float), 0.0
+    for _ in range(max_steps):
+        gap = float(np.hypot(*(target - pos)))
+        if gap < reach:
+            return length
+        step = planner.waypoint(pos, target, centres, radii, arena) - pos
+        n = float(np.hypot(*step))
+        if n < 1e-9:
+            break
+        pos = pos + step / n * min(n, STEP)
+        length += min(n, STEP)
+    raise RuntimeError(f"no route from {start} to {target} within {max_steps} steps of {STEP} m")
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--world", required=True, choices=["DenseStatic", "DenseDynamic"])
+    p.add_argument("--seed", type=int, default=1000)
+    p.add_argument("--episodes", type=int, default=100)
+    args = p.parse_args()
+    if args.episodes < 1:
+        p.error(f"--episodes {args.episodes}: expected at least 1")
+    policy = Policy.load("ours-zeroshot")  # unused; the env needs one to be built
+    lengths, straight = [], []
+    for seed in range(args.seed, args.seed + args.episodes):
+        env = make_env(args.world, method("path-cbf"), policy)
+        env.reset(seed=seed)
+        inp = env.unwrapped.filter_input(np.zeros(2))
+        static = ~np.any(inp.oracle_obstacle_vel != 0.0, axis=1)
+        lengths.append(route(PathPlanner(), inp.position, inp.target, inp.oracle_obstacle_xy[static],
+                             inp.oracle_obstacle_r[static], inp.arena))
+        straight.append(float(np.hypot(*(inp.target - inp.position))))
+        env.close()
+    ratio = np.array(lengths) / np.array(straight)
+    print(f"{args.world}, seeds {args.seed}-{args.seed + args.episodes - 1}: planned route / straight line "
+          f"{sum(lengths) / sum(straight):.3f} (summed), median episode {np.median(ratio):.3f}, largest "
+          f"{ratio.max():.3f}")
+
+
+if __name__ == "__main__":
+    main()
