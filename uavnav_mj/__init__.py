@@ -23,7 +23,7 @@ layers never import MuJoCo, torch or Stable-Baselines3.
 layer      modules
 =========  ======================================================================================
 core       names paths jit outcomes geometry stats provenance readme config layout motionloop motion
-           observation rewards controller filters
+           observation rewards controller filters planner
 physics    scene fastloop simulator render
 task       env
 control    vehicle shieldloop shield cbf forensics methods policy stress
