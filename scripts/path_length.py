@@ -27,16 +27,21 @@ STEP = 2.0
 
 def route(planner: PathPlanner, start: np.ndarray, target: np.ndarray, centres: np.ndarray, radii: np.ndarray,
           arena: tuple[float, float], reach: float = 0.5, max_steps: int = 10_000) -> float:
-    """The length of the planner's route from ``start`` to within ``reach`` m of ``target``, m."""
-    pos, length = np.array(start, float), 0.0
+    """The length of the planner's route from ``start`` to within ``reach`` m of ``target``, m. A route
+    that needs the planner's fallback (straight at the target with no clear segment) is refused: its
+    length would run through cylinders."""
+    pos, length, falls = np.array(start, float), 0.0, planner.fallbacks
     for _ in range(max_steps):
-        gap = float(np.hypot(*(target - pos)))
-        if gap < reach:
+        if float(np.hypot(*(target - pos))) < reach:
             return length
         step = planner.waypoint(pos, target, centres, radii, arena) - pos
+        if planner.fallbacks != falls:
+            raise RuntimeError(f"at {pos.round(2)}: no clear segment to the target {target} or to any cell "
+                               "that leads to it; the route would run through a cylinder")
         n = float(np.hypot(*step))
         if n < 1e-9:
-            break
+            raise RuntimeError(f"at {pos.round(2)}: the waypoint is where the UAV is, {reach} m or more from "
+                               f"the target {target}")
         pos = pos + step / n * min(n, STEP)
         length += min(n, STEP)
     raise RuntimeError(f"no route from {start} to {target} within {max_steps} steps of {STEP} m")

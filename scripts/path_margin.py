@@ -44,8 +44,9 @@ def main() -> None:
         p.error(f"--seed {args.seed} --episodes {args.episodes}: tuning uses seeds 5000-9999 only")
     if args.episodes < 1:
         p.error(f"--episodes {args.episodes}: expected at least 1")
-    if any(m < 0 for m in args.margins):
-        p.error(f"--margins {args.margins}: expected numbers >= 0")
+    if not all(np.isfinite(m) and m >= 0 for m in args.margins) or len({f"{m:g}" for m in args.margins}) < len(
+            args.margins):
+        p.error(f"--margins {args.margins}: expected distinct finite numbers >= 0")
     names = {}
     for margin in args.margins:
         names[margin] = f"path-cbf-m{margin:g}"

@@ -10,7 +10,7 @@ headings its actions set where the filter's v* was zero, so the stored answers m
 The policy is the method's own (``ours-lidar-cbf``: ``ours-zeroshot``), else ``--policy``, else the
 one the file's ``meta`` names. A method without a policy (``goal-cbf``) replayed faithfully
 before and is skipped. A collision that does not reproduce comes from other code than today's (the
-file's ``meta.git_commit``, where it has one, says which).
+file's ``meta.git_commit``, in files made since it was recorded, says which).
 """
 
 from __future__ import annotations
@@ -35,8 +35,13 @@ def collisions(paths: list[Path]) -> list[tuple[Path, str, dict]]:
             continue
         for row in episodes:
             report = row.get("collision_report") if isinstance(row, dict) else None
-            if report and report.get("hindsight") and method(row["method"]).uses_policy:
-                out.append((f, data.get("meta", {}).get("policy"), row))
+            if report and report.get("hindsight"):
+                try:
+                    driven = method(row["method"]).uses_policy
+                except ValueError as exc:  # a method registered only by the script that made the file
+                    raise ValueError(f"{f}: seed {row.get('seed')}: {exc}") from None
+                if driven:
+                    out.append((f, data.get("meta", {}).get("policy"), row))
     return out
 
 
@@ -56,12 +61,17 @@ def main() -> None:
     for path in args.paths:
         if not path.exists():
             p.error(f"{path}: no such file or folder")
-    rows = collisions(args.paths)
+    try:
+        rows = collisions(args.paths)
+    except ValueError as exc:
+        p.error(str(exc))
     if not rows:
         p.error("no policy-driven collision with a hindsight search in " + ", ".join(map(str, args.paths)))
     for f, file_policy, row in rows:
         m = method(row["method"])
         name = m.policy or args.policy or file_policy
+        if name is None:
+            p.error(f"{f}: seed {row['seed']} of {m.name}: the file names no policy; give one with --policy")
         try:
             policy = Policy.load(name)
         except (ValueError, FileNotFoundError) as exc:

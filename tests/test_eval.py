@@ -437,6 +437,16 @@ def test_git_commit_names_the_checkout_and_is_none_without_git(monkeypatch):
     else:
         assert got is None
 
+    real_run = subprocess.run
+
+    def untracked(cmd, **kwargs):  # the package is not tracked by the checkout around it (an installed wheel)
+        if cmd[:2] == ["git", "ls-files"]:
+            return subprocess.CompletedProcess(cmd, 1, "", "error: pathspec did not match")
+        return real_run(cmd, **kwargs)
+
+    monkeypatch.setattr(subprocess, "run", untracked)
+    assert provenance.git_commit() is None
+
     def no_git(*args, **kwargs):
         raise FileNotFoundError("git")
 

@@ -20,8 +20,11 @@ def test_segment_clear_against_the_distance_to_a_disc():
     # the segments' distances to (5, 1): 1.0, 15 / sqrt(101) = 1.49, 4 / sqrt(2) = 2.83, 1.5 / sqrt(38.25) = 0.24
     expected = [False, True, True, False]
     np.testing.assert_array_equal(segment_clear(a, ends, centres, radii), expected)
-    # a disc that holds the start is ignored; none at all: every segment is clear
-    assert segment_clear(np.array([5.0, 1.5]), ends[:1], centres, radii).all()
+    # a disc that holds the start shrinks to the circle through it: out of it or along it is clear, further in not
+    inside = np.array([5.0, 1.5])
+    np.testing.assert_array_equal(segment_clear(inside, np.array([[5.0, 5.0], [9.0, 1.5], [10.0, 0.0], [5.0, -3.0]]),
+                                                centres, radii), [True, True, False, False])
+    # none at all: every segment is clear
     assert segment_clear(a, ends, np.zeros((0, 2)), np.zeros(0)).all()
 
 
@@ -115,3 +118,33 @@ def test_the_route_round_one_cylinder_is_the_tangent_arc_tangent_geodesic():
     assert geodesic - 0.5 - 1e-6 <= got <= geodesic * 1.01  # within the 0.5 m reach and 1 % of it
     # nothing in the way: the straight line
     assert path_length.route(plan, start, target, np.zeros((0, 2)), np.zeros(0), ARENA) == pytest.approx(59.5, abs=1.0)
+
+
+def test_the_field_does_not_leak_through_a_thin_wall():
+    # a wall of cylinders across x = 50 with no gap, inflated so that neighbours overlap by only 0.1 m
+    # (seams 1-2 cells thick): no cost may pass from the target's side to the other
+    ys = np.arange(1.0, 100.0, 3.8)
+    centres = np.array([[50.0, y] for y in ys])
+    plan = PathPlanner(PlannerParams(margin=0.05, resolution=0.5))
+    cost = plan.cost_to_go(np.array([70.0, 50.0]), ARENA, centres, np.full(len(ys), 1.9))
+    assert np.isfinite(cost[150, 100]) and np.all(np.isinf(cost[:90]))
+
+
+def test_from_inside_a_margin_it_never_heads_through_the_cylinder():
+    # the UAV 4 m from a cylinder of radius 1 (inside its 3 m margin), the target straight beyond it
+    plan = PathPlanner(PlannerParams(margin=3.0))
+    pos, centre, target = np.array([46.0, 50.0]), np.array([[50.0, 50.0]]), np.array([60.0, 50.0])
+    wp = plan.waypoint(pos, target, centre, np.array([1.0]), ARENA)
+    assert segment_clear(pos, wp[None], centre, np.array([1.0]))[0]  # the segment misses the cylinder itself
+    assert abs(wp[1] - 50.0) > 1.0 and plan.fallbacks == 0
+
+
+def test_a_target_inside_a_margin_or_near_a_wall_is_reached_by_the_field():
+    plan = PathPlanner(PlannerParams(margin=3.0))
+    centre, r = np.array([[50.0, 50.0]]), np.array([1.0])
+    for target in (np.array([52.5, 50.0]), np.array([99.0, 50.0])):  # 1.5 m from the cylinder; 1 m from a wall
+        cost = plan.cost_to_go(target, ARENA, centre, r)
+        assert np.isfinite(cost[20, 100]) and np.isfinite(cost).sum() > 30_000
+        pos = np.array([10.0, 50.0])
+        wp = plan.waypoint(pos, target, centre, r, ARENA)
+        assert plan.fallbacks == 0 and segment_clear(pos, wp[None], centre, r)[0]

@@ -41,10 +41,22 @@ def test_a_collision_the_code_no_longer_makes_is_reported_not_reproduced(tmp_pat
     assert "stored: brake 0.5 s before (25 tried)" in out.stdout
 
 
-def test_no_candidate_row_is_a_one_line_error(tmp_path):
-    f = tmp_path / "none.json"
-    f.write_text(json.dumps({"meta": {}, "episodes": [_row("goal-cbf", 3)]}))
-    out = subprocess.run([sys.executable, str(_SCRIPT), str(f), str(tmp_path / "missing.json")],
-                         capture_output=True, text=True, timeout=60)
-    assert out.returncode == 2 and "missing.json: no such file or folder" in out.stderr
-    assert "Traceback" not in out.stderr
+def _run(*args, timeout=60):
+    return subprocess.run([sys.executable, str(_SCRIPT), *map(str, args)], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def test_bad_input_is_a_one_line_error(tmp_path):
+    none = tmp_path / "none.json"
+    none.write_text(json.dumps({"meta": {}, "episodes": [_row("goal-cbf", 3)]}))
+    nameless = tmp_path / "nameless.json"
+    nameless.write_text(json.dumps({"meta": {}, "episodes": [_row("lidar-cbf", 3)]}))
+    unknown = tmp_path / "unknown.json"
+    unknown.write_text(json.dumps({"meta": {}, "episodes": [_row("path-cbf-m3", 3)]}))
+    for args, needle in [((none, tmp_path / "missing.json"), "missing.json: no such file or folder"),
+                         ((none,), "no policy-driven collision with a hindsight search in"),
+                         ((nameless,), "the file names no policy; give one with --policy"),
+                         ((unknown,), "method='path-cbf-m3' is not one of")]:
+        out = _run(*args)
+        assert out.returncode == 2 and needle in out.stderr, (args, out.stderr)
+        assert "Traceback" not in out.stderr

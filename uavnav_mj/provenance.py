@@ -30,18 +30,23 @@ def software_versions(*extra: str) -> dict[str, str]:
 
 def git_commit() -> str | None:
     """The commit of the checkout this package runs from, with ``-dirty`` where tracked files differ
-    from it, or ``None`` outside a git checkout (an installed wheel) or without git. A result file
-    made by other code than today's may not replay with today's: the commit says which code it was."""
+    from it (untracked files are not counted), or ``None`` where the package is not a tracked part of a
+    git checkout (an installed wheel, even one inside some other checkout) or git cannot say. A result
+    file made by other code than today's may not replay with today's: the commit says which code it was."""
     here = Path(__file__).resolve().parent
+
+    def git(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run(["git", *args], capture_output=True, text=True, timeout=10, cwd=here)
+
     try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True, timeout=10, cwd=here)
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
-                               text=True, timeout=10, cwd=here)
+        tracked = git("ls-files", "--error-unmatch", Path(__file__).name)
+        head = git("rev-parse", "HEAD")
+        status = git("status", "--porcelain", "--untracked-files=no")
     except (OSError, subprocess.SubprocessError):
         return None
-    if out.returncode != 0:
+    if tracked.returncode != 0 or head.returncode != 0 or status.returncode != 0:
         return None
-    return out.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
+    return head.stdout.strip() + ("-dirty" if status.stdout.strip() else "")
 
 
 def cpu_model() -> str:
