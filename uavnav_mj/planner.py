@@ -31,7 +31,7 @@ _STEPS = ((1, 0, 1.0), (-1, 0, 1.0), (0, 1, 1.0), (0, -1, 1.0),
 
 @dataclass(frozen=True)
 class PlannerParams:
-    margin: float = 3.0
+    margin: float = 2.0
     """Added to each static cylinder's radius, and kept from the walls, in the plan, m (the filter keeps
     its own ``d_safe``; a margin beyond it keeps the filter from slowing the UAV along the path). Chosen
     on dense-world tuning seeds 5000-5099 among 0.6, 1.2, 2 and 3 m (``scripts/path_margin.py``)."""
