@@ -8,6 +8,10 @@ steps with a new waypoint at each (no vehicle, no filter, the target where it st
 summed route lengths over the summed straight-line distances, and the median and largest episode
 ratio. With the path reference's mission time over the straight line at v_max, it splits
 ``path-cbf``'s time into its route and its speed.
+
+``--flown`` flies the episodes through ``path-cbf`` instead and counts the decisions at which its
+planner fell back to the target with no clear segment to it (``PathPlanner.fallbacks``): how often
+the reference was, for a decision, only ``goal-cbf``.
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ import argparse
 import numpy as np
 
 from uavnav_mj.eval import make_env
-from uavnav_mj.methods import method
+from uavnav_mj.methods import method, run_episode
 from uavnav_mj.planner import PathPlanner
 from uavnav_mj.policy import Policy
 
@@ -52,10 +56,22 @@ def main() -> None:
     p.add_argument("--world", required=True, choices=["DenseStatic", "DenseDynamic"])
     p.add_argument("--seed", type=int, default=1000)
     p.add_argument("--episodes", type=int, default=100)
+    p.add_argument("--flown", action="store_true", help="fly path-cbf and count its planner's fallbacks")
     args = p.parse_args()
     if args.episodes < 1:
         p.error(f"--episodes {args.episodes}: expected at least 1")
     policy = Policy.load("ours-zeroshot")  # unused; the env needs one to be built
+    if args.flown:
+        falls, decisions, episodes = 0, 0, 0
+        for seed in range(args.seed, args.seed + args.episodes):
+            env = make_env(args.world, method("path-cbf"), policy)
+            row = run_episode(env, policy, seed)
+            n = env.unwrapped.velocity_filter.plan.fallbacks
+            falls, decisions, episodes = falls + n, decisions + row["decisions"], episodes + (n > 0)
+            env.close()
+        print(f"{args.world}, seeds {args.seed}-{args.seed + args.episodes - 1}: path-cbf's planner fell back at "
+              f"{falls} of {decisions} decisions, in {episodes} of {args.episodes} episodes")
+        return
     lengths, straight = [], []
     for seed in range(args.seed, args.seed + args.episodes):
         env = make_env(args.world, method("path-cbf"), policy)
