@@ -21,7 +21,7 @@ import argparse
 import numpy as np
 
 from uavnav_mj.eval import make_env
-from uavnav_mj.methods import method, run_episode
+from uavnav_mj.methods import PathFilter, method, run_episode
 from uavnav_mj.planner import PathPlanner
 from uavnav_mj.policy import Policy
 
@@ -77,9 +77,7 @@ def main() -> None:
         env = make_env(args.world, method("path-cbf"), policy)
         env.reset(seed=seed)
         inp = env.unwrapped.filter_input(np.zeros(2))
-        static = ~np.any(inp.oracle_obstacle_vel != 0.0, axis=1)
-        lengths.append(route(PathPlanner(), inp.position, inp.target, inp.oracle_obstacle_xy[static],
-                             inp.oracle_obstacle_r[static], inp.arena))
+        lengths.append(route(PathPlanner(), inp.position, inp.target, *PathFilter.static_cylinders(inp), inp.arena))
         straight.append(float(np.hypot(*(inp.target - inp.position))))
         env.close()
     ratio = np.array(lengths) / np.array(straight)

@@ -20,16 +20,12 @@ from pathlib import Path
 import numpy as np
 from time_ratio import sum_ratio
 
-from uavnav_mj.eval import make_env
-from uavnav_mj.methods import LIDAR_PARAMS, PathFilter, SafetyFilter, method, ours, register_method, run_episode
+from uavnav_mj.eval import TIMING_KEYS, make_env
+from uavnav_mj.methods import method, path_cbf_filter, register_method, run_episode
 from uavnav_mj.planner import PlannerParams
 from uavnav_mj.policy import Policy
 from uavnav_mj.provenance import write_episode_report
 from uavnav_mj.stats import wilson
-
-
-def _path_cbf(margin: float, backend: str) -> PathFilter:
-    return PathFilter(SafetyFilter(LIDAR_PARAMS, **ours(backend)), PlannerParams(margin=margin))
 
 
 def main() -> None:
@@ -50,14 +46,15 @@ def main() -> None:
     names = {}
     for margin in args.margins:
         names[margin] = f"path-cbf-m{margin:g}"
-        register_method(names[margin], functools.partial(_path_cbf, margin), f"path-cbf, margin {margin:g} m",
+        register_method(names[margin], functools.partial(path_cbf_filter, params=PlannerParams(margin=margin)),
+                        f"path-cbf, margin {margin:g} m",
                         uses_policy=False, safety=True, replace=True)
     policy = Policy.load("ours-zeroshot")  # unused by either method; the env needs one to be built
     rows = []
     for seed in range(args.seed, args.seed + args.episodes):
         for name in ("goal-cbf", *names.values()):
             row = run_episode(make_env(args.world, method(name), policy), policy, seed, explain=True)
-            row = {k: v for k, v in row.items() if k not in ("qp_times_us", "filter_times_us")}  # wall clock
+            row = {k: v for k, v in row.items() if k not in TIMING_KEYS}  # wall clock
             rows.append({"world": args.world, "method": name, "seed": seed, **row})
         print(f"seed {seed}: " + ", ".join(f"{r['method']} {r['outcome']} {r['mission_time']:.1f} s"
                                             for r in rows[-len(names) - 1:]), file=sys.stderr, flush=True)

@@ -71,10 +71,14 @@ class PathFilter(FilterWrapper):
         super().reset()
         self.plan.reset()
 
-    def transform(self, inp: FilterInput) -> FilterInput:
+    @staticmethod
+    def static_cylinders(inp: FilterInput) -> tuple[np.ndarray, np.ndarray]:
+        """The centres (n, 2) and radii (n,) of the cylinders that do not move, from ground truth."""
         static = ~np.any(inp.oracle_obstacle_vel != 0.0, axis=1)
-        v_des = self.plan(inp.position, inp.target, inp.v_max, inp.oracle_obstacle_xy[static],
-                          inp.oracle_obstacle_r[static], inp.arena)
+        return inp.oracle_obstacle_xy[static], inp.oracle_obstacle_r[static]
+
+    def transform(self, inp: FilterInput) -> FilterInput:
+        v_des = self.plan(inp.position, inp.target, inp.v_max, *self.static_cylinders(inp), inp.arena)
         return dataclasses.replace(inp, v_des=v_des)
 
 
@@ -208,8 +212,9 @@ def _goal_cbf(backend: str) -> GoalFilter:
     return GoalFilter(SafetyFilter(LIDAR_PARAMS, **ours(backend)))
 
 
-def _path_cbf(backend: str) -> PathFilter:
-    return PathFilter(SafetyFilter(LIDAR_PARAMS, **ours(backend)))
+def path_cbf_filter(backend: str = "daqp", params: PlannerParams | None = None) -> PathFilter:
+    """A fresh filter of the method ``path-cbf``; ``params``: the planner's (``None``: its defaults)."""
+    return PathFilter(SafetyFilter(LIDAR_PARAMS, **ours(backend)), params)
 
 
 def _oracle_cbf(backend: str) -> SafetyFilter:
@@ -264,7 +269,7 @@ register_method(
             "side)")
 
 register_method(
-    "path-cbf", _path_cbf, "a reference, no learning: v_des at v_max along the ground-truth shortest path around "
+    "path-cbf", path_cbf_filter, "a reference, no learning: v_des at v_max along the ground-truth shortest path around "
     "the static cylinders, through ``lidar-cbf``", uses_policy=False, safety=True,
     details="a reference, not a method a UAV could fly (not in the default run): v_des at v_max along the shortest "
             "path around the static cylinders, known from ground truth (`uavnav_mj.planner`), through `lidar-cbf`; "

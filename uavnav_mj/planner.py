@@ -106,10 +106,13 @@ class PathPlanner:
         res = max(self.params.resolution, math.sqrt(w * h / self.params.max_cells))
         return res, max(1, math.ceil(w / res)), max(1, math.ceil(h / res))
 
-    def _free(self, arena, centres, radii) -> np.ndarray:
+    def _cells(self, arena: tuple[float, float]) -> tuple[float, np.ndarray, np.ndarray]:
+        """The cell size and the cells' centre coordinates along x and y, m."""
         res, nx, ny = self._grid(arena)
-        x = (np.arange(nx) + 0.5) * res
-        y = (np.arange(ny) + 0.5) * res
+        return res, (np.arange(nx) + 0.5) * res, (np.arange(ny) + 0.5) * res
+
+    def _free(self, arena, res, x, y, centres, radii) -> np.ndarray:
+        nx, ny = len(x), len(y)
         m = self.params.margin
         free = ((x[:, None] > m) & (x[:, None] < arena[0] - m)) & ((y[None, :] > m) & (y[None, :] < arena[1] - m))
         for (cx, cy), r in zip(centres, radii, strict=True):
@@ -128,11 +131,10 @@ class PathPlanner:
         unreachable). A cost passes only between free cells. Within ``margin`` + one cell of the target the
         cells outside the cylinders themselves are free too, so that a target near a cylinder or a wall
         can be reached."""
-        res, nx, ny = self._grid(arena)
-        free = self._free(arena, centres, radii)
+        res, x, y = self._cells(arena)
+        nx, ny = len(x), len(y)
+        free = self._free(arena, res, x, y, centres, radii)
         target = np.asarray(target, float)
-        x = (np.arange(nx) + 0.5) * res
-        y = (np.arange(ny) + 0.5) * res
         near = np.hypot(x[:, None] - target[0], y[None, :] - target[1]) <= self.params.margin + res
         near &= (x[:, None] > 0) & (x[:, None] < arena[0]) & (y[None, :] > 0) & (y[None, :] < arena[1])
         for (cx, cy), r in zip(centres, radii, strict=True):
