@@ -280,10 +280,15 @@ class PBRSReward:
     k_theta: float = 1.0
     k_obs: float = 0.5
     gamma: float | None = None
+    k_B: float = 0.0
+    """Ours, not the paper's (0 leaves the paper's reward exactly as it is): the weight of a
+    stopping-distance penalty, -k_B times how far the nearest fan return lies inside the distance
+    the UAV needs to stop short of it, one decision's flight plus braking at a_max
+    (``rewards.stopping_overlap``). Reward ``"pbrs-brake"``."""
 
     def __post_init__(self) -> None:
         _check_nonnegative(k_T=self.k_T, k_C=self.k_C, k_V=self.k_V, v_c=self.v_c, k_D=self.k_D,
-                           k_theta=self.k_theta, k_obs=self.k_obs)
+                           k_theta=self.k_theta, k_obs=self.k_obs, k_B=self.k_B)
         if self.gamma is not None and not 0.0 < self.gamma <= 1.0:
             raise ValueError(f"gamma must lie in (0, 1] or be None, got {self.gamma!r}")
 

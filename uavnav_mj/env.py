@@ -22,7 +22,7 @@ from uavnav_mj.layout import sample_layout, sample_start_target
 from uavnav_mj.observation import MOTION_LOOKBACK, motion_entries, observe, target_geometry
 from uavnav_mj.observation import bounds as observation_bounds
 from uavnav_mj.outcomes import OUTCOMES, RUNNING
-from uavnav_mj.rewards import REWARDS, RewardState, baseline_terms, pbrs_terms, potential_terms
+from uavnav_mj.rewards import REWARDS, RewardState, baseline_terms, pbrs_terms, potential_terms, stopping_overlap
 from uavnav_mj.simulator import Simulator
 
 
@@ -208,7 +208,12 @@ class UavNavEnv(gym.Env):
             motion = motion_entries(ring, azimuths, sim.fan_azimuths, (x - x0, y - y0), sim.yaw, cfg.v_max, cfg.r_cap)
         obs = observe(cfg.observation, x, y, sim.yaw, math.hypot(v[0], v[1]), xt, yt, fan, cfg.world.width,
                       cfg.world.height, cfg.v_max, cfg.r_cap, geometry, motion)
-        return obs, RewardState(d_t=geometry[1], alpha=geometry[2], fan=fan / cfg.r_cap)
+        brake = 0.0
+        if isinstance(cfg.reward, PBRSReward) and cfg.reward.k_B > 0.0:
+            azimuths = sim.fan_azimuths
+            closing = v[0] * np.cos(azimuths) + v[1] * np.sin(azimuths)
+            brake = stopping_overlap(fan, closing, cfg.r_uav, cfg.a_max, 1.0 / cfg.decision_hz)
+        return obs, RewardState(d_t=geometry[1], alpha=geometry[2], fan=fan / cfg.r_cap, brake=brake)
 
     def _filtered(self, v_des: np.ndarray) -> None:
         """v* = filter(v_des) as the setpoint to fly, and (v_A, theta_A) re-synchronised to it."""
