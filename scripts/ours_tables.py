@@ -45,7 +45,8 @@ LABELS = {run: f"`{world}`" for run, world in TEST_RUNS.items()} | {"motion": "`
                                                                      "cautious": "`TrainCorners`, cautious reward",
                                                                      "2hz": "`TrainCorners`, 2 Hz decisions",
                                                                      "four": "`TrainFourCorners`",
-                                                                     "bearing": "`TrainCorners`, bearing action"}
+                                                                     "bearing": "`TrainCorners`, bearing action",
+                                                                     "brake": "`TrainCorners`, stopping reward"}
 """How the tables name a configuration: its training world, and what else sets it apart."""
 SHIPPED = "corners"
 """The configuration of the shipped ``ours-zeroshot``."""
@@ -223,6 +224,13 @@ def _bearing_table() -> list[str]:
                         ["TrainCorners-v0", "Train-v0"], control="corners")
 
 
+def _brake_table() -> list[str]:
+    return _field_table("brake", "**A stopping distance in the reward** (round 12; TrainCorners' configuration with "
+                        "`--reward pbrs-brake`: the paper's reward minus k_B = 1 times how far the nearest fan return "
+                        "lies inside one decision's flight plus braking at a_max",
+                        ["TrainCorners-v0", "TrainConfined-v0", "Train-v0"], control="corners")
+
+
 TRANSFER_CELLS = [("DenseStatic", "rl-1hz"), ("DenseStatic", "rl-10hz"), ("DenseDynamic", "rl-1hz"),
                   ("DenseDynamic", "rl-10hz")]
 RATES = {"rl-1hz": "1 Hz", "rl-10hz": "10 Hz"}
@@ -295,6 +303,7 @@ def tables() -> str:
     out += _changes_table()
     out += _four_table()
     out += _bearing_table()
+    out += _brake_table()
     worlds = {run: label + (" (the shipped configuration)" if run == SHIPPED else "") for run, label in LABELS.items()}
     tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in TEST_RUNS for s in range(3)]
     tests = [t for t in tests if t[2] is not None]

@@ -82,6 +82,64 @@ def test_2hz_reward_halves_the_speed_term_only():
         assert r1 - r0 == pytest.approx(b["reward_V"] - a["reward_V"], abs=1e-9)
 
 
+def test_stopping_overlap_against_hand_computed_distances():
+    """One decision's flight plus braking at a_max: at 5 m/s head-on with tau = 1 s and 2 m/s^2 the
+    UAV needs 5 + 25 / 4 = 11.25 m; a return 5 m away (4.65 m beyond r_uav) overlaps by 0.5867."""
+    from uavnav_mj.rewards import stopping_overlap
+
+    r_uav, a_max = 0.35, 2.0
+    assert stopping_overlap(np.array([5.0]), np.array([5.0]), r_uav, a_max, 1.0) == pytest.approx(1 - 4.65 / 11.25)
+    # room to stop, receding, or passing abeam (no closing speed): no penalty
+    assert stopping_overlap(np.array([12.0]), np.array([5.0]), r_uav, a_max, 1.0) == 0.0
+    assert stopping_overlap(np.array([1.0, 2.0]), np.array([-3.0, 0.0]), r_uav, a_max, 1.0) == 0.0
+    # contact while closing is the full penalty, and the largest ray wins
+    assert stopping_overlap(np.array([0.3, 50.0]), np.array([0.1, 5.0]), r_uav, a_max, 1.0) == 1.0
+    ranges, closing = np.array([3.0, 8.0, 20.0]), np.array([2.0, 4.0, 5.0])
+    need = closing * 1.0 + closing**2 / (2 * a_max)
+    expected = max(0.0, *(1 - (ranges - r_uav) / need))
+    assert stopping_overlap(ranges, closing, r_uav, a_max, 1.0) == pytest.approx(expected)
+    # tau = 0: braking alone (1 m/s closing needs 0.25 m)
+    assert stopping_overlap(np.array([0.45]), np.array([1.0]), r_uav, a_max, 0.0) == pytest.approx(1 - 0.1 / 0.25)
+    with pytest.raises(ValueError, match="one entry a ray"):
+        stopping_overlap(np.zeros(9), np.zeros(8), r_uav, a_max, 1.0)
+    with pytest.raises(ValueError, match="a_max=0.0"):
+        stopping_overlap(np.zeros(2), np.zeros(2), r_uav, 0.0, 1.0)
+
+
+def test_brake_reward_adds_the_stopping_penalty_only():
+    """Same seeded flight under "pbrs" and "pbrs-brake": the paper's six terms equal, and one more,
+    reward_B = -stopping_overlap of the sensing the UAV arrived at, recomputed here from the fan
+    ranges, the fan's world azimuths and the velocity; the paper's reward has no reward_B. A steady
+    speed with small turns flies seed 4 into a cylinder, so the penalty rises before the contact."""
+    from uavnav_mj.rewards import stopping_overlap
+
+    def steady(env, seed, steps=300):
+        rng = np.random.default_rng(seed)
+        env.reset(seed=seed)
+        for _ in range(steps):
+            _, r, term, trunc, info = env.step(np.array([0.2, rng.uniform(-0.3, 0.3)]))
+            yield r, info, term or trunc, env
+            if term or trunc:
+                return
+
+    plain = list(steady(UavNavEnv("DenseStatic", reward="pbrs", action="speed"), 4))
+    penalties = []
+    for (r0, a, _, _), (r1, b, end, env) in zip(plain, steady(UavNavEnv("DenseStatic", reward="pbrs-brake",
+                                                                          action="speed"), 4)):
+        assert "reward_B" not in a
+        assert all(a[k] == b[k] for k in a if k.startswith("reward_"))
+        sim, cfg = env.unwrapped.sim, env.unwrapped.config
+        az, v = sim.fan_azimuths, sim.velocity
+        expected = stopping_overlap(sim.fan_ranges, v[0] * np.cos(az) + v[1] * np.sin(az), cfg.r_uav, cfg.a_max, 1.0)
+        assert b["reward_B"] == pytest.approx(-expected, abs=1e-12)
+        assert r1 - r0 == pytest.approx(b["reward_B"], abs=1e-9)
+        penalties.append(b["reward_B"])
+        if end:
+            break
+    assert b["outcome"] == "collision"
+    assert min(penalties) < -0.5 and max(penalties) == 0.0  # both cases were flown
+
+
 def test_wilson_interval_against_known_values():
     from uavnav_mj.stats import wilson
 

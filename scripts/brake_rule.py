@@ -1,0 +1,89 @@
+"""Round 12's rule for the stopping-distance reward, applied to its result files (issue 12).
+
+    .venv/bin/python scripts/brake_rule.py [--dir docs/results/ours-ablation] [--seeds 0 1]
+
+Written before any of its episodes were run (README, "A stopping distance in the reward"). The
+control is ``TrainCorners`` seed 0, the shipped ``ours-zeroshot``; every figure is raw at 1 Hz on
+500 tuning episodes (seeds 5000-5499). The configuration is adopted iff
+
+* (a) both seeds are above the control in ``TrainCorners-v0`` (``brake-seedS-corners.json``
+  against ``corners-seed0-corners.json``), and at least one with the Wilson 95 % intervals apart;
+* (b) neither seed is below the control with the intervals apart in ``TrainConfined-v0`` or
+  ``Train-v0``, and each reaches the issue's 97 % floor in ``Train-v0``.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+from uavnav_mj.stats import wilson
+
+
+def _script(name: str):
+    spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+filter_rule = _script("filter_rule")
+successes = filter_rule.successes
+RAW_FLOOR = filter_rule.RAW_FLOOR
+RULE_SEEDS = (0, 1)
+WORLDS = {"TrainCorners": "-corners", "TrainConfined": "-confined", "Train": ""}
+"""The rule's worlds and their result files' suffixes (``ours_report.sh``'s ``world_suffix``)."""
+
+
+def apart(k: int, n: int, k_c: int, n_c: int) -> int:
+    """+1 if k/n is above k_c/n_c with the Wilson 95 % intervals apart, -1 if below so, else 0."""
+    (lo, hi), (lo_c, hi_c) = wilson(k, n), wilson(k_c, n_c)
+    return 1 if lo > hi_c else -1 if hi < lo_c else 0
+
+
+def verdict(raw: dict[int, dict[str, tuple[int, int]]], control: dict[str, tuple[int, int]]) -> dict:
+    """The rule's verdict. ``raw[seed][world]`` and ``control[world]``: (successes, episodes) raw at
+    1 Hz in each world of WORLDS."""
+    per_seed = {}
+    for seed, cells in sorted(raw.items()):
+        for world in WORLDS:
+            if cells[world][1] == 0 or control[world][1] == 0:
+                raise ValueError(f"seed {seed}: no {world}-v0 episode ({cells[world][1]} of the seed's, "
+                                 f"{control[world][1]} of the control's)")
+        (k, n), (kc, nc) = cells["TrainCorners"], control["TrainCorners"]
+        kt, nt = cells["Train"]
+        per_seed[seed] = {"above": k / n > kc / nc, "apart_above": apart(k, n, kc, nc) > 0,
+                          "worse": [w for w in ("TrainConfined", "Train") if apart(*cells[w], *control[w]) < 0],
+                          "floor": kt / nt >= RAW_FLOOR}
+    a = all(s["above"] for s in per_seed.values()) and any(s["apart_above"] for s in per_seed.values())
+    b = all(not s["worse"] and s["floor"] for s in per_seed.values())
+    return {"per_seed": per_seed, "a": a, "b": b, "adopted": a and b}
+
+
+def main() -> None:
+    p, args, load = filter_rule.rule_arguments(__doc__, RULE_SEEDS, "brake")
+
+    def cells(run: str) -> dict[str, tuple[int, int]]:
+        return {w: successes(load(f"{run}{suffix}.json"), "rl-1hz", w) for w, suffix in WORLDS.items()}
+
+    control = cells("corners-seed0")
+    raw = {s: cells(f"brake-seed{s}") for s in args.seeds}
+    try:
+        v = verdict(raw, control)
+    except ValueError as exc:
+        p.error(str(exc))
+    print("control (TrainCorners seed 0): " + ", ".join(f"{w}-v0 {k}/{n}" for w, (k, n) in control.items()))
+    for seed, r in v["per_seed"].items():
+        print(f"seed {seed}: " + ", ".join(f"{w}-v0 {k}/{n}" for w, (k, n) in raw[seed].items())
+              + f"; above in TrainCorners-v0 {r['above']} (intervals apart {r['apart_above']}); "
+              + f"worse with intervals apart in {r['worse'] or 'none'}; {RAW_FLOOR:.0%} floor {r['floor']}")
+    print(f"(a) {v['a']}; (b) {v['b']}")
+    if tuple(sorted(args.seeds)) != RULE_SEEDS:
+        print(f"partial report over seeds {sorted(args.seeds)}: the rule's verdict needs seeds 0 and 1")
+    else:
+        adopted = "adopted (train seed 2, then ship by the issue's rule)"
+        print("verdict: " + (adopted if v["adopted"] else "not adopted"))
+
+
+if __name__ == "__main__":
+    main()
