@@ -37,7 +37,9 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 def _rows_digest(rows) -> str:
     import hashlib
 
-    keep = [{k: v for k, v in r.items() if k not in ("qp_times_us", "filter_times_us")} for r in rows]
+    from uavnav_mj.eval import TIMING_KEYS
+
+    keep = [{k: v for k, v in r.items() if k not in TIMING_KEYS} for r in rows]
     return hashlib.sha256(json.dumps(keep, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
