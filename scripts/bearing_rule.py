@@ -101,11 +101,7 @@ def main() -> None:
               + f"; raw {WORLD}-v0 {kc}/{nc}, raw Train-v0 {kt}/{nt}")
     (k, n), (kc, nc) = v["success"], v["control_success"]
     print(f"(a) {v['a']}: pooled success through the filter {k}/{n} against the control's {kc}/{nc}; (b) {v['b']}")
-    if tuple(sorted(args.seeds)) != RULE_SEEDS:
-        print(f"partial report over seeds {sorted(args.seeds)}: the rule's verdict needs seeds 0 and 1")
-    else:
-        adopted = "adopted (train seed 2, then ship by the issue's rule)"
-        print("verdict: " + (adopted if v["adopted"] else "not adopted"))
+    filter_rule.print_two_seed_verdict(args.seeds, RULE_SEEDS, v["adopted"])
 
 
 if __name__ == "__main__":

@@ -14,20 +14,14 @@ control is ``TrainCorners`` seed 0, the shipped ``ours-zeroshot``; every figure 
 
 from __future__ import annotations
 
-import importlib.util
+import sys
 from pathlib import Path
 
 from uavnav_mj.stats import wilson
 
+sys.path.insert(0, str(Path(__file__).parent))  # the scripts beside this one
+import filter_rule  # noqa: E402
 
-def _script(name: str):
-    spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-filter_rule = _script("filter_rule")
 successes = filter_rule.successes
 RAW_FLOOR = filter_rule.RAW_FLOOR
 RULE_SEEDS = (0, 1)
@@ -78,11 +72,7 @@ def main() -> None:
               + f"; above in TrainCorners-v0 {r['above']} (intervals apart {r['apart_above']}); "
               + f"worse with intervals apart in {r['worse'] or 'none'}; {RAW_FLOOR:.0%} floor {r['floor']}")
     print(f"(a) {v['a']}; (b) {v['b']}")
-    if tuple(sorted(args.seeds)) != RULE_SEEDS:
-        print(f"partial report over seeds {sorted(args.seeds)}: the rule's verdict needs seeds 0 and 1")
-    else:
-        adopted = "adopted (train seed 2, then ship by the issue's rule)"
-        print("verdict: " + (adopted if v["adopted"] else "not adopted"))
+    filter_rule.print_two_seed_verdict(args.seeds, RULE_SEEDS, v["adopted"])
 
 
 if __name__ == "__main__":

@@ -104,6 +104,16 @@ def rule_arguments(doc: str, seeds: tuple[int, ...], case: str):
     return p, args, load
 
 
+def print_two_seed_verdict(seeds: list[int], rule_seeds: tuple[int, ...], adopted: bool) -> None:
+    """The last line of a two-seed round's rule script (rounds 11 and 12): its verdict, or that the
+    seeds given are not the rule's."""
+    if tuple(sorted(seeds)) != rule_seeds:
+        print(f"partial report over seeds {sorted(seeds)}: the rule's verdict needs seeds "
+              + " and ".join(map(str, rule_seeds)))
+    else:
+        print("verdict: " + ("adopted (train seed 2, then ship by the issue's rule)" if adopted else "not adopted"))
+
+
 def main() -> None:
     p, args, load = rule_arguments(__doc__, RULE_SEEDS, "filter3")
 
