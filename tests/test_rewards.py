@@ -5,6 +5,7 @@ import pytest
 
 from uavnav_mj.config import PBRSReward
 from uavnav_mj.env import UavNavEnv
+from uavnav_mj.geometry import wrap_angle
 
 
 def run(env, seed, steps=200):
@@ -138,6 +139,35 @@ def test_brake_reward_adds_the_stopping_penalty_only():
             break
     assert b["outcome"] == "collision"
     assert min(penalties) < -0.5 and max(penalties) == 0.0  # both cases were flown
+
+
+def test_brake_walls_counts_the_walls_as_returns():
+    """"pbrs-brake-walls": the fan's returns and the four walls (distance to each, the velocity toward
+    it). Seed 0 of TrainWalls starts at rest 4.3 m from the north wall; flown north at speed, it is
+    penalised for the wall before it leaves the arena, and the penalty is the larger of the fan's and
+    the walls' overlaps, where "pbrs-brake" on the same flight has the fan's alone."""
+    from uavnav_mj.rewards import stopping_overlap
+
+    env = UavNavEnv("TrainWalls", reward="pbrs-brake-walls", action="speed")
+    plain = UavNavEnv("TrainWalls", reward="pbrs-brake", action="speed")
+    for e in (env, plain):
+        e.reset(seed=0)
+    walls_seen = 0
+    for _ in range(40):
+        turn = float(np.clip(wrap_angle(np.pi / 2 - env.unwrapped.sim.yaw) / (np.pi / 4), -1, 1))
+        (_, _, end, trunc, b), (_, _, _, _, a) = (e.step(np.array([0.0, turn])) for e in (env, plain))
+        sim, cfg = env.unwrapped.sim, env.unwrapped.config
+        (x, y), v, az = sim.position[:2], sim.velocity, sim.fan_azimuths
+        w, h = cfg.world.width, cfg.world.height
+        walls = stopping_overlap(np.array([w - x, h - y, x, y]), np.array([v[0], v[1], -v[0], -v[1]]),
+                                 cfg.r_uav, cfg.a_max, 1.0)
+        fan = stopping_overlap(sim.fan_ranges, v[0] * np.cos(az) + v[1] * np.sin(az), cfg.r_uav, cfg.a_max, 1.0)
+        assert b["reward_B"] == pytest.approx(-max(walls, fan), abs=1e-12)
+        assert a["reward_B"] == pytest.approx(-fan, abs=1e-12)
+        walls_seen += walls > fan
+        if end or trunc:
+            break
+    assert walls_seen > 0 and b["outcome"] == "out_of_bounds"
 
 
 def test_wilson_interval_against_known_values():

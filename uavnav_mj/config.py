@@ -285,6 +285,9 @@ class PBRSReward:
     stopping-distance penalty, -k_B times how far the nearest fan return lies inside the distance
     the UAV needs to stop short of it, one decision's flight plus braking at a_max
     (``rewards.stopping_overlap``). Reward ``"pbrs-brake"``."""
+    brake_walls: bool = False
+    """Ours: the stopping-distance penalty counts the arena's four walls as returns too (their
+    distances and the velocity toward each), not only the fan's. Reward ``"pbrs-brake-walls"``."""
 
     def __post_init__(self) -> None:
         _check_nonnegative(k_T=self.k_T, k_C=self.k_C, k_V=self.k_V, v_c=self.v_c, k_D=self.k_D,

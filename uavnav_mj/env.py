@@ -211,8 +211,12 @@ class UavNavEnv(gym.Env):
         brake = 0.0
         if isinstance(cfg.reward, PBRSReward) and cfg.reward.k_B > 0.0:
             azimuths = sim.fan_azimuths
-            closing = v[0] * np.cos(azimuths) + v[1] * np.sin(azimuths)
-            brake = stopping_overlap(fan, closing, cfg.r_uav, cfg.a_max, 1.0 / cfg.decision_hz)
+            ranges, closing = fan, v[0] * np.cos(azimuths) + v[1] * np.sin(azimuths)
+            if cfg.reward.brake_walls:  # east, north, west, south: distance, and the velocity toward it
+                w, h = cfg.world.width, cfg.world.height
+                ranges = np.concatenate([ranges, [w - x, h - y, x, y]])
+                closing = np.concatenate([closing, [v[0], v[1], -v[0], -v[1]]])
+            brake = stopping_overlap(ranges, closing, cfg.r_uav, cfg.a_max, 1.0 / cfg.decision_hz)
         return obs, RewardState(d_t=geometry[1], alpha=geometry[2], fan=fan / cfg.r_cap, brake=brake)
 
     def _filtered(self, v_des: np.ndarray) -> None:

@@ -12,7 +12,7 @@ from uavnav_mj.config import BaselineReward, PBRSReward
 
 REWARDS = {"pbrs": PBRSReward(), "pbrs-exact": PBRSReward(gamma=0.99), "baseline": BaselineReward(),
            "pbrs-cautious": PBRSReward(k_C=300.0), "pbrs-2hz": PBRSReward(k_V=0.025),
-           "pbrs-brake": PBRSReward(k_B=1.0)}
+           "pbrs-brake": PBRSReward(k_B=1.0), "pbrs-brake-walls": PBRSReward(k_B=1.0, brake_walls=True)}
 """The reward names the environment (``UavNavEnv(reward=...)``) and ``train --reward`` accept.
 ``pbrs-cautious`` is ours, not the paper's: its reward with a failure (collision or exit) costing
 300 instead of 100, so that a risky shortcut through a dense field stops paying (a diagnostic,
@@ -25,7 +25,8 @@ and the terminal ones are paid once, at any rate. ``pbrs-brake`` is ours too: th
 plus a stopping-distance penalty of weight k_B = 1 (``stopping_overlap``), paid in every state in
 which a fan return lies closer than the UAV needs to stop short of it: the diagnostic's collisions
 are flights into cylinders seen a second's flight ahead (README, "A stopping distance in the
-reward")."""
+reward"). ``pbrs-brake-walls`` counts the arena's walls in that penalty as well (README, "The
+walls in the stopping distance")."""
 
 FAILURES = ("collision", "out_of_bounds")
 
