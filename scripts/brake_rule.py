@@ -1,6 +1,6 @@
 """Round 12's rule for the stopping-distance reward, applied to its result files (issue 12).
 
-    .venv/bin/python scripts/brake_rule.py [--dir docs/results/ours-ablation] [--seeds 0 1]
+    .venv/bin/python scripts/brake_rule.py [--dir docs/results/ours-ablation] [--seeds 0 1] [--run brake]
 
 Written before any of its episodes were run (README, "A stopping distance in the reward"). The
 control is ``TrainCorners`` seed 0, the shipped ``ours-zeroshot``; every figure is raw at 1 Hz on
@@ -10,6 +10,9 @@ control is ``TrainCorners`` seed 0, the shipped ``ours-zeroshot``; every figure 
   against ``corners-seed0-corners.json``), and at least one with the Wilson 95 % intervals apart;
 * (b) neither seed is below the control with the intervals apart in ``TrainConfined-v0`` or
   ``Train-v0``, and each reaches the issue's 97 % floor in ``Train-v0``.
+
+Round 13 (``--run brake-walls``, the walls in the penalty) is judged by the same rule against the
+same control.
 """
 
 from __future__ import annotations
@@ -25,6 +28,8 @@ import filter_rule  # noqa: E402
 successes = filter_rule.successes
 RAW_FLOOR = filter_rule.RAW_FLOOR
 RULE_SEEDS = (0, 1)
+RUNS = ("brake", "brake-walls")
+"""The runs judged by this rule: round 12's and round 13's."""
 WORLDS = {"TrainCorners": "-corners", "TrainConfined": "-confined", "Train": ""}
 """The rule's worlds and their result files' suffixes (``ours_report.sh``'s ``world_suffix``)."""
 
@@ -55,13 +60,14 @@ def verdict(raw: dict[int, dict[str, tuple[int, int]]], control: dict[str, tuple
 
 
 def main() -> None:
-    p, args, load = filter_rule.rule_arguments(__doc__, RULE_SEEDS, "brake")
+    p, args, load = filter_rule.rule_arguments(__doc__, RULE_SEEDS, lambda a: a.run,
+                                               {"--run": {"choices": RUNS, "default": RUNS[0]}})
 
     def cells(run: str) -> dict[str, tuple[int, int]]:
         return {w: successes(load(f"{run}{suffix}.json"), "rl-1hz", w) for w, suffix in WORLDS.items()}
 
     control = cells("corners-seed0")
-    raw = {s: cells(f"brake-seed{s}") for s in args.seeds}
+    raw = {s: cells(f"{args.run}-seed{s}") for s in args.seeds}
     try:
         v = verdict(raw, control)
     except ValueError as exc:

@@ -87,18 +87,22 @@ def ratio_text(name: str, r: dict | None) -> str:
         f"{name} {r['ratio']:.3f} ({r['ci95'][0]:.3f}-{r['ci95'][1]:.3f}, {r['seeds']} ep.)"
 
 
-def rule_arguments(doc: str, seeds: tuple[int, ...], case: str):
-    """A rule script's ``--dir`` and ``--seeds``: ``(parser, args, load)``, where ``load(name)`` gives
-    the episodes of ``--dir``/name, or a usage error naming ``ours_report.sh CASE``, which makes it."""
+def rule_arguments(doc: str, seeds: tuple[int, ...], case, extra: dict[str, dict] | None = None):
+    """A rule script's ``--dir`` and ``--seeds`` (and the ``extra`` options, name: ``add_argument``
+    keywords): ``(parser, args, load)``, where ``load(name)`` gives the episodes of ``--dir``/name,
+    or a usage error naming ``ours_report.sh CASE``, which makes it (``case``: a string, or a
+    function of the parsed arguments)."""
     p = argparse.ArgumentParser(description=doc.split("\n\n")[0])
     p.add_argument("--dir", type=Path, default=ROOT / "docs" / "results" / "ours-ablation")
     p.add_argument("--seeds", type=int, nargs="+", default=list(seeds))
+    for name, kwargs in (extra or {}).items():
+        p.add_argument(name, **kwargs)
     args = p.parse_args()
 
     def load(name: str) -> list[dict]:
         path = args.dir / name
         if not path.is_file():
-            p.error(f"{path}: no such file (run: bash scripts/ours_report.sh {case})")
+            p.error(f"{path}: no such file (run: bash scripts/ours_report.sh {case(args) if callable(case) else case})")
         return json.loads(path.read_text())["episodes"]
 
     return p, args, load

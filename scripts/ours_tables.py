@@ -46,7 +46,9 @@ LABELS = {run: f"`{world}`" for run, world in TEST_RUNS.items()} | {"motion": "`
                                                                      "2hz": "`TrainCorners`, 2 Hz decisions",
                                                                      "four": "`TrainFourCorners`",
                                                                      "bearing": "`TrainCorners`, bearing action",
-                                                                     "brake": "`TrainCorners`, stopping reward"}
+                                                                     "brake": "`TrainCorners`, stopping reward",
+                                                                     "brake-walls": "`TrainCorners`, stopping reward "
+                                                                                    "with walls"}
 """How the tables name a configuration: its training world, and what else sets it apart."""
 SHIPPED = "corners"
 """The configuration of the shipped ``ours-zeroshot``."""
@@ -225,9 +227,10 @@ def _bearing_table() -> list[str]:
 
 
 def _brake_table() -> list[str]:
-    return _field_table("brake", "**A stopping distance in the reward** (round 12; TrainCorners' configuration with "
-                        "`--reward pbrs-brake`: the paper's reward minus k_B = 1 times how far the nearest fan return "
-                        "lies inside one decision's flight plus braking at a_max",
+    return _field_table(("brake", "brake-walls"), "**A stopping distance in the reward** (rounds 12 and 13; "
+                        "TrainCorners' configuration with `--reward pbrs-brake`: the paper's reward minus k_B = 1 "
+                        "times how far the nearest fan return lies inside one decision's flight plus braking at "
+                        "a_max, or with `--reward pbrs-brake-walls`: the walls counted as returns too",
                         ["TrainCorners-v0", "TrainConfined-v0", "Train-v0"], control="corners")
 
 

@@ -71,3 +71,7 @@ def test_cli_reads_the_result_files_and_names_a_missing_one(tmp_path):
     assert out.returncode == 2
     assert "brake-seed1.json: no such file (run: bash scripts/ours_report.sh brake)" in out.stderr
     assert "Traceback" not in out.stderr
+    out = subprocess.run([sys.executable, str(_SCRIPT), "--dir", str(tmp_path), "--run", "brake-walls"],
+                         capture_output=True, text=True)
+    assert out.returncode == 2
+    assert "brake-walls-seed0-corners.json: no such file (run: bash scripts/ours_report.sh brake-walls)" in out.stderr
