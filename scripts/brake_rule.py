@@ -4,7 +4,8 @@
 
 Written before any of its episodes were run (README, "A stopping distance in the reward"). The
 control is ``TrainCorners`` seed 0, the shipped ``ours-zeroshot``; every figure is raw at 1 Hz on
-500 tuning episodes (seeds 5000-5499). The configuration is adopted iff
+tuning episodes (``ours_report.sh`` runs 500, seeds 5000-5499; the script counts what the files
+hold). The configuration is adopted iff
 
 * (a) both seeds are above the control in ``TrainCorners-v0`` (``brake-seedS-corners.json``
   against ``corners-seed0-corners.json``), and at least one with the Wilson 95 % intervals apart;
@@ -44,11 +45,13 @@ def verdict(raw: dict[int, dict[str, tuple[int, int]]], control: dict[str, tuple
     """The rule's verdict. ``raw[seed][world]`` and ``control[world]``: (successes, episodes) raw at
     1 Hz in each world of WORLDS."""
     per_seed = {}
+    for world in WORLDS:
+        if control[world][1] == 0:
+            raise ValueError(f"the control has no {world}-v0 episode")
     for seed, cells in sorted(raw.items()):
         for world in WORLDS:
-            if cells[world][1] == 0 or control[world][1] == 0:
-                raise ValueError(f"seed {seed}: no {world}-v0 episode ({cells[world][1]} of the seed's, "
-                                 f"{control[world][1]} of the control's)")
+            if cells[world][1] == 0:
+                raise ValueError(f"seed {seed}: no {world}-v0 episode")
         (k, n), (kc, nc) = cells["TrainCorners"], control["TrainCorners"]
         kt, nt = cells["Train"]
         per_seed[seed] = {"above": k / n > kc / nc, "apart_above": apart(k, n, kc, nc) > 0,

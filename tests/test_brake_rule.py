@@ -50,8 +50,10 @@ def test_a_loss_elsewhere_or_below_the_floor_rejects():
 
 
 def test_no_episodes_is_an_error():
-    with pytest.raises(ValueError, match="no Train-v0 episode"):
+    with pytest.raises(ValueError, match="seed 0: no Train-v0 episode"):
         brake_rule.verdict({0: {**_seed(440), "Train": (0, 0)}}, CONTROL)
+    with pytest.raises(ValueError, match="the control has no TrainConfined-v0 episode"):
+        brake_rule.verdict({0: _seed(440)}, {**CONTROL, "TrainConfined": (0, 0)})
 
 
 def test_cli_reads_the_result_files_and_names_a_missing_one(tmp_path):

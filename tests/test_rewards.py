@@ -141,12 +141,29 @@ def test_brake_reward_adds_the_stopping_penalty_only():
     assert min(penalties) < -0.5 and max(penalties) == 0.0  # both cases were flown
 
 
+def test_wall_returns_name_each_wall_with_the_velocity_toward_it():
+    """In a 100 x 80 m arena at (10, 70): east 90 m, north 10 m, west 10 m, south 70 m; flying at
+    (3, -4) m/s closes on the east and south walls and opens from the others."""
+    from uavnav_mj.rewards import wall_returns
+
+    ranges, closing = wall_returns(10.0, 70.0, 3.0, -4.0, 100.0, 80.0)
+    assert ranges.tolist() == [90.0, 10.0, 10.0, 70.0]
+    assert closing.tolist() == [3.0, -4.0, -3.0, 4.0]
+
+
+def test_brake_walls_needs_the_penalty_it_extends():
+    with pytest.raises(ValueError, match="brake_walls=True needs k_B > 0.*k_B=0.0"):
+        PBRSReward(brake_walls=True)
+    with pytest.raises(ValueError, match="brake_walls must be True or False, got 'no'"):
+        PBRSReward(k_B=1.0, brake_walls="no")
+
+
 def test_brake_walls_counts_the_walls_as_returns():
     """"pbrs-brake-walls": the fan's returns and the four walls (distance to each, the velocity toward
     it). Seed 0 of TrainWalls starts at rest 4.3 m from the north wall; flown north at speed, it is
     penalised for the wall before it leaves the arena, and the penalty is the larger of the fan's and
     the walls' overlaps, where "pbrs-brake" on the same flight has the fan's alone."""
-    from uavnav_mj.rewards import stopping_overlap
+    from uavnav_mj.rewards import stopping_overlap, wall_returns
 
     env = UavNavEnv("TrainWalls", reward="pbrs-brake-walls", action="speed")
     plain = UavNavEnv("TrainWalls", reward="pbrs-brake", action="speed")
@@ -158,8 +175,7 @@ def test_brake_walls_counts_the_walls_as_returns():
         (_, _, end, trunc, b), (_, _, _, _, a) = (e.step(np.array([0.0, turn])) for e in (env, plain))
         sim, cfg = env.unwrapped.sim, env.unwrapped.config
         (x, y), v, az = sim.position[:2], sim.velocity, sim.fan_azimuths
-        w, h = cfg.world.width, cfg.world.height
-        walls = stopping_overlap(np.array([w - x, h - y, x, y]), np.array([v[0], v[1], -v[0], -v[1]]),
+        walls = stopping_overlap(*wall_returns(x, y, v[0], v[1], cfg.world.width, cfg.world.height),
                                  cfg.r_uav, cfg.a_max, 1.0)
         fan = stopping_overlap(sim.fan_ranges, v[0] * np.cos(az) + v[1] * np.sin(az), cfg.r_uav, cfg.a_max, 1.0)
         assert b["reward_B"] == pytest.approx(-max(walls, fan), abs=1e-12)

@@ -287,11 +287,18 @@ class PBRSReward:
     (``rewards.stopping_overlap``). Reward ``"pbrs-brake"``."""
     brake_walls: bool = False
     """Ours: the stopping-distance penalty counts the arena's four walls as returns too (their
-    distances and the velocity toward each), not only the fan's. Reward ``"pbrs-brake-walls"``."""
+    distances and the velocity toward each, ``rewards.wall_returns``), not only the fan's. Needs
+    k_B > 0. Reward ``"pbrs-brake-walls"``. As for a cylinder, r_uav is kept from the wall, so the
+    full penalty comes 0.35 m before the UAV's centre leaves the arena (the exit): a margin, kept
+    as round 13 trained it."""
 
     def __post_init__(self) -> None:
         _check_nonnegative(k_T=self.k_T, k_C=self.k_C, k_V=self.k_V, v_c=self.v_c, k_D=self.k_D,
                            k_theta=self.k_theta, k_obs=self.k_obs, k_B=self.k_B)
+        if not isinstance(self.brake_walls, bool):
+            raise ValueError(f"brake_walls must be True or False, got {self.brake_walls!r}")
+        if self.brake_walls and self.k_B == 0.0:
+            raise ValueError(f"brake_walls=True needs k_B > 0 (the penalty it adds the walls to), got k_B={self.k_B!r}")
         if self.gamma is not None and not 0.0 < self.gamma <= 1.0:
             raise ValueError(f"gamma must lie in (0, 1] or be None, got {self.gamma!r}")
 

@@ -22,7 +22,15 @@ from uavnav_mj.layout import sample_layout, sample_start_target
 from uavnav_mj.observation import MOTION_LOOKBACK, motion_entries, observe, target_geometry
 from uavnav_mj.observation import bounds as observation_bounds
 from uavnav_mj.outcomes import OUTCOMES, RUNNING
-from uavnav_mj.rewards import REWARDS, RewardState, baseline_terms, pbrs_terms, potential_terms, stopping_overlap
+from uavnav_mj.rewards import (
+    REWARDS,
+    RewardState,
+    baseline_terms,
+    pbrs_terms,
+    potential_terms,
+    stopping_overlap,
+    wall_returns,
+)
 from uavnav_mj.simulator import Simulator
 
 
@@ -212,10 +220,9 @@ class UavNavEnv(gym.Env):
         if isinstance(cfg.reward, PBRSReward) and cfg.reward.k_B > 0.0:
             azimuths = sim.fan_azimuths
             ranges, closing = fan, v[0] * np.cos(azimuths) + v[1] * np.sin(azimuths)
-            if cfg.reward.brake_walls:  # east, north, west, south: distance, and the velocity toward it
-                w, h = cfg.world.width, cfg.world.height
-                ranges = np.concatenate([ranges, [w - x, h - y, x, y]])
-                closing = np.concatenate([closing, [v[0], v[1], -v[0], -v[1]]])
+            if cfg.reward.brake_walls:
+                walls, toward = wall_returns(x, y, float(v[0]), float(v[1]), cfg.world.width, cfg.world.height)
+                ranges, closing = np.concatenate([ranges, walls]), np.concatenate([closing, toward])
             brake = stopping_overlap(ranges, closing, cfg.r_uav, cfg.a_max, 1.0 / cfg.decision_hz)
         return obs, RewardState(d_t=geometry[1], alpha=geometry[2], fan=fan / cfg.r_cap, brake=brake)
 

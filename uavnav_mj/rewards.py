@@ -43,6 +43,13 @@ class RewardState:
     """``stopping_overlap`` of this sensing, in [0, 1]; computed only for a reward with k_B > 0."""
 
 
+def wall_returns(x: float, y: float, vx: float, vy: float, width: float,
+                 height: float) -> tuple[np.ndarray, np.ndarray]:
+    """The arena's walls as returns for ``stopping_overlap``: the distances to the east, north, west
+    and south walls of ``[0, width] x [0, height]`` (m) and the velocity toward each (m/s)."""
+    return np.array([width - x, height - y, x, y]), np.array([vx, vy, -vx, -vy])
+
+
 def stopping_overlap(ranges: np.ndarray, closing: np.ndarray, r_uav: float, a_max: float, tau: float) -> float:
     """How far the nearest return lies inside the UAV's stopping distance, in [0, 1].
 
