@@ -10,7 +10,7 @@ ratio. With the path reference's mission time over the straight line at v_max, i
 ``path-cbf``'s time into its route and its speed.
 
 ``--flown`` flies the episodes through ``path-cbf`` instead and counts the decisions at which its
-planner fell back to the target with no clear segment to it (``PathPlanner.fallbacks``): how often
+planner fell back to the target with no clear segment to it (the row's ``planner_fallbacks``): how often
 the reference was, for a decision, only ``goal-cbf``.
 """
 
@@ -23,7 +23,6 @@ import numpy as np
 from uavnav_mj.eval import make_env
 from uavnav_mj.methods import PathFilter, method, run_episode
 from uavnav_mj.planner import PathPlanner
-from uavnav_mj.policy import Policy
 
 STEP = 2.0
 """m flown toward the waypoint before the next one is asked for."""
@@ -60,13 +59,12 @@ def main() -> None:
     args = p.parse_args()
     if args.episodes < 1:
         p.error(f"--episodes {args.episodes}: expected at least 1")
-    policy = Policy.load("ours-zeroshot")  # unused; the env needs one to be built
     if args.flown:
         falls, decisions, episodes = 0, 0, 0
         for seed in range(args.seed, args.seed + args.episodes):
-            env = make_env(args.world, method("path-cbf"), policy)
-            row = run_episode(env, policy, seed)
-            n = env.unwrapped.velocity_filter.plan.fallbacks
+            env = make_env(args.world, method("path-cbf"))
+            row = run_episode(env, None, seed)  # as the benchmark flies it: path-cbf uses no policy
+            n = row["planner_fallbacks"]
             falls, decisions, episodes = falls + n, decisions + row["decisions"], episodes + (n > 0)
             env.close()
         print(f"{args.world}, seeds {args.seed}-{args.seed + args.episodes - 1}: path-cbf's planner fell back at "
@@ -74,7 +72,7 @@ def main() -> None:
         return
     lengths, straight = [], []
     for seed in range(args.seed, args.seed + args.episodes):
-        env = make_env(args.world, method("path-cbf"), policy)
+        env = make_env(args.world, method("path-cbf"))
         env.reset(seed=seed)
         inp = env.unwrapped.filter_input(np.zeros(2))
         lengths.append(route(PathPlanner(), inp.position, inp.target, *PathFilter.static_cylinders(inp), inp.arena))

@@ -102,6 +102,46 @@ def test_path_cbf_episodes_reproduce_bit_for_bit():
     assert rows[0] == rows[1]
 
 
+def test_a_path_cbf_row_counts_the_planners_plans_and_fallbacks():
+    """The row carries the planner's counts (``PathFilter.episode_counts``), equal to the planner's
+    own after the episode, beside the inner filter's QP counters; a method without such counts
+    adds no such key."""
+    from uavnav_mj.eval import make_env
+    from uavnav_mj.methods import method, run_episode
+
+    env = make_env("DenseStatic", method("path-cbf"))
+    row = run_episode(env, None, 5003)  # as eval flies a method that uses no policy
+    plan = env.unwrapped.velocity_filter.plan
+    assert row["planner_plans"] == plan.plans >= 1
+    assert row["planner_fallbacks"] == plan.fallbacks
+    assert row["qp_solves"] >= row["decisions"]
+    goal = run_episode(make_env("DenseStatic", method("goal-cbf")), None, 5003)
+    assert not any(k.startswith("planner_") for k in goal)
+
+
+def test_path_length_flies_the_benchmarks_episodes(tmp_path):
+    """``path_length.py --flown`` flies path-cbf as ``eval`` does (no policy: zero actions), so its
+    rows are the benchmark's. Flown with a policy instead, the episode differs: where v* is zero the
+    environment keeps the action's heading, and the heading turns the LiDAR fan."""
+    import json
+
+    from uavnav_mj.eval import main as eval_main
+    from uavnav_mj.eval import make_env
+    from uavnav_mj.methods import method, run_episode
+    from uavnav_mj.policy import Policy
+
+    out = tmp_path / "one.json"
+    eval_main(["--world", "DenseDynamic", "--method", "path-cbf", "--episodes", "1", "--seed", "1019",
+               "--no-progress", "--json", str(out)])
+    (stored,) = json.loads(out.read_text())["episodes"]
+    flown = run_episode(make_env("DenseDynamic", method("path-cbf")), None, 1019)
+    assert (flown["decisions"], flown["mission_time"], flown["planner_fallbacks"]) == (
+        stored["decisions"], stored["mission_time"], stored["planner_fallbacks"])
+    policy = Policy.load("ours-zeroshot")
+    driven = run_episode(make_env("DenseDynamic", method("path-cbf"), policy), policy, 1019)
+    assert driven["decisions"] != flown["decisions"]
+
+
 def test_the_route_round_one_cylinder_is_the_tangent_arc_tangent_geodesic():
     import importlib.util
     from pathlib import Path

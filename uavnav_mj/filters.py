@@ -21,6 +21,10 @@ What the benchmark uses of a filter, exactly (``UavNavEnv``, ``uavnav_mj.methods
   tuples) fills the collision record's last-2-s fields; without it the record names only what was
   hit. Nothing else of the filter is read and it is never copied, pickled or re-created during
   an episode (``eval`` builds one per worker process, world and method, from the factory).
+* optional, ``episode_counts``: read once, after the episode, with ``getattr(filter,
+  "episode_counts", None)``; a ``dict`` of named counts (str: int) is added to the row as it is
+  (``path-cbf``: its planner's ``planner_plans`` and ``planner_fallbacks``). A wrapper passes its
+  inner filter's on, and adds its own.
 * optional, for video overlays only (``uavnav_mj.video``): ``inner`` (a wrapper's filter), and on
   that ``params.d_act``, ``params.d_safe`` and ``last_circles``.
 """
@@ -86,6 +90,11 @@ class FilterWrapper:
     def stats(self):
         """The inner filter's counters (``None`` if it keeps none)."""
         return getattr(self.inner, "stats", None)
+
+    @property
+    def episode_counts(self) -> dict[str, int] | None:
+        """The inner filter's named counts of the episode (``None`` if it keeps none)."""
+        return getattr(self.inner, "episode_counts", None)
 
     def reset(self) -> None:
         self.inner.reset()

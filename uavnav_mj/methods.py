@@ -77,6 +77,14 @@ class PathFilter(FilterWrapper):
         static = ~np.any(inp.oracle_obstacle_vel != 0.0, axis=1)
         return inp.oracle_obstacle_xy[static], inp.oracle_obstacle_r[static]
 
+    @property
+    def episode_counts(self) -> dict[str, int]:
+        """The inner filter's counts and the planner's since the episode began: cost fields computed
+        (``planner_plans``) and waypoints that fell back to the target with no clear segment to it
+        (``planner_fallbacks``: there the reference was only ``goal-cbf``)."""
+        return {**(super().episode_counts or {}), "planner_plans": self.plan.plans,
+                "planner_fallbacks": self.plan.fallbacks}
+
     def transform(self, inp: FilterInput) -> FilterInput:
         v_des = self.plan(inp.position, inp.target, inp.v_max, *self.static_cylinders(inp), inp.arena)
         return dataclasses.replace(inp, v_des=v_des)
@@ -361,8 +369,8 @@ def run_episode(env, policy, seed: int, frame_hook=None, explain: bool = False) 
     ``collision_report`` (what was hit, the filter's last 2 s) and, with ``explain``, the hindsight
     search for an escape on the real physics. Returns the result row.
 
-    Of ``env.velocity_filter`` (whatever object it is) only ``stats`` is read, and it is optional:
-    see ``uavnav_mj.filters`` for what a filter must and may provide."""
+    Of ``env.velocity_filter`` (whatever object it is) only ``stats`` and ``episode_counts`` are
+    read, and both are optional: see ``uavnav_mj.filters`` for what a filter must and may provide."""
     obs, info = env.reset(seed=seed)
     start_distance = float(np.linalg.norm(info["position"][:2] - info["target"]))
     if frame_hook is not None:
@@ -395,6 +403,9 @@ def run_episode(env, policy, seed: int, frame_hook=None, explain: bool = False) 
                                                    env.config.decision_hz, heading_log=np.array(headings))
                                if explain else None)
         row["collision_report"] = report
+    counts = getattr(filt, "episode_counts", None)
+    if isinstance(counts, dict):
+        row.update({str(k): int(v) for k, v in counts.items()})
     if isinstance(st, FilterStats):
         times = np.asarray(st.solve_times)
         row.update({
