@@ -23,7 +23,6 @@ from time_ratio import sum_ratio
 from uavnav_mj.eval import TIMING_KEYS, make_env
 from uavnav_mj.methods import method, path_cbf_filter, register_method, run_episode
 from uavnav_mj.planner import PlannerParams
-from uavnav_mj.policy import Policy
 from uavnav_mj.provenance import write_episode_report
 from uavnav_mj.stats import wilson
 
@@ -49,11 +48,10 @@ def main() -> None:
         register_method(names[margin], functools.partial(path_cbf_filter, params=PlannerParams(margin=margin)),
                         f"path-cbf, margin {margin:g} m",
                         uses_policy=False, safety=True, replace=True)
-    policy = Policy.load("ours-zeroshot")  # unused by either method; the env needs one to be built
     rows = []
     for seed in range(args.seed, args.seed + args.episodes):
-        for name in ("goal-cbf", *names.values()):
-            row = run_episode(make_env(args.world, method(name), policy), policy, seed, explain=True)
+        for name in ("goal-cbf", *names.values()):  # as the benchmark flies them: neither uses a policy
+            row = run_episode(make_env(args.world, method(name)), None, seed, explain=True)
             row = {k: v for k, v in row.items() if k not in TIMING_KEYS}  # wall clock
             rows.append({"world": args.world, "method": name, "seed": seed, **row})
         print(f"seed {seed}: " + ", ".join(f"{r['method']} {r['outcome']} {r['mission_time']:.1f} s"
