@@ -23,7 +23,7 @@ from __future__ import annotations
 import importlib.util
 from pathlib import Path
 
-from uavnav_mj.stats import wilson
+from uavnav_mj.stats import wilson_apart
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -46,11 +46,6 @@ RAW_FLOOR = filter_rule.RAW_FLOOR
 RULE_SEEDS = (0, 1)
 
 
-def _apart_below(k: int, n: int, k_c: int, n_c: int) -> bool:
-    """k/n is below k_c/n_c with the Wilson 95 % intervals apart."""
-    return k / n < k_c / n_c and wilson(k, n)[1] < wilson(k_c, n_c)[0]
-
-
 def verdict(filtered: dict[int, list[dict]], control: list[dict], raw_corners: dict[int, tuple[int, int]],
             raw_train: dict[int, tuple[int, int]], control_corners: tuple[int, int]) -> dict:
     """The rule's verdict. ``filtered[seed]``: the seed's episodes through the filter; ``control``:
@@ -69,12 +64,12 @@ def verdict(filtered: dict[int, list[dict]], control: list[dict], raw_corners: d
         per_seed[seed] = {"ratio": ratio, "goal_ratio": goal, "success": (k, n),
                           "faster": ratio is not None and ratio["ci95"][1] < 1.0,
                           "raw_corners": (kc, nc), "raw_train": (kt, nt),
-                          "raw_corners_ok": not _apart_below(kc, nc, *control_corners),
+                          "raw_corners_ok": wilson_apart(kc, nc, *control_corners) >= 0,
                           "raw_train_ok": kt / nt >= RAW_FLOOR}
     k_c, n_c = successes(control, METHOD)
     if n_all == 0 or n_c == 0:
         raise ValueError(f"no {WORLD} episode through the filter ({n_all} of the seeds', {n_c} of the control's)")
-    a = all(s["faster"] for s in per_seed.values()) and not _apart_below(k_all, n_all, k_c, n_c)
+    a = all(s["faster"] for s in per_seed.values()) and wilson_apart(k_all, n_all, k_c, n_c) >= 0
     b = all(s["raw_corners_ok"] and s["raw_train_ok"] for s in per_seed.values())
     return {"per_seed": per_seed, "a": a, "b": b, "success": (k_all, n_all), "control_success": (k_c, n_c),
             "adopted": a and b}

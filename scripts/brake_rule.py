@@ -21,7 +21,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from uavnav_mj.stats import wilson
+from uavnav_mj.stats import wilson_apart
 
 sys.path.insert(0, str(Path(__file__).parent))  # the scripts beside this one
 import filter_rule  # noqa: E402
@@ -33,12 +33,6 @@ RUNS = ("brake", "brake-walls")
 """The runs judged by this rule: round 12's and round 13's."""
 WORLDS = {"TrainCorners": "-corners", "TrainConfined": "-confined", "Train": ""}
 """The rule's worlds and their result files' suffixes (``ours_report.sh``'s ``world_suffix``)."""
-
-
-def apart(k: int, n: int, k_c: int, n_c: int) -> int:
-    """+1 if k/n is above k_c/n_c with the Wilson 95 % intervals apart, -1 if below so, else 0."""
-    (lo, hi), (lo_c, hi_c) = wilson(k, n), wilson(k_c, n_c)
-    return 1 if lo > hi_c else -1 if hi < lo_c else 0
 
 
 def verdict(raw: dict[int, dict[str, tuple[int, int]]], control: dict[str, tuple[int, int]]) -> dict:
@@ -54,8 +48,8 @@ def verdict(raw: dict[int, dict[str, tuple[int, int]]], control: dict[str, tuple
                 raise ValueError(f"seed {seed}: no {world}-v0 episode")
         (k, n), (kc, nc) = cells["TrainCorners"], control["TrainCorners"]
         kt, nt = cells["Train"]
-        per_seed[seed] = {"above": k / n > kc / nc, "apart_above": apart(k, n, kc, nc) > 0,
-                          "worse": [w for w in ("TrainConfined", "Train") if apart(*cells[w], *control[w]) < 0],
+        per_seed[seed] = {"above": k / n > kc / nc, "apart_above": wilson_apart(k, n, kc, nc) > 0,
+                          "worse": [w for w in ("TrainConfined", "Train") if wilson_apart(*cells[w], *control[w]) < 0],
                           "floor": kt / nt >= RAW_FLOOR}
     a = all(s["above"] for s in per_seed.values()) and any(s["apart_above"] for s in per_seed.values())
     b = all(not s["worse"] and s["floor"] for s in per_seed.values())

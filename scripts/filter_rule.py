@@ -33,7 +33,7 @@ import importlib.util
 import json
 from pathlib import Path
 
-from uavnav_mj.stats import wilson
+from uavnav_mj.stats import wilson_apart
 
 ROOT = Path(__file__).resolve().parents[1]
 _SPEC = importlib.util.spec_from_file_location("time_ratio", Path(__file__).with_name("time_ratio.py"))
@@ -74,7 +74,7 @@ def verdict(seeds: dict[int, list[dict]], control: list[dict], raw_train: dict[i
     if n_all == 0 or n_c == 0:
         raise ValueError(f"no {WORLD} episode through the filter ({n_all} of the seeds', {n_c} of the control's)")
     a = sum(s["below"] for s in per_seed.values()) >= 2 and not any(s["above"] for s in per_seed.values())
-    b = not (k_all / n_all < k_c / n_c and wilson(k_all, n_all)[1] < wilson(k_c, n_c)[0])
+    b = wilson_apart(k_all, n_all, k_c, n_c) >= 0
     eligible = [s for s, r in per_seed.items() if r["below"] and r["raw_ok"]]
     ship = min(eligible, key=lambda s: per_seed[s]["ratios"]["lidar-cbf"]["ratio"]) if a and b and eligible else None
     return {"per_seed": per_seed, "a": a, "b": b, "success": (k_all, n_all), "control_success": (k_c, n_c),

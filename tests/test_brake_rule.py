@@ -22,9 +22,11 @@ def _seed(corners, confined=373, train=499):
 
 
 def test_wilson_apart_both_ways_and_overlap():
-    assert brake_rule.apart(430, 500, 374, 500) == 1
-    assert brake_rule.apart(374, 500, 430, 500) == -1
-    assert brake_rule.apart(390, 500, 374, 500) == 0  # higher, but the intervals overlap
+    from uavnav_mj.stats import wilson_apart
+
+    assert wilson_apart(430, 500, 374, 500) == 1
+    assert wilson_apart(374, 500, 430, 500) == -1
+    assert wilson_apart(390, 500, 374, 500) == 0  # higher, but the intervals overlap
 
 
 def test_one_seed_apart_and_both_above_adopts():

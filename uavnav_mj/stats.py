@@ -19,6 +19,13 @@ def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
+def wilson_apart(k: int, n: int, k_c: int, n_c: int) -> int:
+    """+1 if the rate k/n lies above k_c/n_c with their Wilson 95 % intervals apart, -1 if below so,
+    0 where the intervals overlap (the two cannot be told apart)."""
+    (lo, hi), (lo_c, hi_c) = wilson(k, n), wilson(k_c, n_c)
+    return 1 if lo > hi_c else -1 if hi < lo_c else 0
+
+
 def iqm(values, axis: int = -1):
     """Interquartile mean: the mean of the middle 50 % of the values (along ``axis``), the
     aggregate that Agarwal et al. (2021, rliable) recommend over seeds: robust to one bad seed,
