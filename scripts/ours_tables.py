@@ -48,7 +48,8 @@ LABELS = {run: f"`{world}`" for run, world in TEST_RUNS.items()} | {"motion": "`
                                                                      "bearing": "`TrainCorners`, bearing action",
                                                                      "brake": "`TrainCorners`, stopping reward",
                                                                      "brake-walls": "`TrainCorners`, stopping reward "
-                                                                                    "with walls"}
+                                                                                    "with walls",
+                                                                     "wide": "`TrainCorners`, 256 x 256 networks"}
 """How the tables name a configuration: its training world, and what else sets it apart."""
 SHIPPED = "corners"
 """The configuration of the shipped ``ours-zeroshot``."""
@@ -234,6 +235,12 @@ def _brake_table() -> list[str]:
                         ["TrainCorners-v0", "TrainConfined-v0", "Train-v0"], control="corners")
 
 
+def _wide_table() -> list[str]:
+    return _field_table("wide", "**Wider networks** (round 14; TrainCorners' configuration with `--net-arch 256 256`: "
+                        "the actor and each critic with two hidden layers of 256 instead of 128",
+                        ["TrainCorners-v0", "TrainConfined-v0", "Train-v0"], control="corners")
+
+
 TRANSFER_CELLS = [("DenseStatic", "rl-1hz"), ("DenseStatic", "rl-10hz"), ("DenseDynamic", "rl-1hz"),
                   ("DenseDynamic", "rl-10hz")]
 RATES = {"rl-1hz": "1 Hz", "rl-10hz": "10 Hz"}
@@ -307,6 +314,7 @@ def tables() -> str:
     out += _four_table()
     out += _bearing_table()
     out += _brake_table()
+    out += _wide_table()
     worlds = {run: label + (" (the shipped configuration)" if run == SHIPPED else "") for run, label in LABELS.items()}
     tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in TEST_RUNS for s in range(3)]
     tests = [t for t in tests if t[2] is not None]

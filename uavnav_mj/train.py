@@ -162,7 +162,7 @@ class TrainConfig:
             raise ValueError(f"gamma={self.gamma!r}: the pbrs-exact reward telescopes with gamma 0.99 only")
         if not 0.0 <= self.eta <= 1.0:
             raise ValueError(f"eta must be in [0, 1], got {self.eta!r}")
-        if not self.net_arch or any(not isinstance(h, int) or h < 1 for h in self.net_arch):
+        if not self.net_arch or any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in self.net_arch):
             raise ValueError(f"net_arch must be a non-empty tuple of positive ints, got {self.net_arch!r}")
 
     @property
@@ -700,6 +700,8 @@ def main(argv: list[str] | None = None) -> int:
                    "default: none, the paper's)")
     p.add_argument("--filter-hz", type=float, default=None, metavar="HZ",
                    help="the filter's rate, a whole multiple of --decision-hz (default: once a decision)")
+    p.add_argument("--net-arch", type=int, nargs="+", default=list(TrainConfig.net_arch), metavar="WIDTH",
+                   help="hidden layer widths of the actor and each critic (default 128 128)")
     p.add_argument("--steps", type=int, default=TrainConfig.steps)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--n-envs", type=int, default=1)
@@ -721,7 +723,8 @@ def main(argv: list[str] | None = None) -> int:
                           gamma=args.gamma, temp_size=args.temp_size, buffer=args.buffer, steps=args.steps,
                           seed=args.seed, n_envs=args.n_envs, learning_starts=args.learning_starts,
                           checkpoint_every=args.checkpoint_every, torch_threads=args.threads,
-                          collector=args.collector, filter=args.filter, filter_hz=args.filter_hz)
+                          collector=args.collector, filter=args.filter, filter_hz=args.filter_hz,
+                          net_arch=tuple(args.net_arch))
         out = args.out or Path("runs") / cfg.name
         check_out(cfg, out, args.resume)
         require_train_extra()

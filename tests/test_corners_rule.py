@@ -9,10 +9,10 @@ from pathlib import Path
 
 import pytest
 
-_SCRIPT = Path(__file__).parents[1] / "scripts" / "brake_rule.py"
-_SPEC = importlib.util.spec_from_file_location("brake_rule", _SCRIPT)
-brake_rule = importlib.util.module_from_spec(_SPEC)
-_SPEC.loader.exec_module(brake_rule)
+_SCRIPT = Path(__file__).parents[1] / "scripts" / "corners_rule.py"
+_SPEC = importlib.util.spec_from_file_location("corners_rule", _SCRIPT)
+corners_rule = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(corners_rule)
 
 CONTROL = {"TrainCorners": (374, 500), "TrainConfined": (373, 500), "Train": (499, 500)}
 
@@ -30,32 +30,32 @@ def test_wilson_apart_both_ways_and_overlap():
 
 
 def test_one_seed_apart_and_both_above_adopts():
-    v = brake_rule.verdict({0: _seed(430), 1: _seed(380)}, CONTROL)
+    v = corners_rule.verdict({0: _seed(430), 1: _seed(380)}, CONTROL)
     assert v["a"] and v["b"] and v["adopted"]
 
 
 def test_a_seed_at_or_below_the_control_rejects():
-    assert not brake_rule.verdict({0: _seed(440), 1: _seed(374)}, CONTROL)["a"]
-    assert not brake_rule.verdict({0: _seed(440), 1: _seed(360)}, CONTROL)["adopted"]
+    assert not corners_rule.verdict({0: _seed(440), 1: _seed(374)}, CONTROL)["a"]
+    assert not corners_rule.verdict({0: _seed(440), 1: _seed(360)}, CONTROL)["adopted"]
 
 
 def test_above_but_never_apart_rejects():
-    v = brake_rule.verdict({0: _seed(395), 1: _seed(390)}, CONTROL)
+    v = corners_rule.verdict({0: _seed(395), 1: _seed(390)}, CONTROL)
     assert not v["a"] and v["b"] and not v["adopted"]
 
 
 def test_a_loss_elsewhere_or_below_the_floor_rejects():
-    v = brake_rule.verdict({0: _seed(440, confined=320), 1: _seed(440)}, CONTROL)
+    v = corners_rule.verdict({0: _seed(440, confined=320), 1: _seed(440)}, CONTROL)
     assert v["a"] and not v["b"] and v["per_seed"][0]["worse"] == ["TrainConfined"]
-    v = brake_rule.verdict({0: _seed(440), 1: _seed(440, train=484)}, CONTROL)  # 96.8 %: below the floor
+    v = corners_rule.verdict({0: _seed(440), 1: _seed(440, train=484)}, CONTROL)  # 96.8 %: below the floor
     assert not v["b"] and v["per_seed"][1]["floor"] is False
 
 
 def test_no_episodes_is_an_error():
     with pytest.raises(ValueError, match="seed 0: no Train-v0 episode"):
-        brake_rule.verdict({0: {**_seed(440), "Train": (0, 0)}}, CONTROL)
+        corners_rule.verdict({0: {**_seed(440), "Train": (0, 0)}}, CONTROL)
     with pytest.raises(ValueError, match="the control has no TrainConfined-v0 episode"):
-        brake_rule.verdict({0: _seed(440)}, {**CONTROL, "TrainConfined": (0, 0)})
+        corners_rule.verdict({0: _seed(440)}, {**CONTROL, "TrainConfined": (0, 0)})
 
 
 def test_cli_reads_the_result_files_and_names_a_missing_one(tmp_path):
@@ -65,7 +65,7 @@ def test_cli_reads_the_result_files_and_names_a_missing_one(tmp_path):
         (tmp_path / name).write_text(json.dumps({"episodes": episodes}))
 
     for run, ks in (("corners-seed0", (10, 10, 19)), ("brake-seed0", (19, 10, 20)), ("brake-seed1", (12, 10, 20))):
-        for (world, suffix), k in zip(brake_rule.WORLDS.items(), ks):
+        for (world, suffix), k in zip(corners_rule.WORLDS.items(), ks):
             write(f"{run}{suffix}.json", world, k)
     out = subprocess.run([sys.executable, str(_SCRIPT), "--dir", str(tmp_path)], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr

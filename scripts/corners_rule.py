@@ -1,8 +1,8 @@
-"""Round 12's rule for the stopping-distance reward, applied to its result files (issue 12).
+"""The rule of rounds 12-14 against the shipped ``TrainCorners`` policy, applied to their result files (issue 12).
 
-    .venv/bin/python scripts/brake_rule.py [--dir docs/results/ours-ablation] [--seeds 0 1] [--run brake]
+    .venv/bin/python scripts/corners_rule.py [--dir docs/results/ours-ablation] [--seeds 0 1] [--run brake]
 
-Written before any of its episodes were run (README, "A stopping distance in the reward"). The
+Written for round 12 before any of its episodes were run (README, "A stopping distance in the reward"). The
 control is ``TrainCorners`` seed 0, the shipped ``ours-zeroshot``; every figure is raw at 1 Hz on
 tuning episodes (``ours_report.sh`` runs 500, seeds 5000-5499; the script counts what the files
 hold). The configuration is adopted iff
@@ -12,8 +12,8 @@ hold). The configuration is adopted iff
 * (b) neither seed is below the control with the intervals apart in ``TrainConfined-v0`` or
   ``Train-v0``, and each reaches the issue's 97 % floor in ``Train-v0``.
 
-Round 13 (``--run brake-walls``, the walls in the penalty) is judged by the same rule against the
-same control.
+Round 13 (``--run brake-walls``, the walls in the penalty) and round 14 (``--run wide``, 256 x 256
+networks) are judged by the same rule against the same control.
 """
 
 from __future__ import annotations
@@ -29,8 +29,8 @@ import filter_rule  # noqa: E402
 successes = filter_rule.successes
 RAW_FLOOR = filter_rule.RAW_FLOOR
 RULE_SEEDS = (0, 1)
-RUNS = ("brake", "brake-walls")
-"""The runs judged by this rule: round 12's and round 13's."""
+RUNS = ("brake", "brake-walls", "wide")
+"""The runs judged by this rule: rounds 12, 13 and 14."""
 WORLDS = {"TrainCorners": "-corners", "TrainConfined": "-confined", "Train": ""}
 """The rule's worlds and their result files' suffixes (``ours_report.sh``'s ``world_suffix``)."""
 
