@@ -156,6 +156,9 @@ def test_train_config_rejects_bad_values():
         TrainConfig(steps=0)
     with pytest.raises(ValueError, match="eta"):
         TrainConfig(eta=2.0)
+    for arch in ((), (0, 128), (True, 128), (128.0,)):
+        with pytest.raises(ValueError, match="net_arch must be a non-empty tuple of positive ints"):
+            TrainConfig(net_arch=arch)
 
 
 def test_run_names_are_unique_per_world_reward_buffer_and_seed():
@@ -391,6 +394,8 @@ def test_cli_user_errors_are_one_line(tmp_path, capsys):
 
     assert "no checkpoint at" in error(["--steps", "10", "--out", str(tmp_path / "none"), "--resume"])
     assert "steps must be an integer >= 1, got 0" in error(["--steps", "0", "--out", str(tmp_path / "x")])
+    assert "got (256, 0)" in error(["--net-arch", "256", "0", "--out", str(tmp_path / "x")])
+    assert "invalid int value: 'wide'" in error(["--net-arch", "wide", "--out", str(tmp_path / "x")])
     (tmp_path / "old").mkdir()
     (tmp_path / "old" / "episodes.csv").write_text("step\n")
     assert "already holds a run; pass --resume" in error(["--steps", "10", "--out", str(tmp_path / "old")])
