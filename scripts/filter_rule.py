@@ -2,7 +2,7 @@
 
     .venv/bin/python scripts/filter_rule.py [--dir docs/results/ours-ablation] [--seeds 0 1 2]
 
-Written before any of its episodes were run (README, "The filter in the loop over three seeds").
+Written before any of its episodes were run (docs/ours.md, "The filter in the loop over three seeds").
 On TrainCorners-v0 tuning seeds 5500-5699, each training seed S of the configuration
 (``filter-seedS-corners-5500.json``: the policy as trained, ``rl-1hz-lidar-cbf``, and at 10 Hz,
 ``lidar-cbf``) is paired episode by episode with the shipped policy flown as the benchmark flies it

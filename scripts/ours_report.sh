@@ -195,7 +195,7 @@ case ${1:-} in
   bearing)  # round 11: TrainCorners' configuration with the bearing action (train --action bearing; SEEDS, default
     # 0 1): through lidar-cbf at 10 Hz on TrainCorners-v0 tuning seeds 5500-5599, paired with the control's
     # corners-seed0-corners-5500.json (filter3 made it), then raw at 1 Hz in TrainCorners-v0 and Train-v0 (500
-    # tuning episodes, seeds 5000-5499); then the verdict of the README's rule (scripts/bearing_rule.py)
+    # tuning episodes, seeds 5000-5499); then the verdict of the rule in docs/ours.md (scripts/bearing_rule.py)
     for seed in ${SEEDS:-0 1}; do
       trained "$(policy_600k "bearing-seed$seed")" 600000
       evaluate "docs/results/ours-ablation/bearing-seed$seed-corners-5500.json" --world TrainCorners \

@@ -1,4 +1,4 @@
-"""README tables of ours-zeroshot (issue 12) from the evaluation JSONs of its runs.
+"""The tables of ours-zeroshot's design record, docs/ours.md (issue 12), from the evaluation JSONs of its runs.
 
     .venv/bin/python scripts/ours_tables.py [--no-readme]
 
@@ -7,7 +7,7 @@ Reads ``docs/results/ours-ablation/NAME.json`` (Train-v0, tuning seeds 5000-5499
 ``scripts/ours_report.sh select``), ``NAME-edges.json`` (TrainEdges-v0, ``ours_report.sh edges``), and
 ``docs/results/ours/train-test-RUN-seedS.json`` (Train-v0 test, seeds 1000-1999,
 ``RUN=edges|ours ours_report.sh test``). Writes ``docs/results/ours.md`` and the block
-between ``<!-- ours-tables -->`` markers in README.md. Over training seeds: the mean and the IQM
+between ``<!-- ours-tables -->`` markers in docs/ours.md. Over training seeds: the mean and the IQM
 with percentile-bootstrap 95 % intervals (``uavnav_mj.stats``; with 3 seeds the interval cannot
 reach beyond the smallest and largest seed).
 """
@@ -344,7 +344,7 @@ def main() -> None:
     (ROOT / "docs" / "results" / "ours.md").write_text(md)
     print(md)
     if not args.no_readme:
-        replace_block(ROOT / "README.md", "ours-tables", md)
+        replace_block(ROOT / "docs" / "ours.md", "ours-tables", md)
 
 
 if __name__ == "__main__":
