@@ -1,4 +1,4 @@
-"""The rule of rounds 12-14 against the shipped ``TrainCorners`` policy, applied to their result files (issue 12).
+"""The rule of rounds 12-15 against the shipped ``TrainCorners`` policy, applied to their result files (issue 12).
 
     .venv/bin/python scripts/corners_rule.py [--dir docs/results/ours-ablation] [--seeds 0 1] [--run brake]
 
@@ -12,8 +12,9 @@ hold). The configuration is adopted iff
 * (b) neither seed is below the control with the intervals apart in ``TrainConfined-v0`` or
   ``Train-v0``, and each reaches the issue's 97 % floor in ``Train-v0``.
 
-Round 13 (``--run brake-walls``, the walls in the penalty) and round 14 (``--run wide``, 256 x 256
-networks) are judged by the same rule against the same control.
+Round 13 (``--run brake-walls``, the walls in the penalty), round 14 (``--run wide``, 256 x 256
+networks) and round 15 (``--run ego``, the egocentric observation) are judged by the same rule
+against the same control.
 """
 
 from __future__ import annotations
@@ -29,8 +30,8 @@ import filter_rule  # noqa: E402
 successes = filter_rule.successes
 RAW_FLOOR = filter_rule.RAW_FLOOR
 RULE_SEEDS = (0, 1)
-RUNS = ("brake", "brake-walls", "wide")
-"""The runs judged by this rule: rounds 12, 13 and 14."""
+RUNS = ("brake", "brake-walls", "wide", "ego")
+"""The runs judged by this rule: rounds 12, 13, 14 and 15."""
 WORLDS = {"TrainCorners": "-corners", "TrainConfined": "-confined", "Train": ""}
 """The rule's worlds and their result files' suffixes (``ours_report.sh``'s ``world_suffix``)."""
 

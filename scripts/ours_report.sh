@@ -20,6 +20,7 @@
 #   bash scripts/ours_report.sh brake    # tuning seeds: round 12, a stopping-distance penalty in the reward
 #   bash scripts/ours_report.sh brake-walls # tuning seeds: round 13, that penalty with the walls in it
 #   bash scripts/ours_report.sh wide     # tuning seeds: round 14, 256 x 256 networks (--net-arch 256 256)
+#   bash scripts/ours_report.sh ego      # tuning seeds: round 15, the egocentric observation (--observation ego)
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 #   bash scripts/ours_report.sh filtered # after the choice: every seed of RUN through lidar-cbf in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
@@ -203,8 +204,9 @@ case ${1:-} in
     done
     SEEDS=${SEEDS:-0 1} tune_seeds bearing TrainCorners Train
     "$PY" scripts/bearing_rule.py --seeds ${SEEDS:-0 1} ;;
-  brake|brake-walls|wide)  # rounds 12-14: TrainCorners' configuration with --reward pbrs-brake / pbrs-brake-walls
-    # / --net-arch 256 256 (SEEDS, default 0 1), raw at 1 Hz in TrainCorners-v0, TrainConfined-v0 and Train-v0 (500 tuning episodes,
+  brake|brake-walls|wide|ego)  # rounds 12-15: TrainCorners' configuration with --reward pbrs-brake /
+    # pbrs-brake-walls / --net-arch 256 256 / --observation ego (SEEDS, default 0 1), raw at 1 Hz in
+    # TrainCorners-v0, TrainConfined-v0 and Train-v0 (500 tuning episodes,
     # seeds 5000-5499); the control, TrainCorners seed 0 (the shipped policy), has them already; then the rule
     SEEDS=${SEEDS:-0 1} tune_seeds "$1" TrainCorners TrainConfined Train
     "$PY" scripts/corners_rule.py --run "$1" --seeds ${SEEDS:-0 1} ;;
@@ -231,6 +233,6 @@ case ${1:-} in
       evaluate "docs/results/ours/filtered-$run-seed$seed.json" --world DenseStatic --world DenseDynamic \
         --method lidar-cbf --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'transfer' or 'filtered', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'transfer' or 'filtered', got '${1:-}'" >&2
      exit 2 ;;
 esac

@@ -49,7 +49,8 @@ LABELS = {run: f"`{world}`" for run, world in TEST_RUNS.items()} | {"motion": "`
                                                                      "brake": "`TrainCorners`, stopping reward",
                                                                      "brake-walls": "`TrainCorners`, stopping reward "
                                                                                     "with walls",
-                                                                     "wide": "`TrainCorners`, 256 x 256 networks"}
+                                                                     "wide": "`TrainCorners`, 256 x 256 networks",
+                                                                     "ego": "`TrainCorners`, ego observation"}
 """How the tables name a configuration: its training world, and what else sets it apart."""
 SHIPPED = "corners"
 """The configuration of the shipped ``ours-zeroshot``."""
@@ -241,6 +242,12 @@ def _wide_table() -> list[str]:
                         ["TrainCorners-v0", "TrainConfined-v0", "Train-v0"], control="corners")
 
 
+def _ego_table() -> list[str]:
+    return _field_table("ego", "**An egocentric observation** (round 15; TrainCorners' configuration with "
+                        "`--observation ego`: the metric observation in the body frame, no heading",
+                        ["TrainCorners-v0", "TrainConfined-v0", "Train-v0"], control="corners")
+
+
 TRANSFER_CELLS = [("DenseStatic", "rl-1hz"), ("DenseStatic", "rl-10hz"), ("DenseDynamic", "rl-1hz"),
                   ("DenseDynamic", "rl-10hz")]
 RATES = {"rl-1hz": "1 Hz", "rl-10hz": "10 Hz"}
@@ -315,6 +322,7 @@ def tables() -> str:
     out += _bearing_table()
     out += _brake_table()
     out += _wide_table()
+    out += _ego_table()
     worlds = {run: label + (" (the shipped configuration)" if run == SHIPPED else "") for run, label in LABELS.items()}
     tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in TEST_RUNS for s in range(3)]
     tests = [t for t in tests if t[2] is not None]

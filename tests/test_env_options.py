@@ -48,6 +48,46 @@ def test_metric_observation_is_the_same_at_every_arena_scale():
     np.testing.assert_allclose(small[:4], [1.0, 1.0, 0.8, 0.8])
 
 
+def test_boundary_distance_against_hand_geometry():
+    # a 100 x 60 m arena, from (30, 20): east 70 m, north 40 m, a ray at 45 deg leaves through the top
+    assert ob.boundary_distance(30.0, 20.0, 0.0, 100.0, 60.0) == pytest.approx(70.0)
+    assert ob.boundary_distance(30.0, 20.0, math.pi / 2, 100.0, 60.0) == pytest.approx(40.0)
+    assert ob.boundary_distance(30.0, 20.0, math.pi, 100.0, 60.0) == pytest.approx(30.0)
+    assert ob.boundary_distance(30.0, 20.0, -math.pi / 2, 100.0, 60.0) == pytest.approx(20.0)
+    assert ob.boundary_distance(30.0, 20.0, math.pi / 4, 100.0, 60.0) == pytest.approx(40.0 * math.sqrt(2.0))
+    assert ob.boundary_distance(30.0, 20.0, -3 * math.pi / 4, 100.0, 60.0) == pytest.approx(20.0 * math.sqrt(2.0))
+    assert ob.boundary_distance(-1.0, 20.0, 0.0, 100.0, 60.0) == 0.0  # outside: no distance left
+
+
+def test_ego_observation_against_geometry_and_the_same_at_every_heading():
+    env = UavNavEnv("DenseStatic", observation="ego")
+    obs, info = env.reset(seed=5000)
+    x, y = info["position"][:2]
+    xt, yt = info["target"]
+    yaw, r_cap = env.sim.yaw, env.config.r_cap
+    axes = [ob.boundary_distance(x, y, yaw + a, 100.0, 100.0) for a in (0.0, math.pi / 2, math.pi, -math.pi / 2)]
+    np.testing.assert_allclose(obs[:4], np.clip(np.array(axes) / r_cap, 0.0, 1.0), rtol=1e-6)
+    rel = math.atan2(yt - y, xt - x) - yaw
+    assert (obs[4], obs[15]) == (pytest.approx(math.sin(rel), abs=1e-6), pytest.approx(math.cos(rel), abs=1e-6))
+    np.testing.assert_allclose(obs[FAN], env.sim.fan_ranges / r_cap, rtol=1e-6)
+    assert env.observation_space.contains(obs)
+    # the same situation turned by 90 deg about the centre of a square arena reads the same (the metric
+    # observation does not), and a heading of -1e-4 rad reads as one of +1e-4 does (no jump facing east)
+    fan = np.full(9, 20.0)
+
+    def both(variant, x, y, yaw, xt, yt):
+        geometry = ob.target_geometry(x, y, yaw, xt, yt)
+        return ob.observe(variant, x, y, yaw, 3.0, xt, yt, fan, 100.0, 100.0, 5.0, 50.0, geometry)
+
+    a, b = both("ego", 20.0, 10.0, 0.3, 60.0, 30.0), both("ego", 90.0, 20.0, 0.3 + math.pi / 2, 70.0, 60.0)
+    np.testing.assert_allclose(a, b, atol=1e-6)
+    assert not np.allclose(both("metric", 20.0, 10.0, 0.3, 60.0, 30.0), both("metric", 90.0, 20.0, 0.3 + math.pi / 2,
+                                                                               70.0, 60.0), atol=1e-3)
+    for variant, jump in (("ego", 0.0), ("metric", 2.0)):  # facing east, the target due west and a hair off it
+        east = [both(variant, 50.0, 50.0, yaw, 10.0, 50.0 + dy) for yaw, dy in ((-1e-4, -1e-3), (1e-4, 1e-3))]
+        assert np.abs(east[0] - east[1]).max() == pytest.approx(jump, abs=1e-3), variant
+
+
 def test_the_paper_observation_stays_the_default_bit_for_bit():
     a, b = UavNavEnv("DenseDynamic"), UavNavEnv("DenseDynamic", observation="paper", start_speed_max=0.0)
     oa, _ = a.reset(seed=5001)
@@ -244,3 +284,21 @@ def test_a_motion_policy_refuses_an_environment_without_motion():
     assert motion.env_options()["observation"] == "metric-motion"
     with pytest.raises(ValueError, match=r"maps 29 observations .* \(observation='metric'\) has 18"):
         motion.check_env(dataclasses.replace(motion_env.config, observation="metric"))
+
+
+@pytest.mark.parametrize("variant", ["metric", "ego"])
+def test_turned_is_the_observation_of_the_turned_situation(variant):
+    # a 100 x 100 m arena: the UAV at (20, 10) heading 0.3 rad, the target at (60, 30); turned by
+    # 90 deg about the arena's centre that is the UAV at (90, 20) heading 0.3 + pi / 2, the target at (70, 60)
+    fan = np.full(9, 20.0)
+
+    def obs(x, y, yaw, xt, yt):
+        geometry = ob.target_geometry(x, y, yaw, xt, yt)
+        return ob.observe(variant, x, y, yaw, 3.0, xt, yt, fan, 100.0, 100.0, 5.0, 50.0, geometry)
+
+    turns = [(20.0, 10.0, 0.3, 60.0, 30.0), (90.0, 20.0, 0.3 + math.pi / 2, 70.0, 60.0),
+             (80.0, 90.0, 0.3 + math.pi, 40.0, 70.0), (10.0, 80.0, 0.3 - math.pi / 2, 30.0, 40.0)]
+    for k, situation in enumerate(turns):
+        np.testing.assert_allclose(ob.turned(variant, obs(*turns[0]), k), obs(*situation), atol=1e-5)
+    with pytest.raises(ValueError, match="observation='paper'"):
+        ob.turned("paper", obs(*turns[0]), 1)

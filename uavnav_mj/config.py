@@ -327,7 +327,7 @@ class BaselineReward:
         _check_positive(prox_range=self.prox_range)
 
 
-OBSERVATIONS = ("paper", "metric", "metric-motion")
+OBSERVATIONS = ("paper", "metric", "metric-motion", "ego")
 """The observation variants (``EnvConfig.observation``; ``uavnav_mj.observation``)."""
 MOTION_LOOKBACK = 1.0
 """How far back the "metric-motion" observation looks, s."""
@@ -358,8 +358,10 @@ class EnvConfig:
     """The observation variant: ``"paper"`` (the paper's, SPEC section 2) or ``"metric"`` (lengths
     in metres over r_cap, wall distances instead of positions) or ``"metric-motion"`` (the metric
     one, plus the ring scan of 1 s ago in the current fan's directions and the displacement since
-    then, so that motion can be seen; 1 s must be a whole number of decision periods); see
-    ``uavnav_mj.observation``."""
+    then, so that motion can be seen; 1 s must be a whole number of decision periods) or ``"ego"``
+    (the metric one in the body frame: the boundary's distances along the body axes and the
+    target's relative bearing as its sine and cosine, so that it reads the same at every heading);
+    see ``uavnav_mj.observation``."""
     action: str = "paper"
     """The action's meaning: ``"paper"`` (lambda_v accelerates the commanded speed at a_max,
     clipped at 0 and v_max) or ``"speed"`` (lambda_v sets it: (lambda_v + 1) / 2 v_max); the

@@ -55,7 +55,8 @@ class UavNavEnv(gym.Env):
 
     **Observation** (18,) float32, see ``uavnav_mj.observation`` for the table and bounds: the
     paper's, or with ``observation="metric"`` the variant whose lengths are metres over r_cap;
-    ``observation="metric-motion"`` (29,) adds the scan of 1 s ago and the displacement since.
+    ``observation="metric-motion"`` (29,) adds the scan of 1 s ago and the displacement since;
+    ``observation="ego"`` is the metric one in the body frame (the same at every heading).
     ``start_speed_max`` (m/s) gives the UAV a flying start along its random heading (except a start
     in a wall strip, ``WorldConfig.start_at_wall``, which is at rest as in a dense world).
     ``action="speed"``: lambda_v sets the commanded speed, (lambda_v + 1) / 2 v_max, instead of

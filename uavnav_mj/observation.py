@@ -1,6 +1,6 @@
 """The observations as pure functions, and their true bounds: the paper's (SPEC section 2, the
-default) and a metric variant (``EnvConfig(observation="metric")``) that means the same thing in
-an arena of any size.
+default), a metric variant (``EnvConfig(observation="metric")``) that means the same thing in
+an arena of any size, and an egocentric one (``"ego"``) that also means the same at any heading.
 
 The paper's, ``observation``:
 
@@ -27,6 +27,22 @@ the target distance by its diagonal, so the same obstacle situation reads differ
 | 5 | measured horizontal speed / v_max | [0, 1.5] |
 | 6-14 | forward fan ranges d_i / r_cap (as the paper's) | [0, 1] |
 | 15 | beta / pi | [-1, 1] |
+| 16 | min(d_t, r_cap) / r_cap | [0, 1] |
+| 17 | alpha / pi | [0, 1] |
+
+The egocentric variant, ``ego_observation`` (``EnvConfig(observation="ego")``): the metric
+variant still reads the heading, the target's bearing and the walls in the world frame, so that
+the same situation, turned, reads differently, and the heading's entry jumps from 2 to 0 facing
+east and the bearing's from 1 to -1 with the target due west. Here nothing is in the world frame:
+the situation turned about the UAV gives the same observation.
+
+| index | entry | bounds |
+|---|---|---|
+| 0-3 | the boundary's distance along the body's forward, left, back and right axes / r_cap, clipped | [0, 1] |
+| 4 | sin(beta - yaw): the target's bearing relative to the heading, left positive | [-1, 1] |
+| 5 | measured horizontal speed / v_max | [0, 1.5] |
+| 6-14 | forward fan ranges d_i / r_cap (as the paper's) | [0, 1] |
+| 15 | cos(beta - yaw) | [-1, 1] |
 | 16 | min(d_t, r_cap) / r_cap | [0, 1] |
 | 17 | alpha / pi | [0, 1] |
 
@@ -121,6 +137,47 @@ def metric_observation(x: float, y: float, yaw: float, speed: float, fan: np.nda
     return _clip(obs, METRIC_LOW, METRIC_HIGH)
 
 
+EGO_AXES = (0.0, 0.5 * math.pi, math.pi, -0.5 * math.pi)
+"""The body-frame directions (rad from the heading, left positive) of the ego variant's boundary distances."""
+EGO_LOW = np.array([0.0] * 4 + [-1.0, 0.0] + [0.0] * len(FAN_ANGLES) + [-1.0, 0.0, 0.0], dtype=np.float32)
+EGO_HIGH = np.array([1.0] * 4 + [1.0, 1.5] + [1.0] * len(FAN_ANGLES) + [1.0, 1.0, 1.0], dtype=np.float32)
+
+
+def boundary_distance(x: float, y: float, azimuth: float, width: float, height: float) -> float:
+    """How far (m) the ray from (x, y) along the world ``azimuth`` (rad) runs before it leaves the
+    arena [0, width] x [0, height]; 0 from a point on or outside the boundary."""
+    if not (0.0 < x < width and 0.0 < y < height):
+        return 0.0
+    c, s = math.cos(azimuth), math.sin(azimuth)
+    d = math.inf
+    if c > 1e-12:
+        d = (width - x) / c
+    elif c < -1e-12:
+        d = -x / c
+    if s > 1e-12:
+        d = min(d, (height - y) / s)
+    elif s < -1e-12:
+        d = min(d, -y / s)
+    return d
+
+
+def ego_observation(x: float, y: float, yaw: float, speed: float, fan: np.ndarray, width: float, height: float,
+                    v_max: float, r_cap: float, geometry: tuple[float, float, float]) -> np.ndarray:
+    """The egocentric variant (float32, a fresh array); ``geometry`` is ``target_geometry(...)``."""
+    beta, d_t, alpha = geometry
+    relative = beta - yaw
+    obs = np.empty(OBS_DIM, dtype=np.float32)
+    for i, axis in enumerate(EGO_AXES):
+        obs[i] = boundary_distance(x, y, yaw + axis, width, height) / r_cap
+    obs[4] = math.sin(relative)
+    obs[5] = speed / v_max
+    obs[FAN] = np.asarray(fan) / r_cap
+    obs[BETA] = math.cos(relative)
+    obs[DISTANCE] = d_t / r_cap
+    obs[ALPHA] = alpha / math.pi
+    return _clip(obs, EGO_LOW, EGO_HIGH)
+
+
 PAST_FAN = slice(OBS_DIM, OBS_DIM + len(FAN_ANGLES))
 """The motion variant's past scan entries, one per fan ray."""
 DISPLACEMENT = slice(PAST_FAN.stop, PAST_FAN.stop + 2)
@@ -155,6 +212,8 @@ def observe(variant: str, x: float, y: float, yaw: float, speed: float, xt: floa
     ``target_geometry(...)``; ``motion``: ``motion_entries(...)``, which "metric-motion" needs."""
     if variant == "paper":
         return observation(x, y, yaw, speed, xt, yt, fan, width, height, v_max, r_cap, geometry)
+    if variant == "ego":
+        return ego_observation(x, y, yaw, speed, fan, width, height, v_max, r_cap, geometry)
     obs = metric_observation(x, y, yaw, speed, fan, width, height, v_max, r_cap, geometry)
     if variant == "metric":
         return obs
@@ -162,6 +221,25 @@ def observe(variant: str, x: float, y: float, yaw: float, speed: float, xt: floa
         raise ValueError(f"observation={variant!r} needs motion entries of shape ({MOTION_DIM - OBS_DIM},), got "
                          f"{None if motion is None else np.shape(motion)}")
     return _clip(np.concatenate([obs, np.asarray(motion, dtype=np.float32)]), MOTION_LOW, MOTION_HIGH)
+
+
+def turned(variant: str, obs: np.ndarray, quarter_turns: int) -> np.ndarray:
+    """The observation of the same situation turned counter-clockwise by ``quarter_turns`` x 90 deg
+    about the UAV, the arena's walls with it (a fresh array). The ego variant reads the same; the
+    metric ones move their wall distances round and add the turn to the heading and the bearing. The
+    paper's divides positions by the arena's width and height, which a turn swaps: it raises."""
+    out = np.array(obs, dtype=np.float32)
+    if variant == "ego":
+        return out
+    if variant not in ("metric", "metric-motion"):
+        raise ValueError(f"turned: observation={variant!r}; expected 'metric', 'metric-motion' or 'ego'")
+    k = int(quarter_turns) % 4
+    out[:4] = np.roll(out[:4], k)  # (east, north, west, south): a turn by 90 deg puts east's distance to the north
+    yaw = (float(out[4]) * math.pi + k * 0.5 * math.pi) % (2 * math.pi)
+    beta = float(out[BETA]) * math.pi + k * 0.5 * math.pi
+    out[4] = yaw / math.pi
+    out[BETA] = math.atan2(math.sin(beta), math.cos(beta)) / math.pi
+    return out
 
 
 def bounds(variant: str) -> tuple[np.ndarray, np.ndarray]:
@@ -172,6 +250,8 @@ def bounds(variant: str) -> tuple[np.ndarray, np.ndarray]:
         return METRIC_LOW, METRIC_HIGH
     if variant == "metric-motion":
         return MOTION_LOW, MOTION_HIGH
+    if variant == "ego":
+        return EGO_LOW, EGO_HIGH
     raise ValueError(f"observation={variant!r} must be one of {OBSERVATIONS}")
 
 
