@@ -302,3 +302,16 @@ def test_turned_is_the_observation_of_the_turned_situation(variant):
         np.testing.assert_allclose(ob.turned(variant, obs(*turns[0]), k), obs(*situation), atol=1e-5)
     with pytest.raises(ValueError, match="observation='paper'"):
         ob.turned("paper", obs(*turns[0]), 1)
+
+
+def test_turned_leaves_the_motion_entries_as_they_are():
+    # the past scan is read along the current fan rays and the displacement is in the body frame: a
+    # turn moves only what the metric part reads in the world frame
+    geometry = ob.target_geometry(20.0, 10.0, 0.3, 60.0, 30.0)
+    motion = np.concatenate([np.full(9, 0.4), [0.5, -0.2]])
+    obs = ob.observe("metric-motion", 20.0, 10.0, 0.3, 3.0, 60.0, 30.0, np.full(9, 20.0), 100.0, 100.0, 5.0, 50.0,
+                     geometry, motion)
+    for k in range(4):
+        out = ob.turned("metric-motion", obs, k)
+        np.testing.assert_array_equal(out[ob.OBS_DIM:], obs[ob.OBS_DIM:])
+        np.testing.assert_array_equal(out[:ob.OBS_DIM], ob.turned("metric", obs[:ob.OBS_DIM], k))

@@ -344,6 +344,29 @@ def test_sb3_zip_policy_acts_like_predict(tmp_path, algo):
         assert doc["meta"]["policy"] == "td3" and doc["episodes"][0]["outcome"] != "error"
 
 
+def test_an_sb3_zip_names_its_observation_variant_by_its_bounds(tmp_path):
+    import gymnasium as gym
+    import stable_baselines3 as sb3
+
+    import uavnav_mj  # noqa: F401  (registers the environments)
+    from uavnav_mj.config import DENSE_STATIC, EnvConfig
+    from uavnav_mj.policy import Policy
+
+    # "paper", "metric" and "ego" all have 18 entries: only the saved bounds tell them apart
+    for variant in ("ego", "metric", "paper"):
+        env = gym.make("uavnav_mj/Train-v0", observation=variant, action="speed")
+        model = sb3.TD3("MlpPolicy", env, learning_starts=10, buffer_size=100, seed=0, device="cpu",
+                        policy_kwargs={"net_arch": [8]})
+        model.learn(20)
+        model.save(tmp_path / f"{variant}.zip")
+        env.close()
+        policy = Policy.load(tmp_path / f"{variant}.zip")
+        assert policy.metadata["observation"] == variant and policy.env_options()["observation"] == variant
+        if variant != "paper":
+            with pytest.raises(ValueError, match="observation"):
+                policy.check_env(EnvConfig(world=DENSE_STATIC))
+
+
 def test_malformed_policy_zips_are_one_line_errors(tmp_path, capsys, monkeypatch):
     import io
 

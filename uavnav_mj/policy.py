@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from uavnav_mj.config import OBSERVATIONS, EnvConfig
+from uavnav_mj.observation import bounds as observation_bounds
 from uavnav_mj.observation import obs_dim
 
 FORMAT = "uavnav_mj.policy/1"
@@ -217,21 +218,30 @@ class Policy:
         no environment), to pass to ``UavNavEnv``."""
         trained = self.metadata.get("env_config")
         trained = {**LATER_FIELDS, **(trained if isinstance(trained, Mapping) else {})}
-        if self.metadata.get("format") == SB3_FORMAT and self.obs_dim != obs_dim("paper"):
-            # a zip records no environment: a size that only one variant has names it
-            trained["observation"] = next(v for v in OBSERVATIONS if obs_dim(v) == self.obs_dim)
+        if self.metadata.get("format") == SB3_FORMAT:
+            # a zip records no environment: its observation space's bounds name the variant where it has
+            # them (each variant's differ), else a size that only one variant has
+            if self.metadata.get("observation") in OBSERVATIONS:
+                trained["observation"] = self.metadata["observation"]
+            elif self.obs_dim != obs_dim("paper"):
+                trained["observation"] = next(v for v in OBSERVATIONS if obs_dim(v) == self.obs_dim)
         return {name: trained[name] for name in LATER_FIELDS}
 
     def check_env(self, config: EnvConfig) -> None:
         """Raise ``ValueError`` if ``config`` gives the observation or action another meaning.
 
         A policy read from an SB3 zip records no environment configuration: only its observation
-        and action sizes are checked (they were checked against the zip's spaces on loading)."""
+        and action sizes are checked (they were checked against the zip's spaces on loading), and
+        the observation variant that the zip's saved bounds name, where they name one."""
         size = obs_dim(config.observation)
         if self.obs_dim != size or self.action_dim != ACTION_DIM:
             raise ValueError(f"policy {self.name!r} maps {self.obs_dim} observations to {self.action_dim} actions; "
                              f"the environment (observation={config.observation!r}) has {size} and {ACTION_DIM}")
         if self.metadata.get("format") == SB3_FORMAT:
+            named = self.metadata.get("observation")
+            if named is not None and named != config.observation:
+                raise ValueError(f"policy {self.name!r} was trained on observation={named!r} (its zip's bounds say "
+                                 f"so); the environment gives observation={config.observation!r}")
             return
         trained = self.metadata.get("env_config")
         if not isinstance(trained, Mapping):
@@ -374,6 +384,12 @@ def load_sb3_zip(path: str | Path) -> Policy:
     meta = {"name": path.stem, "format": SB3_FORMAT, "algorithm": algorithm, "source": str(path),
             "sb3_version": version, "activation": activation,
             "num_timesteps": num_timesteps if isinstance(num_timesteps, int) else None}
+    _, low, high = _box(data.get("observation_space"))
+    if low is not None and high is not None:
+        named = [v for v in OBSERVATIONS if observation_bounds(v)[0].shape == low.shape
+                 and np.allclose(low, observation_bounds(v)[0]) and np.allclose(high, observation_bounds(v)[1])]
+        if len(named) == 1:
+            meta["observation"] = named[0]
     try:
         policy = Policy([w.T for w, _ in layers], [b for _, b in layers], meta, activation=activation)
     except ValueError as exc:
