@@ -12,6 +12,14 @@ hold). The configuration is adopted iff
 * (b) neither seed is below the control with the intervals apart in ``TrainConfined-v0`` or
   ``Train-v0``, and each reaches the issue's 97 % floor in ``Train-v0``.
 
+With ``--confirm``, round 16's rule (docs/ours.md, "Round 16"), written after round 15's result:
+the control and the ego seeds 0, 1 and 2 on 1,000 fresh ``TrainCorners-v0`` episodes, seeds
+7000-7999 (``NAME-corners-7000.json``). Adopted iff
+
+* (a) each seed is above the control there, and the seeds pooled are above it with the Wilson
+  95 % intervals apart;
+* (b) each seed meets (b) above on the 500-episode tuning files.
+
 Round 13 (``--run brake-walls``, the walls in the penalty), round 14 (``--run wide``, 256 x 256
 networks) and round 15 (``--run ego``, the egocentric observation) are judged by the same rule
 against the same control.
@@ -57,9 +65,34 @@ def verdict(raw: dict[int, dict[str, tuple[int, int]]], control: dict[str, tuple
     return {"per_seed": per_seed, "a": a, "b": b, "adopted": a and b}
 
 
+CONFIRM_SEEDS = (0, 1, 2)
+CONFIRM_SUFFIX = "-corners-7000"
+"""Round 16's fresh episodes: ``TrainCorners-v0`` seeds 7000-7999."""
+
+
+def confirm_verdict(fresh: dict[int, tuple[int, int]], control_fresh: tuple[int, int],
+                    raw: dict[int, dict[str, tuple[int, int]]], control: dict[str, tuple[int, int]]) -> dict:
+    """Round 16's verdict. ``fresh[seed]``, ``control_fresh``: (successes, episodes) on the fresh
+    episodes; ``raw`` and ``control``: as for :func:`verdict` (its (b) is round 16's)."""
+    kc, nc = control_fresh
+    if nc == 0 or any(n == 0 for _, n in fresh.values()):
+        raise ValueError("a policy has no fresh TrainCorners-v0 episode")
+    above = {s: k / n > kc / nc for s, (k, n) in fresh.items()}
+    pooled = (sum(k for k, _ in fresh.values()), sum(n for _, n in fresh.values()))
+    a = all(above.values()) and wilson_apart(*pooled, kc, nc) > 0
+    b = verdict(raw, control)["b"]
+    return {"above": above, "pooled": pooled, "pooled_apart": wilson_apart(*pooled, kc, nc) > 0, "a": a, "b": b,
+            "adopted": a and b}
+
+
 def main() -> None:
-    p, args, load = filter_rule.rule_arguments(__doc__, RULE_SEEDS, lambda a: a.run,
-                                               {"--run": {"choices": RUNS, "default": RUNS[0]}})
+    p, args, load = filter_rule.rule_arguments(__doc__, RULE_SEEDS, lambda a: "ego-confirm" if a.confirm else a.run,
+                                               {"--run": {"choices": RUNS, "default": RUNS[0]},
+                                                "--confirm": {"action": "store_true",
+                                                              "help": "round 16's rule (the ego seeds 0-2)"}})
+    if args.confirm:
+        confirm(p, args, load)
+        return
 
     def cells(run: str) -> dict[str, tuple[int, int]]:
         return {w: successes(load(f"{run}{suffix}.json"), "rl-1hz", w) for w, suffix in WORLDS.items()}
@@ -77,6 +110,35 @@ def main() -> None:
               + f"worse with intervals apart in {r['worse'] or 'none'}; {RAW_FLOOR:.0%} floor {r['floor']}")
     print(f"(a) {v['a']}; (b) {v['b']}")
     filter_rule.print_two_seed_verdict(args.seeds, RULE_SEEDS, v["adopted"])
+
+
+def confirm(p, args, load) -> None:
+    seeds = args.seeds if args.seeds != list(RULE_SEEDS) else list(CONFIRM_SEEDS)
+
+    def cells(run: str) -> dict[str, tuple[int, int]]:
+        return {w: successes(load(f"{run}{suffix}.json"), "rl-1hz", w) for w, suffix in WORLDS.items()}
+
+    def fresh(run: str) -> tuple[int, int]:
+        return successes(load(f"{run}{CONFIRM_SUFFIX}.json"), "rl-1hz", "TrainCorners")
+
+    control, control_fresh = cells("corners-seed0"), fresh("corners-seed0")
+    raw = {s: cells(f"ego-seed{s}") for s in seeds}
+    try:
+        v = confirm_verdict({s: fresh(f"ego-seed{s}") for s in seeds}, control_fresh, raw, control)
+    except ValueError as exc:
+        p.error(str(exc))
+    print(f"control (TrainCorners seed 0), TrainCorners-v0 seeds 7000-7999: {control_fresh[0]}/{control_fresh[1]}")
+    for s in seeds:
+        k, n = fresh(f"ego-seed{s}")
+        print(f"ego seed {s}: {k}/{n}, above the control {v['above'][s]}; tuning files: "
+              + ", ".join(f"{w}-v0 {kk}/{nn}" for w, (kk, nn) in raw[s].items()))
+    print(f"pooled: {v['pooled'][0]}/{v['pooled'][1]}, above the control with the intervals apart {v['pooled_apart']}")
+    print(f"(a) {v['a']}; (b) {v['b']}")
+    if tuple(sorted(seeds)) != CONFIRM_SEEDS:
+        print(f"partial report over seeds {sorted(seeds)}: the rule's verdict needs seeds 0, 1 and 2")
+    else:
+        print("verdict: " + ("adopted (ship the best of the three by the issue's rule)" if v["adopted"]
+                             else "not adopted"))
 
 
 if __name__ == "__main__":

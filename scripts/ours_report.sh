@@ -21,6 +21,7 @@
 #   bash scripts/ours_report.sh brake-walls # tuning seeds: round 13, that penalty with the walls in it
 #   bash scripts/ours_report.sh wide     # tuning seeds: round 14, 256 x 256 networks (--net-arch 256 256)
 #   bash scripts/ours_report.sh ego      # tuning seeds: round 15, the egocentric observation (--observation ego)
+#   bash scripts/ours_report.sh ego-confirm # fresh tuning seeds: round 16, the ego seeds 0-2 on 1,000 new episodes
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 #   bash scripts/ours_report.sh filtered # after the choice: every seed of RUN through lidar-cbf in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
@@ -210,6 +211,18 @@ case ${1:-} in
     # seeds 5000-5499); the control, TrainCorners seed 0 (the shipped policy), has them already; then the rule
     SEEDS=${SEEDS:-0 1} tune_seeds "$1" TrainCorners TrainConfined Train
     "$PY" scripts/corners_rule.py --run "$1" --seeds ${SEEDS:-0 1} ;;
+  ego-confirm)  # round 16: the control (TrainCorners seed 0) and the ego seeds 0-2 raw at 1 Hz on 1,000 fresh
+    # TrainCorners-v0 episodes (seeds 7000-7999), seed 2 also in TrainCorners-v0, TrainConfined-v0 and Train-v0 (500
+    # tuning episodes, as round 15's seeds); then round 16's rule
+    evaluate docs/results/ours-ablation/corners-seed0-corners-7000.json --world TrainCorners --method rl-1hz \
+      --policy ours-zeroshot --episodes 1000 --seed 7000
+    for seed in 0 1 2; do
+      trained "$(policy_600k "ego-seed$seed")" 600000
+      evaluate "docs/results/ours-ablation/ego-seed$seed-corners-7000.json" --world TrainCorners --method rl-1hz \
+        --policy "$(policy_600k "ego-seed$seed")" --episodes 1000 --seed 7000
+    done
+    SEEDS=2 tune_seeds ego TrainCorners TrainConfined Train
+    "$PY" scripts/corners_rule.py --confirm ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped
     # configuration and the default, or any other run name: fields, edges, ours, cross, confined, motion, cautious;
@@ -233,6 +246,6 @@ case ${1:-} in
       evaluate "docs/results/ours/filtered-$run-seed$seed.json" --world DenseStatic --world DenseDynamic \
         --method lidar-cbf --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'transfer' or 'filtered', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'transfer' or 'filtered', got '${1:-}'" >&2
      exit 2 ;;
 esac

@@ -79,3 +79,22 @@ def test_cli_reads_the_result_files_and_names_a_missing_one(tmp_path):
                          capture_output=True, text=True)
     assert out.returncode == 2
     assert "brake-walls-seed0-corners.json: no such file (run: bash scripts/ours_report.sh brake-walls)" in out.stderr
+
+
+def test_round_16_confirms_on_fresh_episodes_pooled():
+    raw = {s: _seed(400) for s in (0, 1, 2)}
+    # each above the control, pooled 2430 / 3000 (79.8-82.4 %) against 750 / 1000 (72.2-77.6 %): adopted
+    v = corners_rule.confirm_verdict({0: (800, 1000), 1: (820, 1000), 2: (810, 1000)}, (750, 1000), raw, CONTROL)
+    assert v["a"] and v["b"] and v["adopted"] and v["pooled"] == (2430, 3000)
+    # one seed below the control: (a) fails however far apart the pool is
+    v = corners_rule.confirm_verdict({0: (900, 1000), 1: (900, 1000), 2: (749, 1000)}, (750, 1000), raw, CONTROL)
+    assert v["pooled_apart"] and not v["above"][2] and not v["adopted"]
+    # all above, the pool within the control's interval
+    v = corners_rule.confirm_verdict({0: (760, 1000), 1: (770, 1000), 2: (765, 1000)}, (750, 1000), raw, CONTROL)
+    assert all(v["above"].values()) and not v["pooled_apart"] and not v["adopted"]
+    # (b): a seed below the control in Train-v0 with the intervals apart
+    worse = {**raw, 2: _seed(400, train=470)}
+    v = corners_rule.confirm_verdict({0: (800, 1000), 1: (820, 1000), 2: (810, 1000)}, (750, 1000), worse, CONTROL)
+    assert v["a"] and not v["b"] and not v["adopted"]
+    with pytest.raises(ValueError, match="no fresh"):
+        corners_rule.confirm_verdict({0: (0, 0)}, (750, 1000), raw, CONTROL)
