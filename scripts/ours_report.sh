@@ -22,6 +22,7 @@
 #   bash scripts/ours_report.sh wide     # tuning seeds: round 14, 256 x 256 networks (--net-arch 256 256)
 #   bash scripts/ours_report.sh ego      # tuning seeds: round 15, the egocentric observation (--observation ego)
 #   bash scripts/ours_report.sh ego-confirm # fresh tuning seeds: round 16, the ego seeds 0-2 on 1,000 new episodes
+#   bash scripts/ours_report.sh ego-select  # tuning seeds: the ego seeds in the seven worlds of the shipping rule
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 #   bash scripts/ours_report.sh filtered # after the choice: every seed of RUN through lidar-cbf in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
@@ -223,6 +224,17 @@ case ${1:-} in
     done
     SEEDS=2 tune_seeds ego TrainCorners TrainConfined Train
     "$PY" scripts/corners_rule.py --confirm ;;
+  ego-select)  # round 16's choice among the ego seeds (SEEDS, default 0 1 2), should it adopt them: raw at 1 Hz in the
+    # seven training worlds of the shipping rule (500 tuning episodes, seeds 5000-5499), before any dense world
+    tune_seeds ego TrainCorners Train TrainClustered TrainEdges TrainWalls TrainFields TrainCross
+    "$PY" - ${SEEDS:-0 1 2} <<'PYEOF'
+import json, sys
+suffixes = ["-corners", "", "-clustered", "-edges", "-walls", "-fields", "-cross"]
+for seed in sys.argv[1:]:
+    rows = [json.load(open(f"docs/results/ours-ablation/ego-seed{seed}{x}.json"))["results"][0] for x in suffixes]
+    print(f"ego seed {seed}: {sum(r['success'] for r in rows)} of {sum(r['episodes'] for r in rows)} over the seven worlds")
+PYEOF
+    ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped
     # configuration and the default, or any other run name: fields, edges, ours, cross, confined, motion, cautious;
@@ -246,6 +258,6 @@ case ${1:-} in
       evaluate "docs/results/ours/filtered-$run-seed$seed.json" --world DenseStatic --world DenseDynamic \
         --method lidar-cbf --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'transfer' or 'filtered', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'ego-select', 'transfer' or 'filtered', got '${1:-}'" >&2
      exit 2 ;;
 esac
