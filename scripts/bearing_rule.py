@@ -2,8 +2,9 @@
 
     .venv/bin/python scripts/bearing_rule.py [--dir docs/results/ours-ablation] [--seeds 0 1]
 
-Written before any of its episodes were run (docs/ours.md, "The bearing action"). The control is the
-shipped ``ours-zeroshot`` (``TrainCorners`` seed 0). The configuration is adopted iff
+Written before any of its episodes were run (docs/ours.md, "The bearing action"). The control is
+``ours-corners`` (``TrainCorners`` seed 0, the shipped ``ours-zeroshot`` until round 16). The
+configuration is adopted iff
 
 * (a) through ``lidar-cbf`` at 10 Hz on ``TrainCorners-v0`` tuning seeds 5500-5599
   (``bearing-seedS-corners-5500.json``), each seed's mission-time ratio, paired episode by episode

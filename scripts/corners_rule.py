@@ -3,9 +3,9 @@
     .venv/bin/python scripts/corners_rule.py [--dir docs/results/ours-ablation] [--seeds 0 1] [--run brake]
 
 Written for round 12 before any of its episodes were run (docs/ours.md, "A stopping distance in the reward"). The
-control is ``TrainCorners`` seed 0, the shipped ``ours-zeroshot``; every figure is raw at 1 Hz on
-tuning episodes (``ours_report.sh`` runs 500, seeds 5000-5499; the script counts what the files
-hold). The configuration is adopted iff
+control is ``TrainCorners`` seed 0, ``ours-corners`` (the shipped ``ours-zeroshot`` until round
+16); every figure is raw at 1 Hz on tuning episodes (``ours_report.sh`` runs 500, seeds
+5000-5499; the script counts what the files hold). The configuration is adopted iff
 
 * (a) both seeds are above the control in ``TrainCorners-v0`` (``brake-seedS-corners.json``
   against ``corners-seed0-corners.json``), and at least one with the Wilson 95 % intervals apart;

@@ -163,9 +163,9 @@ case ${1:-} in
     # --filter-hz 10; SEEDS, default 0 1 2): through the filter as trained (rl-1hz-lidar-cbf) and at 10 Hz
     # (lidar-cbf) beside goal-cbf, 100 tuning episodes of TrainCorners-v0 (time ratios: scripts/time_ratio.py
     # --json F --pair rl-1hz-lidar-cbf:goal-cbf), then raw at 1 Hz in the eight training worlds; the control, the
-    # shipped ours-zeroshot, through the same filters first
+    # shipped ours-zeroshot then (now ours-corners), through the same filters first
     evaluate docs/results/ours-ablation/corners-seed0-corners-filtered.json --world TrainCorners \
-      --method goal-cbf --method rl-1hz-lidar-cbf --method lidar-cbf --policy ours-zeroshot --episodes 100 --seed 5000
+      --method goal-cbf --method rl-1hz-lidar-cbf --method lidar-cbf --policy ours-corners --episodes 100 --seed 5000
     for seed in ${SEEDS:-0 1 2}; do
       [ -d "$RUNS/filter-seed$seed" ] || continue
       trained "$(policy_600k "filter-seed$seed")" 600000
@@ -179,7 +179,7 @@ case ${1:-} in
     # flies it), then each seed of the filter runs through lidar-cbf as trained and at 10 Hz; then raw at 1 Hz in Train-v0 and
     # TrainCorners-v0 (500 tuning episodes, seeds 5000-5499); then the rule's verdict
     evaluate docs/results/ours-ablation/corners-seed0-corners-5500.json --world TrainCorners \
-      --method goal-cbf --method lidar-cbf --policy ours-zeroshot --episodes 200 --seed 5500
+      --method goal-cbf --method lidar-cbf --policy ours-corners --episodes 200 --seed 5500
     for seed in ${SEEDS:-0 1 2}; do
       trained "$(policy_600k "filter-seed$seed")" 600000
       evaluate "docs/results/ours-ablation/filter-seed$seed-corners-5500.json" --world TrainCorners \
@@ -190,9 +190,9 @@ case ${1:-} in
     "$PY" scripts/filter_rule.py --seeds ${SEEDS:-0 1 2} ;;
   four)  # round 10: TrainCorners' configuration trained in TrainFourCorners (SEEDS, default 0 1 2), raw at 1 Hz in
     # TrainFourCorners-v0 and the eight training worlds (the control, TrainCorners seed 0, has those already); the
-    # control, the shipped ours-zeroshot (that seed's policy), in TrainFourCorners-v0, reported beside it
+    # control, ours-corners (that seed's policy, ours-zeroshot until round 16), in TrainFourCorners-v0, beside it
     evaluate docs/results/ours-ablation/corners-seed0-four.json --world TrainFourCorners --method rl-1hz \
-      --policy ours-zeroshot --episodes 500 --seed 5000
+      --policy ours-corners --episodes 500 --seed 5000
     tune_seeds four TrainFourCorners TrainCorners TrainConfined TrainCross TrainFields TrainWalls TrainEdges Train \
       TrainClustered ;;
   bearing)  # round 11: TrainCorners' configuration with the bearing action (train --action bearing; SEEDS, default
@@ -216,7 +216,7 @@ case ${1:-} in
     # TrainCorners-v0 episodes (seeds 7000-7999), seed 2 also in TrainCorners-v0, TrainConfined-v0 and Train-v0 (500
     # tuning episodes, as round 15's seeds); then round 16's rule
     evaluate docs/results/ours-ablation/corners-seed0-corners-7000.json --world TrainCorners --method rl-1hz \
-      --policy ours-zeroshot --episodes 1000 --seed 7000
+      --policy ours-corners --episodes 1000 --seed 7000
     for seed in 0 1 2; do
       trained "$(policy_600k "ego-seed$seed")" 600000
       evaluate "docs/results/ours-ablation/ego-seed$seed-corners-7000.json" --world TrainCorners --method rl-1hz \

@@ -37,7 +37,8 @@ CONFIGS = {  # run name: (what it adds, world, observation, action, flying start
 }
 
 
-TEST_RUNS = {"2hz": "TrainCorners", "cautious": "TrainCorners", "motion": "TrainCorners", "confined": "TrainConfined",
+TEST_RUNS = {"ego": "TrainCorners",
+             "2hz": "TrainCorners", "cautious": "TrainCorners", "motion": "TrainCorners", "confined": "TrainConfined",
              "corners": "TrainCorners", "cross": "TrainCross",
              "fields": "TrainFields", "walls": "TrainWalls", "edges": "TrainEdges", "ours": "TrainClustered"}
 """Configurations with a Train-v0 test (``RUN=NAME ours_report.sh test``): run name, training world."""
@@ -52,7 +53,7 @@ LABELS = {run: f"`{world}`" for run, world in TEST_RUNS.items()} | {"motion": "`
                                                                      "wide": "`TrainCorners`, 256 x 256 networks",
                                                                      "ego": "`TrainCorners`, ego observation"}
 """How the tables name a configuration: its training world, and what else sets it apart."""
-SHIPPED = "corners"
+SHIPPED = "ego"
 """The configuration of the shipped ``ours-zeroshot``."""
 
 
@@ -243,9 +244,20 @@ def _wide_table() -> list[str]:
 
 
 def _ego_table() -> list[str]:
-    return _field_table("ego", "**An egocentric observation** (round 15; TrainCorners' configuration with "
-                        "`--observation ego`: the metric observation in the body frame, no heading",
-                        ["TrainCorners-v0", "TrainConfined-v0", "Train-v0"], control="corners")
+    out = _field_table("ego", "**An egocentric observation** (rounds 15 and 16; TrainCorners' configuration with "
+                       "`--observation ego`: the metric observation in the body frame, no heading; seed 2 trained "
+                       "for round 16 and shipped",
+                       ["TrainCorners-v0", "TrainConfined-v0", *CROSS_WORLDS], control="corners")
+    fresh = [(label, _row(ABLATION / f"{name}-corners-7000.json")) for name, label in
+             [("corners-seed0", "`TrainCorners`, seed 0 (the control)")]
+             + [(f"ego-seed{s}", f"{LABELS['ego']}, seed {s}") for s in SEEDS]]
+    fresh = [(label, row) for label, row in fresh if row is not None]
+    if fresh:
+        out += ["", "**Round 16's fresh episodes** (`TrainCorners-v0` seeds 7000-7999, never run before round 16; "
+                "1,000 episodes, raw at 1 Hz; `bash scripts/ours_report.sh ego-confirm`)", "",
+                "| run | success | coll. / o.o.b. / t.o. |", "|---|---|---|"]
+        out += [f"| {label} | {_rate(row)} | {_outcomes(row)} |" for label, row in fresh]
+    return out
 
 
 TRANSFER_CELLS = [("DenseStatic", "rl-1hz"), ("DenseStatic", "rl-10hz"), ("DenseDynamic", "rl-1hz"),

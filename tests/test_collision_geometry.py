@@ -82,8 +82,8 @@ def test_before_holds_the_last_sensings_the_policy_acted_on_newest_first():
     from uavnav_mj.methods import run_episode
     from uavnav_mj.policy import Policy
 
-    geometry.init_worker("ours-zeroshot", "TrainCorners")
-    policy = Policy.load("ours-zeroshot")
+    geometry.init_worker("ours-corners", "TrainCorners")
+    policy = Policy.load("ours-corners")
     for seed in (5052, 5250, 5313, 5336):  # tuning seeds whose flights end in a collision within 5 s
         out = geometry.episode((seed, 3))
         if "before" in out and out["decisions"] >= 4:
