@@ -61,8 +61,13 @@ def exit_side(start: np.ndarray, end: np.ndarray, width: float, height: float) -
     return "start" if a == b else "far" if a // 2 == b // 2 else "side"
 
 
+NEAR_MISS_M = 5.0
+"""An exit that came this close to the target first (at a decision) missed the target, rather than the way."""
+
+
 def _episode(task: tuple[int, float, int]) -> dict:
-    """(seed, noise std, noise seed) -> outcome, mission time, end distance, last-60 displacement."""
+    """(seed, noise std, noise seed) -> outcome, mission time, end distance, closest approach to the
+    target at a decision, last-60 displacement."""
     seed, sigma, noise_seed = task
     env, policy = _W["env"], _W["policy"]
     rng = np.random.default_rng([seed, noise_seed])
@@ -70,22 +75,23 @@ def _episode(task: tuple[int, float, int]) -> dict:
     def noisy(obs):
         return np.clip(policy(obs) + rng.normal(0.0, sigma, 2), -1.0, 1.0)
 
-    positions, last = [], {}
+    positions, targets = [], []
 
     def track(env, info):
         positions.append(info["position"][:2].copy())
-        last["target"] = info["target"]
+        targets.append(np.array(info["target"], dtype=float))
 
     row = run_episode(env, noisy if sigma > 0 else policy, seed, frame_hook=track)
     pos = np.asarray(positions)
     tail = pos[-61:]
-    target = last["target"]
+    target = targets[-1]
     world = env.unwrapped.config.world
     exit_wall = exit_side(pos[0], pos[-1], world.width, world.height) if row["outcome"] == "out_of_bounds" else None
     return {k: round(v, 3) if isinstance(v, float) else v for k, v in {
         "seed": seed, "noise": sigma, "noise_seed": noise_seed, "outcome": row["outcome"],
         "decisions": row["decisions"], "start_distance": row["start_distance"],
         "end_distance": float(np.linalg.norm(pos[-1] - target)),
+        "closest_target": float(np.min(np.linalg.norm(pos - np.asarray(targets), axis=1))),
         "last60_displacement": float(np.linalg.norm(tail[-1] - tail[0])),
         "last60_path": float(np.sum(np.linalg.norm(np.diff(tail, axis=0), axis=1))),
         "end_x": float(pos[-1][0]), "end_y": float(pos[-1][1]), "exit": exit_wall,
@@ -140,6 +146,8 @@ def main() -> None:
     if exits:
         print(f"  exits: {exits['start']} by the start's wall, {exits['side']} by a side wall, {exits['far']} by the "
               "far wall")
+        near = sum(r["closest_target"] <= NEAR_MISS_M for r in fails if r["outcome"] == "out_of_bounds")
+        print(f"  exits that had come within {NEAR_MISS_M:g} m of the target (at a decision) first: {near}")
     rescued = Counter()
     for r in fails:
         ok = sum(x["outcome"] == "success" for x in by_seed[r["seed"]])
