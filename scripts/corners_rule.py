@@ -22,7 +22,9 @@ the control and the ego seeds 0, 1 and 2 on 1,000 fresh ``TrainCorners-v0`` epis
 
 Round 13 (``--run brake-walls``, the walls in the penalty), round 14 (``--run wide``, 256 x 256
 networks) and round 15 (``--run ego``, the egocentric observation) are judged by the same rule
-against the same control.
+against the same control. Round 17 (``--run precise``, the ego configuration trained in
+``TrainCornersPrecise``) is judged by it against ``ours-zeroshot`` (ego seed 2, ``ego-seed2-*.json``),
+(a) in ``TrainCornersPrecise-v0`` (``-precise.json``) and (b) in ``TrainCorners-v0`` besides.
 """
 
 from __future__ import annotations
@@ -38,27 +40,33 @@ import filter_rule  # noqa: E402
 successes = filter_rule.successes
 RAW_FLOOR = filter_rule.RAW_FLOOR
 RULE_SEEDS = (0, 1)
-RUNS = ("brake", "brake-walls", "wide", "ego")
-"""The runs judged by this rule: rounds 12, 13, 14 and 15."""
+RUNS = ("brake", "brake-walls", "wide", "ego", "precise")
+"""The runs judged by this rule: rounds 12, 13, 14, 15 and 17."""
 WORLDS = {"TrainCorners": "-corners", "TrainConfined": "-confined", "Train": ""}
 """The rule's worlds and their result files' suffixes (``ours_report.sh``'s ``world_suffix``)."""
+PRECISE = {"TrainCornersPrecise": "-precise", **WORLDS}
+"""Round 17's worlds: its own first, then rounds 12-15's."""
+SPECS = {run: ("corners-seed0", WORLDS) for run in RUNS} | {"precise": ("ego-seed2", PRECISE)}
+"""Each run's control (its result files' name) and worlds, the first the one (a) judges in."""
 
 
-def verdict(raw: dict[int, dict[str, tuple[int, int]]], control: dict[str, tuple[int, int]]) -> dict:
+def verdict(raw: dict[int, dict[str, tuple[int, int]]], control: dict[str, tuple[int, int]],
+            worlds: dict[str, str] = WORLDS) -> dict:
     """The rule's verdict. ``raw[seed][world]`` and ``control[world]``: (successes, episodes) raw at
-    1 Hz in each world of WORLDS."""
+    1 Hz in each world of ``worlds``; (a) judges the first, (b) the others and the floor in Train."""
+    first, *others = worlds
     per_seed = {}
-    for world in WORLDS:
+    for world in worlds:
         if control[world][1] == 0:
             raise ValueError(f"the control has no {world}-v0 episode")
     for seed, cells in sorted(raw.items()):
-        for world in WORLDS:
+        for world in worlds:
             if cells[world][1] == 0:
                 raise ValueError(f"seed {seed}: no {world}-v0 episode")
-        (k, n), (kc, nc) = cells["TrainCorners"], control["TrainCorners"]
+        (k, n), (kc, nc) = cells[first], control[first]
         kt, nt = cells["Train"]
         per_seed[seed] = {"above": k / n > kc / nc, "apart_above": wilson_apart(k, n, kc, nc) > 0,
-                          "worse": [w for w in ("TrainConfined", "Train") if wilson_apart(*cells[w], *control[w]) < 0],
+                          "worse": [w for w in others if wilson_apart(*cells[w], *control[w]) < 0],
                           "floor": kt / nt >= RAW_FLOOR}
     a = all(s["above"] for s in per_seed.values()) and any(s["apart_above"] for s in per_seed.values())
     b = all(not s["worse"] and s["floor"] for s in per_seed.values())
@@ -94,19 +102,22 @@ def main() -> None:
         confirm(p, args, load)
         return
 
-    def cells(run: str) -> dict[str, tuple[int, int]]:
-        return {w: successes(load(f"{run}{suffix}.json"), "rl-1hz", w) for w, suffix in WORLDS.items()}
+    control_name, worlds = SPECS[args.run]
 
-    control = cells("corners-seed0")
+    def cells(run: str) -> dict[str, tuple[int, int]]:
+        return {w: successes(load(f"{run}{suffix}.json"), "rl-1hz", w) for w, suffix in worlds.items()}
+
+    control = cells(control_name)
     raw = {s: cells(f"{args.run}-seed{s}") for s in args.seeds}
     try:
-        v = verdict(raw, control)
+        v = verdict(raw, control, worlds)
     except ValueError as exc:
         p.error(str(exc))
-    print("control (TrainCorners seed 0): " + ", ".join(f"{w}-v0 {k}/{n}" for w, (k, n) in control.items()))
+    first = next(iter(worlds))
+    print(f"control ({control_name}): " + ", ".join(f"{w}-v0 {k}/{n}" for w, (k, n) in control.items()))
     for seed, r in v["per_seed"].items():
         print(f"seed {seed}: " + ", ".join(f"{w}-v0 {k}/{n}" for w, (k, n) in raw[seed].items())
-              + f"; above in TrainCorners-v0 {r['above']} (intervals apart {r['apart_above']}); "
+              + f"; above in {first}-v0 {r['above']} (intervals apart {r['apart_above']}); "
               + f"worse with intervals apart in {r['worse'] or 'none'}; {RAW_FLOOR:.0%} floor {r['floor']}")
     print(f"(a) {v['a']}; (b) {v['b']}")
     filter_rule.print_two_seed_verdict(args.seeds, RULE_SEEDS, v["adopted"])

@@ -23,6 +23,7 @@
 #   bash scripts/ours_report.sh ego      # tuning seeds: round 15, the egocentric observation (--observation ego)
 #   bash scripts/ours_report.sh ego-confirm # fresh tuning seeds: round 16, the ego seeds 0-2 on 1,000 new episodes
 #   bash scripts/ours_report.sh ego-select  # tuning seeds: the ego seeds in the seven worlds of the shipping rule
+#   bash scripts/ours_report.sh precise  # tuning seeds: round 17, the ego configuration in TrainCornersPrecise
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 #   bash scripts/ours_report.sh filtered # after the choice: every seed of RUN through lidar-cbf in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
@@ -49,6 +50,7 @@ world_suffix() {  # world_suffix WORLD: the results file's suffix for WORLD ("" 
   case $1 in Train) echo "" ;; TrainClustered) echo -clustered ;; TrainEdges) echo -edges ;;
     TrainWalls) echo -walls ;; TrainFields) echo -fields ;; TrainCross) echo -cross ;;
     TrainCorners) echo -corners ;; TrainConfined) echo -confined ;; TrainFourCorners) echo -four ;;
+    TrainCornersPrecise) echo -precise ;;
     *) echo "ours_report.sh: no results suffix for world '$1'" >&2; exit 2 ;; esac
 }
 tune_seeds() {  # tune_seeds RUN WORLD...: each seed in SEEDS (default 0 1 2) of RUN's 6e5-step policy in each WORLD,
@@ -212,6 +214,12 @@ case ${1:-} in
     # seeds 5000-5499); the control, TrainCorners seed 0 (the shipped policy), has them already; then the rule
     SEEDS=${SEEDS:-0 1} tune_seeds "$1" TrainCorners TrainConfined Train
     "$PY" scripts/corners_rule.py --run "$1" --seeds ${SEEDS:-0 1} ;;
+  precise)  # round 17: the ego configuration trained in TrainCornersPrecise (SEEDS, default 0 1) raw at 1 Hz in
+    # TrainCornersPrecise-v0, TrainCorners-v0, TrainConfined-v0 and Train-v0 (500 tuning episodes, seeds
+    # 5000-5499); the control, ego seed 2 (ours-zeroshot), in TrainCornersPrecise-v0 first; then the rule
+    SEEDS=2 tune_seeds ego TrainCornersPrecise
+    SEEDS=${SEEDS:-0 1} tune_seeds precise TrainCornersPrecise TrainCorners TrainConfined Train
+    "$PY" scripts/corners_rule.py --run precise --seeds ${SEEDS:-0 1} ;;
   ego-confirm)  # round 16: the control (TrainCorners seed 0) and the ego seeds 0-2 raw at 1 Hz on 1,000 fresh
     # TrainCorners-v0 episodes (seeds 7000-7999), seed 2 also in TrainCorners-v0, TrainConfined-v0 and Train-v0 (500
     # tuning episodes, as round 15's seeds); then round 16's rule
@@ -258,6 +266,6 @@ PYEOF
       evaluate "docs/results/ours/filtered-$run-seed$seed.json" --world DenseStatic --world DenseDynamic \
         --method lidar-cbf --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'ego-select', 'transfer' or 'filtered', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'ego-select', 'precise', 'transfer' or 'filtered', got '${1:-}'" >&2
      exit 2 ;;
 esac

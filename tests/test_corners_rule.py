@@ -98,3 +98,18 @@ def test_round_16_confirms_on_fresh_episodes_pooled():
     assert v["a"] and not v["b"] and not v["adopted"]
     with pytest.raises(ValueError, match="no fresh"):
         corners_rule.confirm_verdict({0: (0, 0)}, (750, 1000), raw, CONTROL)
+
+
+def test_round_17_judges_its_own_world_against_the_ego_control():
+    control_name, worlds = corners_rule.SPECS["precise"]
+    assert control_name == "ego-seed2" and list(worlds)[0] == "TrainCornersPrecise" and "TrainCorners" in worlds
+
+    def cells(precise, corners=427, confined=418, train=500):
+        return {"TrainCornersPrecise": (precise, 500), "TrainCorners": (corners, 500), "TrainConfined": (confined, 500),
+                "Train": (train, 500)}
+
+    control = cells(300)
+    assert corners_rule.verdict({0: cells(360), 1: cells(340)}, control, worlds)["adopted"]
+    # above in its own world, but worse in TrainCorners-v0 with the intervals apart: (b) fails
+    v = corners_rule.verdict({0: cells(360), 1: cells(340, corners=380)}, control, worlds)
+    assert v["a"] and not v["b"] and v["per_seed"][1]["worse"] == ["TrainCorners"]

@@ -14,6 +14,8 @@ Importing the package registers the Gymnasium environments (namespace ``uavnav_m
 * ``uavnav_mj/TrainCorners-v0``: as TrainCross, the patches in corners of the arena
 * ``uavnav_mj/TrainConfined-v0``: as TrainCorners, each patch's moving cylinders kept in their patch
 * ``uavnav_mj/TrainFourCorners-v0``: as TrainCorners, a dense field in each of the four corners
+* ``uavnav_mj/TrainCornersPrecise-v0``: as TrainCorners, a mission ending within the dense worlds' 2 m
+  of the target (TrainCorners: 10 m)
 
 Layers. A module imports only from its own layer and the layers above it in this table (checked
 by ``tests/test_layers.py``, lazy imports inside functions included). The ``core`` and ``control``
@@ -82,6 +84,7 @@ ENV_IDS = {
     "uavnav_mj/TrainCorners-v0": "TrainCorners",
     "uavnav_mj/TrainConfined-v0": "TrainConfined",
     "uavnav_mj/TrainFourCorners-v0": "TrainFourCorners",
+    "uavnav_mj/TrainCornersPrecise-v0": "TrainCornersPrecise",
 }
 
 for _env_id, _world in ENV_IDS.items():

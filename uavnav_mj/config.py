@@ -537,10 +537,16 @@ arena), so that every wall has a field at each end and every start at a wall lie
 more of the training's flight is spent among the test worlds' cylinders. Still no dense world or its
 seeds."""
 
+TRAIN_CORNERS_PRECISE = WorldConfig(**{**TRAIN_CORNERS.__dict__, "name": "TrainCornersPrecise", "success_radius": 2.0})
+"""TrainCorners ending a mission within the dense worlds' 2 m of the target, not the training world's
+10 m: a policy that never had to arrive closer than 10 m misses a dense world's target and leaves
+through the wall behind it. The layouts, starts and targets are TrainCorners' draw for draw. Still
+no dense world or its seeds."""
+
 WORLDS: dict[str, WorldConfig] = {w.name: w for w in (TRAIN, TRAIN_FIXED, DENSE_STATIC, DENSE_DYNAMIC,
                                                          TRAIN_CLUSTERED, TRAIN_EDGES, TRAIN_WALLS, TRAIN_FIELDS,
                                                          TRAIN_CROSS, TRAIN_CORNERS, TRAIN_CONFINED,
-                                                         TRAIN_FOUR_CORNERS)}
+                                                         TRAIN_FOUR_CORNERS, TRAIN_CORNERS_PRECISE)}
 
 
 def world_name(text: str) -> str:
