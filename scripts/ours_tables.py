@@ -51,7 +51,8 @@ LABELS = {run: f"`{world}`" for run, world in TEST_RUNS.items()} | {"motion": "`
                                                                      "brake-walls": "`TrainCorners`, stopping reward "
                                                                                     "with walls",
                                                                      "wide": "`TrainCorners`, 256 x 256 networks",
-                                                                     "ego": "`TrainCorners`, ego observation"}
+                                                                     "ego": "`TrainCorners`, ego observation",
+                                                                     "precise": "`TrainCornersPrecise`, ego"}
 """How the tables name a configuration: its training world, and what else sets it apart."""
 SHIPPED = "ego"
 """The configuration of the shipped ``ours-zeroshot``."""
@@ -260,6 +261,13 @@ def _ego_table() -> list[str]:
     return out
 
 
+def _precise_table() -> list[str]:
+    return _field_table("precise", "**The dense worlds' target radius in training** (round 17; the ego configuration "
+                        "trained in `TrainCornersPrecise`: TrainCorners ending a mission within 2 m of the target, "
+                        "not 10 m; the control is the ego seeds, seed 2 shipped",
+                        ["TrainCornersPrecise-v0", "TrainCorners-v0", "TrainConfined-v0", "Train-v0"], control="ego")
+
+
 TRANSFER_CELLS = [("DenseStatic", "rl-1hz"), ("DenseStatic", "rl-10hz"), ("DenseDynamic", "rl-1hz"),
                   ("DenseDynamic", "rl-10hz")]
 RATES = {"rl-1hz": "1 Hz", "rl-10hz": "10 Hz"}
@@ -335,6 +343,7 @@ def tables() -> str:
     out += _brake_table()
     out += _wide_table()
     out += _ego_table()
+    out += _precise_table()
     worlds = {run: label + (" (the shipped configuration)" if run == SHIPPED else "") for run, label in LABELS.items()}
     tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in TEST_RUNS for s in range(3)]
     tests = [t for t in tests if t[2] is not None]
