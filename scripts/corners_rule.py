@@ -50,6 +50,11 @@ SPECS = {run: ("corners-seed0", WORLDS) for run in RUNS} | {"precise": ("ego-see
 """Each run's control (its result files' name) and worlds, the first the one (a) judges in."""
 
 
+def cells(load, run: str, worlds: dict[str, str] = WORLDS) -> dict[str, tuple[int, int]]:
+    """(successes, episodes) raw at 1 Hz of the result files ``RUN{suffix}.json`` in each world of ``worlds``."""
+    return {w: successes(load(f"{run}{suffix}.json"), "rl-1hz", w) for w, suffix in worlds.items()}
+
+
 def verdict(raw: dict[int, dict[str, tuple[int, int]]], control: dict[str, tuple[int, int]],
             worlds: dict[str, str] = WORLDS) -> dict:
     """The rule's verdict. ``raw[seed][world]`` and ``control[world]``: (successes, episodes) raw at
@@ -87,10 +92,10 @@ def confirm_verdict(fresh: dict[int, tuple[int, int]], control_fresh: tuple[int,
         raise ValueError("a policy has no fresh TrainCorners-v0 episode")
     above = {s: k / n > kc / nc for s, (k, n) in fresh.items()}
     pooled = (sum(k for k, _ in fresh.values()), sum(n for _, n in fresh.values()))
-    a = all(above.values()) and wilson_apart(*pooled, kc, nc) > 0
+    pooled_apart = wilson_apart(*pooled, kc, nc) > 0
+    a = all(above.values()) and pooled_apart
     b = verdict(raw, control)["b"]
-    return {"above": above, "pooled": pooled, "pooled_apart": wilson_apart(*pooled, kc, nc) > 0, "a": a, "b": b,
-            "adopted": a and b}
+    return {"above": above, "pooled": pooled, "pooled_apart": pooled_apart, "a": a, "b": b, "adopted": a and b}
 
 
 def main() -> None:
@@ -103,12 +108,8 @@ def main() -> None:
         return
 
     control_name, worlds = SPECS[args.run]
-
-    def cells(run: str) -> dict[str, tuple[int, int]]:
-        return {w: successes(load(f"{run}{suffix}.json"), "rl-1hz", w) for w, suffix in worlds.items()}
-
-    control = cells(control_name)
-    raw = {s: cells(f"{args.run}-seed{s}") for s in args.seeds}
+    control = cells(load, control_name, worlds)
+    raw = {s: cells(load, f"{args.run}-seed{s}", worlds) for s in args.seeds}
     try:
         v = verdict(raw, control, worlds)
     except ValueError as exc:
@@ -125,22 +126,17 @@ def main() -> None:
 
 def confirm(p, args, load) -> None:
     seeds = args.seeds if args.seeds != list(RULE_SEEDS) else list(CONFIRM_SEEDS)
-
-    def cells(run: str) -> dict[str, tuple[int, int]]:
-        return {w: successes(load(f"{run}{suffix}.json"), "rl-1hz", w) for w, suffix in WORLDS.items()}
-
-    def fresh(run: str) -> tuple[int, int]:
-        return successes(load(f"{run}{CONFIRM_SUFFIX}.json"), "rl-1hz", "TrainCorners")
-
-    control, control_fresh = cells("corners-seed0"), fresh("corners-seed0")
-    raw = {s: cells(f"ego-seed{s}") for s in seeds}
+    fresh_worlds = {"TrainCorners": CONFIRM_SUFFIX}
+    control, control_fresh = cells(load, "corners-seed0"), cells(load, "corners-seed0", fresh_worlds)["TrainCorners"]
+    raw = {s: cells(load, f"ego-seed{s}") for s in seeds}
+    fresh = {s: cells(load, f"ego-seed{s}", fresh_worlds)["TrainCorners"] for s in seeds}
     try:
-        v = confirm_verdict({s: fresh(f"ego-seed{s}") for s in seeds}, control_fresh, raw, control)
+        v = confirm_verdict(fresh, control_fresh, raw, control)
     except ValueError as exc:
         p.error(str(exc))
     print(f"control (TrainCorners seed 0), TrainCorners-v0 seeds 7000-7999: {control_fresh[0]}/{control_fresh[1]}")
     for s in seeds:
-        k, n = fresh(f"ego-seed{s}")
+        k, n = fresh[s]
         print(f"ego seed {s}: {k}/{n}, above the control {v['above'][s]}; tuning files: "
               + ", ".join(f"{w}-v0 {kk}/{nn}" for w, (kk, nn) in raw[s].items()))
     print(f"pooled: {v['pooled'][0]}/{v['pooled'][1]}, above the control with the intervals apart {v['pooled_apart']}")

@@ -50,7 +50,6 @@ LABELS = {run: f"`{world}`" for run, world in TEST_RUNS.items()} | {"motion": "`
                                                                      "brake": "`TrainCorners`, stopping reward",
                                                                      "brake-walls": "`TrainCorners`, stopping reward "
                                                                                     "with walls",
-                                                                     "wide": "`TrainCorners`, 256 x 256 networks",
                                                                      "ego": "`TrainCorners`, ego observation",
                                                                      "precise": "`TrainCornersPrecise`, ego"}
 """How the tables name a configuration: its training world, and what else sets it apart."""
@@ -238,12 +237,6 @@ def _brake_table() -> list[str]:
                         ["TrainCorners-v0", "TrainConfined-v0", "Train-v0"], control="corners")
 
 
-def _wide_table() -> list[str]:
-    return _field_table("wide", "**Wider networks** (round 14; TrainCorners' configuration with `--net-arch 256 256`: "
-                        "the actor and each critic with two hidden layers of 256 instead of 128",
-                        ["TrainCorners-v0", "TrainConfined-v0", "Train-v0"], control="corners")
-
-
 def _ego_table() -> list[str]:
     out = _field_table("ego", "**An egocentric observation** (rounds 15 and 16; TrainCorners' configuration with "
                        "`--observation ego`: the metric observation in the body frame, no heading; seed 2 trained "
@@ -341,7 +334,6 @@ def tables() -> str:
     out += _four_table()
     out += _bearing_table()
     out += _brake_table()
-    out += _wide_table()
     out += _ego_table()
     out += _precise_table()
     worlds = {run: label + (" (the shipped configuration)" if run == SHIPPED else "") for run, label in LABELS.items()}

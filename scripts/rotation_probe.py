@@ -22,14 +22,14 @@ from pathlib import Path
 import numpy as np
 
 from uavnav_mj.config import WORLDS
-from uavnav_mj.env import UavNavEnv
+from uavnav_mj.eval import make_env
 from uavnav_mj.observation import turned
 from uavnav_mj.policy import Policy
 
 
 def probe(policy: Policy, world: str, episodes: int, seed: int) -> dict:
     """The probe's figures for ``policy`` flown raw in ``world`` on seeds ``seed`` ... ``seed + episodes - 1``."""
-    env = UavNavEnv(WORLDS[world], **policy.env_options())
+    env = make_env(world, "rl-1hz", policy, track_clearance=False)
     variant = env.config.observation
     seen = []
     for s in range(seed, seed + episodes):

@@ -386,8 +386,8 @@ def load_sb3_zip(path: str | Path) -> Policy:
             "num_timesteps": num_timesteps if isinstance(num_timesteps, int) else None}
     _, low, high = _box(data.get("observation_space"))
     if low is not None and high is not None:
-        named = [v for v in OBSERVATIONS if observation_bounds(v)[0].shape == low.shape
-                 and np.allclose(low, observation_bounds(v)[0]) and np.allclose(high, observation_bounds(v)[1])]
+        named = [v for v, (lo, hi) in ((v, observation_bounds(v)) for v in OBSERVATIONS)
+                 if lo.shape == low.shape and np.allclose(low, lo) and np.allclose(high, hi)]
         if len(named) == 1:
             meta["observation"] = named[0]
     try:
