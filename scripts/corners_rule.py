@@ -24,7 +24,10 @@ Round 13 (``--run brake-walls``, the walls in the penalty), round 14 (``--run wi
 networks) and round 15 (``--run ego``, the egocentric observation) are judged by the same rule
 against the same control. Round 17 (``--run precise``, the ego configuration trained in
 ``TrainCornersPrecise``) is judged by it against ``ours-zeroshot`` (ego seed 2, ``ego-seed2-*.json``),
-(a) in ``TrainCornersPrecise-v0`` (``-precise.json``) and (b) in ``TrainCorners-v0`` besides.
+(a) in ``TrainCornersPrecise-v0`` (``-precise.json``) and (b) in ``TrainCorners-v0`` besides. Round 18
+(``--run arrival``, the ego configuration trained in ``TrainArrival``) is judged so too, (a) in
+``TrainArrival-v0`` (``-arrival.json``); with ``--select``, its shipping rule: each seed's tuning
+successes summed over the four worlds (the most ships; a tie goes to the lower seed).
 """
 
 from __future__ import annotations
@@ -40,13 +43,16 @@ import filter_rule  # noqa: E402
 successes = filter_rule.successes
 RAW_FLOOR = filter_rule.RAW_FLOOR
 RULE_SEEDS = (0, 1)
-RUNS = ("brake", "brake-walls", "wide", "ego", "precise")
-"""The runs judged by this rule: rounds 12, 13, 14, 15 and 17."""
+RUNS = ("brake", "brake-walls", "wide", "ego", "precise", "arrival")
+"""The runs judged by this rule: rounds 12, 13, 14, 15, 17 and 18."""
 WORLDS = {"TrainCorners": "-corners", "TrainConfined": "-confined", "Train": ""}
 """The rule's worlds and their result files' suffixes (``ours_report.sh``'s ``world_suffix``)."""
 PRECISE = {"TrainCornersPrecise": "-precise", **WORLDS}
 """Round 17's worlds: its own first, then rounds 12-15's."""
-SPECS = {run: ("corners-seed0", WORLDS) for run in RUNS} | {"precise": ("ego-seed2", PRECISE)}
+ARRIVAL = {"TrainArrival": "-arrival", **WORLDS}
+"""Round 18's worlds: its own first, then rounds 12-15's."""
+SPECS = ({run: ("corners-seed0", WORLDS) for run in RUNS}
+         | {"precise": ("ego-seed2", PRECISE), "arrival": ("ego-seed2", ARRIVAL)})
 """Each run's control (its result files' name) and worlds, the first the one (a) judges in."""
 
 
@@ -98,18 +104,39 @@ def confirm_verdict(fresh: dict[int, tuple[int, int]], control_fresh: tuple[int,
     return {"above": above, "pooled": pooled, "pooled_apart": pooled_apart, "a": a, "b": b, "adopted": a and b}
 
 
+def select(raw: dict[int, dict[str, tuple[int, int]]]) -> int:
+    """Round 18's shipping rule: the seed with the most tuning successes summed over its worlds (a tie
+    goes to the lower seed)."""
+    if not raw:
+        raise ValueError("no seed to choose from")
+    return max(sorted(raw), key=lambda s: sum(k for k, _ in raw[s].values()))
+
+
 def main() -> None:
-    p, args, load = filter_rule.rule_arguments(__doc__, RULE_SEEDS, lambda a: "ego-confirm" if a.confirm else a.run,
+    def case(a) -> str:  # the ours_report.sh case that makes the files
+        return "ego-confirm" if a.confirm else f"{a.run}-select" if a.select else a.run
+
+    p, args, load = filter_rule.rule_arguments(__doc__, RULE_SEEDS, case,
                                                {"--run": {"choices": RUNS, "default": RUNS[0]},
                                                 "--confirm": {"action": "store_true",
-                                                              "help": "round 16's rule (the ego seeds 0-2)"}})
+                                                              "help": "round 16's rule (the ego seeds 0-2)"},
+                                                "--select": {"action": "store_true",
+                                                             "help": "round 18's shipping rule among --seeds"}})
     if args.confirm:
         confirm(p, args, load)
         return
 
     control_name, worlds = SPECS[args.run]
-    control = cells(load, control_name, worlds)
     raw = {s: cells(load, f"{args.run}-seed{s}", worlds) for s in args.seeds}
+    if args.select:
+        if args.run != "arrival":
+            p.error(f"--select is round 18's shipping rule (--run arrival), got --run {args.run}")
+        for seed, r in raw.items():
+            print(f"{args.run} seed {seed}: {sum(k for k, _ in r.values())} of {sum(n for _, n in r.values())} "
+                  f"over {', '.join(f'{w}-v0' for w in worlds)}")
+        print(f"ship: {args.run} seed {select(raw)}")
+        return
+    control = cells(load, control_name, worlds)
     try:
         v = verdict(raw, control, worlds)
     except ValueError as exc:

@@ -24,6 +24,8 @@
 #   bash scripts/ours_report.sh ego-confirm # fresh tuning seeds: round 16, the ego seeds 0-2 on 1,000 new episodes
 #   bash scripts/ours_report.sh ego-select  # tuning seeds: the ego seeds in the seven worlds of the shipping rule
 #   bash scripts/ours_report.sh precise  # tuning seeds: round 17, the ego configuration in TrainCornersPrecise
+#   bash scripts/ours_report.sh arrival  # tuning seeds: round 18, the ego configuration in TrainArrival
+#   bash scripts/ours_report.sh arrival-select  # tuning seeds: round 18's choice among its seeds, should it adopt
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 #   bash scripts/ours_report.sh filtered # after the choice: every seed of RUN through lidar-cbf in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
@@ -50,7 +52,7 @@ world_suffix() {  # world_suffix WORLD: the results file's suffix for WORLD ("" 
   case $1 in Train) echo "" ;; TrainClustered) echo -clustered ;; TrainEdges) echo -edges ;;
     TrainWalls) echo -walls ;; TrainFields) echo -fields ;; TrainCross) echo -cross ;;
     TrainCorners) echo -corners ;; TrainConfined) echo -confined ;; TrainFourCorners) echo -four ;;
-    TrainCornersPrecise) echo -precise ;;
+    TrainCornersPrecise) echo -precise ;; TrainArrival) echo -arrival ;;
     *) echo "ours_report.sh: no results suffix for world '$1'" >&2; exit 2 ;; esac
 }
 tune_seeds() {  # tune_seeds RUN WORLD...: each seed in SEEDS (default 0 1 2) of RUN's 6e5-step policy in each WORLD,
@@ -243,6 +245,16 @@ for seed in sys.argv[1:]:
     print(f"ego seed {seed}: {sum(r['success'] for r in rows)} of {sum(r['episodes'] for r in rows)} over the seven worlds")
 PYEOF
     ;;
+  arrival)  # round 18: the ego configuration trained in TrainArrival (SEEDS, default 0 1) raw at 1 Hz in
+    # TrainArrival-v0, TrainCorners-v0, TrainConfined-v0 and Train-v0 (500 tuning episodes, seeds 5000-5499);
+    # the control, ego seed 2 (ours-zeroshot), in TrainArrival-v0 first; then the rule
+    SEEDS=2 tune_seeds ego TrainArrival
+    SEEDS=${SEEDS:-0 1} tune_seeds arrival TrainArrival TrainCorners TrainConfined Train
+    "$PY" scripts/corners_rule.py --run arrival --seeds ${SEEDS:-0 1} ;;
+  arrival-select)  # round 18's choice among its seeds (SEEDS, default 0 1 2), should it adopt them: each seed's
+    # tuning successes summed over the rule's four worlds, before any dense world
+    tune_seeds arrival TrainArrival TrainCorners TrainConfined Train
+    "$PY" scripts/corners_rule.py --run arrival --select --seeds ${SEEDS:-0 1 2} ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped
     # configuration and the default, or any other run name: fields, edges, ours, cross, confined, motion, cautious;
@@ -266,6 +278,6 @@ PYEOF
       evaluate "docs/results/ours/filtered-$run-seed$seed.json" --world DenseStatic --world DenseDynamic \
         --method lidar-cbf --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'ego-select', 'precise', 'transfer' or 'filtered', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'ego-select', 'precise', 'arrival', 'arrival-select', 'transfer' or 'filtered', got '${1:-}'" >&2
      exit 2 ;;
 esac

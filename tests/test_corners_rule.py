@@ -113,3 +113,22 @@ def test_round_17_judges_its_own_world_against_the_ego_control():
     # above in its own world, but worse in TrainCorners-v0 with the intervals apart: (b) fails
     v = corners_rule.verdict({0: cells(360), 1: cells(340, corners=380)}, control, worlds)
     assert v["a"] and not v["b"] and v["per_seed"][1]["worse"] == ["TrainCorners"]
+
+
+def test_round_18_judges_in_the_arrival_world_and_ships_the_most_tuning_successes():
+    control_name, worlds = corners_rule.SPECS["arrival"]
+    assert control_name == "ego-seed2" and list(worlds) == ["TrainArrival", "TrainCorners", "TrainConfined", "Train"]
+
+    def cells(arrival, corners=427, train=500):
+        return {"TrainArrival": (arrival, 500), "TrainCorners": (corners, 500), "TrainConfined": (418, 500),
+                "Train": (train, 500)}
+
+    control = cells(300)
+    assert corners_rule.verdict({0: cells(360), 1: cells(320)}, control, worlds)["adopted"]
+    assert not corners_rule.verdict({0: cells(360), 1: cells(299)}, control, worlds)["a"]  # one seed below
+    assert not corners_rule.verdict({0: cells(360), 1: cells(340, train=480)}, control, worlds)["b"]  # 96 % in Train
+    # the shipping rule sums every world: seed 1 is second in TrainArrival-v0 but first over all four
+    assert corners_rule.select({0: cells(400, corners=400), 1: cells(390, corners=420), 2: cells(380)}) == 1
+    assert corners_rule.select({0: cells(400), 1: cells(400)}) == 0  # a tie: the lower seed
+    with pytest.raises(ValueError, match="no seed"):
+        corners_rule.select({})

@@ -308,3 +308,37 @@ def test_four_corners_world_fills_every_corner_with_a_dense_field():
     env = UavNavEnv("TrainFourCorners")
     env.reset(seed=5000)
     assert len(env.sim.obstacles()[1]) == 4 * n_patch + w.n_static + w.n_dynamic
+
+
+def test_arrival_world_flies_half_the_crossings_to_a_target_at_the_wall_behind_the_field():
+    w, precise = WORLDS["TrainArrival"], WORLDS["TrainCornersPrecise"]
+    (near, far), width, height = w.wall_band, w.width, w.height
+    arriving = 0
+    for seed in range(120):  # an episode's draws come from its own seeded generator, as in the env
+        rng = np.random.default_rng(seed)
+        lay = sample_layout(w, rng)
+        assert np.array_equal(lay.all_xy, sample_layout(precise, np.random.default_rng(seed)).all_xy)
+        st = sample_start_target(w, lay, rng)
+        (sx, sy), (tx, ty) = st.start_xy, st.target_xy
+        for x0, y0, x1, y1 in lay.patches:
+            along_y, along_x = y0 <= sy <= y1 and y0 <= ty <= y1, x0 <= sx <= x1 and x0 <= tx <= x1
+            # per wall the patch is flush with: the target's distance from it, the start's beyond the far side
+            for flush, d_target, d_start, along in ((x0 <= 0, tx, sx - x1, along_y),
+                                                    (x1 >= width, width - tx, x0 - sx, along_y),
+                                                    (y0 <= 0, ty, sy - y1, along_x),
+                                                    (y1 >= height, height - ty, y0 - sy, along_x)):
+                if flush and along and near - 1e-9 <= d_target <= far + 1e-9 and near - 1e-9 <= d_start <= far + 1e-9:
+                    assert not st.at_wall  # the start lies in the open beyond the field: any initial speed
+                    arriving += 1
+        for p in (st.start_xy, st.target_xy):
+            assert (np.hypot(*(lay.all_xy - p).T) - lay.all_r).min() >= w.start_clearance - 1e-9
+    assert 15 <= arriving <= 45  # ~120 x 1/2 (a start at a wall, always beside a corner patch) x 1/2 = 30
+    assert w.success_radius == precise.success_radius == 2.0
+    # off, it draws nothing: TrainCorners' and TrainCornersPrecise's draws are those of the code that
+    # trained rounds 15-17 (2f52e12)
+    assert draws_digest(("TrainCorners", "TrainCornersPrecise")) == \
+        "a885ff00f5617b4532e3d8f6a33e6d6769c459b2f5a0de3efbfeabe50a004578"
+    with pytest.raises(ValueError, match="arrive_across_patch must be a probability"):
+        dataclasses.replace(w, arrive_across_patch=1.5)
+    with pytest.raises(ValueError, match="arrive_across_patch=0.5 needs target_across_patch"):
+        dataclasses.replace(w, target_across_patch=0.0)

@@ -16,6 +16,8 @@ Importing the package registers the Gymnasium environments (namespace ``uavnav_m
 * ``uavnav_mj/TrainFourCorners-v0``: as TrainCorners, a dense field in each of the four corners
 * ``uavnav_mj/TrainCornersPrecise-v0``: as TrainCorners, a mission ending within the dense worlds' 2 m
   of the target (TrainCorners: 10 m)
+* ``uavnav_mj/TrainArrival-v0``: as TrainCornersPrecise, half the missions across a field flown from
+  beyond it to a target 3-8 m from the wall behind it
 
 Layers. A module imports only from its own layer and the layers above it in this table (checked
 by ``tests/test_layers.py``, lazy imports inside functions included). The ``core`` and ``control``
@@ -85,6 +87,7 @@ ENV_IDS = {
     "uavnav_mj/TrainConfined-v0": "TrainConfined",
     "uavnav_mj/TrainFourCorners-v0": "TrainFourCorners",
     "uavnav_mj/TrainCornersPrecise-v0": "TrainCornersPrecise",
+    "uavnav_mj/TrainArrival-v0": "TrainArrival",
 }
 
 for _env_id, _world in ENV_IDS.items():

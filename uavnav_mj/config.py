@@ -148,6 +148,12 @@ class WorldConfig:
     the target is drawn across that patch: in the strip ``wall_band`` beyond the patch's far side,
     along the same extent, so that the mission crosses the whole field, as a dense test world's
     does (else the target is drawn as without this option)."""
+    arrive_across_patch: float = 0.0
+    """Probability that a mission across a patch (``target_across_patch``) is flown the other way: the
+    start in the strip beyond the patch's far side (not at a wall, so at any initial speed), the target
+    in the wall strip beside the patch, so that the mission crosses the field and ends ``wall_band``
+    from the wall behind it, as a dense test world's does. 0 draws nothing (the world's draws are
+    those without this option)."""
     cluster_motion_in_patch: bool = False
     """Each patch's moving cylinders reflect off their patch's edges, as a dense test world's off its
     obstacle region, so that a field keeps its moving cylinders over an episode (False: every moving
@@ -182,7 +188,7 @@ class WorldConfig:
                 if not isinstance(value, int) or isinstance(value, bool) or value < 0:
                     raise ValueError(f"{name} must be an integer >= 0, got {value!r}")
         for name in ("target_in_cluster", "start_in_cluster", "cluster_at_wall", "start_at_wall",
-                     "wall_start_by_patch", "target_across_patch", "cluster_in_corner"):
+                     "wall_start_by_patch", "target_across_patch", "cluster_in_corner", "arrive_across_patch"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1.0:
                 raise ValueError(f"{name} must be a probability in [0, 1], got {value!r}")
@@ -194,6 +200,9 @@ class WorldConfig:
         if self.target_across_patch and not self.wall_start_by_patch:
             raise ValueError(f"target_across_patch={self.target_across_patch!r} needs wall_start_by_patch > 0 "
                              f"(got {self.wall_start_by_patch!r}): no start would lie beside a patch to cross")
+        if self.arrive_across_patch and not self.target_across_patch:
+            raise ValueError(f"arrive_across_patch={self.arrive_across_patch!r} needs target_across_patch > 0 "
+                             f"(got {self.target_across_patch!r}): no mission would cross a patch to reverse")
         if not isinstance(self.cluster_motion_in_patch, bool):
             raise ValueError(f"cluster_motion_in_patch must be True or False, got {self.cluster_motion_in_patch!r}")
         if self.cluster_motion_in_patch and not (self.clusters and self.cluster_dynamic):
@@ -543,10 +552,18 @@ TRAIN_CORNERS_PRECISE = WorldConfig(**{**TRAIN_CORNERS.__dict__, "name": "TrainC
 through the wall behind it. The layouts, starts and targets are TrainCorners' draw for draw. Still
 no dense world or its seeds."""
 
+TRAIN_ARRIVAL = WorldConfig(**{**TRAIN_CORNERS_PRECISE.__dict__, "name": "TrainArrival", "arrive_across_patch": 0.5})
+"""TrainCornersPrecise with half its missions across a field flown the other way: from the strip 3-8 m
+beyond a corner field's far side, across the field, to a target 3-8 m from the wall behind it, to be
+reached within 2 m. A dense test world's mission ends so (its target strip lies 3-8 m from the far
+wall); a TrainCorners mission across a field ends in the open beside it. The layouts are
+TrainCorners' draw for draw; about a quarter of the missions arrive at a wall behind a field. Still
+no dense world or its seeds."""
+
 WORLDS: dict[str, WorldConfig] = {w.name: w for w in (TRAIN, TRAIN_FIXED, DENSE_STATIC, DENSE_DYNAMIC,
                                                          TRAIN_CLUSTERED, TRAIN_EDGES, TRAIN_WALLS, TRAIN_FIELDS,
                                                          TRAIN_CROSS, TRAIN_CORNERS, TRAIN_CONFINED,
-                                                         TRAIN_FOUR_CORNERS, TRAIN_CORNERS_PRECISE)}
+                                                         TRAIN_FOUR_CORNERS, TRAIN_CORNERS_PRECISE, TRAIN_ARRIVAL)}
 
 
 def world_name(text: str) -> str:

@@ -279,22 +279,32 @@ def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Gener
             raise ValueError(f"world {world.name!r}: the wall strip {strip} lies outside start_region={region}")
         return part, across
 
+    def part_of(strip: tuple[float, float, float, float], region: tuple[float, float, float, float],
+                what: str, name: str) -> tuple[float, float, float, float]:
+        part = _overlap(strip, region)
+        if part is None:
+            raise ValueError(f"world {world.name!r}: the strip {strip} {what} lies outside {name}={region}")
+        return part
+
     wall_start = bool(world.start_at_wall and rng.random() < world.start_at_wall)
-    across = None
+    across = arrive = None
     if wall_start:
         strip, across = at_wall(world.start_region)
-        start = draw(strip, "start", None)
+        if across is not None and world.arrive_across_patch and rng.random() < world.arrive_across_patch:
+            # the mission the other way: from beyond the field to the wall behind it, at any speed
+            arrive, wall_start = part_of(strip, world.target_region, "beside the patch", "target_region"), False
+            start = draw(part_of(across, world.start_region, "across the patch", "start_region"), "start", None)
+        else:
+            start = draw(strip, "start", None)
     elif len(layout.patches) and world.start_in_cluster and rng.random() < world.start_in_cluster:
         start = draw(in_patch(world.start_region), "start", None)
     else:
         start = draw(world.start_region, "start", None)
     yaw = float(rng.uniform(-np.pi, np.pi))
-    if across is not None and world.target_across_patch and rng.random() < world.target_across_patch:
-        part = _overlap(across, world.target_region)
-        if part is None:
-            raise ValueError(f"world {world.name!r}: the strip {across} across the patch lies outside "
-                             f"target_region={world.target_region}")
-        target = draw(part, "target", start)
+    if arrive is not None:
+        target = draw(arrive, "target", start)
+    elif across is not None and world.target_across_patch and rng.random() < world.target_across_patch:
+        target = draw(part_of(across, world.target_region, "across the patch", "target_region"), "target", start)
     elif len(layout.patches) and world.target_in_cluster and rng.random() < world.target_in_cluster:
         target = draw(in_patch(world.target_region), "target", start)
     else:

@@ -53,7 +53,7 @@ from uavnav_mj.rewards import REWARDS as reward_configs
 LAYOUT_NAMES = {"TrainFixed": "fixed", "TrainClustered": "clustered", "TrainEdges": "edges", "TrainWalls": "walls",
                 "TrainFields": "fields", "TrainCross": "cross",
                 "TrainCorners": "corners", "TrainConfined": "confined", "TrainFourCorners": "four",
-                "TrainCornersPrecise": "precise"}
+                "TrainCornersPrecise": "precise", "TrainArrival": "arrival"}
 """A training world's part of a run's name (``random`` for Train)."""
 TRAIN_WORLDS = ("Train", *LAYOUT_NAMES)
 ENV_OPTIONS = ("observation", "action", "start_speed_max", "decision_hz", "filter_hz")
