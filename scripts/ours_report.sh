@@ -26,6 +26,7 @@
 #   bash scripts/ours_report.sh precise  # tuning seeds: round 17, the ego configuration in TrainCornersPrecise
 #   bash scripts/ours_report.sh arrival  # tuning seeds: round 18, the ego configuration in TrainArrival
 #   bash scripts/ours_report.sh arrival-select  # tuning seeds: round 18's choice among its seeds, should it adopt
+#   bash scripts/ours_report.sh fresh    # after the choice: the shipped ours-zeroshot raw on 500 acceptance seeds a world
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 #   bash scripts/ours_report.sh filtered # after the choice: every seed of RUN through lidar-cbf in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
@@ -255,6 +256,11 @@ PYEOF
     # tuning successes summed over the rule's four worlds, before any dense world
     tune_seeds arrival TrainArrival TrainCorners TrainConfined Train
     "$PY" scripts/corners_rule.py --run arrival --select --seeds ${SEEDS:-0 1 2} ;;
+  fresh)  # round 18's report after its decision, never a choice: POLICY (default ours-zeroshot) raw at 1 Hz and
+    # 10 Hz in both dense worlds on acceptance seeds 18000-18499, which nothing of ours was tuned or chosen on
+    policy=${POLICY:-ours-zeroshot}
+    evaluate "docs/results/ours/fresh-$policy.json" --world DenseStatic --world DenseDynamic --method rl-1hz \
+      --method rl-10hz --policy "$policy" --episodes 500 --seed 18000 ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped
     # configuration and the default, or any other run name: fields, edges, ours, cross, confined, motion, cautious;
@@ -278,6 +284,6 @@ PYEOF
       evaluate "docs/results/ours/filtered-$run-seed$seed.json" --world DenseStatic --world DenseDynamic \
         --method lidar-cbf --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'ego-select', 'precise', 'arrival', 'arrival-select', 'transfer' or 'filtered', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'ego-select', 'precise', 'arrival', 'arrival-select', 'fresh', 'transfer' or 'filtered', got '${1:-}'" >&2
      exit 2 ;;
 esac

@@ -51,7 +51,8 @@ LABELS = {run: f"`{world}`" for run, world in TEST_RUNS.items()} | {"motion": "`
                                                                      "brake-walls": "`TrainCorners`, stopping reward "
                                                                                     "with walls",
                                                                      "ego": "`TrainCorners`, ego observation",
-                                                                     "precise": "`TrainCornersPrecise`, ego"}
+                                                                     "precise": "`TrainCornersPrecise`, ego",
+                                                                     "arrival": "`TrainArrival`, ego"}
 """How the tables name a configuration: its training world, and what else sets it apart."""
 SHIPPED = "ego"
 """The configuration of the shipped ``ours-zeroshot``."""
@@ -261,6 +262,14 @@ def _precise_table() -> list[str]:
                         ["TrainCornersPrecise-v0", "TrainCorners-v0", "TrainConfined-v0", "Train-v0"], control="ego")
 
 
+def _arrival_table() -> list[str]:
+    return _field_table("arrival", "**Arrival at a wall behind a field** (round 18; the ego configuration trained in "
+                        "`TrainArrival`: TrainCornersPrecise with half the crossings of a corner field flown from "
+                        "beyond it to a target 3-8 m from the wall behind it; the control is the ego seeds, seed 2 "
+                        "shipped", ["TrainArrival-v0", "TrainCorners-v0", "TrainConfined-v0", "Train-v0"],
+                        control="ego")
+
+
 TRANSFER_CELLS = [("DenseStatic", "rl-1hz"), ("DenseStatic", "rl-10hz"), ("DenseDynamic", "rl-1hz"),
                   ("DenseDynamic", "rl-10hz")]
 RATES = {"rl-1hz": "1 Hz", "rl-10hz": "10 Hz"}
@@ -336,6 +345,7 @@ def tables() -> str:
     out += _brake_table()
     out += _ego_table()
     out += _precise_table()
+    out += _arrival_table()
     worlds = {run: label + (" (the shipped configuration)" if run == SHIPPED else "") for run, label in LABELS.items()}
     tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in TEST_RUNS for s in range(3)]
     tests = [t for t in tests if t[2] is not None]
