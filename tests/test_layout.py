@@ -8,7 +8,7 @@ import pytest
 
 from uavnav_mj.config import DENSE_STATIC, WORLDS
 from uavnav_mj.env import UavNavEnv
-from uavnav_mj.layout import sample_layout, sample_start_target
+from uavnav_mj.layout import MISSIONS, sample_layout, sample_start_target
 
 
 def draws_digest(names: tuple[str, ...]) -> str:
@@ -237,6 +237,7 @@ def test_cross_world_sends_starts_beside_a_patch_across_it():
                                                     (y1 >= height, height - sy, y0 - ty, along_x)):
                 if flush and st.at_wall and near - 1e-9 <= d_start <= far + 1e-9 and along:
                     assert near - 1e-9 <= d_target <= far + 1e-9  # a start beside a patch: its target across it
+                    assert st.mission == "crossing"
                     crossing += 1
         assert (np.hypot(*(lay.all_xy - st.target_xy).T) - lay.all_r).min() >= w.start_clearance - 1e-9
     assert 15 <= crossing <= 45  # ~80 x 1/2 x 3/4 = 30 expected
@@ -320,6 +321,7 @@ def test_arrival_world_flies_half_the_crossings_to_a_target_at_the_wall_behind_t
         assert np.array_equal(lay.all_xy, sample_layout(precise, np.random.default_rng(seed)).all_xy)
         st = sample_start_target(w, lay, rng)
         (sx, sy), (tx, ty) = st.start_xy, st.target_xy
+        found = False
         for x0, y0, x1, y1 in lay.patches:
             along_y, along_x = y0 <= sy <= y1 and y0 <= ty <= y1, x0 <= sx <= x1 and x0 <= tx <= x1
             # per wall the patch is flush with: the target's distance from it, the start's beyond the far side
@@ -329,7 +331,9 @@ def test_arrival_world_flies_half_the_crossings_to_a_target_at_the_wall_behind_t
                                                     (y1 >= height, height - ty, y0 - sy, along_x)):
                 if flush and along and near - 1e-9 <= d_target <= far + 1e-9 and near - 1e-9 <= d_start <= far + 1e-9:
                     assert not st.at_wall  # the start lies in the open beyond the field: any initial speed
-                    arriving += 1
+                    arriving, found = arriving + 1, True
+        assert (st.mission == "arrival") == found and st.mission in MISSIONS
+        assert st.mission != "crossing" or st.at_wall
         for p in (st.start_xy, st.target_xy):
             assert (np.hypot(*(lay.all_xy - p).T) - lay.all_r).min() >= w.start_clearance - 1e-9
     assert 15 <= arriving <= 45  # ~120 x 1/2 (a start at a wall, always beside a corner patch) x 1/2 = 30
@@ -342,3 +346,16 @@ def test_arrival_world_flies_half_the_crossings_to_a_target_at_the_wall_behind_t
         dataclasses.replace(w, arrive_across_patch=1.5)
     with pytest.raises(ValueError, match="arrive_across_patch=0.5 needs target_across_patch"):
         dataclasses.replace(w, target_across_patch=0.0)
+
+
+def test_the_env_names_each_episode_s_mission():
+    env = UavNavEnv("TrainArrival")
+    assert env.mission is None  # before the first reset
+    seen = set()
+    for seed in range(5000, 5012):
+        env.reset(seed=seed)
+        seen.add(env.mission)
+    assert seen <= set(MISSIONS) and {"crossing", "arrival"} <= seen
+    dense = UavNavEnv("DenseStatic")
+    dense.reset(seed=1000)
+    assert dense.mission == "open"  # a dense world draws its start and target in their strips

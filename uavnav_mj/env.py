@@ -105,6 +105,7 @@ class UavNavEnv(gym.Env):
         self.sim = Simulator(self.config, track_clearance=track_clearance)
         self._renderer = None
         self._substep_callback = None
+        self._mission: str | None = None  # set by reset
         self._fixed_layout = (
             sample_layout(self.config.world, np.random.default_rng(self.config.world.fixed_layout_seed))
             if self.config.world.fixed_layout_seed is not None else None
@@ -123,6 +124,7 @@ class UavNavEnv(gym.Env):
         world = self.config.world
         layout = self._fixed_layout if self._fixed_layout is not None else sample_layout(world, self.np_random)
         st = sample_start_target(world, layout, self.np_random)
+        self._mission = st.mission
         self.sim.reset(layout, st, np.random.default_rng(self.np_random.integers(2**63)))
         self._decisions = 0
         self._v_cmd, self._theta_cmd = 0.0, float(st.start_yaw)
@@ -273,6 +275,9 @@ class UavNavEnv(gym.Env):
     model = property(lambda self: self.sim.model, doc="The ``mujoco.MjModel``, the same object for the env's life.")
     data = property(lambda self: self.sim.data, doc="The ``mujoco.MjData``, the same object for the env's life.")
     layout = property(lambda self: self.sim.layout, doc="The obstacle ``Layout`` of the episode.")
+    mission = property(lambda self: self._mission,
+                       doc="How the episode's start and target were drawn: a key of ``layout.MISSIONS`` "
+                           "(None before the first reset).")
     position = property(lambda self: self.sim.position, doc="The UAV's position (x, y, z), m.")
     velocity = property(lambda self: self.sim.velocity, doc="The UAV's horizontal velocity (vx, vy), m/s.")
     time = property(lambda self: self.sim.time, doc="Mission time, s.")

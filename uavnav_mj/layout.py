@@ -61,6 +61,15 @@ class StartTarget:
     target_vel: np.ndarray
     at_wall: bool = False
     """The start was drawn in a wall strip (``WorldConfig.start_at_wall``): the UAV starts at rest."""
+    mission: str = "open"
+    """How the start and target were drawn (a label; no draw depends on it): one of ``MISSIONS``."""
+
+
+MISSIONS = {"open": "start and target drawn in their regions or in patches",
+            "at wall": "a start at a wall (beside a patch or not), the target drawn as without one",
+            "crossing": "a start at a wall beside a patch, the target 3-8 m beyond the patch's far side",
+            "arrival": "a crossing flown the other way: the target at the wall behind the patch"}
+"""The kinds of mission ``sample_start_target`` draws (``StartTarget.mission``), with what each means."""
 
 
 def _centre_bounds(world: WorldConfig, r: float) -> tuple[float, float, float, float]:
@@ -301,10 +310,12 @@ def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Gener
     else:
         start = draw(world.start_region, "start", None)
     yaw = float(rng.uniform(-np.pi, np.pi))
+    mission = "at wall" if wall_start else "open"
     if arrive is not None:
-        target = draw(arrive, "target", start)
+        target, mission = draw(arrive, "target", start), "arrival"
     elif across is not None and world.target_across_patch and rng.random() < world.target_across_patch:
         target = draw(part_of(across, world.target_region, "across the patch", "target_region"), "target", start)
+        mission = "crossing"
     elif len(layout.patches) and world.target_in_cluster and rng.random() < world.target_in_cluster:
         target = draw(in_patch(world.target_region), "target", start)
     else:
@@ -314,4 +325,5 @@ def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Gener
         tvel = world.target_speed * np.array([math.cos(heading), math.sin(heading)])
     else:
         tvel = np.zeros(2)
-    return StartTarget(start_xy=start, start_yaw=yaw, target_xy=target, target_vel=tvel, at_wall=wall_start)
+    return StartTarget(start_xy=start, start_yaw=yaw, target_xy=target, target_vel=tvel, at_wall=wall_start,
+                       mission=mission)

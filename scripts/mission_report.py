@@ -1,0 +1,63 @@
+"""Outcomes by kind of mission (``uavnav_mj.layout.MISSIONS``) in evaluation result files of a training world.
+
+    .venv/bin/python scripts/mission_report.py docs/results/ours-ablation/ego-seed2-arrival.json [more.json ...]
+
+Each episode's mission is read from the environment reset with the episode's world and seed, as the
+evaluation reset it (``UavNavEnv.mission``); the counts are each file's episodes, per method. A
+diagnosis of where a policy fails, on the episodes a file already holds: it runs no policy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections import Counter
+from pathlib import Path
+
+from uavnav_mj.env import UavNavEnv
+from uavnav_mj.layout import MISSIONS
+from uavnav_mj.outcomes import OUTCOMES
+from uavnav_mj.stats import wilson
+
+
+def missions(world: str, seeds: list[int]) -> dict[int, str]:
+    """The mission of each seed's episode in ``world``."""
+    env = UavNavEnv(world)
+    out = {}
+    for seed in seeds:
+        env.reset(seed=seed)
+        out[seed] = env.mission
+    env.close()
+    return out
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("files", type=Path, nargs="+", help="evaluation JSON files (python -m uavnav_mj.eval --json)")
+    args = p.parse_args()
+    for path in args.files:
+        if not path.is_file():
+            p.error(f"{path}: no such file")
+        try:
+            episodes = json.loads(path.read_text())["episodes"]
+        except (json.JSONDecodeError, KeyError) as exc:
+            p.error(f"{path}: not an evaluation result file with episodes ({exc})")
+        by_world: dict[str, list[int]] = {}
+        for e in episodes:
+            by_world.setdefault(e["world"], []).append(e["seed"])
+        kind = {(w, s): m for w, seeds in by_world.items() for s, m in missions(w, sorted(set(seeds))).items()}
+        cells: dict[tuple[str, str, str], Counter] = {}
+        for e in episodes:
+            cells.setdefault((e["world"], e["method"], kind[e["world"], e["seed"]]), Counter())[e["outcome"]] += 1
+        print(f"{path}:")
+        order = list(MISSIONS)
+        for (world, method, mission), c in sorted(cells.items(), key=lambda kv: (kv[0][:2], order.index(kv[0][2]))):
+            n, k = sum(c.values()), c["success"]
+            lo, hi = wilson(k, n)
+            rest = ", ".join(f"{o} {c[o]}" for o in OUTCOMES if o != "success" and c[o])
+            tail = f"; {rest}" if rest else ""
+            print(f"  {world}-v0 {method} {mission}: {k}/{n} ({100 * lo:.1f}-{100 * hi:.1f} %){tail}")
+
+
+if __name__ == "__main__":
+    main()
