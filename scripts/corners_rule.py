@@ -28,6 +28,10 @@ against the same control. Round 17 (``--run precise``, the ego configuration tra
 (``--run arrival``, the ego configuration trained in ``TrainArrival``) is judged so too, (a) in
 ``TrainArrival-v0`` (``-arrival.json``); with ``--select``, its shipping rule: each seed's tuning
 successes summed over the four worlds (the most ships; a tie goes to the lower seed).
+
+With ``--ensemble``, round 19's rule: round 16's with one seed, the mean-action ensemble of the ego
+seeds 0-2 (``ego-ensemble-*.json``), against ``ours-zeroshot`` (ego seed 2), its fresh episodes
+``TrainCorners-v0`` seeds 8000-8999 (``NAME-corners-8000.json``).
 """
 
 from __future__ import annotations
@@ -87,6 +91,8 @@ def verdict(raw: dict[int, dict[str, tuple[int, int]]], control: dict[str, tuple
 CONFIRM_SEEDS = (0, 1, 2)
 CONFIRM_SUFFIX = "-corners-7000"
 """Round 16's fresh episodes: ``TrainCorners-v0`` seeds 7000-7999."""
+ENSEMBLE_SUFFIX = "-corners-8000"
+"""Round 19's fresh episodes: ``TrainCorners-v0`` seeds 8000-8999."""
 
 
 def confirm_verdict(fresh: dict[int, tuple[int, int]], control_fresh: tuple[int, int],
@@ -114,16 +120,21 @@ def select(raw: dict[int, dict[str, tuple[int, int]]]) -> int:
 
 def main() -> None:
     def case(a) -> str:  # the ours_report.sh case that makes the files
-        return "ego-confirm" if a.confirm else f"{a.run}-select" if a.select else a.run
+        return "ego-confirm" if a.confirm else "ensemble" if a.ensemble else f"{a.run}-select" if a.select else a.run
 
     p, args, load = filter_rule.rule_arguments(__doc__, RULE_SEEDS, case,
                                                {"--run": {"choices": RUNS, "default": RUNS[0]},
                                                 "--confirm": {"action": "store_true",
                                                               "help": "round 16's rule (the ego seeds 0-2)"},
                                                 "--select": {"action": "store_true",
-                                                             "help": "round 18's shipping rule among --seeds"}})
+                                                             "help": "round 18's shipping rule among --seeds"},
+                                                "--ensemble": {"action": "store_true",
+                                                               "help": "round 19's rule (the ego seeds' mean)"}})
     if args.confirm:
         confirm(p, args, load)
+        return
+    if args.ensemble:
+        ensemble(p, load)
         return
 
     control_name, worlds = SPECS[args.run]
@@ -173,6 +184,22 @@ def confirm(p, args, load) -> None:
     else:
         print("verdict: " + ("adopted (ship the best of the three by the issue's rule)" if v["adopted"]
                              else "not adopted"))
+
+
+def ensemble(p, load) -> None:
+    fresh_worlds = {"TrainCorners": ENSEMBLE_SUFFIX}
+    control, control_fresh = cells(load, "ego-seed2"), cells(load, "ego-seed2", fresh_worlds)["TrainCorners"]
+    raw, fresh = cells(load, "ego-ensemble"), cells(load, "ego-ensemble", fresh_worlds)["TrainCorners"]
+    try:
+        v = confirm_verdict({0: fresh}, control_fresh, {0: raw}, control)
+    except ValueError as exc:
+        p.error(str(exc))
+    print(f"control (ego seed 2), TrainCorners-v0 seeds 8000-8999: {control_fresh[0]}/{control_fresh[1]}; tuning "
+          "files: " + ", ".join(f"{w}-v0 {k}/{n}" for w, (k, n) in control.items()))
+    print(f"ensemble of the ego seeds 0-2: {fresh[0]}/{fresh[1]}, above with the intervals apart {v['pooled_apart']}; "
+          "tuning files: " + ", ".join(f"{w}-v0 {k}/{n}" for w, (k, n) in raw.items()))
+    print(f"(a) {v['a']}; (b) {v['b']}")
+    print("verdict: " + ("adopted (ship it as ours-zeroshot)" if v["adopted"] else "not adopted"))
 
 
 if __name__ == "__main__":

@@ -26,6 +26,7 @@
 #   bash scripts/ours_report.sh precise  # tuning seeds: round 17, the ego configuration in TrainCornersPrecise
 #   bash scripts/ours_report.sh arrival  # tuning seeds: round 18, the ego configuration in TrainArrival
 #   bash scripts/ours_report.sh arrival-select  # tuning seeds: round 18's choice among its seeds, should it adopt
+#   bash scripts/ours_report.sh ensemble # fresh tuning seeds: round 19, the mean of the three ego seeds against seed 2
 #   bash scripts/ours_report.sh fresh    # after the choice: the shipped ours-zeroshot raw on 500 acceptance seeds a world
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 #   bash scripts/ours_report.sh filtered # after the choice: every seed of RUN through lidar-cbf in the dense worlds
@@ -256,6 +257,21 @@ PYEOF
     # tuning successes summed over the rule's four worlds, before any dense world
     tune_seeds arrival TrainArrival TrainCorners TrainConfined Train
     "$PY" scripts/corners_rule.py --run arrival --select --seeds ${SEEDS:-0 1 2} ;;
+  ensemble)  # round 19: the mean-action ensemble of the ego seeds 0-2 against ego seed 2 (ours-zeroshot), raw at
+    # 1 Hz: both on 1,000 fresh TrainCorners-v0 episodes (seeds 8000-8999), the ensemble on the tuning files'
+    # worlds (500 episodes, seeds 5000-5499); then the rule
+    for seed in 0 1 2; do trained "$(policy_600k "ego-seed$seed")" 600000; done
+    [ -f "$RUNS/ego-ensemble/policy/policy.json" ] || "$PY" scripts/make_ensemble.py --name ours-ensemble \
+      --out "$RUNS/ego-ensemble/policy" "$RUNS/ego-seed0" "$RUNS/ego-seed1" "$RUNS/ego-seed2"
+    for name in ego-seed2 ego-ensemble; do
+      evaluate "docs/results/ours-ablation/$name-corners-8000.json" --world TrainCorners --method rl-1hz \
+        --policy "$RUNS/$name/policy" --episodes 1000 --seed 8000
+    done
+    for world in TrainCorners TrainConfined Train; do
+      evaluate "docs/results/ours-ablation/ego-ensemble$(world_suffix "$world").json" --world "$world" \
+        --method rl-1hz --policy "$RUNS/ego-ensemble/policy" --episodes 500 --seed 5000
+    done
+    "$PY" scripts/corners_rule.py --ensemble ;;
   fresh)  # round 18's report after its decision, never a choice: POLICY (default ours-zeroshot) raw at 1 Hz and
     # 10 Hz in both dense worlds on acceptance seeds 18000-18499, which nothing of ours was tuned or chosen on
     policy=${POLICY:-ours-zeroshot}
@@ -284,6 +300,6 @@ PYEOF
       evaluate "docs/results/ours/filtered-$run-seed$seed.json" --world DenseStatic --world DenseDynamic \
         --method lidar-cbf --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'ego-select', 'precise', 'arrival', 'arrival-select', 'fresh', 'transfer' or 'filtered', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'ego-select', 'precise', 'arrival', 'arrival-select', 'ensemble', 'fresh', 'transfer' or 'filtered', got '${1:-}'" >&2
      exit 2 ;;
 esac

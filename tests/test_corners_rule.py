@@ -132,3 +132,10 @@ def test_round_18_judges_in_the_arrival_world_and_ships_the_most_tuning_successe
     assert corners_rule.select({0: cells(400), 1: cells(400)}) == 0  # a tie: the lower seed
     with pytest.raises(ValueError, match="no seed"):
         corners_rule.select({})
+
+
+def test_round_19_is_round_16_with_the_ensemble_as_its_one_seed():
+    raw = {0: _seed(400)}
+    assert corners_rule.confirm_verdict({0: (880, 1000)}, (833, 1000), raw, CONTROL)["adopted"]
+    assert not corners_rule.confirm_verdict({0: (850, 1000)}, (833, 1000), raw, CONTROL)["a"]  # above, not apart
+    assert corners_rule.ENSEMBLE_SUFFIX == "-corners-8000"

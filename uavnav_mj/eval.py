@@ -26,7 +26,6 @@ policy and any filter factory or method name.
 from __future__ import annotations
 
 import argparse
-import hashlib
 import importlib
 import json
 import logging
@@ -764,13 +763,7 @@ def plan_differences(before: Mapping[str, Any], now: Mapping[str, Any]) -> list[
 
 def policy_digest(policy: Any) -> str | None:
     """sha256 of a :class:`Policy`'s weights and activation (``None`` for another callable)."""
-    if not isinstance(policy, Policy):
-        return None
-    h = hashlib.sha256(policy.activation.encode())
-    for w, b in zip(policy.weights, policy.biases):
-        h.update(np.ascontiguousarray(w, dtype=np.float64).tobytes())
-        h.update(np.ascontiguousarray(b, dtype=np.float64).tobytes())
-    return h.hexdigest()
+    return policy.digest() if isinstance(policy, Policy) else None
 
 
 # ---------------------------------------------------------------------------------- CLI

@@ -15,6 +15,7 @@ and the 10 Hz query are what the benchmark measures.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import io
 import json
 import math
@@ -34,6 +35,8 @@ from uavnav_mj.observation import obs_dim
 FORMAT = "uavnav_mj.policy/1"
 WEIGHTS_FILE = "actor.npz"
 META_FILE = "policy.json"
+MEMBERS_KEY = "members"
+"""``policy.json`` of an :class:`EnsemblePolicy`: the sub-folders of its members."""
 DEFAULT_POLICY = "mptd3-pbrs-random"
 
 SB3_FORMAT = "sb3-zip"
@@ -139,6 +142,14 @@ class Policy:
             x = self._act(x) if i < last else np.tanh(x)
         return x
 
+    def digest(self) -> str:
+        """sha256 of the weights and the activation: two policies that act alike share it."""
+        h = hashlib.sha256(self.activation.encode())
+        for w, b in zip(self.weights, self.biases):
+            h.update(np.ascontiguousarray(w, dtype=np.float64).tobytes())
+            h.update(np.ascontiguousarray(b, dtype=np.float64).tobytes())
+        return h.hexdigest()
+
     def __getstate__(self) -> dict[str, Any]:  # the activation function is looked up again on unpickling
         return {k: v for k, v in self.__dict__.items() if k != "_act"}
 
@@ -186,6 +197,8 @@ class Policy:
         if not isinstance(meta, dict) or meta.get("format") != FORMAT:
             got = meta.get("format") if isinstance(meta, dict) else type(meta).__name__
             raise ValueError(f"{directory / META_FILE}: format {got!r}, expected {FORMAT!r}")
+        if MEMBERS_KEY in meta:
+            return EnsemblePolicy.load_members(directory, meta)
         try:
             with np.load(directory / WEIGHTS_FILE, allow_pickle=False) as npz:
                 n = len(meta["layers"])
@@ -255,6 +268,77 @@ class Policy:
         ]
         if diffs:
             raise ValueError(f"policy {self.name!r} was trained for another environment interface: " + "; ".join(diffs))
+
+
+class EnsemblePolicy(Policy):
+    """The mean action of two or more policies of one interface (the same observation, action and
+    environment interface: :meth:`Policy.check_env` holds for each where it holds for the first).
+
+    On disk, a policy directory whose ``policy.json`` lists ``members``, the sub-folders that hold
+    each member as a policy directory; :meth:`Policy.load` reads either kind."""
+
+    def __init__(self, members: list[Policy], metadata: dict[str, Any]) -> None:
+        members = list(members)
+        if len(members) < 2:
+            raise ValueError(f"an ensemble needs at least 2 member policies, got {len(members)}")
+        first = members[0]
+        for i, m in enumerate(members):
+            if isinstance(m, EnsemblePolicy) or not isinstance(m, Policy):
+                raise ValueError(f"member {i} ({m!r}) is not a single Policy")
+            if not isinstance(m.metadata.get("env_config"), Mapping):
+                raise ValueError(f"member {i} ({m.name!r}) records no env_config (an SB3 zip?): its interface "
+                                 "cannot be checked against the others'")
+            if (m.obs_dim, m.action_dim) != (first.obs_dim, first.action_dim):
+                raise ValueError(f"member {i} ({m.name!r}) maps {m.obs_dim} observations to {m.action_dim} actions, "
+                                 f"member 0 ({first.name!r}) {first.obs_dim} to {first.action_dim}")
+            a, b = {**LATER_FIELDS, **first.metadata["env_config"]}, {**LATER_FIELDS, **m.metadata["env_config"]}
+            diffs = [f for f in INTERFACE_FIELDS if _values_differ(a.get(f), b.get(f))]
+            if diffs:
+                raise ValueError(f"member {i} ({m.name!r}) has another environment interface than member 0 "
+                                 f"({first.name!r}): {', '.join(diffs)} differ")
+        self.members = members
+        self.metadata = {**metadata, "env_config": first.metadata["env_config"],
+                         MEMBERS_KEY: [f"member{i}" for i in range(len(members))]}
+        self.activation = first.activation
+        self.obs_dim, self.action_dim = first.obs_dim, first.action_dim
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        return np.mean([m(obs) for m in self.members], axis=0)
+
+    def digest(self) -> str:
+        h = hashlib.sha256(b"mean-ensemble")
+        for m in self.members:
+            h.update(m.digest().encode())
+        return h.hexdigest()
+
+    def __getstate__(self) -> dict[str, Any]:
+        return dict(self.__dict__)
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+
+    def save(self, directory: str | Path) -> Path:
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        for sub, m in zip(self.metadata[MEMBERS_KEY], self.members):
+            m.save(directory / sub)
+        meta = {**self.metadata, "format": FORMAT}
+        (directory / META_FILE).write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
+        return directory
+
+    @classmethod
+    def load_members(cls, directory: Path, meta: dict[str, Any]) -> EnsemblePolicy:
+        """The ensemble whose ``policy.json`` in ``directory`` is ``meta``: each listed member from its sub-folder."""
+        subs = meta[MEMBERS_KEY]
+        if not isinstance(subs, list) or not all(isinstance(x, str) and x and Path(x).name == x for x in subs):
+            raise ValueError(f"{directory / META_FILE}: {MEMBERS_KEY} must list sub-folder names, got {subs!r}")
+        missing = [x for x in subs if not (directory / x / META_FILE).is_file()]
+        if missing:
+            raise FileNotFoundError(f"ensemble {str(directory)!r}: member folders {missing} hold no {META_FILE}")
+        try:
+            return cls([Policy.load(directory / x) for x in subs], meta)
+        except ValueError as exc:
+            raise ValueError(f"{directory}: {exc}") from None
 
 
 # ---------------------------------------------------------------------------------- SB3 zips

@@ -1,0 +1,57 @@
+"""EnsemblePolicy: the mean action of policies of one interface, saved and loaded as one policy."""
+
+import json
+import pickle
+
+import numpy as np
+import pytest
+
+from uavnav_mj.config import WORLDS, EnvConfig
+from uavnav_mj.eval import policy_digest
+from uavnav_mj.policy import META_FILE, EnsemblePolicy, Policy
+
+
+def _members() -> list[Policy]:
+    base = Policy.load("ours-zeroshot")
+    rng = np.random.default_rng(0)
+    other = Policy([w + rng.normal(0, 0.05, w.shape) for w in base.weights], base.biases,
+                   {**base.metadata, "name": "perturbed"})
+    return [base, other]
+
+
+def test_the_mean_of_the_members_actions_saved_and_loaded_bit_for_bit(tmp_path):
+    members = _members()
+    ens = EnsemblePolicy(members, {"name": "pair"})
+    obs = np.random.default_rng(1).uniform(-1, 1, (50, members[0].obs_dim))
+    np.testing.assert_array_equal(ens(obs), (members[0](obs) + members[1](obs)) / 2)
+    assert not np.allclose(ens(obs), members[0](obs))  # the members differ: the mean is neither
+    ens.save(tmp_path / "pair")
+    loaded = Policy.load(tmp_path / "pair")
+    assert isinstance(loaded, EnsemblePolicy) and loaded.name == "pair" and len(loaded.members) == 2
+    # members are saved as float32, as every policy: the loaded ensemble acts as its float32 members do
+    f32 = [Policy([w.astype(np.float32) for w in m.weights], [b.astype(np.float32) for b in m.biases], m.metadata)
+           for m in members]
+    np.testing.assert_array_equal(loaded(obs), np.mean([m(obs) for m in f32], axis=0))
+    assert policy_digest(loaded) == policy_digest(Policy.load(tmp_path / "pair")) != policy_digest(members[0])
+    np.testing.assert_array_equal(pickle.loads(pickle.dumps(loaded))(obs), loaded(obs))  # for eval's workers
+    loaded.check_env(EnvConfig(world=WORLDS["DenseStatic"], **loaded.env_options()))
+    with pytest.raises(ValueError, match="observation"):
+        loaded.check_env(EnvConfig(world=WORLDS["DenseStatic"]))  # the paper's observation: another meaning
+
+
+def test_members_of_another_interface_or_too_few_are_refused(tmp_path):
+    base, _ = _members()
+    with pytest.raises(ValueError, match="at least 2"):
+        EnsemblePolicy([base], {"name": "one"})
+    with pytest.raises(ValueError, match="observation"):
+        EnsemblePolicy([base, Policy.load("ours-corners")], {"name": "mixed"})  # ego and metric
+    with pytest.raises(ValueError, match="not a single Policy"):
+        EnsemblePolicy([base, EnsemblePolicy(_members(), {"name": "inner"})], {"name": "nested"})
+    pair = EnsemblePolicy(_members(), {"name": "pair"}).save(tmp_path / "pair")
+    meta = json.loads((pair / META_FILE).read_text())
+    (pair / META_FILE).write_text(json.dumps({**meta, "members": ["member0", "../elsewhere"]}))
+    with pytest.raises(ValueError, match="sub-folder names"):
+        Policy.load(pair)
+    (pair / META_FILE).write_text(json.dumps({**meta, "members": ["member0", "member7"]}))
+    with pytest.raises(FileNotFoundError, match="member7"):
+        Policy.load(pair)
