@@ -130,6 +130,12 @@ def main() -> None:
                                                              "help": "round 18's shipping rule among --seeds"},
                                                 "--ensemble": {"action": "store_true",
                                                                "help": "round 19's rule (the ego seeds' mean)"}})
+    chosen = [flag for flag, on in (("--confirm", args.confirm), ("--select", args.select),
+                                     ("--ensemble", args.ensemble)) if on]
+    if len(chosen) > 1:
+        p.error(f"give one of --confirm, --select and --ensemble, got {' and '.join(chosen)}")
+    if args.ensemble and (args.seeds != list(RULE_SEEDS) or args.run != RUNS[0]):
+        p.error("--ensemble judges the one ensemble of the ego seeds 0-2: it takes no --seeds or --run")
     if args.confirm:
         confirm(p, args, load)
         return
@@ -137,11 +143,11 @@ def main() -> None:
         ensemble(p, load)
         return
 
+    if args.select and args.run != "arrival":
+        p.error(f"--select is round 18's shipping rule (--run arrival), got --run {args.run}")
     control_name, worlds = SPECS[args.run]
     raw = {s: cells(load, f"{args.run}-seed{s}", worlds) for s in args.seeds}
     if args.select:
-        if args.run != "arrival":
-            p.error(f"--select is round 18's shipping rule (--run arrival), got --run {args.run}")
         for seed, r in raw.items():
             print(f"{args.run} seed {seed}: {sum(k for k, _ in r.values())} of {sum(n for _, n in r.values())} "
                   f"over {', '.join(f'{w}-v0' for w in worlds)}")

@@ -24,12 +24,18 @@ def member(run: Path) -> Policy:
     meta_file = run / "metadata.json"
     if not meta_file.is_file():
         raise ValueError(f"{run}: no metadata.json (not a training run's folder)")
-    meta = json.loads(meta_file.read_text())
-    steps, budget = meta["num_timesteps"], meta["train_config"]["steps"]
+    try:
+        meta = json.loads(meta_file.read_text())
+        steps, budget, world = meta["num_timesteps"], meta["train_config"]["steps"], meta["env_config"]["world"]["name"]
+    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError) as exc:
+        raise ValueError(f"{meta_file}: not a training run's metadata (num_timesteps, train_config.steps and "
+                         f"env_config.world.name expected; {type(exc).__name__}: {exc})") from None
+    if world not in WORLDS:
+        raise ValueError(f"{meta_file}: world {world!r} is not one of {sorted(WORLDS)}")
     if steps < budget:
         raise ValueError(f"{run}: trained {steps} of {budget} steps; finish it with --resume first")
     policy = Policy.load(run / "policy")
-    policy.check_env(EnvConfig(world=WORLDS[meta["env_config"]["world"]["name"]], **policy.env_options()))
+    policy.check_env(EnvConfig(world=WORLDS[world], **policy.env_options()))
     return policy
 
 
@@ -39,6 +45,10 @@ def main() -> None:
     p.add_argument("--name", required=True, help="the ensemble's policy name")
     p.add_argument("--out", type=Path, required=True, help="the policy folder to write")
     args = p.parse_args()
+    out = args.out.resolve()
+    inside = [str(r) for r in args.runs if out == r.resolve() or r.resolve() in out.parents]
+    if inside:
+        p.error(f"--out {args.out} lies inside the member run {inside[0]}: it would overwrite that run's files")
     try:
         members = [member(run) for run in args.runs]
         ensemble = EnsemblePolicy(members, {"name": args.name, "algorithm": "mean action of MPTD3 actors",

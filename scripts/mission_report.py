@@ -14,10 +14,16 @@ import json
 from collections import Counter
 from pathlib import Path
 
+from uavnav_mj.config import WORLDS
 from uavnav_mj.env import UavNavEnv
 from uavnav_mj.layout import MISSIONS
 from uavnav_mj.outcomes import OUTCOMES
 from uavnav_mj.stats import wilson
+
+
+def _rank(outcome: str) -> int:
+    """The order of an outcome in a line: the environment's, then any other (an evaluation ``error``)."""
+    return OUTCOMES.index(outcome) if outcome in OUTCOMES else len(OUTCOMES)
 
 
 def missions(world: str, seeds: list[int]) -> dict[int, str]:
@@ -39,9 +45,17 @@ def main() -> None:
         if not path.is_file():
             p.error(f"{path}: no such file")
         try:
-            episodes = json.loads(path.read_text())["episodes"]
-        except (json.JSONDecodeError, KeyError) as exc:
+            doc = json.loads(path.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             p.error(f"{path}: not an evaluation result file with episodes ({exc})")
+        episodes = doc.get("episodes") if isinstance(doc, dict) else None
+        if not isinstance(episodes, list) or not all(isinstance(e, dict) and {"world", "seed", "method", "outcome"}
+                                                     <= e.keys() for e in episodes):
+            p.error(f"{path}: not an evaluation result file with episodes (expected {{'episodes': [{{'world', "
+                    "'seed', 'method', 'outcome', ...}, ...]}})")
+        unknown = sorted({e["world"] for e in episodes} - set(WORLDS))
+        if unknown:
+            p.error(f"{path}: episodes of worlds {unknown}, expected some of {sorted(WORLDS)}")
         by_world: dict[str, list[int]] = {}
         for e in episodes:
             by_world.setdefault(e["world"], []).append(e["seed"])
@@ -54,7 +68,8 @@ def main() -> None:
         for (world, method, mission), c in sorted(cells.items(), key=lambda kv: (kv[0][:2], order.index(kv[0][2]))):
             n, k = sum(c.values()), c["success"]
             lo, hi = wilson(k, n)
-            rest = ", ".join(f"{o} {c[o]}" for o in OUTCOMES if o != "success" and c[o])
+            rest = ", ".join(f"{o} {n_o}" for o, n_o in sorted(c.items(), key=lambda kv: _rank(kv[0]))
+                             if o != "success")
             tail = f"; {rest}" if rest else ""
             print(f"  {world}-v0 {method} {mission}: {k}/{n} ({100 * lo:.1f}-{100 * hi:.1f} %){tail}")
 

@@ -260,7 +260,9 @@ PYEOF
   ensemble)  # round 19: the mean-action ensemble of the ego seeds 0-2 against ego seed 2 (ours-zeroshot), raw at
     # 1 Hz: both on 1,000 fresh TrainCorners-v0 episodes (seeds 8000-8999), the ensemble on the tuning files'
     # worlds (500 episodes, seeds 5000-5499); then the rule
-    for seed in 0 1 2; do trained "$(policy_600k "ego-seed$seed")" 600000; done
+    for seed in 0 1 2; do  # make_ensemble.py reads each run's policy/, the 6e5-step one while no run went on
+      trained "$RUNS/ego-seed$seed/policy" 600000
+    done
     [ -f "$RUNS/ego-ensemble/policy/policy.json" ] || "$PY" scripts/make_ensemble.py --name ours-ensemble \
       --out "$RUNS/ego-ensemble/policy" "$RUNS/ego-seed0" "$RUNS/ego-seed1" "$RUNS/ego-seed2"
     for name in ego-seed2 ego-ensemble; do
@@ -275,7 +277,7 @@ PYEOF
   fresh)  # round 18's report after its decision, never a choice: POLICY (default ours-zeroshot) raw at 1 Hz and
     # 10 Hz in both dense worlds on acceptance seeds 18000-18499, which nothing of ours was tuned or chosen on
     policy=${POLICY:-ours-zeroshot}
-    evaluate "docs/results/ours/fresh-$policy.json" --world DenseStatic --world DenseDynamic --method rl-1hz \
+    evaluate "docs/results/ours/fresh-$(basename "$policy").json" --world DenseStatic --world DenseDynamic --method rl-1hz \
       --method rl-10hz --policy "$policy" --episodes 500 --seed 18000 ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped

@@ -139,3 +139,32 @@ def test_round_19_is_round_16_with_the_ensemble_as_its_one_seed():
     assert corners_rule.confirm_verdict({0: (880, 1000)}, (833, 1000), raw, CONTROL)["adopted"]
     assert not corners_rule.confirm_verdict({0: (850, 1000)}, (833, 1000), raw, CONTROL)["a"]  # above, not apart
     assert corners_rule.ENSEMBLE_SUFFIX == "-corners-8000"
+
+
+def test_cli_judges_the_ensemble_from_its_files_and_refuses_two_rules_at_once(tmp_path):
+    def write(name, world, k, n=40):
+        episodes = [{"world": world, "method": "rl-1hz", "seed": 5000 + i,
+                     "outcome": "success" if i < k else "collision"} for i in range(n)]
+        (tmp_path / name).write_text(json.dumps({"episodes": episodes}))
+
+    for run, fresh, ks in (("ego-seed2", 20, (30, 30, 40)), ("ego-ensemble", 38, (30, 30, 40))):
+        write(f"{run}{corners_rule.ENSEMBLE_SUFFIX}.json", "TrainCorners", fresh)
+        for (world, suffix), k in zip(corners_rule.WORLDS.items(), ks):
+            write(f"{run}{suffix}.json", world, k)
+    args = [sys.executable, str(_SCRIPT), "--dir", str(tmp_path), "--ensemble"]
+    out = subprocess.run(args, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert "8000-8999: 20/40" in out.stdout and "ego seeds 0-2: 38/40" in out.stdout
+    assert "verdict: adopted" in out.stdout
+    write(f"ego-ensemble{corners_rule.ENSEMBLE_SUFFIX}.json", "TrainCorners", 24)  # above, the intervals overlap
+    assert "verdict: not adopted" in subprocess.run(args, capture_output=True, text=True).stdout
+    for extra, message in ((["--confirm"], "give one of --confirm, --select and --ensemble"),
+                           (["--seeds", "0"], "takes no --seeds or --run")):
+        out = subprocess.run(args + extra, capture_output=True, text=True)
+        assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr
+    (tmp_path / "ego-ensemble-confined.json").unlink()
+    out = subprocess.run(args, capture_output=True, text=True)
+    assert out.returncode == 2 and "(run: bash scripts/ours_report.sh ensemble)" in out.stderr
+    out = subprocess.run([sys.executable, str(_SCRIPT), "--dir", str(tmp_path), "--select", "--run", "ego"],
+                         capture_output=True, text=True)
+    assert out.returncode == 2 and "--select is round 18's shipping rule" in out.stderr

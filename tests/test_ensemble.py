@@ -55,3 +55,35 @@ def test_members_of_another_interface_or_too_few_are_refused(tmp_path):
     (pair / META_FILE).write_text(json.dumps({**meta, "members": ["member0", "member7"]}))
     with pytest.raises(FileNotFoundError, match="member7"):
         Policy.load(pair)
+    (pair / "loop").symlink_to(pair)  # a member folder that is the ensemble itself: refused, not recursed
+    (pair / META_FILE).write_text(json.dumps({**meta, "members": ["member0", "loop"]}))
+    with pytest.raises(ValueError, match="lead outside"):
+        Policy.load(pair)
+
+
+def test_make_ensemble_builds_from_finished_runs_and_refuses_clearly(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).parents[1] / "scripts" / "make_ensemble.py"
+    runs = []
+    for i, m in enumerate(_members()):
+        run = tmp_path / f"run{i}"
+        m.save(run / "policy")
+        (run / "metadata.json").write_text(json.dumps({"num_timesteps": 600000, "train_config": {"steps": 600000},
+                                                       "env_config": {"world": {"name": "TrainCorners"}}}))
+        runs.append(str(run))
+
+    def make(*args):
+        return subprocess.run([sys.executable, str(script), *args], capture_output=True, text=True)
+
+    out = make("--name", "pair", "--out", str(tmp_path / "pair"), *runs)
+    assert out.returncode == 0, out.stderr
+    pair = Policy.load(tmp_path / "pair")
+    assert isinstance(pair, EnsemblePolicy) and pair.metadata["member_runs"] == runs
+    out = make("--name", "pair", "--out", str(tmp_path / "run0" / "policy"), *runs)  # would overwrite a member
+    assert out.returncode == 2 and "inside the member run" in out.stderr
+    (tmp_path / "run1" / "metadata.json").write_text(json.dumps({"num_timesteps": 100}))
+    out = make("--name", "pair", "--out", str(tmp_path / "again"), *runs)
+    assert out.returncode == 2 and "not a training run's metadata" in out.stderr and "Traceback" not in out.stderr

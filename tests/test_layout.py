@@ -161,6 +161,7 @@ def test_walls_world_starts_at_a_wall_at_rest_about_half_the_time_and_moves_the_
         if st.at_wall:
             flagged += 1
             assert near - 1e-9 <= wall <= far + 1e-9  # in the strip
+        assert st.mission == ("at wall" if st.at_wall else "open")  # TrainWalls crosses no patch
         assert (np.hypot(*(lay.all_xy - st.start_xy).T) - lay.all_r).min() >= w.start_clearance - 1e-9
         assert np.hypot(*st.target_vel) == pytest.approx(w.target_speed)
     assert 18 <= flagged <= 42  # about half (binomial 99.9 % range)

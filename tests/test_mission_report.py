@@ -30,8 +30,13 @@ def test_outcomes_are_counted_by_each_seeds_mission(tmp_path):
         assert (f"collision {n_coll}" in line) == (n_coll > 0)
 
 
-def test_a_file_without_episodes_is_a_usage_error(tmp_path):
-    path = tmp_path / "bad.json"
-    path.write_text("{}")
-    r = subprocess.run([sys.executable, str(SCRIPT), str(path)], capture_output=True, text=True)
-    assert r.returncode == 2 and "not an evaluation result file" in r.stderr and "Traceback" not in r.stderr
+def test_a_file_that_is_no_result_file_is_a_usage_error(tmp_path):
+    for i, (text, message) in enumerate((("{}", "not an evaluation result file"),
+                                         ("[1, 2]", "not an evaluation result file"),
+                                         ('{"episodes": [{"world": "Train"}]}', "not an evaluation result file"),
+                                         ('{"episodes": [{"world": "Mars", "seed": 1, "method": "rl-1hz", '
+                                          '"outcome": "success"}]}', "worlds ['Mars']"))):
+        path = tmp_path / f"bad{i}.json"
+        path.write_text(text)
+        r = subprocess.run([sys.executable, str(SCRIPT), str(path)], capture_output=True, text=True)
+        assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr, (text, r.stderr)

@@ -762,7 +762,7 @@ def plan_differences(before: Mapping[str, Any], now: Mapping[str, Any]) -> list[
 
 
 def policy_digest(policy: Any) -> str | None:
-    """sha256 of a :class:`Policy`'s weights and activation (``None`` for another callable)."""
+    """:meth:`Policy.digest` (an ensemble's: of its members'), ``None`` for another callable."""
     return policy.digest() if isinstance(policy, Policy) else None
 
 

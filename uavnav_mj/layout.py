@@ -266,11 +266,10 @@ def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Gener
                              f"{region} its start or target must be drawn in")
         return part
 
-    def at_wall(region: tuple[float, float, float, float]) -> tuple[tuple[float, float, float, float],
-                                                                    tuple[float, float, float, float] | None]:
+    def at_wall(region: tuple[float, float, float, float]):
         """The strip ``wall_band`` from a random wall (beside a patch against that wall with probability
-        ``wall_start_by_patch``, where one is), within ``region``; and, for a start beside a patch, the
-        strip ``wall_band`` beyond that patch's far side (None otherwise)."""
+        ``wall_start_by_patch``, where one is), whole and within ``region``; and, for a start beside a
+        patch, the strip ``wall_band`` beyond that patch's far side (None otherwise)."""
         (near, far), w, h = world.wall_band, world.width, world.height
         beside = _patch_walls(layout.patches, w, h) if world.wall_start_by_patch else []
         across = None
@@ -286,7 +285,7 @@ def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Gener
         part = _overlap(strip, region)
         if part is None:
             raise ValueError(f"world {world.name!r}: the wall strip {strip} lies outside start_region={region}")
-        return part, across
+        return strip, part, across
 
     def part_of(strip: tuple[float, float, float, float], region: tuple[float, float, float, float],
                 what: str, name: str) -> tuple[float, float, float, float]:
@@ -298,10 +297,10 @@ def sample_start_target(world: WorldConfig, layout: Layout, rng: np.random.Gener
     wall_start = bool(world.start_at_wall and rng.random() < world.start_at_wall)
     across = arrive = None
     if wall_start:
-        strip, across = at_wall(world.start_region)
+        whole, strip, across = at_wall(world.start_region)
         if across is not None and world.arrive_across_patch and rng.random() < world.arrive_across_patch:
             # the mission the other way: from beyond the field to the wall behind it, at any speed
-            arrive, wall_start = part_of(strip, world.target_region, "beside the patch", "target_region"), False
+            arrive, wall_start = part_of(whole, world.target_region, "beside the patch", "target_region"), False
             start = draw(part_of(across, world.start_region, "across the patch", "start_region"), "start", None)
         else:
             start = draw(strip, "start", None)

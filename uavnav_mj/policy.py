@@ -143,7 +143,7 @@ class Policy:
         return x
 
     def digest(self) -> str:
-        """sha256 of the weights and the activation: two policies that act alike share it."""
+        """sha256 of the weights and the activation: the same digest, the same actor."""
         h = hashlib.sha256(self.activation.encode())
         for w, b in zip(self.weights, self.biases):
             h.update(np.ascontiguousarray(w, dtype=np.float64).tobytes())
@@ -173,8 +173,9 @@ class Policy:
 
     @classmethod
     def load(cls, path: str | Path) -> Policy:
-        """Load from a directory holding ``actor.npz`` and ``policy.json``, a shipped policy's name, or a
-        Stable-Baselines3 TD3 / SAC model ``.zip`` (:func:`load_sb3_zip`). A missing policy raises
+        """Load from a directory holding ``actor.npz`` and ``policy.json`` (or an :class:`EnsemblePolicy`'s
+        ``policy.json`` and member folders), a shipped policy's name, or a Stable-Baselines3 TD3 / SAC
+        model ``.zip`` (:func:`load_sb3_zip`). A missing policy raises
         ``FileNotFoundError``, a malformed one ``ValueError``, each in one line naming the file."""
         directory = Path(path)
         if directory.suffix == ".zip" or zipfile.is_zipfile(directory):
@@ -306,6 +307,7 @@ class EnsemblePolicy(Policy):
         return np.mean([m(obs) for m in self.members], axis=0)
 
     def digest(self) -> str:
+        """sha256 of the members' digests, in their order."""
         h = hashlib.sha256(b"mean-ensemble")
         for m in self.members:
             h.update(m.digest().encode())
@@ -332,6 +334,10 @@ class EnsemblePolicy(Policy):
         subs = meta[MEMBERS_KEY]
         if not isinstance(subs, list) or not all(isinstance(x, str) and x and Path(x).name == x for x in subs):
             raise ValueError(f"{directory / META_FILE}: {MEMBERS_KEY} must list sub-folder names, got {subs!r}")
+        root = directory.resolve()
+        outside = [x for x in subs if (directory / x).resolve().parent != root]
+        if outside:
+            raise ValueError(f"{directory / META_FILE}: member folders {outside} lead outside the ensemble's folder")
         missing = [x for x in subs if not (directory / x / META_FILE).is_file()]
         if missing:
             raise FileNotFoundError(f"ensemble {str(directory)!r}: member folders {missing} hold no {META_FILE}")
