@@ -188,6 +188,20 @@ def test_walls_world_starts_at_a_wall_at_rest_about_half_the_time_and_moves_the_
         sample_start_target(narrow, sample_layout(narrow, np.random.default_rng(0)), np.random.default_rng(0))
 
 
+def _across(w, patches: np.ndarray, at: np.ndarray, beyond: np.ndarray):
+    """For each side of a patch flush with a wall of ``w``, where both points lie along the patch's extent
+    on that wall: (``at``'s distance from the wall, ``beyond``'s distance past the patch's far side)."""
+    (ax, ay), (bx, by) = at, beyond
+    for x0, y0, x1, y1 in patches:
+        along_y, along_x = y0 <= ay <= y1 and y0 <= by <= y1, x0 <= ax <= x1 and x0 <= bx <= x1
+        for flush, d_at, d_beyond, along in ((x0 <= 0, ax, bx - x1, along_y),
+                                             (x1 >= w.width, w.width - ax, x0 - bx, along_y),
+                                             (y0 <= 0, ay, by - y1, along_x),
+                                             (y1 >= w.height, w.height - ay, y0 - by, along_x)):
+            if flush and along:
+                yield d_at, d_beyond
+
+
 def test_fields_world_starts_at_a_wall_beside_a_patch_against_it():
     w = WORLDS["TrainFields"]
     (near, far), width, height = w.wall_band, w.width, w.height
@@ -222,24 +236,17 @@ def test_fields_world_starts_at_a_wall_beside_a_patch_against_it():
 
 def test_cross_world_sends_starts_beside_a_patch_across_it():
     w = WORLDS["TrainCross"]
-    (near, far), width, height = w.wall_band, w.width, w.height
+    near, far = w.wall_band
     rng = np.random.default_rng(4)
     crossing = 0
     for _ in range(80):
         lay = sample_layout(w, rng)
         st = sample_start_target(w, lay, rng)
-        (sx, sy), (tx, ty) = st.start_xy, st.target_xy
-        for x0, y0, x1, y1 in lay.patches:
-            along_y, along_x = y0 <= sy <= y1 and y0 <= ty <= y1, x0 <= sx <= x1 and x0 <= tx <= x1
-            # per wall the patch is flush with: the start's distance from it, the target's beyond the far side
-            for flush, d_start, d_target, along in ((x0 <= 0, sx, tx - x1, along_y),
-                                                    (x1 >= width, width - sx, x0 - tx, along_y),
-                                                    (y0 <= 0, sy, ty - y1, along_x),
-                                                    (y1 >= height, height - sy, y0 - ty, along_x)):
-                if flush and st.at_wall and near - 1e-9 <= d_start <= far + 1e-9 and along:
-                    assert near - 1e-9 <= d_target <= far + 1e-9  # a start beside a patch: its target across it
-                    assert st.mission == "crossing"
-                    crossing += 1
+        for d_start, d_target in _across(w, lay.patches, st.start_xy, st.target_xy):
+            if st.at_wall and near - 1e-9 <= d_start <= far + 1e-9:
+                assert near - 1e-9 <= d_target <= far + 1e-9  # a start beside a patch: its target across it
+                assert st.mission == "crossing"
+                crossing += 1
         assert (np.hypot(*(lay.all_xy - st.target_xy).T) - lay.all_r).min() >= w.start_clearance - 1e-9
     assert 15 <= crossing <= 45  # ~80 x 1/2 x 3/4 = 30 expected
     # off, it draws nothing: TrainFields' draws are those of the code that trained it (before this option)
@@ -314,25 +321,18 @@ def test_four_corners_world_fills_every_corner_with_a_dense_field():
 
 def test_arrival_world_flies_half_the_crossings_to_a_target_at_the_wall_behind_the_field():
     w, precise = WORLDS["TrainArrival"], WORLDS["TrainCornersPrecise"]
-    (near, far), width, height = w.wall_band, w.width, w.height
+    near, far = w.wall_band
     arriving = 0
     for seed in range(120):  # an episode's draws come from its own seeded generator, as in the env
         rng = np.random.default_rng(seed)
         lay = sample_layout(w, rng)
         assert np.array_equal(lay.all_xy, sample_layout(precise, np.random.default_rng(seed)).all_xy)
         st = sample_start_target(w, lay, rng)
-        (sx, sy), (tx, ty) = st.start_xy, st.target_xy
         found = False
-        for x0, y0, x1, y1 in lay.patches:
-            along_y, along_x = y0 <= sy <= y1 and y0 <= ty <= y1, x0 <= sx <= x1 and x0 <= tx <= x1
-            # per wall the patch is flush with: the target's distance from it, the start's beyond the far side
-            for flush, d_target, d_start, along in ((x0 <= 0, tx, sx - x1, along_y),
-                                                    (x1 >= width, width - tx, x0 - sx, along_y),
-                                                    (y0 <= 0, ty, sy - y1, along_x),
-                                                    (y1 >= height, height - ty, y0 - sy, along_x)):
-                if flush and along and near - 1e-9 <= d_target <= far + 1e-9 and near - 1e-9 <= d_start <= far + 1e-9:
-                    assert not st.at_wall  # the start lies in the open beyond the field: any initial speed
-                    arriving, found = arriving + 1, True
+        for d_target, d_start in _across(w, lay.patches, st.target_xy, st.start_xy):
+            if near - 1e-9 <= d_target <= far + 1e-9 and near - 1e-9 <= d_start <= far + 1e-9:
+                assert not st.at_wall  # the start lies in the open beyond the field: any initial speed
+                arriving, found = arriving + 1, True
         assert (st.mission == "arrival") == found and st.mission in MISSIONS
         assert st.mission != "crossing" or st.at_wall
         for p in (st.start_xy, st.target_xy):
