@@ -32,6 +32,12 @@ successes summed over the four worlds (the most ships; a tie goes to the lower s
 With ``--ensemble``, round 19's rule: round 16's with one seed, the mean-action ensemble of the ego
 seeds 0-2 (``ego-ensemble-*.json``), against ``ours-zeroshot`` (ego seed 2), its fresh episodes
 ``TrainCorners-v0`` seeds 8000-8999 (``NAME-corners-8000.json``).
+
+With ``--ensemble-new``, round 20's rule: the ensemble of the new ego seeds 3-5
+(``ego-ensemble-new-*.json``) against ``ours-zeroshot`` on 3,000 fresh episodes, seeds 9000-9999 of
+``TrainCorners-v0``, ``TrainConfined-v0`` and ``TrainArrival-v0`` (``NAME-{corners,confined,arrival}-9000.json``):
+(a) pooled above with the Wilson intervals apart, below with the intervals apart in none of the
+three; (b) ``Train-v0``'s tuning file at 97 % and not below with the intervals apart.
 """
 
 from __future__ import annotations
@@ -93,6 +99,27 @@ CONFIRM_SUFFIX = "-corners-7000"
 """Round 16's fresh episodes: ``TrainCorners-v0`` seeds 7000-7999."""
 ENSEMBLE_SUFFIX = "-corners-8000"
 """Round 19's fresh episodes: ``TrainCorners-v0`` seeds 8000-8999."""
+NEW_FRESH = {"TrainCorners": "-corners-9000", "TrainConfined": "-confined-9000", "TrainArrival": "-arrival-9000"}
+"""Round 20's fresh episodes: seeds 9000-9999 of three training worlds."""
+
+
+def pooled_verdict(fresh: dict[str, tuple[int, int]], control_fresh: dict[str, tuple[int, int]],
+                   train: tuple[int, int], control_train: tuple[int, int]) -> dict:
+    """Round 20's verdict: ``fresh[world]`` and ``control_fresh[world]`` (successes, episodes) on the fresh
+    episodes, ``train`` and ``control_train`` on ``Train-v0``'s tuning episodes."""
+    for name, cells_ in (("the candidate", fresh), ("the control", control_fresh)):
+        if set(cells_) != set(NEW_FRESH) or any(n == 0 for _, n in cells_.values()):
+            raise ValueError(f"{name} lacks fresh episodes in one of {sorted(NEW_FRESH)}")
+    if train[1] == 0 or control_train[1] == 0:
+        raise ValueError("a policy has no Train-v0 episode")
+    pooled = tuple(sum(c[i] for c in fresh.values()) for i in (0, 1))
+    control_pooled = tuple(sum(c[i] for c in control_fresh.values()) for i in (0, 1))
+    pooled_apart = wilson_apart(*pooled, *control_pooled) > 0
+    worse = [w for w in NEW_FRESH if wilson_apart(*fresh[w], *control_fresh[w]) < 0]
+    a = pooled_apart and not worse
+    b = train[0] / train[1] >= RAW_FLOOR and wilson_apart(*train, *control_train) >= 0
+    return {"pooled": pooled, "control_pooled": control_pooled, "pooled_apart": pooled_apart, "worse": worse,
+            "a": a, "b": b, "adopted": a and b}
 
 
 def confirm_verdict(fresh: dict[int, tuple[int, int]], control_fresh: tuple[int, int],
@@ -120,7 +147,9 @@ def select(raw: dict[int, dict[str, tuple[int, int]]]) -> int:
 
 def main() -> None:
     def case(a) -> str:  # the ours_report.sh case that makes the files
-        return "ego-confirm" if a.confirm else "ensemble" if a.ensemble else f"{a.run}-select" if a.select else a.run
+        if a.confirm or a.ensemble or a.ensemble_new:
+            return "ego-confirm" if a.confirm else "ensemble" if a.ensemble else "ensemble-new"
+        return f"{a.run}-select" if a.select else a.run
 
     p, args, load = filter_rule.rule_arguments(__doc__, RULE_SEEDS, case,
                                                {"--run": {"choices": RUNS, "default": RUNS[0]},
@@ -129,13 +158,18 @@ def main() -> None:
                                                 "--select": {"action": "store_true",
                                                              "help": "round 18's shipping rule among --seeds"},
                                                 "--ensemble": {"action": "store_true",
-                                                               "help": "round 19's rule (the ego seeds' mean)"}})
+                                                               "help": "round 19's rule (the ego seeds' mean)"},
+                                                "--ensemble-new": {"action": "store_true",
+                                                                   "help": "round 20's rule (new seeds' mean)"}})
     chosen = [flag for flag, on in (("--confirm", args.confirm), ("--select", args.select),
-                                     ("--ensemble", args.ensemble)) if on]
+                                     ("--ensemble", args.ensemble), ("--ensemble-new", args.ensemble_new)) if on]
     if len(chosen) > 1:
-        p.error(f"give one of --confirm, --select and --ensemble, got {' and '.join(chosen)}")
-    if args.ensemble and (args.seeds != list(RULE_SEEDS) or args.run != RUNS[0]):
-        p.error("--ensemble judges the one ensemble of the ego seeds 0-2: it takes no --seeds or --run")
+        p.error(f"give one of --confirm, --select, --ensemble and --ensemble-new, got {' and '.join(chosen)}")
+    if (args.ensemble or args.ensemble_new) and (args.seeds != list(RULE_SEEDS) or args.run != RUNS[0]):
+        p.error(f"{chosen[0]} judges one ensemble: it takes no --seeds or --run")
+    if args.ensemble_new:
+        ensemble_new(p, load)
+        return
     if args.confirm:
         confirm(p, args, load)
         return
@@ -204,6 +238,25 @@ def ensemble(p, load) -> None:
           "files: " + ", ".join(f"{w}-v0 {k}/{n}" for w, (k, n) in control.items()))
     print(f"ensemble of the ego seeds 0-2: {fresh[0]}/{fresh[1]}, above with the intervals apart {v['pooled_apart']}; "
           "tuning files: " + ", ".join(f"{w}-v0 {k}/{n}" for w, (k, n) in raw.items()))
+    print(f"(a) {v['a']}; (b) {v['b']}")
+    print("verdict: " + ("adopted (ship it as ours-zeroshot)" if v["adopted"] else "not adopted"))
+
+
+def ensemble_new(p, load) -> None:
+    train_world = {"Train": ""}
+    fresh, control_fresh = cells(load, "ego-ensemble-new", NEW_FRESH), cells(load, "ego-seed2", NEW_FRESH)
+    train, control_train = cells(load, "ego-ensemble-new", train_world)["Train"], cells(load, "ego-seed2",
+                                                                                       train_world)["Train"]
+    try:
+        v = pooled_verdict(fresh, control_fresh, train, control_train)
+    except ValueError as exc:
+        p.error(str(exc))
+    for name, c in (("control (ego seed 2)", control_fresh), ("ensemble of the ego seeds 3-5", fresh)):
+        print(f"{name}, seeds 9000-9999: " + ", ".join(f"{w}-v0 {k}/{n}" for w, (k, n) in c.items()))
+    (k, n), (kc, nc) = v["pooled"], v["control_pooled"]
+    print(f"pooled: {k}/{n} against {kc}/{nc}, above with the intervals apart {v['pooled_apart']}; "
+          f"below with the intervals apart in {v['worse'] or 'none'}")
+    print(f"Train-v0 tuning: {train[0]}/{train[1]} against {control_train[0]}/{control_train[1]}")
     print(f"(a) {v['a']}; (b) {v['b']}")
     print("verdict: " + ("adopted (ship it as ours-zeroshot)" if v["adopted"] else "not adopted"))
 

@@ -27,6 +27,7 @@
 #   bash scripts/ours_report.sh arrival  # tuning seeds: round 18, the ego configuration in TrainArrival
 #   bash scripts/ours_report.sh arrival-select  # tuning seeds: round 18's choice among its seeds, should it adopt
 #   bash scripts/ours_report.sh ensemble # fresh tuning seeds: round 19, the mean of the three ego seeds against seed 2
+#   bash scripts/ours_report.sh ensemble-new # fresh tuning seeds: round 20, the mean of three new ego seeds
 #   bash scripts/ours_report.sh fresh    # after the choice: the shipped ours-zeroshot raw on 500 acceptance seeds a world
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 #   bash scripts/ours_report.sh filtered # after the choice: every seed of RUN through lidar-cbf in the dense worlds
@@ -274,6 +275,21 @@ PYEOF
         --method rl-1hz --policy "$RUNS/ego-ensemble/policy" --episodes 500 --seed 5000
     done
     "$PY" scripts/corners_rule.py --ensemble ;;
+  ensemble-new)  # round 20: the mean-action ensemble of the new ego seeds 3-5 against ego seed 2 (ours-zeroshot), raw
+    # at 1 Hz on 3,000 fresh episodes (seeds 9000-9999 of TrainCorners-v0, TrainConfined-v0, TrainArrival-v0), the
+    # ensemble on Train-v0's tuning episodes (500, seeds 5000-5499); then the rule
+    for seed in 3 4 5; do trained "$RUNS/ego-seed$seed/policy" 600000; done
+    [ -f "$RUNS/ego-ensemble-new/policy/policy.json" ] || "$PY" scripts/make_ensemble.py --name ours-ensemble-new \
+      --out "$RUNS/ego-ensemble-new/policy" "$RUNS/ego-seed3" "$RUNS/ego-seed4" "$RUNS/ego-seed5"
+    for name in ego-seed2 ego-ensemble-new; do
+      for world in TrainCorners TrainConfined TrainArrival; do
+        evaluate "docs/results/ours-ablation/$name$(world_suffix "$world")-9000.json" --world "$world" \
+          --method rl-1hz --policy "$RUNS/$name/policy" --episodes 1000 --seed 9000
+      done
+    done
+    evaluate docs/results/ours-ablation/ego-ensemble-new.json --world Train --method rl-1hz \
+      --policy "$RUNS/ego-ensemble-new/policy" --episodes 500 --seed 5000
+    "$PY" scripts/corners_rule.py --ensemble-new ;;
   fresh)  # round 18's report after its decision, never a choice: POLICY (default ours-zeroshot) raw at 1 Hz and
     # 10 Hz in both dense worlds on acceptance seeds 18000-18499, which nothing of ours was tuned or chosen on
     policy=${POLICY:-ours-zeroshot}
@@ -302,6 +318,6 @@ PYEOF
       evaluate "docs/results/ours/filtered-$run-seed$seed.json" --world DenseStatic --world DenseDynamic \
         --method lidar-cbf --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'ego-select', 'precise', 'arrival', 'arrival-select', 'ensemble', 'fresh', 'transfer' or 'filtered', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'ego-select', 'precise', 'arrival', 'arrival-select', 'ensemble', 'ensemble-new', 'fresh', 'transfer' or 'filtered', got '${1:-}'" >&2
      exit 2 ;;
 esac

@@ -168,3 +168,20 @@ def test_cli_judges_the_ensemble_from_its_files_and_refuses_two_rules_at_once(tm
     out = subprocess.run([sys.executable, str(_SCRIPT), "--dir", str(tmp_path), "--select", "--run", "ego"],
                          capture_output=True, text=True)
     assert out.returncode == 2 and "--select is round 18's shipping rule" in out.stderr
+
+
+def test_round_20_pools_three_fresh_worlds_and_refuses_a_loss_in_any():
+    control = {w: (850, 1000) for w in corners_rule.NEW_FRESH}
+    better = {w: (880, 1000) for w in corners_rule.NEW_FRESH}  # pooled 2640 / 3000 against 2550 / 3000
+    v = corners_rule.pooled_verdict(better, control, (500, 500), (500, 500))
+    assert v["pooled_apart"] and not v["worse"] and v["adopted"]
+    # pooled apart, yet below with the intervals apart in one world: (a) fails
+    uneven = {"TrainCorners": (950, 1000), "TrainConfined": (950, 1000), "TrainArrival": (800, 1000)}
+    v = corners_rule.pooled_verdict(uneven, control, (500, 500), (500, 500))
+    assert v["pooled_apart"] and v["worse"] == ["TrainArrival"] and not v["a"]
+    # above in every world, the pool within the control's interval: (a) fails
+    assert not corners_rule.pooled_verdict({w: (860, 1000) for w in control}, control, (500, 500), (500, 500))["a"]
+    # Train-v0 below the floor: (b) fails
+    assert not corners_rule.pooled_verdict(better, control, (480, 500), (500, 500))["b"]
+    with pytest.raises(ValueError, match="lacks fresh episodes"):
+        corners_rule.pooled_verdict({"TrainCorners": (1, 1)}, control, (500, 500), (500, 500))
