@@ -158,8 +158,8 @@ def test_cli_judges_the_ensemble_from_its_files_and_refuses_two_rules_at_once(tm
     assert "verdict: adopted" in out.stdout
     write(f"ego-ensemble{corners_rule.ENSEMBLE_SUFFIX}.json", "TrainCorners", 24)  # above, the intervals overlap
     assert "verdict: not adopted" in subprocess.run(args, capture_output=True, text=True).stdout
-    for extra, message in ((["--confirm"], "give one of --confirm, --select and --ensemble"),
-                           (["--seeds", "0"], "takes no --seeds or --run")):
+    for extra, message in ((["--confirm"], "give one of --confirm, --select, --ensemble and --ensemble-new"),
+                           (["--seeds", "0"], "judges one ensemble: it takes no --seeds or --run")):
         out = subprocess.run(args + extra, capture_output=True, text=True)
         assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr
     (tmp_path / "ego-ensemble-confined.json").unlink()
