@@ -103,6 +103,13 @@ def _values_differ(a: Any, b: Any) -> bool:
     return a != b
 
 
+def _interface_diffs(a: Mapping[str, Any], b: Mapping[str, Any]) -> list[str]:
+    """The ``INTERFACE_FIELDS`` in which two environment configurations (as dicts) differ, or that one
+    lacks (the fields added later taken as the paper's where absent)."""
+    a, b = {**LATER_FIELDS, **a}, {**LATER_FIELDS, **b}
+    return [f for f in INTERFACE_FIELDS if f not in a or f not in b or _values_differ(a[f], b[f])]
+
+
 class Policy:
     """A deterministic MLP actor ``obs (18,) or (29,) -> action in [-1, 1]^2`` (hidden layers with
     ``activation``, ReLU unless the metadata says otherwise; tanh out)."""
@@ -262,11 +269,8 @@ class Policy:
             raise ValueError(f"policy {self.name!r} has no env_config in its metadata")
         current = config_to_dict(config)
         trained = {**LATER_FIELDS, **trained}
-        diffs = [
-            f"{field}: policy {trained.get(field)!r} vs env {current[field]!r}"
-            for field in INTERFACE_FIELDS
-            if field not in trained or _values_differ(trained[field], current[field])
-        ]
+        diffs = [f"{field}: policy {trained.get(field)!r} vs env {current[field]!r}"
+                 for field in _interface_diffs(trained, current)]
         if diffs:
             raise ValueError(f"policy {self.name!r} was trained for another environment interface: " + "; ".join(diffs))
 
@@ -292,8 +296,7 @@ class EnsemblePolicy(Policy):
             if (m.obs_dim, m.action_dim) != (first.obs_dim, first.action_dim):
                 raise ValueError(f"member {i} ({m.name!r}) maps {m.obs_dim} observations to {m.action_dim} actions, "
                                  f"member 0 ({first.name!r}) {first.obs_dim} to {first.action_dim}")
-            a, b = {**LATER_FIELDS, **first.metadata["env_config"]}, {**LATER_FIELDS, **m.metadata["env_config"]}
-            diffs = [f for f in INTERFACE_FIELDS if _values_differ(a.get(f), b.get(f))]
+            diffs = _interface_diffs(first.metadata["env_config"], m.metadata["env_config"])
             if diffs:
                 raise ValueError(f"member {i} ({m.name!r}) has another environment interface than member 0 "
                                  f"({first.name!r}): {', '.join(diffs)} differ")
