@@ -12,31 +12,18 @@ sub-folder.
 from __future__ import annotations
 
 import argparse
-import json
+import sys
 from pathlib import Path
 
-from uavnav_mj.config import WORLDS, EnvConfig
 from uavnav_mj.policy import EnsemblePolicy, Policy
+
+sys.path.insert(0, str(Path(__file__).parent))  # the scripts beside this one
+import ship_policies  # noqa: E402
 
 
 def member(run: Path) -> Policy:
     """The finished run's policy, checked against the environment it was trained in."""
-    meta_file = run / "metadata.json"
-    if not meta_file.is_file():
-        raise ValueError(f"{run}: no metadata.json (not a training run's folder)")
-    try:
-        meta = json.loads(meta_file.read_text())
-        steps, budget, world = meta["num_timesteps"], meta["train_config"]["steps"], meta["env_config"]["world"]["name"]
-    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError) as exc:
-        raise ValueError(f"{meta_file}: not a training run's metadata (num_timesteps, train_config.steps and "
-                         f"env_config.world.name expected; {type(exc).__name__}: {exc})") from None
-    if world not in WORLDS:
-        raise ValueError(f"{meta_file}: world {world!r} is not one of {sorted(WORLDS)}")
-    if steps < budget:
-        raise ValueError(f"{run}: trained {steps} of {budget} steps; finish it with --resume first")
-    policy = Policy.load(run / "policy")
-    policy.check_env(EnvConfig(world=WORLDS[world], **policy.env_options()))
-    return policy
+    return ship_policies.finished_policy(run)[0]
 
 
 def main() -> None:

@@ -26,14 +26,29 @@ ROOT = Path(__file__).resolve().parents[1]
 NAMES = ("mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random")
 
 
-def ship(run: Path, name: str | None = None) -> Path:
-    meta = json.loads((run / "metadata.json").read_text())
-    steps, budget = meta["num_timesteps"], meta["train_config"]["steps"]
+def finished_policy(run: Path) -> tuple[Policy, dict]:
+    """The policy of a training run that reached its step budget, checked against the world it was
+    trained in, and the run's metadata; ``ValueError`` naming what is missing otherwise."""
+    meta_file = run / "metadata.json"
+    if not meta_file.is_file():
+        raise ValueError(f"{run}: no metadata.json (not a training run's folder)")
+    try:
+        meta = json.loads(meta_file.read_text())
+        steps, budget, world = meta["num_timesteps"], meta["train_config"]["steps"], meta["env_config"]["world"]["name"]
+    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError) as exc:
+        raise ValueError(f"{meta_file}: not a training run's metadata (num_timesteps, train_config.steps and "
+                         f"env_config.world.name expected; {type(exc).__name__}: {exc})") from None
+    if world not in WORLDS:
+        raise ValueError(f"{meta_file}: world {world!r} is not one of {sorted(WORLDS)}")
     if steps < budget:
         raise ValueError(f"{run}: trained {steps} of {budget} steps; finish it with --resume first")
     policy = Policy.load(run / "policy")
-    world = meta["env_config"]["world"]["name"]
     policy.check_env(EnvConfig(world=WORLDS[world], **policy.env_options()))
+    return policy, meta
+
+
+def ship(run: Path, name: str | None = None) -> Path:
+    _, meta = finished_policy(run)
     name = name or meta["name"]
     dest = ROOT / "assets" / "policies" / name
     dest.mkdir(parents=True, exist_ok=True)
