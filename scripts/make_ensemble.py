@@ -15,15 +15,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from uavnav_mj.policy import EnsemblePolicy, Policy
-
 sys.path.insert(0, str(Path(__file__).parent))  # the scripts beside this one
 import ship_policies  # noqa: E402
-
-
-def member(run: Path) -> Policy:
-    """The finished run's policy, checked against the environment it was trained in."""
-    return ship_policies.finished_policy(run)[0]
 
 
 def main() -> None:
@@ -37,13 +30,10 @@ def main() -> None:
     if inside:
         p.error(f"--out {args.out} lies inside the member run {inside[0]}: it would overwrite that run's files")
     try:
-        members = [member(run) for run in args.runs]
-        ensemble = EnsemblePolicy(members, {"name": args.name, "algorithm": "mean action of MPTD3 actors",
-                                            "member_runs": [str(r) for r in args.runs],
-                                            "member_names": [m.name for m in members]})
+        ensemble = ship_policies.ensemble(args.runs, args.name)
     except (ValueError, FileNotFoundError) as exc:
         p.error(str(exc))
-    print(f"{args.name}: {len(members)} members -> {ensemble.save(args.out)}")
+    print(f"{args.name}: {len(ensemble.members)} members -> {ensemble.save(args.out)}")
 
 
 if __name__ == "__main__":

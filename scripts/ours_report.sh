@@ -103,8 +103,9 @@ case ${1:-} in
     done ;;
   test)  # a configuration's three seeds (6e5 steps): Train-v0's test, 1000 episodes; RUN=corners (the shipped
     # configuration, the default), or another run name (ours: the TrainClustered one shipped first; edges, fields, ...)
+    # SEEDS (default 0 1 2) picks the seeds (RUN=ego SEEDS="3 4 5": round 20's members)
     run=${RUN:-corners}
-    for seed in 0 1 2; do
+    for seed in ${SEEDS:-0 1 2}; do
       trained "$(policy_600k "$run-seed$seed")" 600000
       evaluate "docs/results/ours/train-test-$run-seed$seed.json" --world Train --method rl-1hz \
         --policy "$(policy_600k "$run-seed$seed")" --episodes 1000 --seed 1000

@@ -2,13 +2,17 @@
 
     .venv/bin/python scripts/ship_policies.py [--runs runs] [NAME ...]
     .venv/bin/python scripts/ship_policies.py --runs runs/ablation ours-seed1 --as ours-zeroshot
+    .venv/bin/python scripts/ship_policies.py --runs runs/ablation ego-seed3 ego-seed4 ego-seed5 \
+        --ensemble --as ours-zeroshot
 
 For each run ``runs/<name>/`` (default: the three shipped names) this copies ``policy/actor.npz``
 and ``policy/policy.json`` to ``assets/policies/<name>/`` and ``episodes.csv`` plus
 ``metadata.json`` to ``docs/results/training/``, after checking that the run reached its step
 budget and that the policy loads (without unpickling) and fits the environment it was trained in
 (with the observation and action it was trained for). ``--as`` ships one run under another name:
-the policy's ``name`` becomes it and ``trained_as`` keeps the run's.
+the policy's ``name`` becomes it and ``trained_as`` keeps the run's. ``--ensemble`` ships the runs
+given as one mean-action ``EnsemblePolicy`` named ``--as`` (its member folders under
+``assets/policies/<name>/``, their logs as ``<name>-member<i>-*``), replacing what that folder held.
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ import shutil
 from pathlib import Path
 
 from uavnav_mj.config import WORLDS, EnvConfig
-from uavnav_mj.policy import META_FILE, WEIGHTS_FILE, Policy
+from uavnav_mj.policy import META_FILE, WEIGHTS_FILE, EnsemblePolicy, Policy
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -47,6 +51,34 @@ def finished_policy(run: Path) -> tuple[Policy, dict]:
     return policy, meta
 
 
+def ensemble(runs: list[Path], name: str) -> EnsemblePolicy:
+    """The mean-action ensemble, named ``name``, of the finished runs' policies (each checked as
+    :func:`finished_policy` does); its metadata records the member runs and their names."""
+    members = [finished_policy(run)[0] for run in runs]
+    return EnsemblePolicy(members, {"name": name, "algorithm": "mean action of MPTD3 actors",
+                                    "member_runs": [str(r) for r in runs],
+                                    "member_names": [m.name for m in members]})
+
+
+def _ship_logs(run: Path, stem: str) -> None:
+    logs = ROOT / "docs" / "results" / "training"
+    logs.mkdir(parents=True, exist_ok=True)
+    shutil.copy(run / "episodes.csv", logs / f"{stem}-episodes.csv")
+    shutil.copy(run / "metadata.json", logs / f"{stem}-metadata.json")
+
+
+def ship_ensemble(runs: list[Path], name: str) -> Path:
+    """Ship the runs as one ensemble policy ``name``: ``assets/policies/<name>/`` is replaced by it."""
+    policy = ensemble(runs, name)
+    dest = ROOT / "assets" / "policies" / name
+    if dest.exists():
+        shutil.rmtree(dest)
+    policy.save(dest)
+    for i, run in enumerate(runs):
+        _ship_logs(run, f"{name}-member{i}")
+    return dest
+
+
 def ship(run: Path, name: str | None = None) -> Path:
     _, meta = finished_policy(run)
     name = name or meta["name"]
@@ -57,10 +89,7 @@ def ship(run: Path, name: str | None = None) -> Path:
     if name != shipped.get("name"):
         shipped = {**shipped, "name": name, "trained_as": shipped.get("name")}
     (dest / META_FILE).write_text(json.dumps(shipped, indent=1) + "\n")
-    logs = ROOT / "docs" / "results" / "training"
-    logs.mkdir(parents=True, exist_ok=True)
-    shutil.copy(run / "episodes.csv", logs / f"{name}-episodes.csv")
-    shutil.copy(run / "metadata.json", logs / f"{name}-metadata.json")
+    _ship_logs(run, name)
     return dest
 
 
@@ -69,7 +98,18 @@ def main() -> None:
     p.add_argument("names", nargs="*", default=list(NAMES))
     p.add_argument("--runs", type=Path, default=ROOT / "runs")
     p.add_argument("--as", dest="as_name", default=None, metavar="NAME", help="ship the one run NAME under this name")
+    p.add_argument("--ensemble", action="store_true", help="ship the runs as one mean-action ensemble named --as")
     args = p.parse_args()
+    if args.ensemble:
+        if args.as_name is None or len(args.names) < 2:
+            p.error(f"--ensemble: give two or more runs and --as NAME, got {len(args.names)} run(s) and "
+                    f"--as {args.as_name}")
+        try:
+            dest = ship_ensemble([args.runs / n for n in args.names], args.as_name)
+        except (ValueError, FileNotFoundError) as exc:
+            p.error(str(exc))
+        print(f"{args.as_name}: {len(args.names)} members shipped to {dest.relative_to(ROOT)}")
+        return
     if args.as_name is not None and len(args.names) != 1:
         p.error(f"--as {args.as_name}: give exactly one run, got {len(args.names)}")
     for name in args.names:

@@ -12,7 +12,7 @@ from uavnav_mj.policy import META_FILE, EnsemblePolicy, Policy
 
 
 def _members() -> list[Policy]:
-    base = Policy.load("ours-zeroshot")
+    base = Policy.load("ours-ego")  # a single policy
     rng = np.random.default_rng(0)
     other = Policy([w + rng.normal(0, 0.05, w.shape) for w in base.weights], base.biases,
                    {**base.metadata, "name": "perturbed"})
@@ -87,3 +87,38 @@ def test_make_ensemble_builds_from_finished_runs_and_refuses_clearly(tmp_path):
     (tmp_path / "run1" / "metadata.json").write_text(json.dumps({"num_timesteps": 100}))
     out = make("--name", "pair", "--out", str(tmp_path / "again"), *runs)
     assert out.returncode == 2 and "not a training run's metadata" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_ship_policies_ships_runs_as_one_ensemble_replacing_the_folder(tmp_path, monkeypatch):
+    """``ship_policies.py --ensemble --as NAME``: the folder becomes the ensemble (a single policy's
+    stale actor.npz gone), its members act as the runs' policies, and each run's logs ship beside it."""
+    import importlib.util
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).parents[1] / "scripts" / "ship_policies.py"
+    spec = importlib.util.spec_from_file_location("ship_policies", script)
+    ship_policies = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ship_policies)
+    monkeypatch.setattr(ship_policies, "ROOT", tmp_path)
+    runs = []
+    for i, m in enumerate(_members()):
+        run = tmp_path / f"run{i}"
+        m.save(run / "policy")
+        (run / "metadata.json").write_text(json.dumps({"num_timesteps": 600000, "train_config": {"steps": 600000},
+                                                       "env_config": {"world": {"name": "TrainCorners"}}}))
+        (run / "episodes.csv").write_text(f"step\n{i}\n")
+        runs.append(run)
+    old = tmp_path / "assets" / "policies" / "pair"
+    _members()[0].save(old)  # what the name shipped before: one policy
+    dest = ship_policies.ship_ensemble(runs, "pair")
+    assert dest == old and not (dest / "actor.npz").exists()
+    pair = Policy.load(dest)
+    assert isinstance(pair, EnsemblePolicy) and pair.name == "pair"
+    assert pair.digest() == EnsemblePolicy([Policy.load(r / "policy") for r in runs], {"name": "x"}).digest()
+    logs = tmp_path / "docs" / "results" / "training"
+    assert (logs / "pair-member1-episodes.csv").read_text() == "step\n1\n" and (logs / "pair-member0-metadata.json").is_file()
+    out = subprocess.run([sys.executable, str(script), "--runs", str(tmp_path), "run0", "--ensemble", "--as", "one"],
+                         capture_output=True, text=True)
+    assert out.returncode == 2 and "two or more runs" in out.stderr and "Traceback" not in out.stderr

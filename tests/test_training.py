@@ -406,15 +406,18 @@ def test_shipped_policies_load_fit_their_world_and_fly():
     in, and flies one seeded episode of it deterministically (same actions twice)."""
     from uavnav_mj.config import WORLDS
     from uavnav_mj.env import UavNavEnv
-    from uavnav_mj.policy import DEFAULT_POLICY, shipped_policies
+    from uavnav_mj.policy import DEFAULT_POLICY, EnsemblePolicy, shipped_policies
 
     names = shipped_policies()
     assert DEFAULT_POLICY in names
-    assert {"mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random", "ours-zeroshot"} <= set(names)
+    assert {"mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random", "ours-zeroshot", "ours-ego"} <= set(names)
+    assert isinstance(Policy.load("ours-zeroshot"), EnsemblePolicy)  # round 20's mean of three runs
     for name in names:
         policy = Policy.load(name)
+        for member in policy.members if isinstance(policy, EnsemblePolicy) else [policy]:
+            meta = member.metadata
+            assert meta["num_timesteps"] == meta["train_config"]["steps"] >= 600_000, name  # finished runs
         meta = policy.metadata
-        assert meta["num_timesteps"] == meta["train_config"]["steps"] >= 600_000, name  # finished runs
         world = meta["env_config"]["world"]["name"]
         env = UavNavEnv(WORLDS[world], **policy.env_options())
         policy.check_env(env.config)

@@ -303,8 +303,9 @@ for _base in ("rl-1hz", "rl-10hz", "lidar-cbf"):
     register_method(
         f"ours-{_base}", _m.factory, f"``{_base}`` driven by ``{OURS_POLICY}`` (whatever ``--policy`` says)",
         decision_hz=_m.decision_hz, default=True, safety=_m.safety, policy=OURS_POLICY,
-        details=f"`{_base}` driven by our own policy `{OURS_POLICY}` (ego observation, speed action, flying "
-                "starts; 6e5 steps in `TrainCorners`, no dense world), whatever `--policy` says")
+        details=f"`{_base}` driven by our own policy `{OURS_POLICY}` (the mean action of three runs: ego "
+                "observation, speed action, flying starts; 6e5 steps in `TrainCorners`, no dense world), whatever "
+                "`--policy` says")
 
 METHODS: tuple[str, ...] = method_names()
 """The built-in methods, in table order (:func:`method_names` adds any registered later)."""
