@@ -3,6 +3,7 @@
 #   bash scripts/ours_report.sh ablation # tuning seeds: the 3e5-step runs in TrainClustered-v0 (ablation.sh did Train-v0)
 #   bash scripts/ours_report.sh select   # tuning seeds: ours' three seeds after 6e5 steps, in both training worlds
 #   bash scripts/ours_report.sh test     # Train-v0 test of the three seeds (RUN=corners|...): 1000 episodes, seeds 1000-1999
+#   bash scripts/ours_report.sh test-policy # the same test of POLICY (default: the shipped ours-zeroshot)
 #   bash scripts/ours_report.sh edges    # tuning seeds: the TrainEdges-v0 ablation (patches against the walls)
 #   bash scripts/ours_report.sh longer   # tuning seeds: the TrainEdges runs continued to 1.2e6 steps
 #   bash scripts/ours_report.sh walls    # tuning seeds: the TrainWalls-v0 ablation (starts at a wall, moving target)
@@ -110,6 +111,11 @@ case ${1:-} in
       evaluate "docs/results/ours/train-test-$run-seed$seed.json" --world Train --method rl-1hz \
         --policy "$(policy_600k "$run-seed$seed")" --episodes 1000 --seed 1000
     done ;;
+  test-policy)  # Train-v0's test of POLICY (default ours-zeroshot, a shipped name or a policy folder): 1000
+    # episodes, seeds 1000-1999, to docs/results/ours/train-test-<its folder's name>.json
+    policy=${POLICY:-ours-zeroshot}
+    evaluate "docs/results/ours/train-test-$(basename "$policy").json" --world Train --method rl-1hz \
+      --policy "$policy" --episodes 1000 --seed 1000 ;;
   edges)  # the wall-patch ablation: ours' configuration trained in TrainEdges against the same in TrainClustered
     # (both seed 0, 6e5 steps, the process collector), and ours' shipped seeds, in the three training worlds
     # seeds 1 and 2 in TrainEdges: the final configuration's other seeds, and the choice of the shipped one
