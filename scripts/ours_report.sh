@@ -312,7 +312,7 @@ PYEOF
       [ -f "$json" ] || [ ! -d "$RUNS/$run-seed$seed" ] && continue
       trained "$(policy_600k "$run-seed$seed")" 600000
       "$PY" -m uavnav_mj.eval --world DenseStatic --world DenseDynamic --method rl-1hz --method rl-10hz \
-        --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000 --workers 2 --no-progress \
+        --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000 --workers "${WORKERS:-2}" --no-progress \
         --json "$json" $([ -f "$json.episodes.jsonl" ] && echo --resume)
     done ;;
   filtered)  # a report after the decision, never a choice: each seed of RUN (SEEDS, default 0 1 2) through lidar-cbf at
