@@ -55,7 +55,12 @@ LABELS = {run: f"`{world}`" for run, world in TEST_RUNS.items()} | {"motion": "`
                                                                      "arrival": "`TrainArrival`, ego"}
 """How the tables name a configuration: its training world, and what else sets it apart."""
 SHIPPED = "ego"
-"""The configuration of the shipped ``ours-zeroshot``."""
+"""The configuration of the shipped ``ours-zeroshot`` (since round 20 the mean action of its seeds 3-5)."""
+ENSEMBLES = [("`ours-zeroshot`, the mean of ego seeds 3-5 (round 20, shipped)", "train-test-ours-zeroshot.json",
+              ROOT / "docs" / "results" / "benchmark.json", "ours-"),
+             ("the mean of ego seeds 0-2 (round 19, not adopted)", None, TEST / "transfer-ensemble.json", "")]
+"""The mean-action ensembles of ego seeds: label, Train-v0 test file (in ``TEST``), the evaluation file with
+their dense-world rows, and the prefix of those rows' method names (the benchmark's ``ours-rl-1hz``)."""
 
 
 def _row(path: Path) -> dict | None:
@@ -141,8 +146,9 @@ def _world_table(title: str, runs: list[tuple[str, str]], worlds: list[str],
     return out
 
 
-SEEDS = range(4)
-"""A configuration's training seeds: 0-2, and 3 where one was trained (the shipped configuration's fourth)."""
+SEEDS = range(6)
+"""A configuration's training seeds: 0-2, and more where they were trained (`TrainCorners` seed 3, the ego
+seeds 3-5 of round 20)."""
 
 
 def _seeds(run: str) -> list[str]:
@@ -308,6 +314,12 @@ def _transfer_table() -> list[str]:
         cells = [cell(results, w, m) for w, m in TRANSFER_CELLS]
         out.append(f"| {LABELS[run]} | {s} | " + " | ".join(f"{r['success']} ({_outcomes(r)})" for r in cells)
                    + " |")
+    for label, _, path, prefix in ENSEMBLES:
+        if path.exists():
+            results = json.loads(path.read_text())["results"]
+            cells = [cell(results, w, prefix + m) for w, m in TRANSFER_CELLS]
+            out.append(f"| {LABELS[SHIPPED]}, {label} | - | "
+                       + " | ".join(f"{r['success']} ({_outcomes(r)})" for r in cells) + " |")
     out.append("")
     for run in LABELS:
         seeds = [results for (x, _), results in rows.items() if x == run]
@@ -347,7 +359,7 @@ def tables() -> str:
     out += _precise_table()
     out += _arrival_table()
     worlds = {run: label + (" (the shipped configuration)" if run == SHIPPED else "") for run, label in LABELS.items()}
-    tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in TEST_RUNS for s in range(3)]
+    tests = [(run, s, _row(TEST / f"train-test-{run}-seed{s}.json")) for run in TEST_RUNS for s in SEEDS]
     tests = [t for t in tests if t[2] is not None]
     if tests:
         out += ["", "**Train-v0 test of ours** (6e5 steps; the paper's Table I/II test: 1000 episodes, seeds "
@@ -358,6 +370,10 @@ def tables() -> str:
         for run, s, r in tests:
             out.append(f"| {worlds[run]} | {s} | {_rate(r)} | {_outcomes(r)} | {r['mean_mission_time_s']:.1f} "
                        f"| {_time(r)} |")
+        for label, test, _, _ in ENSEMBLES:
+            if test is not None and (r := _row(TEST / test)) is not None:
+                out.append(f"| {LABELS[SHIPPED]}, {label} | - | {_rate(r)} | {_outcomes(r)} | "
+                           f"{r['mean_mission_time_s']:.1f} | {_time(r)} |")
         out.append("")
         for run in TEST_RUNS:
             values = [_pct(r) for x, _, r in tests if x == run]
