@@ -118,7 +118,8 @@ def test_ship_policies_ships_runs_as_one_ensemble_replacing_the_folder(tmp_path,
     assert isinstance(pair, EnsemblePolicy) and pair.name == "pair"
     assert pair.digest() == EnsemblePolicy([Policy.load(r / "policy") for r in runs], {"name": "x"}).digest()
     logs = tmp_path / "docs" / "results" / "training"
-    assert (logs / "pair-member1-episodes.csv").read_text() == "step\n1\n" and (logs / "pair-member0-metadata.json").is_file()
+    assert (logs / "pair-member1-episodes.csv").read_text() == "step\n1\n"
+    assert (logs / "pair-member0-metadata.json").is_file()
     out = subprocess.run([sys.executable, str(script), "--runs", str(tmp_path), "run0", "--ensemble", "--as", "one"],
                          capture_output=True, text=True)
     assert out.returncode == 2 and "two or more runs" in out.stderr and "Traceback" not in out.stderr
