@@ -61,19 +61,27 @@ def test_members_of_another_interface_or_too_few_are_refused(tmp_path):
         Policy.load(pair)
 
 
-def test_make_ensemble_builds_from_finished_runs_and_refuses_clearly(tmp_path):
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    script = Path(__file__).parents[1] / "scripts" / "make_ensemble.py"
+def _finished_runs(tmp_path) -> list:
+    """Two training-run folders as ``ship_policies.finished_policy`` reads them: the policy, the metadata
+    of a run that reached its budget, and an episode log ("step" then the run's index)."""
     runs = []
     for i, m in enumerate(_members()):
         run = tmp_path / f"run{i}"
         m.save(run / "policy")
         (run / "metadata.json").write_text(json.dumps({"num_timesteps": 600000, "train_config": {"steps": 600000},
                                                        "env_config": {"world": {"name": "TrainCorners"}}}))
-        runs.append(str(run))
+        (run / "episodes.csv").write_text(f"step\n{i}\n")
+        runs.append(run)
+    return runs
+
+
+def test_make_ensemble_builds_from_finished_runs_and_refuses_clearly(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = Path(__file__).parents[1] / "scripts" / "make_ensemble.py"
+    runs = [str(run) for run in _finished_runs(tmp_path)]
 
     def make(*args):
         return subprocess.run([sys.executable, str(script), *args], capture_output=True, text=True)
@@ -102,14 +110,7 @@ def test_ship_policies_ships_runs_as_one_ensemble_replacing_the_folder(tmp_path,
     ship_policies = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(ship_policies)
     monkeypatch.setattr(ship_policies, "ROOT", tmp_path)
-    runs = []
-    for i, m in enumerate(_members()):
-        run = tmp_path / f"run{i}"
-        m.save(run / "policy")
-        (run / "metadata.json").write_text(json.dumps({"num_timesteps": 600000, "train_config": {"steps": 600000},
-                                                       "env_config": {"world": {"name": "TrainCorners"}}}))
-        (run / "episodes.csv").write_text(f"step\n{i}\n")
-        runs.append(run)
+    runs = _finished_runs(tmp_path)
     old = tmp_path / "assets" / "policies" / "pair"
     _members()[0].save(old)  # what the name shipped before: one policy
     dest = ship_policies.ship_ensemble(runs, "pair")
