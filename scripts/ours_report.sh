@@ -36,7 +36,8 @@
 # kept as RUNS/ours-seedS/policy-300k.
 # Tuning seeds (5000-5699) only for the choice; no dense world before the policy is shipped.
 # RUNS=DIR (default runs/ablation) holds the runs; results go to docs/results/ours-ablation and docs/results/ours.
-# WORKERS=N (default 1) evaluation processes (the episodes are seeded one by one: the same results with any N).
+# WORKERS=N (default 1; 2 for transfer) evaluation processes (the episodes are seeded one by one: the same results
+# with any N). POLICY and NAME: see test-policy and fresh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
@@ -70,6 +71,10 @@ tune_seeds() {  # tune_seeds RUN WORLD...: each seed in SEEDS (default 0 1 2) of
         --method "${TUNE_METHOD:-rl-1hz}" --policy "$(policy_600k "$run-seed$seed")" --episodes 500 --seed 5000
     done
   done
+}
+policy_label() {  # policy_label POLICY: NAME if set, else the policy's folder name (a run's "policy" folder: the run's)
+  local b; b=$(basename "$1"); [ "$b" = policy ] && b=$(basename "$(dirname "$1")")
+  echo "${NAME:-$b}"
 }
 policy_600k() {  # policy_600k NAME: the run's 6e5-step policy (kept as policy-600k once a run went on)
   if [ -d "$RUNS/$1/policy-600k" ]; then echo "$RUNS/$1/policy-600k"; else echo "$RUNS/$1/policy"; fi
@@ -112,9 +117,9 @@ case ${1:-} in
         --policy "$(policy_600k "$run-seed$seed")" --episodes 1000 --seed 1000
     done ;;
   test-policy)  # Train-v0's test of POLICY (default ours-zeroshot, a shipped name or a policy folder): 1000
-    # episodes, seeds 1000-1999, to docs/results/ours/train-test-<its folder's name>.json
+    # episodes, seeds 1000-1999, to docs/results/ours/train-test-<NAME, or its folder's name>.json
     policy=${POLICY:-ours-zeroshot}
-    evaluate "docs/results/ours/train-test-$(basename "$policy").json" --world Train --method rl-1hz \
+    evaluate "docs/results/ours/train-test-$(policy_label "$policy").json" --world Train --method rl-1hz \
       --policy "$policy" --episodes 1000 --seed 1000 ;;
   edges)  # the wall-patch ablation: ours' configuration trained in TrainEdges against the same in TrainClustered
     # (both seed 0, 6e5 steps, the process collector), and ours' shipped seeds, in the three training worlds
@@ -300,7 +305,7 @@ PYEOF
   fresh)  # round 18's report after its decision, never a choice: POLICY (default ours-zeroshot) raw at 1 Hz and
     # 10 Hz in both dense worlds on acceptance seeds 18000-18499, which nothing of ours was tuned or chosen on
     policy=${POLICY:-ours-zeroshot}
-    evaluate "docs/results/ours/fresh-$(basename "$policy").json" --world DenseStatic --world DenseDynamic --method rl-1hz \
+    evaluate "docs/results/ours/fresh-$(policy_label "$policy").json" --world DenseStatic --world DenseDynamic --method rl-1hz \
       --method rl-10hz --policy "$policy" --episodes 500 --seed 18000 ;;
   transfer)  # a report after the policy was shipped, never a choice: each of a configuration's three seeds raw at
     # 1 Hz and 10 Hz in both dense worlds on the default benchmark's seeds (RUN=corners, the shipped
@@ -325,6 +330,6 @@ PYEOF
       evaluate "docs/results/ours/filtered-$run-seed$seed.json" --world DenseStatic --world DenseDynamic \
         --method lidar-cbf --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'ego-select', 'precise', 'arrival', 'arrival-select', 'ensemble', 'ensemble-new', 'fresh', 'transfer' or 'filtered', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'ego-select', 'precise', 'arrival', 'arrival-select', 'ensemble', 'ensemble-new', 'test-policy', 'fresh', 'transfer' or 'filtered', got '${1:-}'" >&2
      exit 2 ;;
 esac

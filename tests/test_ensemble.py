@@ -97,30 +97,50 @@ def test_make_ensemble_builds_from_finished_runs_and_refuses_clearly(tmp_path):
     assert out.returncode == 2 and "not a training run's metadata" in out.stderr and "Traceback" not in out.stderr
 
 
-def test_ship_policies_ships_runs_as_one_ensemble_replacing_the_folder(tmp_path, monkeypatch):
+def test_ship_policies_ships_runs_as_one_ensemble_replacing_the_folder(tmp_path, monkeypatch, capsys):
     """``ship_policies.py --ensemble --as NAME``: the folder becomes the ensemble (a single policy's
-    stale actor.npz gone), its members act as the runs' policies, and each run's logs ship beside it."""
+    stale actor.npz gone), its members act as the runs' policies, and each run's logs ship beside it,
+    the name's earlier logs removed. A bad name, too few runs or a run without its log is refused by
+    name, and the folder shipped before is left as it was."""
     import importlib.util
-    import subprocess
-    import sys
     from pathlib import Path
 
     script = Path(__file__).parents[1] / "scripts" / "ship_policies.py"
     spec = importlib.util.spec_from_file_location("ship_policies", script)
     ship_policies = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(ship_policies)
-    monkeypatch.setattr(ship_policies, "ROOT", tmp_path)
+    monkeypatch.setattr(ship_policies, "ROOT", tmp_path)  # nothing is written into the repository
     runs = _finished_runs(tmp_path)
     old = tmp_path / "assets" / "policies" / "pair"
     _members()[0].save(old)  # what the name shipped before: one policy
+    logs = tmp_path / "docs" / "results" / "training"
+    logs.mkdir(parents=True)
+    (logs / "pair-episodes.csv").write_text("the single policy's log\n")
     dest = ship_policies.ship_ensemble(runs, "pair")
     assert dest == old and not (dest / "actor.npz").exists()
     pair = Policy.load(dest)
     assert isinstance(pair, EnsemblePolicy) and pair.name == "pair"
     assert pair.digest() == EnsemblePolicy([Policy.load(r / "policy") for r in runs], {"name": "x"}).digest()
-    logs = tmp_path / "docs" / "results" / "training"
+    assert sorted(f.name for f in logs.iterdir()) == [f"pair-member{i}-{f}" for i in (0, 1)
+                                                      for f in ("episodes.csv", "metadata.json")]
     assert (logs / "pair-member1-episodes.csv").read_text() == "step\n1\n"
-    assert (logs / "pair-member0-metadata.json").is_file()
-    out = subprocess.run([sys.executable, str(script), "--runs", str(tmp_path), "run0", "--ensemble", "--as", "one"],
-                         capture_output=True, text=True)
-    assert out.returncode == 2 and "two or more runs" in out.stderr and "Traceback" not in out.stderr
+    assert sorted(f.name for f in old.parent.iterdir()) == ["pair"]  # no temporary folder left
+
+    def refused(*args: str) -> str:
+        with pytest.raises(SystemExit) as exc:
+            ship_policies.main(["--runs", str(tmp_path), *args])
+        assert exc.value.code == 2
+        return capsys.readouterr().err
+
+    assert "two or more runs" in refused("run0", "--ensemble", "--as", "one")
+    assert "two or more runs" in refused("--ensemble", "--as", "one")  # not the paper's default runs
+    for bad in ("", ".", "..", "../../runs", str(tmp_path / "elsewhere")):
+        assert f"policy name {bad!r}" in refused("run0", "run1", "--ensemble", "--as", bad), bad
+    assert "policy name ''" in refused("run0", "--as", "")  # one run: not shipped under the run's own name
+    (tmp_path / "run1" / "episodes.csv").unlink()
+    assert "run1: no episodes.csv" in refused("run0", "run1", "--ensemble", "--as", "pair")
+    assert isinstance(Policy.load(dest), EnsemblePolicy) and (tmp_path / "run0").is_dir()  # all as it was
+    solo = ship_policies.ship(tmp_path / "run0", "pair")  # one run shipped over the ensemble
+    assert sorted(f.name for f in solo.iterdir()) == ["actor.npz", "policy.json"]
+    assert Policy.load(solo).name == "pair" and not isinstance(Policy.load(solo), EnsemblePolicy)
+    assert sorted(f.name for f in logs.iterdir()) == ["pair-episodes.csv", "pair-metadata.json"]
