@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from uavnav_mj.methods import OURS_POLICY
+from uavnav_mj.policy import Policy
 from uavnav_mj.readme import replace_block
 from uavnav_mj.stats import bootstrap_ci, iqm
 from uavnav_mj.train import LAYOUT_NAMES
@@ -247,7 +249,7 @@ def _brake_table() -> list[str]:
 def _ego_table() -> list[str]:
     out = _field_table("ego", "**An egocentric observation** (rounds 15 and 16; TrainCorners' configuration with "
                        "`--observation ego`: the metric observation in the body frame, no heading; seed 2 trained "
-                       "for round 16 and shipped",
+                       "for round 16 and shipped until round 20 (now `ours-ego`)",
                        ["TrainCorners-v0", "TrainConfined-v0", *CROSS_WORLDS], control="corners")
     fresh = [(label, _row(ABLATION / f"{name}-corners-7000.json")) for name, label in
              [("corners-seed0", "`TrainCorners`, seed 0 (the control)")]
@@ -316,7 +318,13 @@ def _transfer_table() -> list[str]:
                    + " |")
     for label, _, path, prefix in ENSEMBLES:
         if path.exists():
-            results = json.loads(path.read_text())["results"]
+            doc = json.loads(path.read_text())
+            results = doc["results"]
+            if prefix:  # the benchmark's ours-* rows: they must be the shipped ensemble's
+                bound = doc["meta"]["plan"].get("bound_policies", {}).get(OURS_POLICY)
+                if bound != Policy.load(OURS_POLICY).digest():
+                    raise ValueError(f"{path}: its {prefix}* rows flew {OURS_POLICY} {bound}, not the shipped one "
+                                     f"({Policy.load(OURS_POLICY).digest()}): rerun the benchmark's default run")
             cells = [cell(results, w, prefix + m) for w, m in TRANSFER_CELLS]
             out.append(f"| {LABELS[SHIPPED]}, {label} | - | "
                        + " | ".join(f"{r['success']} ({_outcomes(r)})" for r in cells) + " |")
@@ -363,7 +371,7 @@ def tables() -> str:
     tests = [t for t in tests if t[2] is not None]
     if tests:
         out += ["", "**Train-v0 test of ours** (6e5 steps; the paper's Table I/II test: 1000 episodes, seeds "
-                "1000-1999, raw at 1 Hz; target: at least 98.5 % for the shipped seed, no seed below 97 %)", "",
+                "1000-1999, raw at 1 Hz; target: at least 98.5 % for the shipped policy, no seed below 97 %)", "",
                 "| training world | training seed | success | coll. / o.o.b. / t.o. | mean time s "
                 "| time, successes s |",
                 "|---|---|---|---|---|---|"]
