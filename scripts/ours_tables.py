@@ -60,7 +60,10 @@ SHIPPED = "ego"
 """The configuration of the shipped ``ours-zeroshot`` (since round 20 the mean action of its seeds 3-5)."""
 ENSEMBLES = [("`ours-zeroshot`, the mean of ego seeds 3-5 (round 20, shipped)", "train-test-ours-zeroshot.json",
               ROOT / "docs" / "results" / "benchmark.json", "ours-"),
-             ("the mean of ego seeds 0-2 (round 19, not adopted)", None, TEST / "transfer-ensemble.json", "")]
+             ("the mean of ego seeds 0-2 (round 19, not adopted)", "train-test-ego-ensemble.json",
+              TEST / "transfer-ensemble.json", ""),
+             ("the mean of ego seeds 6-8 (a report after round 20)", "train-test-ego-ensemble-c.json",
+              TEST / "transfer-ensemble-c.json", "")]
 """The mean-action ensembles of ego seeds: label, Train-v0 test file (in ``TEST``), the evaluation file with
 their dense-world rows, and the prefix of those rows' method names (the benchmark's ``ours-rl-1hz``)."""
 
@@ -316,6 +319,7 @@ def _transfer_table() -> list[str]:
         cells = [cell(results, w, m) for w, m in TRANSFER_CELLS]
         out.append(f"| {LABELS[run]} | {s} | " + " | ".join(f"{r['success']} ({_outcomes(r)})" for r in cells)
                    + " |")
+    ensembles = []  # each ensemble's cells
     for label, _, path, prefix in ENSEMBLES:
         if path.exists():
             doc = json.loads(path.read_text())
@@ -326,6 +330,7 @@ def _transfer_table() -> list[str]:
                     raise ValueError(f"{path}: its {prefix}* rows flew {OURS_POLICY} {bound}, not the shipped one "
                                      f"({Policy.load(OURS_POLICY).digest()}): rerun the benchmark's default run")
             cells = [cell(results, w, prefix + m) for w, m in TRANSFER_CELLS]
+            ensembles.append(cells)
             out.append(f"| {LABELS[SHIPPED]}, {label} | - | "
                        + " | ".join(f"{r['success']} ({_outcomes(r)})" for r in cells) + " |")
     out.append("")
@@ -335,6 +340,11 @@ def _transfer_table() -> list[str]:
             parts = [f"{w}-v0 {RATES[m]} {_over_seeds([_pct(cell(r, w, m)) for r in seeds])}"
                      for w, m in TRANSFER_CELLS]
             out.append(f"* {LABELS[run]}: " + "; ".join(parts) + ".")
+    if len(ensembles) > 1:
+        parts = [f"{w}-v0 {RATES[m]} {_over_seeds([_pct(cells[i]) for cells in ensembles])}"
+                 for i, (w, m) in enumerate(TRANSFER_CELLS)]
+        out.append(f"* {LABELS[SHIPPED]}, the mean action of three seeds, over the ensembles (each one 'seed'): "
+                   + "; ".join(parts) + ".")
     return out
 
 
@@ -378,15 +388,18 @@ def tables() -> str:
         for run, s, r in tests:
             out.append(f"| {worlds[run]} | {s} | {_rate(r)} | {_outcomes(r)} | {r['mean_mission_time_s']:.1f} "
                        f"| {_time(r)} |")
-        for label, test, _, _ in ENSEMBLES:
-            if test is not None and (r := _row(TEST / test)) is not None:
-                out.append(f"| {LABELS[SHIPPED]}, {label} | - | {_rate(r)} | {_outcomes(r)} | "
-                           f"{r['mean_mission_time_s']:.1f} | {_time(r)} |")
+        ensembles = [(label, r) for label, test, _, _ in ENSEMBLES if (r := _row(TEST / test)) is not None]
+        for label, r in ensembles:
+            out.append(f"| {LABELS[SHIPPED]}, {label} | - | {_rate(r)} | {_outcomes(r)} | "
+                       f"{r['mean_mission_time_s']:.1f} | {_time(r)} |")
         out.append("")
         for run in TEST_RUNS:
             values = [_pct(r) for x, _, r in tests if x == run]
             if values:
                 out.append(f"* {worlds[run]}, over the seeds: {_over_seeds(values)}.")
+        if len(ensembles) > 1:
+            out.append(f"* {LABELS[SHIPPED]}, the mean action of three seeds, over the ensembles: "
+                       f"{_over_seeds([_pct(r) for _, r in ensembles])}.")
     out += _transfer_table()
     return "\n".join(out) + "\n"
 
