@@ -29,6 +29,7 @@
 #   bash scripts/ours_report.sh arrival-select  # tuning seeds: round 18's choice among its seeds, should it adopt
 #   bash scripts/ours_report.sh ensemble # fresh tuning seeds: round 19, the mean of the three ego seeds against seed 2
 #   bash scripts/ours_report.sh ensemble-new # fresh tuning seeds: round 20, the mean of three new ego seeds
+#   bash scripts/ours_report.sh ensemble-c # after round 20: a third ensemble (ego seeds 6-8), for the spread
 #   bash scripts/ours_report.sh fresh    # after the choice: the shipped ours-zeroshot raw on 500 acceptance seeds a world
 #   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 #   bash scripts/ours_report.sh filtered # after the choice: every seed of RUN through lidar-cbf in the dense worlds
@@ -302,6 +303,16 @@ PYEOF
     evaluate docs/results/ours-ablation/ego-ensemble-new.json --world Train --method rl-1hz \
       --policy "$RUNS/ego-ensemble-new/policy" --episodes 500 --seed 5000
     "$PY" scripts/corners_rule.py --ensemble-new ;;
+  ensemble-c)  # a report after round 20, never a choice: the mean of three new ego seeds 6-8 (trained as round 20's),
+    # for the spread over ensembles: its Train-v0 test and raw in the dense worlds on the benchmark's seeds, and
+    # the same of its members
+    "$PY" scripts/make_ensemble.py --name ours-ensemble-c --out "$RUNS/ego-ensemble-c/policy" \
+      "$RUNS/ego-seed6" "$RUNS/ego-seed7" "$RUNS/ego-seed8"
+    POLICY="$RUNS/ego-ensemble-c/policy" NAME=ego-ensemble-c "$0" test-policy
+    evaluate docs/results/ours/transfer-ensemble-c.json --world DenseStatic --world DenseDynamic --method rl-1hz \
+      --method rl-10hz --policy "$RUNS/ego-ensemble-c/policy" --episodes 100 --seed 1000
+    RUN=ego SEEDS="6 7 8" "$0" test
+    RUN=ego SEEDS="6 7 8" WORKERS=${WORKERS:-1} "$0" transfer ;;
   fresh)  # round 18's report after its decision, never a choice: POLICY (default ours-zeroshot) raw at 1 Hz and
     # 10 Hz in both dense worlds on acceptance seeds 18000-18499, which nothing of ours was tuned or chosen on
     policy=${POLICY:-ours-zeroshot}
@@ -330,6 +341,6 @@ PYEOF
       evaluate "docs/results/ours/filtered-$run-seed$seed.json" --world DenseStatic --world DenseDynamic \
         --method lidar-cbf --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000
     done ;;
-  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'ego-select', 'precise', 'arrival', 'arrival-select', 'ensemble', 'ensemble-new', 'test-policy', 'fresh', 'transfer' or 'filtered', got '${1:-}'" >&2
+  *) echo "ours_report.sh: expected 'ablation', 'select', 'test', 'edges', 'longer', 'walls', 'fields', 'cross', 'corners', 'confined', 'motion', 'cautious', '2hz', 'filter', 'filter3', 'four', 'bearing', 'brake', 'brake-walls', 'wide', 'ego', 'ego-confirm', 'ego-select', 'precise', 'arrival', 'arrival-select', 'ensemble', 'ensemble-new', 'ensemble-c', 'test-policy', 'fresh', 'transfer' or 'filtered', got '${1:-}'" >&2
      exit 2 ;;
 esac
