@@ -308,11 +308,11 @@ PYEOF
     # the same of its members
     "$PY" scripts/make_ensemble.py --name ours-ensemble-c --out "$RUNS/ego-ensemble-c/policy" \
       "$RUNS/ego-seed6" "$RUNS/ego-seed7" "$RUNS/ego-seed8"
-    POLICY="$RUNS/ego-ensemble-c/policy" NAME=ego-ensemble-c "$0" test-policy
+    POLICY="$RUNS/ego-ensemble-c/policy" NAME=ego-ensemble-c bash "$0" test-policy
     evaluate docs/results/ours/transfer-ensemble-c.json --world DenseStatic --world DenseDynamic --method rl-1hz \
       --method rl-10hz --policy "$RUNS/ego-ensemble-c/policy" --episodes 100 --seed 1000
-    RUN=ego SEEDS="6 7 8" "$0" test
-    RUN=ego SEEDS="6 7 8" WORKERS=${WORKERS:-1} "$0" transfer ;;
+    RUN=ego SEEDS="6 7 8" bash "$0" test
+    RUN=ego SEEDS="6 7 8" WORKERS=${WORKERS:-1} bash "$0" transfer ;;
   fresh)  # round 18's report after its decision, never a choice: POLICY (default ours-zeroshot) raw at 1 Hz and
     # 10 Hz in both dense worlds on acceptance seeds 18000-18499, which nothing of ours was tuned or chosen on
     policy=${POLICY:-ours-zeroshot}
