@@ -151,9 +151,9 @@ def _world_table(title: str, runs: list[tuple[str, str]], worlds: list[str],
     return out
 
 
-SEEDS = range(6)
+SEEDS = range(9)
 """A configuration's training seeds: 0-2, and more where they were trained (`TrainCorners` seed 3, the ego
-seeds 3-5 of round 20)."""
+seeds 3-8 of round 20 and after)."""
 
 
 def _seeds(run: str) -> list[str]:
