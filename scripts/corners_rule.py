@@ -226,6 +226,12 @@ def confirm(p, args, load) -> None:
                              else "not adopted"))
 
 
+def _print_ensemble_verdict(v: dict) -> None:
+    """The last lines of an ensemble rule's report (rounds 19 and 20): its two conditions and the verdict."""
+    print(f"(a) {v['a']}; (b) {v['b']}")
+    print("verdict: " + ("adopted (ship it as ours-zeroshot)" if v["adopted"] else "not adopted"))
+
+
 def ensemble(p, load) -> None:
     fresh_worlds = {"TrainCorners": ENSEMBLE_SUFFIX}
     control, control_fresh = cells(load, "ego-seed2"), cells(load, "ego-seed2", fresh_worlds)["TrainCorners"]
@@ -238,8 +244,7 @@ def ensemble(p, load) -> None:
           "files: " + ", ".join(f"{w}-v0 {k}/{n}" for w, (k, n) in control.items()))
     print(f"ensemble of the ego seeds 0-2: {fresh[0]}/{fresh[1]}, above with the intervals apart {v['pooled_apart']}; "
           "tuning files: " + ", ".join(f"{w}-v0 {k}/{n}" for w, (k, n) in raw.items()))
-    print(f"(a) {v['a']}; (b) {v['b']}")
-    print("verdict: " + ("adopted (ship it as ours-zeroshot)" if v["adopted"] else "not adopted"))
+    _print_ensemble_verdict(v)
 
 
 def ensemble_new(p, load) -> None:
@@ -257,8 +262,7 @@ def ensemble_new(p, load) -> None:
     print(f"pooled: {k}/{n} against {kc}/{nc}, above with the intervals apart {v['pooled_apart']}; "
           f"below with the intervals apart in {v['worse'] or 'none'}")
     print(f"Train-v0 tuning: {train[0]}/{train[1]} against {control_train[0]}/{control_train[1]}")
-    print(f"(a) {v['a']}; (b) {v['b']}")
-    print("verdict: " + ("adopted (ship it as ours-zeroshot)" if v["adopted"] else "not adopted"))
+    _print_ensemble_verdict(v)
 
 
 if __name__ == "__main__":

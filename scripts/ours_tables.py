@@ -297,6 +297,16 @@ def _changes_table() -> list[str]:
                         rates="raw at the rate each was trained at (1 Hz; the 2 Hz run at 2 Hz, `rl-2hz`)")
 
 
+def _transfer_cells(cells: list[dict]) -> str:
+    """A transfer-table row's cells: successes, then collisions / out of bounds / time-outs."""
+    return " | ".join(f"{r['success']} ({_outcomes(r)})" for r in cells)
+
+
+def _test_cells(r: dict) -> str:
+    """A Train-v0 test row's cells after its labels."""
+    return f"{_rate(r)} | {_outcomes(r)} | {r['mean_mission_time_s']:.1f} | {_time(r)}"
+
+
 def _transfer_table() -> list[str]:
     """Every seed of a configuration raw in the dense worlds (``ours_report.sh transfer``): a report made after
     the shipped policy was chosen on the training worlds, never a choice."""
@@ -317,22 +327,21 @@ def _transfer_table() -> list[str]:
 
     for (run, s), results in rows.items():
         cells = [cell(results, w, m) for w, m in TRANSFER_CELLS]
-        out.append(f"| {LABELS[run]} | {s} | " + " | ".join(f"{r['success']} ({_outcomes(r)})" for r in cells)
-                   + " |")
+        out.append(f"| {LABELS[run]} | {s} | {_transfer_cells(cells)} |")
     ensembles = []  # each ensemble's cells
     for label, _, path, prefix in ENSEMBLES:
         if path.exists():
             doc = json.loads(path.read_text())
             results = doc["results"]
             if prefix:  # the benchmark's ours-* rows: they must be the shipped ensemble's
-                bound = doc["meta"]["plan"].get("bound_policies", {}).get(OURS_POLICY)
-                if bound != Policy.load(OURS_POLICY).digest():
+                bound, shipped = doc["meta"]["plan"].get("bound_policies", {}).get(OURS_POLICY), \
+                    Policy.load(OURS_POLICY).digest()
+                if bound != shipped:
                     raise ValueError(f"{path}: its {prefix}* rows flew {OURS_POLICY} {bound}, not the shipped one "
-                                     f"({Policy.load(OURS_POLICY).digest()}): rerun the benchmark's default run")
+                                     f"({shipped}): rerun the benchmark's default run")
             cells = [cell(results, w, prefix + m) for w, m in TRANSFER_CELLS]
             ensembles.append(cells)
-            out.append(f"| {LABELS[SHIPPED]}, {label} | - | "
-                       + " | ".join(f"{r['success']} ({_outcomes(r)})" for r in cells) + " |")
+            out.append(f"| {LABELS[SHIPPED]}, {label} | - | {_transfer_cells(cells)} |")
     out.append("")
     for run in LABELS:
         seeds = [results for (x, _), results in rows.items() if x == run]
@@ -386,12 +395,10 @@ def tables() -> str:
                 "| time, successes s |",
                 "|---|---|---|---|---|---|"]
         for run, s, r in tests:
-            out.append(f"| {worlds[run]} | {s} | {_rate(r)} | {_outcomes(r)} | {r['mean_mission_time_s']:.1f} "
-                       f"| {_time(r)} |")
+            out.append(f"| {worlds[run]} | {s} | {_test_cells(r)} |")
         ensembles = [(label, r) for label, test, _, _ in ENSEMBLES if (r := _row(TEST / test)) is not None]
         for label, r in ensembles:
-            out.append(f"| {LABELS[SHIPPED]}, {label} | - | {_rate(r)} | {_outcomes(r)} | "
-                       f"{r['mean_mission_time_s']:.1f} | {_time(r)} |")
+            out.append(f"| {LABELS[SHIPPED]}, {label} | - | {_test_cells(r)} |")
         out.append("")
         for run in TEST_RUNS:
             values = [_pct(r) for x, _, r in tests if x == run]
