@@ -77,6 +77,13 @@ policy_label() {  # policy_label POLICY: NAME if set, else the policy's folder n
   local b; b=$(basename "$1"); [ "$b" = policy ] && b=$(basename "$(dirname "$1")")
   echo "${NAME:-$b}"
 }
+ensemble_of() {  # ensemble_of NAME DIR SEED...: the mean-action ensemble NAME of those ego seeds' 6e5-step runs,
+  # built once into RUNS/DIR/policy (make_ensemble.py reads each run's policy/)
+  local name=$1 dir=$2 seed runs=(); shift 2
+  for seed in "$@"; do trained "$RUNS/ego-seed$seed/policy" 600000; runs+=("$RUNS/ego-seed$seed"); done
+  [ -f "$RUNS/$dir/policy/policy.json" ] || "$PY" scripts/make_ensemble.py --name "$name" --out "$RUNS/$dir/policy" \
+    "${runs[@]}"
+}
 policy_600k() {  # policy_600k NAME: the run's 6e5-step policy (kept as policy-600k once a run went on)
   if [ -d "$RUNS/$1/policy-600k" ]; then echo "$RUNS/$1/policy-600k"; else echo "$RUNS/$1/policy"; fi
 }
@@ -274,11 +281,7 @@ PYEOF
   ensemble)  # round 19: the mean-action ensemble of the ego seeds 0-2 against ego seed 2 (ours-zeroshot), raw at
     # 1 Hz: both on 1,000 fresh TrainCorners-v0 episodes (seeds 8000-8999), the ensemble on the tuning files'
     # worlds (500 episodes, seeds 5000-5499); then the rule
-    for seed in 0 1 2; do  # make_ensemble.py reads each run's policy/, the 6e5-step one while no run went on
-      trained "$RUNS/ego-seed$seed/policy" 600000
-    done
-    [ -f "$RUNS/ego-ensemble/policy/policy.json" ] || "$PY" scripts/make_ensemble.py --name ours-ensemble \
-      --out "$RUNS/ego-ensemble/policy" "$RUNS/ego-seed0" "$RUNS/ego-seed1" "$RUNS/ego-seed2"
+    ensemble_of ours-ensemble ego-ensemble 0 1 2
     for name in ego-seed2 ego-ensemble; do
       evaluate "docs/results/ours-ablation/$name-corners-8000.json" --world TrainCorners --method rl-1hz \
         --policy "$RUNS/$name/policy" --episodes 1000 --seed 8000
@@ -291,9 +294,7 @@ PYEOF
   ensemble-new)  # round 20: the mean-action ensemble of the new ego seeds 3-5 against ego seed 2 (ours-zeroshot), raw
     # at 1 Hz on 3,000 fresh episodes (seeds 9000-9999 of TrainCorners-v0, TrainConfined-v0, TrainArrival-v0), the
     # ensemble on Train-v0's tuning episodes (500, seeds 5000-5499); then the rule
-    for seed in 3 4 5; do trained "$RUNS/ego-seed$seed/policy" 600000; done
-    [ -f "$RUNS/ego-ensemble-new/policy/policy.json" ] || "$PY" scripts/make_ensemble.py --name ours-ensemble-new \
-      --out "$RUNS/ego-ensemble-new/policy" "$RUNS/ego-seed3" "$RUNS/ego-seed4" "$RUNS/ego-seed5"
+    ensemble_of ours-ensemble-new ego-ensemble-new 3 4 5
     for name in ego-seed2 ego-ensemble-new; do
       for world in TrainCorners TrainConfined TrainArrival; do
         evaluate "docs/results/ours-ablation/$name$(world_suffix "$world")-9000.json" --world "$world" \
@@ -306,8 +307,7 @@ PYEOF
   ensemble-c)  # a report after round 20, never a choice: the mean of three new ego seeds 6-8 (trained as round 20's),
     # for the spread over ensembles: its Train-v0 test and raw in the dense worlds on the benchmark's seeds, and
     # the same of its members
-    "$PY" scripts/make_ensemble.py --name ours-ensemble-c --out "$RUNS/ego-ensemble-c/policy" \
-      "$RUNS/ego-seed6" "$RUNS/ego-seed7" "$RUNS/ego-seed8"
+    ensemble_of ours-ensemble-c ego-ensemble-c 6 7 8
     POLICY="$RUNS/ego-ensemble-c/policy" NAME=ego-ensemble-c bash "$0" test-policy
     evaluate docs/results/ours/transfer-ensemble-c.json --world DenseStatic --world DenseDynamic --method rl-1hz \
       --method rl-10hz --policy "$RUNS/ego-ensemble-c/policy" --episodes 100 --seed 1000
