@@ -1,7 +1,7 @@
 """Side-by-side A/B of shield settings on tuning seeds: the same seeds through each arm.
 
 Two suites. ``crowd``: ``oracle-cbf`` (or ``--method``) in a crowded stress world (30 moving
-cylinders at up to 3 m/s, :func:`uavnav_mj.stress.crowded_world`) under the three attackers, 60-s
+cylinders at up to 3 m/s, :func:`uavnav_mj.eval.stress.crowded_world`) under the three attackers, 60-s
 episodes, where the shield often has no admissible command. ``policy``: the benchmark's own
 episodes (the main policy through ``oracle-cbf``, ``lidar-cbf`` and ``goal-cbf`` in both dense
 worlds), to see that nothing else moved. Arms (``--arms``): ``old`` (the rules before round 2 of
@@ -25,9 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from uavnav_mj.config import SHIELD_PARAMS
-from uavnav_mj.stats import wilson
-from uavnav_mj.stress import ATTACKERS, crowded_world, stress_episode
+from uavnav_mj.core.config import SHIELD_PARAMS
+from uavnav_mj.core.stats import wilson
+from uavnav_mj.eval.stress import ATTACKERS, crowded_world, stress_episode
 
 ARMS = {
     "old": dataclasses.replace(SHIELD_PARAMS, likely_weight=0.0, unsafe_no_reversal=False, evasive_backups=False,
@@ -49,7 +49,7 @@ def episodes(suite: str, seeds: range, methods: list[str]):
                     yield {"seed": seed, "world": world.name, "method": m, "attacker": attacker}, \
                         dict(world=world, method_name=m, seed=seed, attacker=attacker, duration=60.0)
     else:
-        from uavnav_mj.policy import DEFAULT_POLICY, Policy
+        from uavnav_mj.policies.policy import DEFAULT_POLICY, Policy
 
         policy = Policy.load(DEFAULT_POLICY)
         for seed in seeds:

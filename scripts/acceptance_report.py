@@ -20,9 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from uavnav_mj.outcomes import count as count_outcomes
-from uavnav_mj.readme import replace_block
-from uavnav_mj.stats import wilson
+from uavnav_mj.core.outcomes import count as count_outcomes
+from uavnav_mj.core.readme import replace_block
+from uavnav_mj.core.stats import wilson
 
 ORDER = ("oracle-cbf", "lidar-cbf", "goal-cbf", "lidar-cbf-v1")
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 import importlib.util
 from pathlib import Path
 
-from uavnav_mj.stats import wilson_apart
+from uavnav_mj.core.stats import wilson_apart
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -18,10 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from uavnav_mj import provenance
-from uavnav_mj.env import UavNavEnv
-from uavnav_mj.methods import DEFAULT_METHODS, method, run_episode
-from uavnav_mj.policy import DEFAULT_POLICY, Policy
+from uavnav_mj.core import provenance
+from uavnav_mj.policies.methods import DEFAULT_METHODS, method, run_episode
+from uavnav_mj.policies.policy import DEFAULT_POLICY, Policy
+from uavnav_mj.task.env import UavNavEnv
 
 
 def main(argv: list[str] | None = None) -> int:

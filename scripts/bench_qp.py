@@ -17,8 +17,8 @@ import math
 import numpy as np
 from scipy.optimize import linprog, nnls
 
-from uavnav_mj.cbf import BACKENDS, CBFParams, Circle, SafetyFilter, solve_qp
-from uavnav_mj.filters import FilterInput
+from uavnav_mj.safety.cbf import BACKENDS, CBFParams, Circle, SafetyFilter, solve_qp
+from uavnav_mj.task.filters import FilterInput
 
 
 def instance(rng: np.random.Generator):

@@ -3,7 +3,7 @@
     MUJOCO_GL=osmesa .venv/bin/python scripts/bench_render.py [--seed 1000] [--fps 10] [--no-hud]
 
 Records one seeded DenseDynamic episode of the main policy through ``lidar-cbf`` (10 Hz decisions)
-with :class:`uavnav_mj.video.EpisodeRecorder` in the top view and in the chase view, the way
+with :class:`uavnav_mj.eval.video.EpisodeRecorder` in the top view and in the chase view, the way
 ``python -m uavnav_mj.eval --video`` does (trail, LiDAR ring with the active returns, the filter's
 circles, the UAV and target markers, the heads-up line and the legend drawn), and prints, side by
 side in one run:
@@ -29,11 +29,11 @@ def main() -> None:
     p.add_argument("--policy", default="mptd3-pbrs-random")
     p.add_argument("--no-hud", action="store_true", help="without the heads-up line, legend and outcome")
     args = p.parse_args()
-    from uavnav_mj.env import UavNavEnv
-    from uavnav_mj.methods import method, run_episode
-    from uavnav_mj.policy import Policy
-    from uavnav_mj.render import SceneRenderer
-    from uavnav_mj.video import EpisodeRecorder
+    from uavnav_mj.eval.video import EpisodeRecorder
+    from uavnav_mj.policies.methods import method, run_episode
+    from uavnav_mj.policies.policy import Policy
+    from uavnav_mj.sim.render import SceneRenderer
+    from uavnav_mj.task.env import UavNavEnv
 
     policy = Policy.load(args.policy)
     m = method("lidar-cbf")

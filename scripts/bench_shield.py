@@ -15,8 +15,8 @@ import time
 
 import numpy as np
 
-from uavnav_mj import shieldloop
-from uavnav_mj.shield import Obstacles, Shield
+from uavnav_mj.safety import shieldloop
+from uavnav_mj.safety.shield import Obstacles, Shield
 
 
 def main(argv: list[str] | None = None) -> int:

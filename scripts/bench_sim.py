@@ -24,10 +24,10 @@ import time
 import mujoco
 import numpy as np
 
-from uavnav_mj import fastloop
-from uavnav_mj.config import OBSERVATIONS, WORLDS
-from uavnav_mj.env import UavNavEnv
-from uavnav_mj.methods import method
+from uavnav_mj.core.config import OBSERVATIONS, WORLDS
+from uavnav_mj.policies.methods import method
+from uavnav_mj.sim import fastloop
+from uavnav_mj.task.env import UavNavEnv
 
 WARMUP = 3
 

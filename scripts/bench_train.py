@@ -12,7 +12,7 @@ projected wall time of a 1e6-step run; then the ratios against stock SB3.
 * ``fast-autograd``: ``FastTD3(update_impl="autograd")`` (batched twin critic, fused Adam, autograd)
 * ``fast``: ``FastTD3`` with its default, hand-written update (no autograd; flat Adam), the shipped settings
 * ``pipeline``: ``fast`` fed by the collector process (``train --collector process``, the default;
-  :mod:`uavnav_mj.pipeline`): the environment steps while the learner updates
+  :mod:`uavnav_mj.train.pipeline`): the environment steps while the learner updates
 """
 
 from __future__ import annotations
@@ -27,10 +27,10 @@ from stable_baselines3 import TD3
 from stable_baselines3.common.noise import NormalActionNoise
 
 import uavnav_mj  # noqa: F401
-from uavnav_mj.buffers import MultiPoolReplayBuffer
-from uavnav_mj.pipeline import pipelined_td3_class
-from uavnav_mj.td3 import FastTD3
-from uavnav_mj.train import TrainConfig, make_vec_env
+from uavnav_mj.train.buffers import MultiPoolReplayBuffer
+from uavnav_mj.train.pipeline import pipelined_td3_class
+from uavnav_mj.train.td3 import FastTD3
+from uavnav_mj.train.trainer import TrainConfig, make_vec_env
 
 WARMUP = 1000
 

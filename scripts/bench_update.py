@@ -32,9 +32,9 @@ from stable_baselines3 import TD3  # noqa: E402
 from stable_baselines3.common.logger import configure  # noqa: E402
 
 import uavnav_mj  # noqa: E402,F401
-from uavnav_mj.buffers import MultiPoolReplayBuffer  # noqa: E402
-from uavnav_mj.td3 import FastTD3  # noqa: E402
-from uavnav_mj.train import TrainConfig  # noqa: E402
+from uavnav_mj.train.buffers import MultiPoolReplayBuffer  # noqa: E402
+from uavnav_mj.train.td3 import FastTD3  # noqa: E402
+from uavnav_mj.train.trainer import TrainConfig  # noqa: E402
 
 TRANSITIONS = 5000
 VARIANTS = {

@@ -29,7 +29,7 @@ from pathlib import Path
 
 EXTRAS = ("torch", "stable_baselines3", "tensorboard", "matplotlib", "imageio", "imageio_ffmpeg", "ray")
 """Top-level packages of the train and video extras."""
-TRAIN_ONLY = ("uavnav_mj.td3", "uavnav_mj.buffers")
+TRAIN_ONLY = ("uavnav_mj.train.td3", "uavnav_mj.train.buffers")
 """Modules that need the train extra to import (uavnav_mj.train itself imports without it)."""
 
 
@@ -44,8 +44,8 @@ def check() -> str:
     for name in core:
         importlib.import_module(name)
 
-    from uavnav_mj.methods import method
-    from uavnav_mj.policy import Policy
+    from uavnav_mj.policies.methods import method
+    from uavnav_mj.policies.policy import Policy
 
     m = method("lidar-cbf")
     env = gymnasium.make("uavnav_mj/DenseStatic-v0", decision_hz=m.decision_hz, velocity_filter=m.make_filter())
@@ -59,8 +59,8 @@ def check() -> str:
         raise AssertionError(f"step: observation {obs.shape}, v_star {info['v_star']!r}")
     env.close()
 
-    from uavnav_mj import eval as uav_eval
-    from uavnav_mj import train
+    from uavnav_mj.eval.runner import runner as uav_eval
+    from uavnav_mj.train.trainer import trainer as train
 
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "benchmark.json"

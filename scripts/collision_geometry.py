@@ -27,13 +27,13 @@ from pathlib import Path
 
 import numpy as np
 
-from uavnav_mj.config import world_name
-from uavnav_mj.eval import make_env, run_pool
-from uavnav_mj.geometry import ray_circle, wrap_angle
-from uavnav_mj.methods import run_episode
-from uavnav_mj.policy import Policy
-from uavnav_mj.provenance import write_episode_report
-from uavnav_mj.tune import check_tuning_seeds
+from uavnav_mj.core.config import world_name
+from uavnav_mj.core.geometry import ray_circle, wrap_angle
+from uavnav_mj.core.provenance import write_episode_report
+from uavnav_mj.eval.runner import make_env, run_pool
+from uavnav_mj.policies.methods import run_episode
+from uavnav_mj.policies.policy import Policy
+from uavnav_mj.studies.tune import check_tuning_seeds
 
 TOL = 0.1
 """A ray returned a cylinder when its range is within this of the ray's analytic distance to it, m."""

@@ -45,7 +45,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from uavnav_mj.stats import wilson_apart
+from uavnav_mj.core.stats import wilson_apart
 
 sys.path.insert(0, str(Path(__file__).parent))  # the scripts beside this one
 import filter_rule  # noqa: E402

@@ -29,9 +29,9 @@ def main() -> None:
         p.error(f"--model {str(args.model)!r}: no such file (a training run's model.zip)")
     import torch
 
-    from uavnav_mj.env import UavNavEnv
-    from uavnav_mj.policy import Policy
-    from uavnav_mj.td3 import FastTD3
+    from uavnav_mj.policies.policy import Policy
+    from uavnav_mj.task.env import UavNavEnv
+    from uavnav_mj.train.td3 import FastTD3
 
     # the buffer is not needed to query the networks
     model = FastTD3.load(args.model, device="cpu", custom_objects={"replay_buffer_kwargs": {}, "buffer_size": 10})

@@ -32,10 +32,10 @@ from pathlib import Path
 
 import numpy as np
 
-from uavnav_mj.eval import make_env, run_pool
-from uavnav_mj.methods import run_episode
-from uavnav_mj.policy import Policy
-from uavnav_mj.provenance import write_episode_report
+from uavnav_mj.core.provenance import write_episode_report
+from uavnav_mj.eval.runner import make_env, run_pool
+from uavnav_mj.policies.methods import run_episode
+from uavnav_mj.policies.policy import Policy
 
 _W: dict = {}
 

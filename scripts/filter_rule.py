@@ -33,7 +33,7 @@ import importlib.util
 import json
 from pathlib import Path
 
-from uavnav_mj.stats import wilson_apart
+from uavnav_mj.core.stats import wilson_apart
 
 ROOT = Path(__file__).resolve().parents[1]
 _SPEC = importlib.util.spec_from_file_location("time_ratio", Path(__file__).with_name("time_ratio.py"))

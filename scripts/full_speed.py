@@ -16,8 +16,8 @@ import dataclasses
 
 import numpy as np
 
-from uavnav_mj.filters import FilterInput, FilterWrapper
-from uavnav_mj.methods import method
+from uavnav_mj.policies.methods import method
+from uavnav_mj.task.filters import FilterInput, FilterWrapper
 
 
 class FullSpeed(FilterWrapper):

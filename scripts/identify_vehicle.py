@@ -1,4 +1,4 @@
-"""Identify the closed-loop vehicle model (uavnav_mj.vehicle) from the MuJoCo quadrotor.
+"""Identify the closed-loop vehicle model (uavnav_mj.safety.vehicle) from the MuJoCo quadrotor.
 
 Flies step responses of the velocity setpoint in an empty arena (from rest, braking, reversal and
 90-degree turns at 1-5 m/s), fits (k, delay, accel_max) of
@@ -24,8 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
-from uavnav_mj import provenance
-from uavnav_mj.vehicle import IDENTIFIED, VehicleModel, fly, simulate_log
+from uavnav_mj.core import provenance
+from uavnav_mj.safety.vehicle import IDENTIFIED, VehicleModel, fly, simulate_log
 
 DT = 0.01
 SPEEDS = (1.0, 2.0, 3.0, 4.0, 5.0)
@@ -169,7 +169,7 @@ def main(argv: list[str] | None = None) -> int:
     for r in brake:
         print(f"  {r['speed']:.0f} m/s: {r['flown_m']:.2f} m | {r['model_m']:.2f} m")
     if model != IDENTIFIED:
-        print(f"NOTE: uavnav_mj.vehicle.IDENTIFIED holds {IDENTIFIED}; update it to these figures")
+        print(f"NOTE: uavnav_mj.safety.vehicle.IDENTIFIED holds {IDENTIFIED}; update it to these figures")
     print(f"-> {args.json}")
     return 0
 

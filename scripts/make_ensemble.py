@@ -1,4 +1,4 @@
-"""Build a mean-action ensemble of finished training runs' policies (``uavnav_mj.policy.EnsemblePolicy``).
+"""Build a mean-action ensemble of finished training runs' policies (``uavnav_mj.policies.policy.EnsemblePolicy``).
 
     .venv/bin/python scripts/make_ensemble.py --name ours-ensemble --out runs/ablation/ego-ensemble/policy \
         runs/ablation/ego-seed0 runs/ablation/ego-seed1 runs/ablation/ego-seed2

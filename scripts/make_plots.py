@@ -19,9 +19,9 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 
-from uavnav_mj.eval import make_env  # noqa: E402
-from uavnav_mj.methods import METHODS, method  # noqa: E402
-from uavnav_mj.policy import Policy  # noqa: E402
+from uavnav_mj.eval.runner import make_env  # noqa: E402
+from uavnav_mj.policies.methods import METHODS, method  # noqa: E402
+from uavnav_mj.policies.policy import Policy  # noqa: E402
 
 
 def fly(world: str, name: str, policy: Policy, seed: int) -> dict:

@@ -26,7 +26,7 @@ import argparse
 import json
 from pathlib import Path
 
-from uavnav_mj.readme import replace_block
+from uavnav_mj.core.readme import replace_block
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -47,10 +47,10 @@ def main() -> None:
     p.add_argument("--clip", action="append", choices=[c[0] for c in CLIPS],
                    help="render only this clip (repeatable; default: all)")
     args = p.parse_args()
-    from uavnav_mj.eval import make_env
-    from uavnav_mj.methods import method
-    from uavnav_mj.policy import Policy
-    from uavnav_mj.video import record_episode
+    from uavnav_mj.eval.runner import make_env
+    from uavnav_mj.eval.video import record_episode
+    from uavnav_mj.policies.methods import method
+    from uavnav_mj.policies.policy import Policy
 
     policy = Policy.load(args.policy)
     listing = args.out / "videos.json"

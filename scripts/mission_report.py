@@ -1,4 +1,4 @@
-"""Outcomes by kind of mission (``uavnav_mj.layout.MISSIONS``) in evaluation result files of a training world.
+"""Outcomes by kind of mission (``uavnav_mj.worlds.layout.MISSIONS``) in evaluation result files of a training world.
 
     .venv/bin/python scripts/mission_report.py docs/results/ours-ablation/ego-seed2-arrival.json [more.json ...]
 
@@ -14,11 +14,11 @@ import json
 from collections import Counter
 from pathlib import Path
 
-from uavnav_mj.config import WORLDS
-from uavnav_mj.env import UavNavEnv
-from uavnav_mj.layout import MISSIONS
-from uavnav_mj.outcomes import OUTCOMES
-from uavnav_mj.stats import wilson
+from uavnav_mj.core.config import WORLDS
+from uavnav_mj.core.outcomes import OUTCOMES
+from uavnav_mj.core.stats import wilson
+from uavnav_mj.task.env import UavNavEnv
+from uavnav_mj.worlds.layout import MISSIONS
 
 
 def _rank(outcome: str) -> int:

@@ -8,7 +8,7 @@ Reads ``docs/results/ours-ablation/NAME.json`` (Train-v0, tuning seeds 5000-5499
 ``docs/results/ours/train-test-RUN-seedS.json`` (Train-v0 test, seeds 1000-1999,
 ``RUN=edges|ours ours_report.sh test``). Writes ``docs/results/ours.md`` and the block
 between ``<!-- ours-tables -->`` markers in docs/ours.md. Over training seeds: the mean and the IQM
-with percentile-bootstrap 95 % intervals (``uavnav_mj.stats``; with 3 seeds the interval cannot
+with percentile-bootstrap 95 % intervals (``uavnav_mj.core.stats``; with 3 seeds the interval cannot
 reach beyond the smallest and largest seed).
 """
 
@@ -20,11 +20,11 @@ from pathlib import Path
 
 import numpy as np
 
-from uavnav_mj.methods import OURS_POLICY
-from uavnav_mj.policy import Policy
-from uavnav_mj.readme import replace_block
-from uavnav_mj.stats import bootstrap_ci, iqm
-from uavnav_mj.train import LAYOUT_NAMES
+from uavnav_mj.core.readme import replace_block
+from uavnav_mj.core.stats import bootstrap_ci, iqm
+from uavnav_mj.policies.methods import OURS_POLICY
+from uavnav_mj.policies.policy import Policy
+from uavnav_mj.train.trainer import LAYOUT_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]
 ABLATION = ROOT / "docs" / "results" / "ours-ablation"

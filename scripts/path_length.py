@@ -2,7 +2,7 @@
 
     .venv/bin/python scripts/path_length.py --world DenseStatic --seed 1000 --episodes 100
 
-For each seed, the route that ``path-cbf``'s planner (:class:`uavnav_mj.planner.PathPlanner`, its
+For each seed, the route that ``path-cbf``'s planner (:class:`uavnav_mj.policies.planner.PathPlanner`, its
 default margin) lays around the static cylinders from the start to the target, followed in 2 m
 steps with a new waypoint at each (no vehicle, no filter, the target where it starts). Printed: the
 summed route lengths over the summed straight-line distances, and the median and largest episode
@@ -20,9 +20,9 @@ import argparse
 
 import numpy as np
 
-from uavnav_mj.eval import make_env
-from uavnav_mj.methods import PathFilter, method, run_episode
-from uavnav_mj.planner import PathPlanner
+from uavnav_mj.eval.runner import make_env
+from uavnav_mj.policies.methods import PathFilter, method, run_episode
+from uavnav_mj.policies.planner import PathPlanner
 
 STEP = 2.0
 """m flown toward the waypoint before the next one is asked for."""

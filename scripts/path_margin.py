@@ -7,7 +7,7 @@ Flies ``goal-cbf`` and ``path-cbf`` with each margin on the same seeds and print
 success and the paired ratio of summed mission times against ``goal-cbf`` (bootstrap 95 % interval
 over the episodes both reached). ``path-cbf`` is a reference, not ours: tuning it on dense-world
 tuning seeds (5000-9999) touches nothing of ``ours-zeroshot``. The margin chosen here is then the
-default of :class:`uavnav_mj.planner.PlannerParams`, and the reference is reported on other seeds.
+default of :class:`uavnav_mj.policies.planner.PlannerParams`, and the reference is reported on other seeds.
 """
 
 from __future__ import annotations
@@ -20,11 +20,11 @@ from pathlib import Path
 import numpy as np
 from time_ratio import sum_ratio
 
-from uavnav_mj.eval import TIMING_KEYS, make_env
-from uavnav_mj.methods import method, path_cbf_filter, register_method, run_episode
-from uavnav_mj.planner import PlannerParams
-from uavnav_mj.provenance import write_episode_report
-from uavnav_mj.stats import wilson
+from uavnav_mj.core.provenance import write_episode_report
+from uavnav_mj.core.stats import wilson
+from uavnav_mj.eval.runner import TIMING_KEYS, make_env
+from uavnav_mj.policies.methods import method, path_cbf_filter, register_method, run_episode
+from uavnav_mj.policies.planner import PlannerParams
 
 
 def main() -> None:

@@ -15,9 +15,9 @@ import cProfile
 import pstats
 
 PARTS = (  # label, (file suffix, function name)
-    ("update (FastTD3.train)", ("uavnav_mj/td3.py", "train")),
-    ("environment step (UavNavEnv.step)", ("uavnav_mj/env.py", "step")),
-    ("  attitude controller (thrusts)", ("uavnav_mj/controller.py", "thrusts")),
+    ("update (FastTD3.train)", ("uavnav_mj/train/td3.py", "train")),
+    ("environment step (UavNavEnv.step)", ("uavnav_mj/task/env.py", "step")),
+    ("  attitude controller (thrusts)", ("uavnav_mj/sim/controller.py", "thrusts")),
     ("  mj_step", ("~", "<built-in method mujoco._functions.mj_step>")),
     ("SB3 predict", ("stable_baselines3/common/base_class.py", "predict")),
 )
@@ -31,7 +31,7 @@ def main() -> None:
         p.error(f"--steps must be >= 1, got {args.steps}")
     import torch
 
-    from uavnav_mj.train import TrainConfig, build_model, make_vec_env
+    from uavnav_mj.train.trainer import TrainConfig, build_model, make_vec_env
 
     cfg = TrainConfig(steps=args.steps + 1000, learning_starts=1000)
     torch.set_num_threads(cfg.torch_threads)

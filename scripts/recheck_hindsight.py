@@ -5,7 +5,7 @@
 Each collision row that carries a hindsight search is flown again from its seed (``eval.make_env``,
 ``methods.run_episode`` with ``explain``), which must reproduce it (a collision at the same mission
 time), and the search's new answer is printed beside the stored one. Until the replay carried the
-heading log (``uavnav_mj.forensics.replay``), a policy's collision was replayed without the
+heading log (``uavnav_mj.safety.forensics.replay``), a policy's collision was replayed without the
 headings its actions set where the filter's v* was zero, so the stored answers may differ.
 The policy is the method's own (``ours-lidar-cbf``: ``ours-zeroshot``), else ``--policy``, else the
 one the file's ``meta`` names. A method without a policy (``goal-cbf``) replayed faithfully
@@ -19,9 +19,9 @@ import argparse
 import json
 from pathlib import Path
 
-from uavnav_mj.eval import make_env
-from uavnav_mj.methods import method, run_episode
-from uavnav_mj.policy import Policy
+from uavnav_mj.eval.runner import make_env
+from uavnav_mj.policies.methods import method, run_episode
+from uavnav_mj.policies.policy import Policy
 
 
 def collisions(paths: list[Path]) -> list[tuple[Path, str, dict]]:

@@ -6,7 +6,7 @@ and 270 degrees about the UAV (walls and all), and the change in its action (iss
 
 The physics has no preferred direction, so a turned situation asks for the same action. The policy
 flies ``--episodes`` seeded episodes raw at 1 Hz (tuning seeds by default); every observation it
-meets is turned (``uavnav_mj.observation.turned``) and given to it again. Prints, for each turn, the
+meets is turned (``uavnav_mj.task.observation.turned``) and given to it again. Prints, for each turn, the
 mean absolute change of lambda_v and lambda_th (each in [-1, 1]) and the share of decisions whose
 lambda_th changes by more than 0.5 (more than 22.5 degrees a second of commanded turn). An ego
 policy reads a turned situation as the same observation, so its changes are 0 by construction.
@@ -21,10 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
-from uavnav_mj.config import WORLDS
-from uavnav_mj.eval import make_env
-from uavnav_mj.observation import turned
-from uavnav_mj.policy import Policy
+from uavnav_mj.core.config import WORLDS
+from uavnav_mj.eval.runner import make_env
+from uavnav_mj.policies.policy import Policy
+from uavnav_mj.task.observation import turned
 
 
 def probe(policy: Policy, world: str, episodes: int, seed: int) -> dict:

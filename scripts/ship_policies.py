@@ -23,8 +23,8 @@ import re
 import shutil
 from pathlib import Path
 
-from uavnav_mj.config import WORLDS, EnvConfig
-from uavnav_mj.policy import META_FILE, WEIGHTS_FILE, EnsemblePolicy, Policy
+from uavnav_mj.core.config import WORLDS, EnvConfig
+from uavnav_mj.policies.policy import META_FILE, WEIGHTS_FILE, EnsemblePolicy, Policy
 
 ROOT = Path(__file__).resolve().parents[1]
 

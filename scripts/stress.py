@@ -21,9 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from uavnav_mj import provenance
-from uavnav_mj.stats import wilson
-from uavnav_mj.stress import ATTACKERS, FAULTS, fast_cylinders_world, stress_episode
+from uavnav_mj.core import provenance
+from uavnav_mj.core.stats import wilson
+from uavnav_mj.eval.stress import ATTACKERS, FAULTS, fast_cylinders_world, stress_episode
 
 WORLDS = ("DenseStatic", "DenseDynamic")
 _POLICY = {}
@@ -44,7 +44,7 @@ def cells(only: str | None) -> list[dict]:
 
 def _job(args: tuple[dict, int]) -> dict:
     cell, seed = args
-    from uavnav_mj.policy import DEFAULT_POLICY, Policy
+    from uavnav_mj.policies.policy import DEFAULT_POLICY, Policy
 
     if "policy" not in _POLICY:
         _POLICY["policy"] = Policy.load(DEFAULT_POLICY)

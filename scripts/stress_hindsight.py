@@ -1,4 +1,4 @@
-"""Hindsight search (``uavnav_mj.forensics``) for collisions of a stress run: each collision is
+"""Hindsight search (``uavnav_mj.safety.forensics``) for collisions of a stress run: each collision is
 flown again from its seed (bit for bit) with the search on. Writes docs/results/stress_hindsight.json.
 
     .venv/bin/python scripts/stress_hindsight.py [--json docs/results/stress.json] [--per-cell 3]
@@ -12,8 +12,8 @@ import sys
 from collections import defaultdict
 from pathlib import Path
 
-from uavnav_mj.policy import DEFAULT_POLICY, Policy
-from uavnav_mj.stress import fast_cylinders_world, stress_episode
+from uavnav_mj.eval.stress import fast_cylinders_world, stress_episode
+from uavnav_mj.policies.policy import DEFAULT_POLICY, Policy
 
 
 def main(argv: list[str] | None = None) -> int:

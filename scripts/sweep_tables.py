@@ -1,6 +1,6 @@
 """The paper's Tables I and II over several training seeds, from a training sweep (issue 14).
 
-    python -m uavnav_mj.sweep --grid world=Train,TrainFixed --grid reward=pbrs,baseline --seeds 0,1,2 \\
+    python -m uavnav_mj.studies.sweep --grid world=Train,TrainFixed --grid reward=pbrs,baseline --seeds 0,1,2 \\
         --steps 1000000 --eval-episodes 500 --num-cpus 2 --out runs/tables
     .venv/bin/python scripts/sweep_tables.py [--sweep runs/tables] [--episodes 1000] [--workers 2]
 
@@ -9,7 +9,7 @@ episodes of ``Train-v0`` at 1 Hz from seed 1000, the same for every trial, exact
 ``scripts/train_report.py`` tests the shipped policies; kept in ``docs/results/tables/<trial>.json``,
 so a rerun tests only the trials that finished since), and its training statistics over the whole
 run from its ``episodes.csv``. Per configuration over its seeds: the mean with a percentile
-bootstrap 95 % interval and the interquartile mean (``uavnav_mj.stats``, as the sweep's own table).
+bootstrap 95 % interval and the interquartile mean (``uavnav_mj.core.stats``, as the sweep's own table).
 A difference between two rows is called one only where their intervals do not overlap. Writes
 ``docs/results/tables/tables.json`` and ``tables.md`` and replaces the block between
 ``<!-- sweep-tables -->`` markers in README.md (``--no-readme``: not that).
@@ -27,9 +27,9 @@ from pathlib import Path
 
 from train_report import PAPER_T1, PAPER_T2, test_policy, training_stats
 
-from uavnav_mj.provenance import git_commit, software_versions
-from uavnav_mj.readme import replace_block
-from uavnav_mj.sweep import interval
+from uavnav_mj.core.provenance import git_commit, software_versions
+from uavnav_mj.core.readme import replace_block
+from uavnav_mj.studies.sweep import interval
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "docs" / "results" / "tables"
@@ -71,7 +71,7 @@ def trial_figures(trial: dict, episodes: int, workers: int, out: Path) -> dict:
 
 
 def summary(values: list[float | None]) -> dict:
-    """The sweep's :func:`~uavnav_mj.sweep.interval` over the seeds that have the figure (a policy
+    """The sweep's :func:`~uavnav_mj.studies.sweep.interval` over the seeds that have the figure (a policy
     with no success has no time / lower bound)."""
     return interval([float(v) for v in values if v is not None])
 
@@ -133,7 +133,8 @@ def markdown(agg: dict[str, dict], rows: list[dict], meta: dict) -> str:
              for name in CONFIGS.values() if len(agg.get(name, {}).get("seeds", ())) < seeds]
     partial = f": partial, not yet trained to {seeds} seeds: {', '.join(short)}" if short else ""
     out = [f"**Tables I and II over training seeds** ({meta['trials']}{planned} sweep trials finished{partial}"
-           f"; each trial {meta['steps']:,} MPTD3 steps, `python -m uavnav_mj.sweep`; test: {n} seeded episodes of "
+           f"; each trial {meta['steps']:,} MPTD3 steps, `python -m uavnav_mj.studies.sweep`; "
+           f"test: {n} seeded episodes of "
            f"`Train-v0` per trial, seeds 1000-{1000 + n - 1}; mean over seeds with a percentile bootstrap 95 % "
            "interval, which with 3 seeds spans their range; `.venv/bin/python scripts/sweep_tables.py`)", "",
            "| configuration | training seeds | test success % | IQM | paper | test mean steps | paper "

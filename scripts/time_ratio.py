@@ -5,7 +5,7 @@
 For each world and each pair ``A:B`` (default: ``ours-lidar-cbf`` against ``goal-cbf`` and against
 ``lidar-cbf``) it takes the seeds that both methods ran in that world and both reached the target,
 and prints the ratio of their summed mission times (A's over B's), with a percentile-bootstrap
-95 % interval over those seeds (``uavnav_mj.stats.bootstrap_ci``, resampling seeds with their pair),
+95 % interval over those seeds (``uavnav_mj.core.stats.bootstrap_ci``, resampling seeds with their pair),
 then the share of those seeds where A was faster and the median of the per-seed ratios.
 A side written ``METHOD@PATH`` takes that method's episodes from another JSON (two policies flown
 by the same method on the same seeds: ``--pair rl-1hz-lidar-cbf:lidar-cbf@control.json``). A path
@@ -27,8 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from uavnav_mj.config import EnvConfig
-from uavnav_mj.stats import bootstrap_ci
+from uavnav_mj.core.config import EnvConfig
+from uavnav_mj.core.stats import bootstrap_ci
 
 ROOT = Path(__file__).resolve().parents[1]
 PAIRS = ("ours-lidar-cbf:goal-cbf", "ours-lidar-cbf:lidar-cbf")

@@ -2,7 +2,7 @@ import dataclasses
 
 import pytest
 
-from uavnav_mj.config import DENSE_STATIC, WorldConfig
+from uavnav_mj.core.config import DENSE_STATIC, WorldConfig
 
 
 @pytest.fixture

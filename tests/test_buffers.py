@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from uavnav_mj.buffers import MultiPoolReplayBuffer, _Pool, pool_sample_counts
+from uavnav_mj.train.buffers import MultiPoolReplayBuffer, _Pool, pool_sample_counts
 
 OBS = gym.spaces.Box(-np.inf, np.inf, (3,), np.float32)
 ACT = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
@@ -197,7 +197,7 @@ class _Counter(gym.Env):
 
 
 def _td3(n_envs: int):
-    from uavnav_mj.td3 import FastTD3
+    from uavnav_mj.train.td3 import FastTD3
 
     env = DummyVecEnv([lambda i=i: _Counter(1000 * i) for i in range(n_envs)])
     return FastTD3("MlpPolicy", env, learning_starts=20, batch_size=16, train_freq=1, gradient_steps=1,

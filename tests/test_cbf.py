@@ -11,7 +11,8 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from uavnav_mj.cbf import (
+from uavnav_mj.policies.methods import LIDAR_PARAMS
+from uavnav_mj.safety.cbf import (
     CBFParams,
     Circle,
     SafetyFilter,
@@ -21,8 +22,7 @@ from uavnav_mj.cbf import (
     paper_circle,
     solve_qp,
 )
-from uavnav_mj.filters import FilterInput
-from uavnav_mj.methods import LIDAR_PARAMS
+from uavnav_mj.task.filters import FilterInput
 
 
 def _inp(position, v_des, target=(50.0, 95.0), target_velocity=(0.0, 0.0), ranges=None, angles=None,
@@ -261,7 +261,7 @@ class _Hostile:
 
 @pytest.mark.parametrize("world", ["DenseStatic", "DenseDynamic"])
 def test_lidar_cbf_survives_a_hostile_policy(world):
-    from uavnav_mj.env import UavNavEnv
+    from uavnav_mj.task.env import UavNavEnv
 
     filt = _Hostile(SafetyFilter(LIDAR_PARAMS, source="clusters", fallback="soften", escape=True))
     env = UavNavEnv(world, decision_hz=10.0, velocity_filter=filt, track_clearance=True)

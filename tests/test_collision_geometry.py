@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from uavnav_mj.env import UavNavEnv
-from uavnav_mj.geometry import ray_circle
+from uavnav_mj.core.geometry import ray_circle
+from uavnav_mj.task.env import UavNavEnv
 
 _SCRIPT = Path(__file__).parents[1] / "scripts" / "collision_geometry.py"
 _SPEC = importlib.util.spec_from_file_location("collision_geometry", _SCRIPT)
@@ -78,9 +78,9 @@ def test_describe_reads_a_cylinder_ahead_that_closes_in():
 
 
 def test_before_holds_the_last_sensings_the_policy_acted_on_newest_first():
-    from uavnav_mj.eval import make_env
-    from uavnav_mj.methods import run_episode
-    from uavnav_mj.policy import Policy
+    from uavnav_mj.eval.runner import make_env
+    from uavnav_mj.policies.methods import run_episode
+    from uavnav_mj.policies.policy import Policy
 
     geometry.init_worker("ours-corners", "TrainCorners")
     policy = Policy.load("ours-corners")

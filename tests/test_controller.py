@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import uavnav_mj.controller as controller_module
-from uavnav_mj.controller import yaw_from_quat
-from uavnav_mj.env import UavNavEnv
+import uavnav_mj.sim.controller as controller_module
+from uavnav_mj.sim.controller import yaw_from_quat
+from uavnav_mj.task.env import UavNavEnv
 
 
 def fly(env, vx, vy, yaw, seconds):

@@ -22,7 +22,7 @@ def _seed(corners, confined=373, train=499):
 
 
 def test_wilson_apart_both_ways_and_overlap():
-    from uavnav_mj.stats import wilson_apart
+    from uavnav_mj.core.stats import wilson_apart
 
     assert wilson_apart(430, 500, 374, 500) == 1
     assert wilson_apart(374, 500, 430, 500) == -1

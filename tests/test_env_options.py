@@ -11,12 +11,12 @@ import math
 import numpy as np
 import pytest
 
-from uavnav_mj import observation as ob
-from uavnav_mj.config import WORLDS
-from uavnav_mj.env import UavNavEnv
-from uavnav_mj.geometry import wrap_angle
-from uavnav_mj.observation import DISTANCE, FAN, METRIC_HIGH, METRIC_LOW, bounds, metric_observation
-from uavnav_mj.policy import DEFAULT_POLICY, Policy, config_to_dict
+from uavnav_mj.core.config import WORLDS
+from uavnav_mj.core.geometry import wrap_angle
+from uavnav_mj.policies.policy import DEFAULT_POLICY, Policy, config_to_dict
+from uavnav_mj.task import observation as ob
+from uavnav_mj.task.env import UavNavEnv
+from uavnav_mj.task.observation import DISTANCE, FAN, METRIC_HIGH, METRIC_LOW, bounds, metric_observation
 
 
 def test_metric_observation_against_geometry():
@@ -136,7 +136,7 @@ def test_a_policy_refuses_an_observation_of_another_meaning():
 
 
 def test_train_config_options():
-    from uavnav_mj.train import TrainConfig
+    from uavnav_mj.train.trainer import TrainConfig
 
     cfg = TrainConfig(observation="metric", start_speed_max=3.0, decision_hz=10.0, seed=2)
     assert cfg.name == "mptd3-pbrs-random-metric-fly3-10hz-seed2"
@@ -190,7 +190,7 @@ def test_bearing_action_heads_relative_to_the_target_bearing():
 
 
 def test_the_benchmark_gives_a_policy_the_environment_it_was_trained_for():
-    from uavnav_mj.eval import make_env
+    from uavnav_mj.eval.runner import make_env
 
     paper = Policy.load(DEFAULT_POLICY)
     assert paper.env_options() == {"observation": "paper", "action": "paper"}

@@ -11,8 +11,8 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import uavnav_mj
-from uavnav_mj.config import DENSE_STATIC, TRAIN, EnvConfig, WorldConfig
-from uavnav_mj.env import OUTCOMES, UavNavEnv
+from uavnav_mj.core.config import DENSE_STATIC, TRAIN, EnvConfig, WorldConfig
+from uavnav_mj.task.env import OUTCOMES, UavNavEnv
 
 IDS = sorted(uavnav_mj.ENV_IDS)
 
@@ -186,7 +186,7 @@ def test_envconfig_is_frozen():
 
 
 def test_demo_runs():
-    from uavnav_mj.demo import main
+    from uavnav_mj.task.demo import main
 
     main(["--episodes", "1", "--hz", "1"])
 
@@ -201,4 +201,4 @@ def test_wheel_ships_the_assets(tmp_path):
                     "-w", str(tmp_path), str(root)], check=True, capture_output=True)
     wheel = next(tmp_path.glob("uavnav_mj-*.whl"))
     files = set(zipfile.ZipFile(wheel).namelist())
-    assert "uavnav_mj/assets/quadrotor.xml" in files and "uavnav_mj/env.py" in files
+    assert "uavnav_mj/assets/quadrotor.xml" in files and "uavnav_mj/task/env.py" in files

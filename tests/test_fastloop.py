@@ -7,10 +7,10 @@ import mujoco
 import numpy as np
 import pytest
 
-from uavnav_mj import fastloop
-from uavnav_mj.env import UavNavEnv
-from uavnav_mj.methods import method
-from uavnav_mj.outcomes import OUTCOMES
+from uavnav_mj.core.outcomes import OUTCOMES
+from uavnav_mj.policies.methods import method
+from uavnav_mj.sim import fastloop
+from uavnav_mj.task.env import UavNavEnv
 
 pytestmark = pytest.mark.skipif(not fastloop.AVAILABLE, reason=f"compiled loop unavailable: {fastloop.REASON}")
 

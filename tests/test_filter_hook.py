@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from uavnav_mj.env import UavNavEnv
-from uavnav_mj.filters import FilterInput
+from uavnav_mj.task.env import UavNavEnv
+from uavnav_mj.task.filters import FilterInput
 
 
 class Recorder:

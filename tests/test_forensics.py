@@ -6,15 +6,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uavnav_mj.env import UavNavEnv
-from uavnav_mj.forensics import ReplayFilter, hindsight
-from uavnav_mj.methods import method, run_episode
+from uavnav_mj.policies.methods import method, run_episode
+from uavnav_mj.safety.forensics import ReplayFilter, hindsight
+from uavnav_mj.task.env import UavNavEnv
 
 
 def _a_collision():
     m = method("clf-qp")  # no obstacle barrier: it collides often
     env = UavNavEnv("DenseStatic", decision_hz=10.0, velocity_filter=m.make_filter(), track_clearance=True)
-    from uavnav_mj.policy import DEFAULT_POLICY, Policy
+    from uavnav_mj.policies.policy import DEFAULT_POLICY, Policy
 
     policy = Policy.load(DEFAULT_POLICY)
     for seed in range(5000, 5040):
@@ -49,7 +49,7 @@ def test_collision_rows_carry_a_report():
     seed, _, _ = _a_collision()
     m = method("clf-qp")
     env = UavNavEnv("DenseStatic", decision_hz=10.0, velocity_filter=m.make_filter(), track_clearance=True)
-    from uavnav_mj.policy import DEFAULT_POLICY, Policy
+    from uavnav_mj.policies.policy import DEFAULT_POLICY, Policy
 
     row = run_episode(env, Policy.load(DEFAULT_POLICY), seed)
     rep = row["collision_report"]
@@ -71,7 +71,7 @@ class _ZeroEveryThird:
 
 
 def test_a_replay_needs_the_heading_log_where_v_star_is_zero():
-    from uavnav_mj.forensics import replay
+    from uavnav_mj.safety.forensics import replay
 
     env = UavNavEnv("DenseStatic", decision_hz=10.0, action="bearing", velocity_filter=_ZeroEveryThird())
     env.reset(seed=5005)

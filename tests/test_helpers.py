@@ -1,4 +1,5 @@
-"""The pure helper modules: README block replacement (uavnav_mj.readme) and the outcome list (uavnav_mj.outcomes)."""
+"""The pure helper modules: README block replacement (uavnav_mj.core.readme) and the outcome list
+(uavnav_mj.core.outcomes)."""
 
 from __future__ import annotations
 
@@ -8,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from uavnav_mj.outcomes import DESCRIPTIONS, ERROR, OUTCOMES, RUNNING, count
-from uavnav_mj.readme import read_block, replace_block
+from uavnav_mj.core.outcomes import DESCRIPTIONS, ERROR, OUTCOMES, RUNNING, count
+from uavnav_mj.core.readme import read_block, replace_block
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -48,7 +49,7 @@ def test_replace_block_rejects_bad_marker_names(tmp_path):
 def test_outcomes_are_the_environments():
     assert OUTCOMES == ("success", "collision", "out_of_bounds", "timeout")
     assert set(DESCRIPTIONS) == set(OUTCOMES) and RUNNING not in OUTCOMES and ERROR not in OUTCOMES
-    from uavnav_mj import env
+    from uavnav_mj.task import env
 
     assert env.OUTCOMES == OUTCOMES  # one list (until env.py imports it from here)
 
@@ -69,7 +70,7 @@ def test_the_helpers_import_nothing_heavy():
     pull in neither NumPy nor MuJoCo nor torch: report tools can use them anywhere."""
     code = ("import importlib.util, sys\n"
             "for name in ('outcomes', 'readme'):\n"
-            "    spec = importlib.util.spec_from_file_location(name, f'uavnav_mj/{name}.py')\n"
+            "    spec = importlib.util.spec_from_file_location(name, f'uavnav_mj/core/{name}.py')\n"
             "    spec.loader.exec_module(importlib.util.module_from_spec(spec))\n"
             "print([m for m in ('numpy', 'mujoco', 'torch', 'gymnasium') if m in sys.modules])\n")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=60)

@@ -29,7 +29,7 @@ def test_core_works_with_torch_and_sb3_unimportable():
 
 def test_the_block_is_real():
     """The check above could pass by accident if blocking did nothing: the training modules fail under it."""
-    code = "import sys; sys.modules['torch'] = None; import uavnav_mj.td3"
+    code = "import sys; sys.modules['torch'] = None; import uavnav_mj.train.td3"
     done = _run("-c", code)
     assert done.returncode != 0 and "ModuleNotFoundError" in done.stderr and "torch" in done.stderr
 
@@ -60,7 +60,7 @@ def test_core_modules_do_not_import_the_extras_when_they_are_installed():
     """Blocking hides an optional ``try: import torch``; here the extras are installed and must stay unloaded."""
     code = ("import importlib, pkgutil, sys, uavnav_mj\n"
             "for m in pkgutil.iter_modules(uavnav_mj.__path__, 'uavnav_mj.'):\n"
-            "    if m.name not in ('uavnav_mj.td3', 'uavnav_mj.buffers', 'uavnav_mj.__main__'):\n"
+            "    if m.name not in ('uavnav_mj.train.td3', 'uavnav_mj.train.buffers', 'uavnav_mj.__main__'):\n"
             "        importlib.import_module(m.name)\n"
             "print(sorted(n for n in ('torch', 'stable_baselines3', 'tensorboard', 'matplotlib', 'imageio', 'ray')"
             " if n in sys.modules))\n")

@@ -6,9 +6,9 @@ import hashlib
 import numpy as np
 import pytest
 
-from uavnav_mj.config import DENSE_STATIC, WORLDS
-from uavnav_mj.env import UavNavEnv
-from uavnav_mj.layout import MISSIONS, sample_layout, sample_start_target
+from uavnav_mj.core.config import DENSE_STATIC, WORLDS
+from uavnav_mj.task.env import UavNavEnv
+from uavnav_mj.worlds.layout import MISSIONS, sample_layout, sample_start_target
 
 
 def draws_digest(names: tuple[str, ...]) -> str:
@@ -146,7 +146,7 @@ def test_the_edge_options_off_draw_what_the_clustered_world_draws():
 
 
 def test_walls_world_starts_at_a_wall_at_rest_about_half_the_time_and_moves_the_target():
-    from uavnav_mj.env import UavNavEnv
+    from uavnav_mj.task.env import UavNavEnv
 
     w = WORLDS["TrainWalls"]
     near, far = w.wall_band
@@ -263,7 +263,7 @@ def test_cross_world_sends_starts_beside_a_patch_across_it():
 
 
 def test_clustered_world_runs_and_keeps_one_model():
-    from uavnav_mj.env import UavNavEnv
+    from uavnav_mj.task.env import UavNavEnv
 
     env = UavNavEnv("TrainClustered")
     model = env.unwrapped.sim.model

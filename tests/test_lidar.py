@@ -6,14 +6,14 @@ import math
 import numpy as np
 import pytest
 
-from uavnav_mj.config import DENSE_STATIC, FAN_ANGLES, RING_ANGLES, TRAIN
-from uavnav_mj.env import UavNavEnv
-from uavnav_mj.geometry import ray_circle as circle_distance
+from uavnav_mj.core.config import DENSE_STATIC, FAN_ANGLES, RING_ANGLES, TRAIN
+from uavnav_mj.core.geometry import ray_circle as circle_distance
+from uavnav_mj.task.env import UavNavEnv
 
 
 def ray_circle(p, angle, centres, radii, r_cap):
     """Distance along the horizontal ray from p at ``angle`` to the nearest circle, capped
-    (``uavnav_mj.geometry.ray_circle``, tested against analytic cases in test_collision_geometry.py)."""
+    (``uavnav_mj.core.geometry.ray_circle``, tested against analytic cases in test_collision_geometry.py)."""
     return min([r_cap, *(float(circle_distance(p, np.array([angle]), c, r)[0]) for c, r in zip(centres, radii))])
 
 

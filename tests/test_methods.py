@@ -8,10 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import uavnav_mj.methods as methods
-from uavnav_mj.cbf import CBFParams, SafetyFilter
-from uavnav_mj.filters import FilterInput
-from uavnav_mj.methods import (
+import uavnav_mj.policies.methods as methods
+from uavnav_mj.policies.methods import (
     DEFAULT_METHODS,
     LIDAR_PARAMS,
     METHODS,
@@ -27,6 +25,8 @@ from uavnav_mj.methods import (
     register_method,
     unregister_method,
 )
+from uavnav_mj.safety.cbf import CBFParams, SafetyFilter
+from uavnav_mj.task.filters import FilterInput
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 
@@ -124,7 +124,7 @@ def test_register_method_adds_a_user_method_without_editing_the_package():
 
 
 def test_the_module_docstring_and_readme_tables_are_the_registry():
-    from uavnav_mj.readme import read_block
+    from uavnav_mj.core.readme import read_block
 
     rst = methods_table("rst")
     assert rst in methods.__doc__
@@ -132,7 +132,7 @@ def test_the_module_docstring_and_readme_tables_are_the_registry():
         assert f"``{name}``" in rst and f"| `{name}` | {method(name).decision_hz:g} Hz |" in methods_table("markdown")
     assert read_block(README, methods.README_MARKER) == methods_table("markdown"), (
         "README.md's methods table differs from the registry's: regenerate it with "
-        "`.venv/bin/python -c 'from uavnav_mj.methods import write_readme_table; write_readme_table()'`")
+        "`.venv/bin/python -c 'from uavnav_mj.policies.methods import write_readme_table; write_readme_table()'`")
     with pytest.raises(ValueError, match="fmt='html'"):
         methods_table("html")
 
@@ -177,9 +177,9 @@ def test_the_deadlock_escape_thresholds_are_cbf_params():
 
 def test_run_episode_accepts_a_bare_velocity_filter():
     """A filter with only reset() and __call__ (the VelocityFilter protocol) runs in the benchmark."""
-    from uavnav_mj.config import WORLDS
-    from uavnav_mj.env import UavNavEnv
-    from uavnav_mj.methods import run_episode
+    from uavnav_mj.core.config import WORLDS
+    from uavnav_mj.policies.methods import run_episode
+    from uavnav_mj.task.env import UavNavEnv
 
     class Brake:
         def reset(self) -> None:

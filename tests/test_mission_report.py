@@ -5,7 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from uavnav_mj.env import UavNavEnv
+from uavnav_mj.task.env import UavNavEnv
 
 SCRIPT = Path(__file__).parents[1] / "scripts" / "mission_report.py"
 

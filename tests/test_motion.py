@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from uavnav_mj import motionloop
-from uavnav_mj.config import DENSE_DYNAMIC, DENSE_STATIC, TRAIN_CONFINED, TRAIN_CORNERS
-from uavnav_mj.env import UavNavEnv
-from uavnav_mj.layout import sample_layout
-from uavnav_mj.motion import ObstacleMotion, TargetMotion, time_to_contact, time_to_walls
+from uavnav_mj.core.config import DENSE_DYNAMIC, DENSE_STATIC, TRAIN_CONFINED, TRAIN_CORNERS
+from uavnav_mj.task.env import UavNavEnv
+from uavnav_mj.worlds import motionloop
+from uavnav_mj.worlds.layout import sample_layout
+from uavnav_mj.worlds.motion import ObstacleMotion, TargetMotion, time_to_contact, time_to_walls
 
 
 def test_time_to_contact_matches_brute_force():

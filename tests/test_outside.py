@@ -11,7 +11,7 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import SubprocVecEnv
 
 import uavnav_mj  # noqa: F401  (registers the ids)
-from uavnav_mj import names
+from uavnav_mj.core import names
 
 
 def test_sac_on_subproc_vec_env():

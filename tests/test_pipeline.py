@@ -1,11 +1,11 @@
-"""The collector process (uavnav_mj.pipeline): reproducible from the seed, the same bookkeeping as
+"""The collector process (uavnav_mj.train.pipeline): reproducible from the seed, the same bookkeeping as
 SB3's loop, and a failing collector is an error, not a hang."""
 
 import numpy as np
 import pytest
 
-from uavnav_mj.pipeline import CollectorError, pipelined_env, pipelined_td3_class
-from uavnav_mj.train import TrainConfig, read_episodes, train
+from uavnav_mj.train.pipeline import CollectorError, pipelined_env, pipelined_td3_class
+from uavnav_mj.train.trainer import TrainConfig, read_episodes, train
 
 pytest.importorskip("stable_baselines3")
 
@@ -22,7 +22,7 @@ def test_a_process_run_is_reproducible_from_its_seed(tmp_path):
 
 
 def test_the_collector_fills_the_pools_like_the_inline_loop(tmp_path):
-    from uavnav_mj.train import build_model, make_vec_env
+    from uavnav_mj.train.trainer import build_model, make_vec_env
 
     for collector in ("inline", "process"):
         cfg = TrainConfig(seed=3, collector=collector, **{**TINY, "steps": 200})

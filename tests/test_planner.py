@@ -1,4 +1,4 @@
-"""The ground-truth path reference (uavnav_mj.planner, the method path-cbf): its geometry against analytic
+"""The ground-truth path reference (uavnav_mj.policies.planner, the method path-cbf): its geometry against analytic
 answers, and its episodes reproduced."""
 
 import math
@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from helpers import strip_timings
 
-from uavnav_mj.cbf import GoalSeeker
-from uavnav_mj.planner import PathPlanner, PlannerParams, segment_clear
+from uavnav_mj.policies.planner import PathPlanner, PlannerParams, segment_clear
+from uavnav_mj.safety.cbf import GoalSeeker
 
 ARENA = (100.0, 100.0)
 
@@ -91,9 +91,9 @@ def test_bad_parameters_are_refused_by_name():
 
 
 def test_path_cbf_episodes_reproduce_bit_for_bit():
-    from uavnav_mj.eval import make_env
-    from uavnav_mj.methods import method, run_episode
-    from uavnav_mj.policy import Policy
+    from uavnav_mj.eval.runner import make_env
+    from uavnav_mj.policies.methods import method, run_episode
+    from uavnav_mj.policies.policy import Policy
 
     policy = Policy.load("ours-zeroshot")
     rows = strip_timings([run_episode(make_env("DenseStatic", method("path-cbf"), policy), policy, 5003)
@@ -106,8 +106,8 @@ def test_a_path_cbf_row_counts_the_planners_plans_and_fallbacks():
     """The row carries the planner's counts (``PathFilter.episode_counts``), equal to the planner's
     own after the episode, beside the inner filter's QP counters; a method without such counts
     adds no such key."""
-    from uavnav_mj.eval import make_env
-    from uavnav_mj.methods import method, run_episode
+    from uavnav_mj.eval.runner import make_env
+    from uavnav_mj.policies.methods import method, run_episode
 
     env = make_env("DenseStatic", method("path-cbf"))
     row = run_episode(env, None, 5003)  # as eval flies a method that uses no policy
@@ -125,10 +125,10 @@ def test_path_length_flies_the_benchmarks_episodes(tmp_path):
     environment keeps the action's heading, and the heading turns the LiDAR fan."""
     import json
 
-    from uavnav_mj.eval import main as eval_main
-    from uavnav_mj.eval import make_env
-    from uavnav_mj.methods import method, run_episode
-    from uavnav_mj.policy import Policy
+    from uavnav_mj.eval.runner import main as eval_main
+    from uavnav_mj.eval.runner import make_env
+    from uavnav_mj.policies.methods import method, run_episode
+    from uavnav_mj.policies.policy import Policy
 
     out = tmp_path / "one.json"
     eval_main(["--world", "DenseDynamic", "--method", "path-cbf", "--episodes", "1", "--seed", "1019",

@@ -1,4 +1,4 @@
-"""The Ray backend of the benchmark (``python -m uavnav_mj.eval --backend ray``, ``uavnav_mj.ray_backend``):
+"""The Ray backend of the benchmark (``python -m uavnav_mj.eval --backend ray``, ``uavnav_mj.scaleout.ray_backend``):
 rows equal to the process pool's, a simulated two-node cluster on this machine (``ray.cluster_utils.Cluster``)
 over which the tasks spread, a killed node or worker losing no episode and counting none twice, every
 address on the loopback, SIGTERM, and the one-line errors (Ray missing, nodes with other software)."""
@@ -36,8 +36,8 @@ FAST_FAILURE_DETECTION = {"health_check_period_ms": 500, "health_check_timeout_m
 
 
 def _toy_policy():
-    from uavnav_mj.config import TRAIN, EnvConfig
-    from uavnav_mj.policy import Policy, config_to_dict
+    from uavnav_mj.core.config import TRAIN, EnvConfig
+    from uavnav_mj.policies.policy import Policy, config_to_dict
 
     rng = np.random.default_rng(0)
     shapes = [(18, 8), (8, 2)]
@@ -117,7 +117,7 @@ def _listening_addresses(pids: set[int]) -> list[str]:
 def test_every_ray_node_and_listening_socket_is_on_the_loopback(cluster):
     import ray
 
-    from uavnav_mj.ray_backend import RayBackend
+    from uavnav_mj.scaleout.ray_backend import RayBackend
 
     backend = RayBackend(address=cluster.address)
     backend.start()
@@ -138,7 +138,7 @@ def test_every_ray_node_and_listening_socket_is_on_the_loopback(cluster):
 
 @needs_ray
 def test_cli_on_two_nodes_spreads_the_episodes_and_writes_the_local_runs_json(cluster, tmp_path):
-    from uavnav_mj.eval import main
+    from uavnav_mj.eval.runner import main
 
     common = ["--world", "DenseStatic", "--method", "clf-qp", "--method", "goal-cbf", "--episodes", "3",
               "--seed", "5000", "--no-progress"]
@@ -157,8 +157,8 @@ def test_cli_on_two_nodes_spreads_the_episodes_and_writes_the_local_runs_json(cl
 
 @needs_ray
 def test_a_node_killed_mid_run_loses_no_episode_and_counts_none_twice(cluster, tmp_path):
-    from uavnav_mj.eval import EpisodeStream, evaluate, plan, read_stream
-    from uavnav_mj.ray_backend import RayBackend
+    from uavnav_mj.eval.runner import EpisodeStream, evaluate, plan, read_stream
+    from uavnav_mj.scaleout.ray_backend import RayBackend
 
     doomed = cluster.add_node(**NODE)
     cluster.wait_for_nodes()
@@ -195,8 +195,8 @@ def test_a_node_killed_mid_run_loses_no_episode_and_counts_none_twice(cluster, t
 
 @needs_ray
 def test_nodes_with_other_software_are_a_one_line_error(cluster, tmp_path, monkeypatch, capsys):
-    import uavnav_mj.ray_backend as rb
-    from uavnav_mj.eval import main
+    import uavnav_mj.scaleout.ray_backend as rb
+    from uavnav_mj.eval.runner import main
 
     assert rb.version_differences({"numpy": "2.4.6", "a": "1"}, {"numpy": "1.26.0", "a": "1"}) == [
         "numpy 2.4.6 here, 1.26.0 there"]
@@ -215,8 +215,8 @@ def test_nodes_with_other_software_are_a_one_line_error(cluster, tmp_path, monke
 def test_ray_rows_equal_the_process_pools_and_the_local_instance_is_loopback_and_stopped():
     import ray
 
-    from uavnav_mj.eval import evaluate, plan
-    from uavnav_mj.ray_backend import LOOPBACK_ENV, RayBackend
+    from uavnav_mj.eval.runner import evaluate, plan
+    from uavnav_mj.scaleout.ray_backend import LOOPBACK_ENV, RayBackend
 
     tasks = plan(["DenseDynamic"], ["goal-cbf", "clf-qp", "rl-10hz"], 2, 2, 5000)
     pool, interrupted = evaluate(tasks, _toy_policy(), workers=2)
@@ -254,8 +254,8 @@ def _crash_once(i: int) -> int:
 def test_a_worker_killed_mid_task_is_retried_and_its_result_counted_once(tmp_path, monkeypatch):
     import ray.cloudpickle
 
-    from uavnav_mj.eval import run_pool
-    from uavnav_mj.ray_backend import RayBackend
+    from uavnav_mj.eval.runner import run_pool
+    from uavnav_mj.scaleout.ray_backend import RayBackend
 
     ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])  # the workers cannot import this file
     marks = tmp_path / "marks"
@@ -289,7 +289,7 @@ class _Twice:
 
 
 def test_run_pool_keeps_the_first_result_of_each_index():
-    from uavnav_mj.eval import run_pool
+    from uavnav_mj.eval.runner import run_pool
 
     seen = []
     results, interrupted = run_pool(abs, [-1, -2, -3], backend=_Twice(), on_result=lambda i, r: seen.append((i, r)))
@@ -327,7 +327,7 @@ def test_a_loopback_address_is_connected_to_with_the_loopback_setting(monkeypatc
     import ray
     from ray._private import ray_constants, services
 
-    from uavnav_mj.ray_backend import LOOPBACK_ENV, RayBackend, RayBackendError, is_loopback
+    from uavnav_mj.scaleout.ray_backend import LOOPBACK_ENV, RayBackend, RayBackendError, is_loopback
 
     assert [is_loopback(a) for a in ("127.0.0.1:6379", "localhost:6379", "ray://127.0.0.1:10001", "[::1]:6379",
                                      "10.1.2.3:6379", "auto", "head.example:6379")] == [True] * 4 + [False] * 3
@@ -350,7 +350,7 @@ def test_a_loopback_address_is_connected_to_with_the_loopback_setting(monkeypatc
 
 
 def test_ray_missing_and_misused_options_are_one_line_errors(tmp_path, monkeypatch, capsys):
-    from uavnav_mj.eval import main, make_backend
+    from uavnav_mj.eval.runner import main, make_backend
 
     monkeypatch.setitem(sys.modules, "ray", None)  # as if not installed: importing it raises ImportError
     with pytest.raises(ModuleNotFoundError, match=r"install the ray extra: pip install 'uavnav_mj\[ray\]'"):
@@ -367,7 +367,7 @@ def test_ray_missing_and_misused_options_are_one_line_errors(tmp_path, monkeypat
 
 
 def test_the_local_backend_does_not_import_ray(tmp_path):
-    code = ("import sys; from uavnav_mj.eval import main\n"
+    code = ("import sys; from uavnav_mj.eval.runner import main\n"
             f"rc = main(['--world', 'DenseStatic', '--method', 'clf-qp', '--episodes', '2', '--workers', '2',"
             f" '--json', {str(tmp_path / 'r.json')!r}, '--no-progress'])\n"
             "print(rc, 'ray' in sys.modules)\n")
@@ -381,7 +381,7 @@ def test_the_local_backend_does_not_import_ray(tmp_path):
 
 # ---------------------------------------------------------------------------------- Ray Tune
 def test_tuning_refuses_seeds_outside_the_tuning_range_in_one_line(capsys):
-    from uavnav_mj.tune import SEARCH_SPACE, check_space, evaluate_gains, main, shipped_gains
+    from uavnav_mj.studies.tune import SEARCH_SPACE, check_space, evaluate_gains, main, shipped_gains
 
     check_space()
     for bad, needle in (({"cbf.k_cbf2": ("uniform", 0.1, 0.2)}, "expected cbf.<CBFParams field>"),
@@ -403,8 +403,8 @@ def test_tuning_refuses_seeds_outside_the_tuning_range_in_one_line(capsys):
 
 
 def test_the_tuned_method_with_the_shipped_gains_is_lidar_cbf():
-    from uavnav_mj.eval import evaluate, plan
-    from uavnav_mj.tune import TUNED_METHOD, shipped_gains, tuned_method
+    from uavnav_mj.eval.runner import evaluate, plan
+    from uavnav_mj.studies.tune import TUNED_METHOD, shipped_gains, tuned_method
 
     m = tuned_method(shipped_gains())
     ours, _ = evaluate(plan(["DenseDynamic"], [m.name], 2, 2, 5000), "mptd3-pbrs-random", methods={m.name: m})
@@ -419,7 +419,7 @@ def test_the_tuned_method_with_the_shipped_gains_is_lidar_cbf():
 @pytest.mark.skipif(importlib.util.find_spec("ray.tune") is None if HAVE_RAY else True,
                     reason="the ray extra (ray[tune]) is not installed")
 def test_a_tiny_tune_search_writes_a_labelled_preset_beside_its_search(tmp_path, monkeypatch, capsys):
-    from uavnav_mj.tune import SEARCH_SPACE, load_preset, main, preset_filter, shipped_gains
+    from uavnav_mj.studies.tune import SEARCH_SPACE, load_preset, main, preset_filter, shipped_gains
 
     out = tmp_path / "tune"
     assert main(["--trials", "2", "--episodes", "1", "--world", "DenseDynamic", "--seed", "5100", "--num-cpus", "2",
@@ -441,7 +441,7 @@ def test_a_tiny_tune_search_writes_a_labelled_preset_beside_its_search(tmp_path,
     for doc in (search, preset):
         assert "NOT a tuned preset" in doc["label"] and doc["seeds"]["first"] == 5100 and doc["seeds"]["last"] == 5100
         assert doc["versions"]["ray"] and doc["policy"] == "mptd3-pbrs-random"
-        assert doc["command"].startswith("python -m uavnav_mj.tune --trials 2")
+        assert doc["command"].startswith("python -m uavnav_mj.studies.tune --trials 2")
     assert "| 0 (shipped)" in (out / "search.md").read_text()
     monkeypatch.setenv("UAVNAV_PRESET", str(out / "preset.json"))
     filt = preset_filter()

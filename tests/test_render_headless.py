@@ -11,7 +11,7 @@ import sys
 
 import pytest
 
-from uavnav_mj.render import backend_order
+from uavnav_mj.sim.render import backend_order
 
 GL_VARS = ("MUJOCO_GL", "PYOPENGL_PLATFORM", "DISPLAY", "WAYLAND_DISPLAY", "MUJOCO_EGL_DEVICE_ID")
 HAS_OSMESA = ctypes.util.find_library("OSMesa") is not None
@@ -90,7 +90,7 @@ GLX_FIRST = "import os\nos.environ['PYOPENGL_PLATFORM'] = 'glx'\nimport OpenGL.G
 
 
 def _egl_works() -> bool:
-    return run_python("from uavnav_mj.render import probe\nprobe('egl')", MUJOCO_GL="egl").returncode == 0
+    return run_python("from uavnav_mj.sim.render import probe\nprobe('egl')", MUJOCO_GL="egl").returncode == 0
 
 
 @pytest.mark.parametrize("prelude", [NO_OSMESA, NO_OSMESA + "\nimport os\nos.environ['MUJOCO_GL'] = 'glfw'",
@@ -105,7 +105,7 @@ def test_falls_back_to_egl_when_osmesa_cannot_work(prelude):
 
 def test_when_every_backend_fails_the_error_names_each_cause():
     code = GLX_FIRST + (
-        "\nfrom uavnav_mj.render import GLBackendError\nimport gymnasium as gym, uavnav_mj\n"
+        "\nfrom uavnav_mj.sim.render import GLBackendError\nimport gymnasium as gym, uavnav_mj\n"
         "env = gym.make('uavnav_mj/DenseStatic-v0', render_mode='rgb_array')\nenv.reset(seed=0)\n"
         "try:\n    env.render()\nexcept GLBackendError as exc:\n    print(exc)\n    raise SystemExit(3)\n"
     )
@@ -147,7 +147,7 @@ def test_backend_order(monkeypatch):
 def test_a_named_backend_that_is_not_one_is_refused():
     import mujoco
 
-    from uavnav_mj.render import GLBackendError, SceneRenderer
+    from uavnav_mj.sim.render import GLBackendError, SceneRenderer
 
     m = mujoco.MjModel.from_xml_string("<mujoco/>")
     with pytest.raises(GLBackendError, match=r"nosuchgl: not a backend \(expected osmesa, egl or glfw\)"):

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from uavnav_mj.config import PBRSReward
-from uavnav_mj.env import UavNavEnv
-from uavnav_mj.geometry import wrap_angle
+from uavnav_mj.core.config import PBRSReward
+from uavnav_mj.core.geometry import wrap_angle
+from uavnav_mj.task.env import UavNavEnv
 
 
 def run(env, seed, steps=200):
@@ -86,7 +86,7 @@ def test_2hz_reward_halves_the_speed_term_only():
 def test_stopping_overlap_against_hand_computed_distances():
     """One decision's flight plus braking at a_max: at 5 m/s head-on with tau = 1 s and 2 m/s^2 the
     UAV needs 5 + 25 / 4 = 11.25 m; a return 5 m away (4.65 m beyond r_uav) overlaps by 0.5867."""
-    from uavnav_mj.rewards import stopping_overlap
+    from uavnav_mj.task.rewards import stopping_overlap
 
     r_uav, a_max = 0.35, 2.0
     assert stopping_overlap(np.array([5.0]), np.array([5.0]), r_uav, a_max, 1.0) == pytest.approx(1 - 4.65 / 11.25)
@@ -112,7 +112,7 @@ def test_brake_reward_adds_the_stopping_penalty_only():
     reward_B = -stopping_overlap of the sensing the UAV arrived at, recomputed here from the fan
     ranges, the fan's world azimuths and the velocity; the paper's reward has no reward_B. A steady
     speed with small turns flies seed 4 into a cylinder, so the penalty rises before the contact."""
-    from uavnav_mj.rewards import stopping_overlap
+    from uavnav_mj.task.rewards import stopping_overlap
 
     def steady(env, seed, steps=300):
         rng = np.random.default_rng(seed)
@@ -144,7 +144,7 @@ def test_brake_reward_adds_the_stopping_penalty_only():
 def test_wall_returns_name_each_wall_with_the_velocity_toward_it():
     """In a 100 x 80 m arena at (10, 70): east 90 m, north 10 m, west 10 m, south 70 m; flying at
     (3, -4) m/s closes on the east and south walls and opens from the others."""
-    from uavnav_mj.rewards import wall_returns
+    from uavnav_mj.task.rewards import wall_returns
 
     ranges, closing = wall_returns(10.0, 70.0, 3.0, -4.0, 100.0, 80.0)
     assert ranges.tolist() == [90.0, 10.0, 10.0, 70.0]
@@ -163,7 +163,7 @@ def test_brake_walls_counts_the_walls_as_returns():
     it). Seed 0 of TrainWalls starts at rest 4.3 m from the north wall; flown north at speed, it is
     penalised for the wall before it leaves the arena, and the penalty is the larger of the fan's and
     the walls' overlaps, where "pbrs-brake" on the same flight has the fan's alone."""
-    from uavnav_mj.rewards import stopping_overlap, wall_returns
+    from uavnav_mj.task.rewards import stopping_overlap, wall_returns
 
     env = UavNavEnv("TrainWalls", reward="pbrs-brake-walls", action="speed")
     plain = UavNavEnv("TrainWalls", reward="pbrs-brake", action="speed")
@@ -187,7 +187,7 @@ def test_brake_walls_counts_the_walls_as_returns():
 
 
 def test_wilson_interval_against_known_values():
-    from uavnav_mj.stats import wilson
+    from uavnav_mj.core.stats import wilson
 
     lo, hi = wilson(100, 100)
     assert lo == pytest.approx(0.96300, abs=1e-4) and hi == 1.0

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from uavnav_mj.config import WORLDS, EnvConfig
-from uavnav_mj.policy import Policy, config_to_dict
+from uavnav_mj.core.config import WORLDS, EnvConfig
+from uavnav_mj.policies.policy import Policy, config_to_dict
 
 _SCRIPT = Path(__file__).parents[1] / "scripts" / "rotation_probe.py"
 _SPEC = importlib.util.spec_from_file_location("rotation_probe", _SCRIPT)

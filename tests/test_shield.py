@@ -7,9 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uavnav_mj import shieldloop
-from uavnav_mj.shield import Obstacles, Shield, ShieldParams, oracle_obstacles
-from uavnav_mj.vehicle import IDENTIFIED
+from uavnav_mj.safety import shieldloop
+from uavnav_mj.safety.shield import Obstacles, Shield, ShieldParams, oracle_obstacles
+from uavnav_mj.safety.vehicle import IDENTIFIED
 
 ARENA = (100.0, 100.0)
 
@@ -120,8 +120,8 @@ def test_compiled_profile_equals_the_numpy_reference(moving):
 @pytest.mark.skipif(not shieldloop.AVAILABLE, reason=f"no compiled shield: {shieldloop.REASON}")
 @pytest.mark.parametrize("name", ["oracle-cbf", "lidar-cbf"])
 def test_episode_with_the_compiled_shield_flies_as_the_reference(name):
-    from uavnav_mj.env import UavNavEnv
-    from uavnav_mj.methods import method, run_episode
+    from uavnav_mj.policies.methods import method, run_episode
+    from uavnav_mj.task.env import UavNavEnv
 
     events = []
     for compiled in (True, False):

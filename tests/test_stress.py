@@ -6,8 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uavnav_mj.filters import FilterInput
-from uavnav_mj.stress import (
+from uavnav_mj.eval.stress import (
     ATTACKERS,
     Attacker,
     SensorFault,
@@ -16,6 +15,7 @@ from uavnav_mj.stress import (
     stress_episode,
     with_shield,
 )
+from uavnav_mj.task.filters import FilterInput
 
 
 class _Echo:
@@ -88,8 +88,8 @@ def test_fast_world_has_3_m_s_cylinders():
 def test_with_shield_replaces_the_settings_of_a_filter_or_a_wrapped_one():
     import dataclasses
 
-    from uavnav_mj.config import SHIELD_PARAMS
-    from uavnav_mj.methods import method
+    from uavnav_mj.core.config import SHIELD_PARAMS
+    from uavnav_mj.policies.methods import method
 
     params = dataclasses.replace(SHIELD_PARAMS, commit=0.0)
     for name in ("lidar-cbf", "goal-cbf"):  # goal-cbf wraps lidar-cbf's filter

@@ -1,7 +1,7 @@
-"""Training sweeps on Ray (``python -m uavnav_mj.sweep``): three seeds of a tiny configuration run,
+"""Training sweeps on Ray (``python -m uavnav_mj.studies.sweep``): three seeds of a tiny configuration run,
 resume after the sweep is killed (finished trials skipped, unfinished ones resumed from their
 checkpoints), stop gracefully, and write the aggregate table; the table's statistics
-(``uavnav_mj.stats.iqm``, ``bootstrap_ci``); the tuning-seed guard and the one-line errors."""
+(``uavnav_mj.core.stats.iqm``, ``bootstrap_ci``); the tuning-seed guard and the one-line errors."""
 
 from __future__ import annotations
 
@@ -26,7 +26,7 @@ from helpers import ray_processes_of as _ray_processes_of
 from helpers import raylet_children as _raylet_children
 from helpers import reaped, wait_while_running
 
-from uavnav_mj.stats import bootstrap_ci, iqm  # noqa: E402
+from uavnav_mj.core.stats import bootstrap_ci, iqm  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.xdist_group("sweep")  # with pytest -n 2: one worker runs these, in turn
@@ -78,7 +78,7 @@ def _result(label, seed, success, steps, ratio, train=0.5):
 
 
 def test_aggregate_gives_mean_iqm_and_intervals_per_configuration():
-    from uavnav_mj.sweep import aggregate, markdown
+    from uavnav_mj.studies.sweep import aggregate, markdown
 
     results = [_result("a", 2, 0.9, 100.0, 1.2), _result("a", 0, 0.6, 130.0, None), _result("a", 1, 0.8, 110.0, 1.3),
                _result("b", 0, 1.0, 90.0, 1.1), None, {"label": "b", "seed": 1, "status": "error", "error": "x"}]
@@ -98,7 +98,7 @@ def test_aggregate_gives_mean_iqm_and_intervals_per_configuration():
 
 
 def test_a_resumed_trial_counts_its_whole_training_time():
-    from uavnav_mj.sweep import aggregate
+    from uavnav_mj.studies.sweep import aggregate
 
     resumed = _result("a", 0, 0.9, 100.0, 1.2)
     resumed["train"]["wall_time_s"], resumed["test"]["wall_time_s"] = 3000.0, 60.0  # its last task: 60 s
@@ -109,8 +109,8 @@ def test_a_resumed_trial_counts_its_whole_training_time():
 
 # ---------------------------------------------------------------------------------- errors
 def test_sweep_cli_refuses_held_out_seeds_and_bad_grids_in_one_line(tmp_path, capsys):
-    from uavnav_mj.sweep import main, trial_cpus
-    from uavnav_mj.tune import check_tuning_seeds
+    from uavnav_mj.studies.sweep import main, trial_cpus
+    from uavnav_mj.studies.tune import check_tuning_seeds
 
     assert check_tuning_seeds(5000, 100) == range(5000, 5100)
     assert trial_cpus({"config": {"collector": "inline"}}) == 1
@@ -149,7 +149,8 @@ def _state(out: Path) -> dict[str, tuple[bool, int | None]]:
 def test_a_killed_sweep_resumes_unfinished_trials_skips_finished_ones_and_writes_its_table(tmp_path):
     out = tmp_path / "sweep"
     env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "osmesa")}
-    cmd = [sys.executable, "-m", "uavnav_mj.sweep", *TINY, "--out", str(out), "--num-cpus", "2", "--no-progress"]
+    cmd = [sys.executable, "-m", "uavnav_mj.studies.sweep", *TINY, "--out", str(out), "--num-cpus", "2",
+           "--no-progress"]
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
     def one_done_one_checkpointed():  # early (<= 1000 of 2000 steps)
@@ -193,7 +194,7 @@ def test_a_killed_sweep_resumes_unfinished_trials_skips_finished_ones_and_writes
         folder = out / "trials" / name
         meta = json.loads((folder / "metadata.json").read_text())
         assert meta["resumed"] is True and meta["num_timesteps"] == 2000
-        from uavnav_mj.train import read_episodes
+        from uavnav_mj.train.trainer import read_episodes
 
         rows = read_episodes(folder / "episodes.csv")
         assert [int(r["episode"]) for r in rows] == list(range(1, len(rows) + 1))
@@ -218,8 +219,8 @@ def test_a_killed_sweep_resumes_unfinished_trials_skips_finished_ones_and_writes
 
 @needs_extras
 def test_a_trial_stops_at_the_stop_file_with_a_checkpoint_and_resumes(tmp_path):
-    from uavnav_mj.sweep import plan_trials, run_trial
-    from uavnav_mj.train import TrainConfig
+    from uavnav_mj.studies.sweep import plan_trials, run_trial
+    from uavnav_mj.train.trainer import TrainConfig
 
     (spec,) = plan_trials({}, {"steps": 3000, "learning_starts": 100, "checkpoint_every": 5000, "net_arch": (16, 16),
                                "buffer_size": 3000}, [4], tmp_path, 2)
@@ -257,7 +258,8 @@ def test_sigterm_stops_the_sweep_with_checkpoints_and_a_partial_table(tmp_path):
     out = tmp_path / "sweep"
     env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "osmesa")}
     args = [*TINY[2:-2], "--steps", "4000", "--seeds", "0", "--checkpoint-every", "100000"]
-    cmd = [sys.executable, "-m", "uavnav_mj.sweep", *args, "--out", str(out), "--num-cpus", "1", "--no-progress"]
+    cmd = [sys.executable, "-m", "uavnav_mj.studies.sweep", *args, "--out", str(out), "--num-cpus", "1",
+           "--no-progress"]
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     with reaped(proc):
         log = out / "trials" / "default-seed0" / "episodes.csv"

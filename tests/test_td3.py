@@ -11,9 +11,9 @@ import pytest
 import torch as th
 from stable_baselines3.common.logger import configure
 
-from uavnav_mj.buffers import MultiPoolReplayBuffer, _Pool
-from uavnav_mj.policy import Policy
-from uavnav_mj.td3 import FastTD3
+from uavnav_mj.policies.policy import Policy
+from uavnav_mj.train.buffers import MultiPoolReplayBuffer, _Pool
+from uavnav_mj.train.td3 import FastTD3
 
 OBS = gym.spaces.Box(-1.0, 1.0, (18,), np.float32)
 ACT = gym.spaces.Box(-1.0, 1.0, (2,), np.float32)

@@ -5,8 +5,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from uavnav_mj.eval import make_env
-from uavnav_mj.methods import run_episode
+from uavnav_mj.eval.runner import make_env
+from uavnav_mj.policies.methods import run_episode
 
 _SCRIPT = Path(__file__).parents[1] / "scripts" / "trace_episode.py"
 _SPEC = importlib.util.spec_from_file_location("trace_episode", _SCRIPT)

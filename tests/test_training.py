@@ -19,11 +19,11 @@ import pytest
 import torch as th
 from stable_baselines3 import TD3
 
-from uavnav_mj.config import DENSE_STATIC, TRAIN, EnvConfig
-from uavnav_mj.outcomes import OUTCOMES
-from uavnav_mj.policy import INTERFACE_FIELDS, Policy, config_to_dict
-from uavnav_mj.td3 import BatchedTwinCritic, FastTD3
-from uavnav_mj.train import TrainConfig, TrainingInterrupted, env_kwargs, main, rng_state, set_rng_state, train
+from uavnav_mj.core.config import DENSE_STATIC, TRAIN, EnvConfig
+from uavnav_mj.core.outcomes import OUTCOMES
+from uavnav_mj.policies.policy import INTERFACE_FIELDS, Policy, config_to_dict
+from uavnav_mj.train.td3 import BatchedTwinCritic, FastTD3
+from uavnav_mj.train.trainer import TrainConfig, TrainingInterrupted, env_kwargs, main, rng_state, set_rng_state, train
 
 
 def _spaces():
@@ -404,9 +404,9 @@ def test_cli_user_errors_are_one_line(tmp_path, capsys):
 def test_shipped_policies_load_fit_their_world_and_fly():
     """Every policy in assets/policies loads without unpickling, fits the environment it was trained
     in, and flies one seeded episode of it deterministically (same actions twice)."""
-    from uavnav_mj.config import WORLDS
-    from uavnav_mj.env import UavNavEnv
-    from uavnav_mj.policy import DEFAULT_POLICY, EnsemblePolicy, shipped_policies
+    from uavnav_mj.core.config import WORLDS
+    from uavnav_mj.policies.policy import DEFAULT_POLICY, EnsemblePolicy, shipped_policies
+    from uavnav_mj.task.env import UavNavEnv
 
     names = shipped_policies()
     assert DEFAULT_POLICY in names
@@ -439,7 +439,7 @@ def test_shipped_policies_load_fit_their_world_and_fly():
 def test_the_filter_in_the_loop_is_named_checked_and_flies_every_call(tmp_path):
     """``--filter METHOD --filter-hz HZ``: the run's name and metadata say so; bad values are refused
     by name; a recording filter in the loop is called filter_hz / decision_hz times a decision."""
-    from uavnav_mj.methods import register_method, unregister_method
+    from uavnav_mj.policies.methods import register_method, unregister_method
 
     cfg = TrainConfig(world="TrainCorners", filter="lidar-cbf", filter_hz=10.0)
     assert cfg.name == "mptd3-pbrs-corners-filter-lidar-cbf-10hz"

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uavnav_mj.vehicle import IDENTIFIED, VehicleModel, fly, simulate_log
+from uavnav_mj.safety.vehicle import IDENTIFIED, VehicleModel, fly, simulate_log
 
 
 def test_closed_form_matches_numerical_integration():

@@ -11,10 +11,10 @@ import sys
 import numpy as np
 import pytest
 
-from uavnav_mj.config import DENSE_STATIC
-from uavnav_mj.env import UavNavEnv
-from uavnav_mj.methods import method, run_episode
-from uavnav_mj.video import EpisodeRecorder, choose_backend, outcome_text, parse_video_name, record_episode
+from uavnav_mj.core.config import DENSE_STATIC
+from uavnav_mj.eval.video import EpisodeRecorder, choose_backend, outcome_text, parse_video_name, record_episode
+from uavnav_mj.policies.methods import method, run_episode
+from uavnav_mj.task.env import UavNavEnv
 
 SHORT = dataclasses.replace(DENSE_STATIC, name="Short", mission_time=3.0)
 
@@ -95,7 +95,7 @@ def test_overlay_markers_and_legend_are_drawn(tmp_path):
 
 def test_chase_view_legend_lets_the_scene_through():
     """Over the scene (no margin in the chase view) the legend's box is translucent, as drawn."""
-    from uavnav_mj.render import Hud, SceneRenderer
+    from uavnav_mj.sim.render import Hud, SceneRenderer
 
     env = UavNavEnv(SHORT, decision_hz=10.0)
     env.reset(seed=2)
@@ -168,8 +168,8 @@ def test_video_name_parsing():
 
 
 def test_palette_keeps_target_and_obstacles_apart():
-    from uavnav_mj import names
-    from uavnav_mj.render import (
+    from uavnav_mj.core import names
+    from uavnav_mj.sim.render import (
         ACTIVE_RAY_RGBA,
         CIRCLE_RGBA,
         FLOOR_RGBA,
@@ -199,9 +199,9 @@ def test_palette_keeps_target_and_obstacles_apart():
 def test_renderer_closes_cleanly_at_exit(tmp_path):
     code = (
         "import dataclasses, numpy as np\n"
-        "from uavnav_mj.config import DENSE_STATIC\n"
-        "from uavnav_mj.env import UavNavEnv\n"
-        "from uavnav_mj.video import record_episode\n"
+        "from uavnav_mj.core.config import DENSE_STATIC\n"
+        "from uavnav_mj.task.env import UavNavEnv\n"
+        "from uavnav_mj.eval.video import record_episode\n"
         "w = dataclasses.replace(DENSE_STATIC, name='S', mission_time=1.0)\n"
         f"record_episode(UavNavEnv(w), None, 0, r'{tmp_path / 'x.mp4'}', size=(64, 48))\n"
     )
@@ -211,7 +211,7 @@ def test_renderer_closes_cleanly_at_exit(tmp_path):
 
 
 def test_no_backend_error_names_every_backend(monkeypatch):
-    import uavnav_mj.video as video
+    import uavnav_mj.eval.video as video
 
     monkeypatch.setattr(video, "BACKENDS", ("nosuchgl",))
     monkeypatch.setenv("MUJOCO_GL", "alsonotgl")
@@ -231,7 +231,7 @@ def test_eval_video_records_first_episode_without_changing_results(tmp_path, cap
     is filmed at the requested size and frame rate, and every row equals the unrecorded run's."""
     import json
 
-    from uavnav_mj import eval as ev
+    from uavnav_mj.eval.runner import runner as ev
 
     common = ["--world", "DenseDynamic", "--method", "goal-cbf", "--method", "oracle-cbf", "--episodes", "2",
               "--workers", "1", "--no-progress"]
@@ -260,7 +260,7 @@ def test_eval_video_records_first_episode_without_changing_results(tmp_path, cap
 
 
 def test_eval_rejects_bad_video_arguments(capsys):
-    from uavnav_mj import eval as ev
+    from uavnav_mj.eval.runner import runner as ev
 
     for bad, msg in ((["--video-size", "100x100"], "multiples of 16"), (["--video-size", "big"], "WIDTHxHEIGHT"),
                      (["--video-episodes", "0"], "--video-episodes must be >= 1")):
@@ -270,7 +270,7 @@ def test_eval_rejects_bad_video_arguments(capsys):
 
 
 def test_trail_is_thinned_but_follows_the_uav():
-    from uavnav_mj.render import extend_trail
+    from uavnav_mj.sim.render import extend_trail
 
     trail: list[tuple[float, float]] = []
     xs = np.linspace(0.0, 10.0, 1001)  # 1 cm steps along x
@@ -283,7 +283,7 @@ def test_trail_is_thinned_but_follows_the_uav():
 
 
 def test_render_wider_than_the_default_framebuffer():
-    from uavnav_mj.env import UavNavEnv
+    from uavnav_mj.task.env import UavNavEnv
 
     env = UavNavEnv("DenseStatic", render_mode="rgb_array", render_size=(1440, 816))
     env.reset(seed=0)

@@ -19,19 +19,21 @@ Importing the package registers the Gymnasium environments (namespace ``uavnav_m
 * ``uavnav_mj/TrainArrival-v0``: as TrainCornersPrecise, half the missions across a field flown from
   beyond it to a target 3-8 m from the wall behind it
 
-Layers. A module imports only from its own layer and the layers above it in this table (checked
-by ``tests/test_layers.py``, lazy imports inside functions included). The ``core`` and ``control``
-layers never import MuJoCo, torch or Stable-Baselines3.
+The subpackages, lowest first; a module imports only from its own subpackage and those before it
+(``tests/test_layers.py`` checks it from the folders, lazy imports included, and that no import
+cycle exists):
 
 =========  ======================================================================================
-layer      modules
-=========  ======================================================================================
-core       names paths jit outcomes geometry stats provenance readme config layout motionloop motion
-           observation rewards controller filters planner
-physics    scene fastloop simulator render
-task       env
-control    vehicle shieldloop shield cbf forensics methods policy stress
-benchmark  video eval demo td3 buffers pipeline train ray_backend sweep tune
+core       names, paths, parameters, geometry, outcomes, statistics, provenance
+worlds     procedural layouts and the cylinders' and target's motion
+sim        MuJoCo scene, attitude controller, simulator with LiDAR, rendering
+task       observation, rewards, the velocity-filter hook and the Gymnasium environment
+safety     CLF-CBF-QP filters, the shield, the vehicle model, collision forensics
+policies   the NumPy policy and its loaders, the method registry, the path reference
+scaleout   executors: inline, process pool, Ray
+train      MPTD3 training (``python -m uavnav_mj.train``)
+eval       the benchmark (``python -m uavnav_mj.eval``), stress, video
+studies    training sweeps and filter tuning on Ray
 =========  ======================================================================================
 """
 
@@ -47,7 +49,7 @@ def _default_gl_backend() -> None:
     """On a headless Linux machine with no ``MUJOCO_GL`` set, set it to an offscreen backend:
     ``osmesa`` if libOSMesa is there, else ``egl`` (and ``PYOPENGL_PLATFORM`` to match while
     PyOpenGL is not loaded yet). MuJoCo reads ``MUJOCO_GL`` when it is first imported and defaults
-    to GLFW, which needs a display; ``uavnav_mj.render`` reads it again when it opens a context,
+    to GLFW, which needs a display; ``uavnav_mj.sim.render`` reads it again when it opens a context,
     and falls back to the other backends, so this also helps when MuJoCo was imported first."""
     if os.environ.get("MUJOCO_GL") or not sys.platform.startswith("linux"):
         return
@@ -94,6 +96,6 @@ for _env_id, _world in ENV_IDS.items():
     if _env_id not in gymnasium.registry:
         # The mission-time limit is enforced by the env itself (in seconds, since the decision
         # rate varies) and reported as truncation.
-        gymnasium.register(id=_env_id, entry_point="uavnav_mj.env:UavNavEnv", kwargs={"world": _world})
+        gymnasium.register(id=_env_id, entry_point="uavnav_mj.task.env:UavNavEnv", kwargs={"world": _world})
 
 __all__ = ["ENV_IDS", "__version__"]

@@ -52,7 +52,7 @@ def test_ppo_trains_on_train_v0_from_the_gymnasium_id_in_remote_env_runners():
     import ray
     from ray.rllib.algorithms.ppo import PPOConfig
 
-    from uavnav_mj.ray_backend import RayBackend
+    from uavnav_mj.scaleout.ray_backend import RayBackend
 
     backend = RayBackend(num_cpus=2)  # a local instance on 127.0.0.1, stopped below
     backend.start()
@@ -74,7 +74,7 @@ def test_ppo_trains_on_train_v0_from_the_gymnasium_id_in_remote_env_runners():
         spaces = algo.env_runner_group.foreach_env_runner(
             lambda r: (type(r.env.unwrapped.envs[0].unwrapped).__module__, r.env.single_observation_space.shape,
                        r.env.single_action_space.shape), local_env_runner=False)
-        assert spaces == [("uavnav_mj.env", (18,), (2,))]
+        assert spaces == [("uavnav_mj.task.env", (18,), (2,))]
         sampled = []
         for _ in range(2):
             result = algo.train()

@@ -1,0 +1,129 @@
+"""The shield's margin profile compiled with numba: one call per decision instead of NumPy's
+(C, B, T, N) temporaries.
+
+:meth:`uavnav_mj.safety.shield.Shield.margin_profile` rolls every (candidate, backup) pair forward on
+the identified vehicle model (:meth:`uavnav_mj.safety.vehicle.VehicleModel.rollout_switch`, in closed
+form) and takes, at each time of the horizon, the worst margin against the walls and every
+obstacle's bounded-speed disc. :func:`margin_profile` here does the same operations in the same
+order, one pair and one instant at a time, so nothing of size (C, B, T, N) is ever stored.
+``tests/test_shield.py`` checks it against the NumPy reference on random states and whole
+episodes (equal to a few ulps: NumPy's vectorised ``exp`` and libm's may differ in the last bit).
+
+Without numba, or with ``UAVNAV_MJ_COMPILED=0`` in the environment, ``AVAILABLE`` is false and the
+shield uses the NumPy reference.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from uavnav_mj.core import jit
+
+AVAILABLE, REASON = jit.AVAILABLE, jit.REASON  # else the NumPy reference serves
+if AVAILABLE:
+    from numba import njit
+
+
+def _segment(vx, vy, ux, uy, k, a):
+    """What holding command ``u`` from velocity ``v`` keeps constant (``VehicleModel.hold``): the
+    error's initial norm ``g0``, its direction, the end ``t1`` of the saturated phase and the norm
+    ``g1`` there."""
+    ex = ux - vx
+    ey = uy - vy
+    g0 = math.hypot(ex, ey)
+    norm = max(g0, 1e-12)
+    t1 = max(0.0, (g0 - a / k) / a)
+    return g0, ex / norm, ey / norm, t1, min(g0, a / k)
+
+
+def _at(px, py, ux, uy, g0, unit_x, unit_y, t1, g1, t, k, a):
+    """Position and velocity ``t`` s into a segment (``VehicleModel._norm_profile``'s arithmetic)."""
+    if t <= t1:
+        g = g0 - a * t
+        g_int = g0 * t - 0.5 * a * t * t
+    else:
+        decay = math.exp(-k * max(t - t1, 0.0))
+        g = g1 * decay
+        g_int = g0 * t1 - 0.5 * a * t1 * t1 + g1 * (1.0 - decay) / k
+    return px + ux * t - unit_x * g_int, py + uy * t - unit_y * g_int, ux - unit_x * g, uy - unit_y * g
+
+
+def _margin_profile(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, need0, speeds,
+                    velocities, out):
+    """Fills ``out`` (C, B, T) with the worst-case margin of candidate c flown for ``switch`` s and
+    then backup (c, b), at each time of ``times``. ``model`` is (k, delay, accel_max, error_rate,
+    error_per_change); ``arena`` (width, height, wall_clearance); ``need0`` is each obstacle's
+    ``radius + r_uav + clearance``, moving on at ``velocities`` (N, 2) while its disc grows at
+    ``speeds``."""
+    k, d, a, e_rate, e_change = model[0], model[1], model[2], model[3], model[4]
+    w, h, wall = arena[0], arena[1], arena[2]
+    px, py, vx, vy = p0[0], p0[1], v0[0], v0[1]
+    ux, uy = u_now[0], u_now[1]
+    s0 = _segment(vx, vy, ux, uy, k, a)
+    pdx, pdy, vdx, vdy = _at(px, py, ux, uy, s0[0], s0[1], s0[2], s0[3], s0[4], d, k, a)  # the delay's end
+    n_c, n_b, n_t = out.shape
+    n_o = len(need0)
+    for c in range(n_c):
+        cx, cy = cands[c, 0], cands[c, 1]
+        s1 = _segment(vdx, vdy, cx, cy, k, a)
+        p1x, p1y, v1x, v1y = _at(pdx, pdy, cx, cy, s1[0], s1[1], s1[2], s1[3], s1[4], switch, k, a)  # the switch
+        change_c = math.hypot(cx - vx, cy - vy)
+        for b in range(n_b):
+            bx, by = backups[c, b, 0], backups[c, b, 1]
+            s2 = _segment(v1x, v1y, bx, by, k, a)
+            change = max(change_c, math.hypot(bx - vx, by - vy))
+            rate = e_rate + e_change * change
+            for i in range(n_t):
+                t = times[i]
+                if t <= d:
+                    x, y, _, _ = _at(px, py, ux, uy, s0[0], s0[1], s0[2], s0[3], s0[4], t, k, a)
+                elif t <= d + switch:
+                    x, y, _, _ = _at(pdx, pdy, cx, cy, s1[0], s1[1], s1[2], s1[3], s1[4], t - d, k, a)
+                else:
+                    x, y, _, _ = _at(p1x, p1y, bx, by, s2[0], s2[1], s2[2], s2[3], s2[4],
+                                     max(t - d - switch, 0.0), k, a)
+                err = rate * t
+                worst = min(min(x, w - x), min(y, h - y)) - wall - err
+                if n_o:
+                    least = math.inf
+                    for j in range(n_o):
+                        dx = x - (centres[j, 0] + velocities[j, 0] * t)
+                        dy = y - (centres[j, 1] + velocities[j, 1] * t)
+                        gap = math.sqrt(dx * dx + dy * dy) - (need0[j] + speeds[j] * t)
+                        if gap < least:
+                            least = gap
+                    worst = min(worst, least - err)
+                out[c, b, i] = worst
+
+
+if AVAILABLE:
+    _segment = njit(cache=True, nogil=True, inline="always")(_segment)
+    _at = njit(cache=True, nogil=True, inline="always")(_at)
+    _margin_profile = njit(cache=True, nogil=True)(_margin_profile)
+
+
+def margin_profile(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, need0, speeds,
+                   velocities) -> np.ndarray:
+    """(C, B, T) worst-case margins; the arguments as in ``_margin_profile`` (float64 arrays)."""
+    out = np.empty((len(cands), backups.shape[1], len(times)))
+    _margin_profile(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, need0, speeds, velocities,
+                    out)
+    return out
+
+
+_WARM = [False]
+
+
+def warm() -> None:
+    """Compile (or load from numba's cache) before the first decision, so that no decision's
+    timing carries it."""
+    if AVAILABLE and not _WARM[0]:
+        z2, z1 = np.zeros((1, 2)), np.ones(1)
+        margin_profile(np.zeros(2), np.zeros(2), np.zeros(2), z2, np.zeros((1, 1, 2)), 0.1, z1,
+                       np.array([3.0, 0.1, 4.0, 0.0, 0.0]), np.array([10.0, 10.0, 0.5]), z2, z1, z1, z2)
+        _WARM[0] = True
+
+
+__all__ = ["AVAILABLE", "REASON", "margin_profile", "warm"]

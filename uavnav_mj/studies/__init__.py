@@ -1,0 +1,2 @@
+"""Studies on Ray: training sweeps (``python -m uavnav_mj.studies.sweep``) and the tuning of the filter's
+gains (``python -m uavnav_mj.studies.tune``). They sit above the benchmark and training."""
