@@ -1,11 +1,11 @@
-"""QP backends side by side on random instances of the filter's QP: correctness and solve time.
+"""QP solvers side by side on random instances of the filter's QP: correctness and solve time.
 
     .venv/bin/python scripts/bench_qp.py [--instances 3000] [--seed 0]
 
 Instances: UAV and target anywhere in a 100 x 100 m arena, v_des up to 5 m/s, 0-4 obstacle
 circles (radius 0-3 m, 0.3-8 m away, moving up to 2 m/s), speed polygon on or off, CLF slack
 penalty 10 or 1e3. An LP (SciPy HiGHS) decides feasibility; the KKT conditions certify optima.
-Printed per backend: certified optima, false "infeasible" reports, uncertified results
+Printed per solver: certified optima, false "infeasible" reports, uncertified results
 (iteration limit), wrong answers, and solve time p50 / p99.
 """
 
@@ -17,7 +17,7 @@ import math
 import numpy as np
 from scipy.optimize import linprog, nnls
 
-from uavnav_mj.safety.cbf import BACKENDS, CBFParams, Circle, SafetyFilter, solve_qp
+from uavnav_mj.safety.cbf import SOLVERS, CBFParams, Circle, SafetyFilter, solve_qp
 from uavnav_mj.task.filters import FilterInput
 
 
@@ -56,15 +56,15 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=0)
     args = p.parse_args()
     rng = np.random.default_rng(args.seed)
-    stats = {b: {"optimal": 0, "false_infeasible": 0, "uncertified": 0, "wrong": 0, "t": []} for b in BACKENDS}
+    stats = {b: {"optimal": 0, "false_infeasible": 0, "uncertified": 0, "wrong": 0, "t": []} for b in SOLVERS}
     n_feasible = 0
     for _ in range(args.instances):
         H, f, A, b = instance(rng)
         feasible = linprog(np.zeros(4), A_ub=A, b_ub=b, bounds=[(None, None)] * 4, method="highs").status == 0
         n_feasible += feasible
-        for backend in BACKENDS:
-            sol = solve_qp(H, f, A, b, backend)
-            s = stats[backend]
+        for solver in SOLVERS:
+            sol = solve_qp(H, f, A, b, solver)
+            s = stats[solver]
             s["t"].append(sol.seconds * 1e6)
             if sol.ok:
                 s["optimal" if feasible and kkt_ok(H, f, A, b, sol.x) else "wrong"] += 1
@@ -73,12 +73,12 @@ def main() -> None:
             else:
                 s["uncertified"] += 1
     print(f"{args.instances} instances, {n_feasible} feasible (LP)")
-    print(f"{'backend':<10}{'optimal':>8}{'false inf':>10}{'uncert.':>8}{'wrong':>6}{'p50 us':>8}{'p99 us':>8}")
-    for backend, s in stats.items():
+    print(f"{'solver':<10}{'optimal':>8}{'false inf':>10}{'uncert.':>8}{'wrong':>6}{'p50 us':>8}{'p99 us':>8}")
+    for solver, s in stats.items():
         t = np.asarray(s["t"])
-        print(f"{backend:<10}{s['optimal']:>8}{s['false_infeasible']:>10}{s['uncertified']:>8}{s['wrong']:>6}"
+        print(f"{solver:<10}{s['optimal']:>8}{s['false_infeasible']:>10}{s['uncertified']:>8}{s['wrong']:>6}"
               f"{np.percentile(t, 50):>8.1f}{np.percentile(t, 99):>8.1f}")
-    d, q = (np.percentile(stats[b]["t"], 50) for b in BACKENDS)
+    d, q = (np.percentile(stats[b]["t"], 50) for b in SOLVERS)
     print(f"proxsuite / daqp solve time (p50): {q / d:.1f}x")
 
 

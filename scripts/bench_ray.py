@@ -4,7 +4,7 @@
     .venv/bin/python scripts/bench_ray.py --rounds 0 --scaling     # the scaling alone
 
 **Overhead**: the same benchmark tasks (``--world``/``--method``, ``--episodes`` seeded episodes)
-through :func:`uavnav_mj.eval.runner.evaluate` with ``--workers`` worker processes (the process pool) and
+through :func:`uavnav_mj.eval.evaluate` with ``--workers`` worker processes (the process pool) and
 on a local Ray instance of ``--workers`` CPUs (``--backend ray``), alternately, ``--rounds`` times.
 Each measured run is a fresh Python process (imports, worker start-up and all), and each Ray run
 starts its own instance: ``ray.init`` is timed apart (a cluster pays it once, not per run), and the
@@ -37,7 +37,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 def _rows_digest(rows) -> str:
     import hashlib
 
-    from uavnav_mj.eval.runner import TIMING_KEYS
+    from uavnav_mj.eval import TIMING_KEYS
 
     keep = [{k: v for k, v in r.items() if k not in TIMING_KEYS} for r in rows]
     return hashlib.sha256(json.dumps(keep, sort_keys=True, default=str).encode()).hexdigest()[:16]
@@ -45,7 +45,7 @@ def _rows_digest(rows) -> str:
 
 def one_run(kind: str, workers: int, world: str, method: str, episodes: int, seed: int) -> dict:
     """One measured run in this (fresh) process: ``pool``, ``ray`` or ``cluster`` (``workers`` nodes)."""
-    from uavnav_mj.eval.runner import evaluate, plan
+    from uavnav_mj.eval import evaluate, plan
     from uavnav_mj.policies.policy import DEFAULT_POLICY, Policy
 
     policy = Policy.load(DEFAULT_POLICY)
@@ -53,14 +53,14 @@ def one_run(kind: str, workers: int, world: str, method: str, episodes: int, see
     out: dict = {"kind": kind, "workers": workers, "episodes": len(tasks)}
     cluster = None
     if kind == "pool":
-        from uavnav_mj.eval.runner import ProcessBackend
+        from uavnav_mj.scaleout.executors import ProcessExecutor
 
         t = time.perf_counter()  # a process pool even for one worker (evaluate would run that in this process)
-        rows, interrupted = evaluate(tasks, policy, workers, backend=ProcessBackend(workers))
+        rows, interrupted = evaluate(tasks, policy, workers, executor=ProcessExecutor(workers))
         out["episodes_s"] = time.perf_counter() - t
         out["startup_s"] = 0.0
     else:
-        from uavnav_mj.scaleout.ray_backend import RayBackend
+        from uavnav_mj.scaleout.ray_executor import RayExecutor
 
         t = time.perf_counter()
         if kind == "cluster":
@@ -71,14 +71,14 @@ def one_run(kind: str, workers: int, world: str, method: str, episodes: int, see
             for _ in range(workers - 1):
                 cluster.add_node(**node)
             cluster.wait_for_nodes()
-            backend = RayBackend(address=cluster.address, check_versions=False)
+            backend = RayExecutor(address=cluster.address, check_versions=False)
         else:
-            backend = RayBackend(num_cpus=workers)
+            backend = RayExecutor(num_cpus=workers)
         backend.start()
         out["startup_s"] = time.perf_counter() - t
         try:
             t = time.perf_counter()
-            rows, interrupted = evaluate(tasks, policy, workers, backend=backend)
+            rows, interrupted = evaluate(tasks, policy, workers, executor=backend)
             out["episodes_s"] = time.perf_counter() - t
             info = backend.describe()
             out["nodes"] = len(info["nodes"])

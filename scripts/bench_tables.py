@@ -14,7 +14,7 @@ import shutil
 from pathlib import Path
 
 from uavnav_mj.core.readme import replace_block
-from uavnav_mj.eval.runner import paper_figures
+from uavnav_mj.eval import paper_figures
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -59,7 +59,7 @@ def check() -> str:
         raise AssertionError(f"step: observation {obs.shape}, v_star {info['v_star']!r}")
     env.close()
 
-    from uavnav_mj.eval.runner import runner as uav_eval
+    from uavnav_mj import eval as uav_eval
     from uavnav_mj.train.trainer import trainer as train
 
     with tempfile.TemporaryDirectory() as tmp:

@@ -33,9 +33,10 @@ from pathlib import Path
 import numpy as np
 
 from uavnav_mj.core.provenance import write_episode_report
-from uavnav_mj.eval.runner import make_env, run_pool
+from uavnav_mj.eval import make_env
 from uavnav_mj.policies.methods import run_episode
 from uavnav_mj.policies.policy import Policy
+from uavnav_mj.scaleout.executors import run_pool
 
 _W: dict = {}
 

@@ -19,7 +19,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 
-from uavnav_mj.eval.runner import make_env  # noqa: E402
+from uavnav_mj.eval import make_env  # noqa: E402
 from uavnav_mj.policies.methods import METHODS, method  # noqa: E402
 from uavnav_mj.policies.policy import Policy  # noqa: E402
 

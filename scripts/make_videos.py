@@ -47,7 +47,7 @@ def main() -> None:
     p.add_argument("--clip", action="append", choices=[c[0] for c in CLIPS],
                    help="render only this clip (repeatable; default: all)")
     args = p.parse_args()
-    from uavnav_mj.eval.runner import make_env
+    from uavnav_mj.eval import make_env
     from uavnav_mj.eval.video import record_episode
     from uavnav_mj.policies.methods import method
     from uavnav_mj.policies.policy import Policy

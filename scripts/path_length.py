@@ -20,7 +20,7 @@ import argparse
 
 import numpy as np
 
-from uavnav_mj.eval.runner import make_env
+from uavnav_mj.eval import make_env
 from uavnav_mj.policies.methods import PathFilter, method, run_episode
 from uavnav_mj.policies.planner import PathPlanner
 

@@ -22,7 +22,7 @@ from time_ratio import sum_ratio
 
 from uavnav_mj.core.provenance import write_episode_report
 from uavnav_mj.core.stats import wilson
-from uavnav_mj.eval.runner import TIMING_KEYS, make_env
+from uavnav_mj.eval import TIMING_KEYS, make_env
 from uavnav_mj.policies.methods import method, path_cbf_filter, register_method, run_episode
 from uavnav_mj.policies.planner import PlannerParams
 

@@ -19,7 +19,7 @@ import argparse
 import json
 from pathlib import Path
 
-from uavnav_mj.eval.runner import make_env
+from uavnav_mj.eval import make_env
 from uavnav_mj.policies.methods import method, run_episode
 from uavnav_mj.policies.policy import Policy
 

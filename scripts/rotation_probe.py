@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from uavnav_mj.core.config import WORLDS
-from uavnav_mj.eval.runner import make_env
+from uavnav_mj.eval import make_env
 from uavnav_mj.policies.policy import Policy
 from uavnav_mj.task.observation import turned
 

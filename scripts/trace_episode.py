@@ -18,7 +18,7 @@ import numpy as np
 
 from uavnav_mj.core.config import world_name
 from uavnav_mj.core.outcomes import RUNNING
-from uavnav_mj.eval.runner import make_env
+from uavnav_mj.eval import make_env
 from uavnav_mj.policies.methods import METHODS, method, run_episode
 from uavnav_mj.policies.policy import Policy
 

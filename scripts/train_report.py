@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 from uavnav_mj.core.outcomes import count as count_outcomes  # noqa: E402
 from uavnav_mj.core.readme import replace_block  # noqa: E402,F401  (make_videos.py imports it from here)
-from uavnav_mj.eval.runner import DEFAULT_SEED, evaluate, software_versions  # noqa: E402
+from uavnav_mj.eval import DEFAULT_SEED, evaluate, software_versions  # noqa: E402
 from uavnav_mj.policies.policy import Policy, shipped_policies  # noqa: E402
 
 POLICIES = ("mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random")

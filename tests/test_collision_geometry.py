@@ -78,7 +78,7 @@ def test_describe_reads_a_cylinder_ahead_that_closes_in():
 
 
 def test_before_holds_the_last_sensings_the_policy_acted_on_newest_first():
-    from uavnav_mj.eval.runner import make_env
+    from uavnav_mj.eval import make_env
     from uavnav_mj.policies.methods import run_episode
     from uavnav_mj.policies.policy import Policy
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from uavnav_mj.core.config import WORLDS, EnvConfig
-from uavnav_mj.eval.runner import policy_digest
+from uavnav_mj.eval import policy_digest
 from uavnav_mj.policies.policy import META_FILE, EnsemblePolicy, Policy
 
 

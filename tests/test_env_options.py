@@ -190,7 +190,7 @@ def test_bearing_action_heads_relative_to_the_target_bearing():
 
 
 def test_the_benchmark_gives_a_policy_the_environment_it_was_trained_for():
-    from uavnav_mj.eval.runner import make_env
+    from uavnav_mj.eval import make_env
 
     paper = Policy.load(DEFAULT_POLICY)
     assert paper.env_options() == {"observation": "paper", "action": "paper"}

@@ -1,4 +1,4 @@
-"""The benchmark runner (``python -m uavnav_mj.eval`` and :func:`uavnav_mj.eval.runner.benchmark`): JSON,
+"""The benchmark runner (``python -m uavnav_mj.eval`` and :func:`uavnav_mj.eval.benchmark`): JSON,
 worker independence, interruption (Ctrl-C, SIGTERM) and resume, user filters and policies, and
 one-line errors for bad input."""
 
@@ -35,7 +35,7 @@ def _toy_policy(tmp_path):
 
 def test_eval_cli_one_episode_writes_valid_json(tmp_path):
     from uavnav_mj.core.provenance import cpu_model, git_commit
-    from uavnav_mj.eval.runner import main
+    from uavnav_mj.eval import main
 
     policy = _toy_policy(tmp_path)
     out = tmp_path / "r.json"
@@ -59,7 +59,7 @@ def test_eval_cli_one_episode_writes_valid_json(tmp_path):
 
 
 def test_eval_results_do_not_depend_on_the_number_of_workers(tmp_path):
-    from uavnav_mj.eval.runner import evaluate, plan
+    from uavnav_mj.eval import evaluate, plan
 
     tasks = plan(["DenseDynamic"], ["goal-cbf", "rl-10hz"], 2, 2, 7)
     one, _ = evaluate(tasks, _toy_policy(tmp_path), workers=1)
@@ -72,7 +72,7 @@ def test_a_method_bound_to_a_policy_flies_it_whatever_the_run_policy_is(tmp_path
     """ours-zeroshot's rows: a method bound to a shipped policy (``Method.policy``) flies that policy,
     with its env options, beside rows of the run's policy on the same seeds; the default plan gives
     ours the paper's seeds."""
-    from uavnav_mj.eval.runner import DEFAULT_SEED, evaluate, plan, summaries
+    from uavnav_mj.eval import DEFAULT_SEED, evaluate, plan, summaries
     from uavnav_mj.policies.methods import OURS_METHODS, method, register_method, unregister_method
 
     register_method("bound-test", method("rl-1hz").factory, "rl-1hz flying mptd3-pbrs-fixed", decision_hz=1.0,
@@ -95,7 +95,8 @@ def test_a_method_bound_to_a_policy_flies_it_whatever_the_run_policy_is(tmp_path
 
 
 def test_eval_records_errors_and_keeps_episodes_when_interrupted(tmp_path, monkeypatch):
-    import uavnav_mj.eval.runner as ev
+    import uavnav_mj.eval.episodes as ev
+    from uavnav_mj.eval import write_json
 
     real = ev.run_episode
     calls = []
@@ -114,7 +115,7 @@ def test_eval_records_errors_and_keeps_episodes_when_interrupted(tmp_path, monke
     rows, interrupted = ev.evaluate(tasks, _toy_policy(tmp_path), workers=1, on_row=streamed.append)
     assert interrupted and [r["seed"] for r in rows] == [0, 1, 2] and streamed == rows
     assert rows[1]["outcome"] == "error" and "boom in episode 1" in rows[1]["error"]
-    doc = ev.write_json(tmp_path / "partial.json", rows, {"policy": "toy", "versions": {}})
+    doc = write_json(tmp_path / "partial.json", rows, {"policy": "toy", "versions": {}})
     assert doc["results"][0]["errors"] == 1 and doc["results"][0]["episodes"] == 3
     # the finished tasks are not run again
     calls.clear()
@@ -126,7 +127,7 @@ def test_eval_records_errors_and_keeps_episodes_when_interrupted(tmp_path, monke
 
 
 def test_eval_cli_takes_gymnasium_ids_and_names_bad_input(tmp_path, capsys):
-    from uavnav_mj.eval.runner import main
+    from uavnav_mj.eval import main
 
     out = tmp_path / "one.json"
     assert main(["--world", "uavnav_mj/DenseStatic-v0", "--method", "clf-qp", "--episodes", "1", "--workers", "1",
@@ -185,7 +186,7 @@ def user_filters(tmp_path, monkeypatch):
 
 
 def test_eval_cli_benchmarks_a_user_filter_and_benchmark_runs_it_from_python(tmp_path, user_filters, capsys):
-    from uavnav_mj.eval.runner import benchmark, main
+    from uavnav_mj.eval import benchmark, main
 
     out = tmp_path / "user.json"
     common = ["--world", "DenseStatic", "--episodes", "2", "--json", str(out), "--no-progress"]
@@ -219,7 +220,7 @@ def test_eval_cli_benchmarks_a_user_filter_and_benchmark_runs_it_from_python(tmp
 
 
 def test_eval_cli_names_every_bad_filter_in_one_line(user_filters, capsys):
-    from uavnav_mj.eval.runner import main
+    from uavnav_mj.eval import main
 
     for spec, needle in (("nocolon", "'nocolon': 'nocolon' is not MODULE:FACTORY"),
                          ("no_such_module_xyz:f", "module 'no_such_module_xyz' not found"),
@@ -239,7 +240,7 @@ def test_eval_cli_names_every_bad_filter_in_one_line(user_filters, capsys):
 
 # ---------------------------------------------------------------------------------- SIGTERM, resume
 def test_eval_sigterm_keeps_finished_episodes_and_resume_completes_the_run(tmp_path, capsys):
-    from uavnav_mj.eval.runner import main
+    from uavnav_mj.eval import main
 
     common = ["--world", "DenseStatic", "--method", "goal-cbf", "--episodes", "4", "--no-progress"]
     cut = tmp_path / "cut.json"
@@ -278,7 +279,7 @@ def test_eval_sigterm_keeps_finished_episodes_and_resume_completes_the_run(tmp_p
 
 
 def test_eval_resume_names_what_differs_in_the_plan(tmp_path, capsys):
-    from uavnav_mj.eval.runner import EpisodeStream, main, policy_digest
+    from uavnav_mj.eval import EpisodeStream, main, policy_digest
     from uavnav_mj.policies.policy import Policy
 
     out = tmp_path / "r.json"
@@ -335,7 +336,7 @@ def test_sb3_zip_policy_acts_like_predict(tmp_path, algo):
     np.testing.assert_allclose(got, expected, atol=1e-5, rtol=0)
     policy.check_env(EnvConfig(world=DENSE_STATIC, decision_hz=10.0))
     if algo == "TD3":  # and through the CLI, one episode
-        from uavnav_mj.eval.runner import main
+        from uavnav_mj.eval import main
 
         out = tmp_path / "zip.json"
         assert main(["--world", "DenseStatic", "--method", "rl-10hz", "--episodes", "1", "--workers", "1",
@@ -372,7 +373,7 @@ def test_malformed_policy_zips_are_one_line_errors(tmp_path, capsys, monkeypatch
 
     import torch
 
-    from uavnav_mj.eval.runner import main, make_env
+    from uavnav_mj.eval import main, make_env
     from uavnav_mj.policies.policy import Policy
 
     def zip_with(name, **files):
@@ -436,7 +437,7 @@ def test_malformed_policy_zips_are_one_line_errors(tmp_path, capsys, monkeypatch
 
 def test_a_method_with_a_filter_rate_gets_an_env_that_runs_the_filter_at_it():
     """``rl-1hz-lidar-cbf``: the policy's decisions at 1 Hz, lidar-cbf at 10 Hz within each."""
-    from uavnav_mj.eval.runner import make_env
+    from uavnav_mj.eval import make_env
     from uavnav_mj.policies.methods import OURS_POLICY
     from uavnav_mj.policies.policy import Policy
 

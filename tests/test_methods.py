@@ -72,7 +72,7 @@ def test_each_method_builds_the_filter_it_names():
     assert method("rl-1hz-lidar-cbf").decision_hz == 1.0
     for name, (params, source, fallback, escape, shield) in expect.items():
         f = method(name).make_filter("proxsuite")
-        assert isinstance(f, SafetyFilter) and f.backend == "proxsuite", name
+        assert isinstance(f, SafetyFilter) and f.solver == "proxsuite", name
         assert (f.params, f.source, f.fallback, f.escape, f.shield is not None) == (params, source, fallback, escape,
                                                                                    shield), name
     goal = method("goal-cbf").make_filter()
@@ -91,15 +91,15 @@ class _Hold:
 
 
 def test_register_method_adds_a_user_method_without_editing_the_package():
-    m = register_method("hold-test", lambda backend: _Hold(), "holds position", uses_policy=False)
+    m = register_method("hold-test", lambda solver: _Hold(), "holds position", uses_policy=False)
     try:
         assert method("hold-test") is m and method_names()[-1] == "hold-test"
         assert "hold-test" not in METHODS and "hold-test" not in DEFAULT_METHODS  # the built-in lists stay
         assert isinstance(m.make_filter(), _Hold) and m.decision_hz == 10.0
         assert "hold-test" in methods_table("markdown", names=("hold-test",))
         with pytest.raises(ValueError, match="'hold-test' is already registered"):
-            register_method("hold-test", lambda backend: _Hold(), "again")
-        register_method("hold-test", lambda backend: None, "replaced", replace=True)
+            register_method("hold-test", lambda solver: _Hold(), "again")
+        register_method("hold-test", lambda solver: None, "replaced", replace=True)
         assert method("hold-test").summary == "replaced"
     finally:
         unregister_method("hold-test")
@@ -111,11 +111,11 @@ def test_register_method_adds_a_user_method_without_editing_the_package():
                            ({"policy": "mptd3-pbrs-fixed", "uses_policy": False}, "policy='mptd3-pbrs-fixed'"),
                            ({"policy": ""}, "policy=''"), ({"filter_hz": 15.0}, "filter_hz=15.0"),
                            ({"filter_hz": 5.0}, "whole multiple of decision_hz=10.0")):
-        args = {"name": "x-test", "factory": lambda backend: None, "summary": "s", **kwargs}
+        args = {"name": "x-test", "factory": lambda solver: None, "summary": "s", **kwargs}
         with pytest.raises((ValueError, TypeError), match=needle):
             register_method(args.pop("name"), args.pop("factory"), args.pop("summary"), **args)
     assert "x-test" not in method_names()
-    bad = register_method("bad-test", lambda backend: 42, "returns no filter")
+    bad = register_method("bad-test", lambda solver: 42, "returns no filter")
     try:
         with pytest.raises(TypeError, match="'bad-test': its factory returned int, expected a VelocityFilter"):
             bad.make_filter()

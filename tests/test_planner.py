@@ -91,7 +91,7 @@ def test_bad_parameters_are_refused_by_name():
 
 
 def test_path_cbf_episodes_reproduce_bit_for_bit():
-    from uavnav_mj.eval.runner import make_env
+    from uavnav_mj.eval import make_env
     from uavnav_mj.policies.methods import method, run_episode
     from uavnav_mj.policies.policy import Policy
 
@@ -106,7 +106,7 @@ def test_a_path_cbf_row_counts_the_planners_plans_and_fallbacks():
     """The row carries the planner's counts (``PathFilter.episode_counts``), equal to the planner's
     own after the episode, beside the inner filter's QP counters; a method without such counts
     adds no such key."""
-    from uavnav_mj.eval.runner import make_env
+    from uavnav_mj.eval import make_env
     from uavnav_mj.policies.methods import method, run_episode
 
     env = make_env("DenseStatic", method("path-cbf"))
@@ -125,8 +125,8 @@ def test_path_length_flies_the_benchmarks_episodes(tmp_path):
     environment keeps the action's heading, and the heading turns the LiDAR fan."""
     import json
 
-    from uavnav_mj.eval.runner import main as eval_main
-    from uavnav_mj.eval.runner import make_env
+    from uavnav_mj.eval import main as eval_main
+    from uavnav_mj.eval import make_env
     from uavnav_mj.policies.methods import method, run_episode
     from uavnav_mj.policies.policy import Policy
 

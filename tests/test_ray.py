@@ -1,4 +1,4 @@
-"""The Ray backend of the benchmark (``python -m uavnav_mj.eval --backend ray``, ``uavnav_mj.scaleout.ray_backend``):
+"""The Ray executor of the benchmark (``python -m uavnav_mj.eval --executor ray``, ``uavnav_mj.scaleout.ray_executor``):
 rows equal to the process pool's, a simulated two-node cluster on this machine (``ray.cluster_utils.Cluster``)
 over which the tasks spread, a killed node or worker losing no episode and counting none twice, every
 address on the loopback, SIGTERM, and the one-line errors (Ray missing, nodes with other software)."""
@@ -117,9 +117,9 @@ def _listening_addresses(pids: set[int]) -> list[str]:
 def test_every_ray_node_and_listening_socket_is_on_the_loopback(cluster):
     import ray
 
-    from uavnav_mj.scaleout.ray_backend import RayBackend
+    from uavnav_mj.scaleout.ray_executor import RayExecutor
 
-    backend = RayBackend(address=cluster.address)
+    backend = RayExecutor(address=cluster.address)
     backend.start()
     try:
         nodes = ray.nodes()
@@ -138,7 +138,7 @@ def test_every_ray_node_and_listening_socket_is_on_the_loopback(cluster):
 
 @needs_ray
 def test_cli_on_two_nodes_spreads_the_episodes_and_writes_the_local_runs_json(cluster, tmp_path):
-    from uavnav_mj.eval.runner import main
+    from uavnav_mj.eval import main
 
     common = ["--world", "DenseStatic", "--method", "clf-qp", "--method", "goal-cbf", "--episodes", "3",
               "--seed", "5000", "--no-progress"]
@@ -147,7 +147,7 @@ def test_cli_on_two_nodes_spreads_the_episodes_and_writes_the_local_runs_json(cl
     assert main([*common, "--backend", "ray", "--ray-address", cluster.address, "--json", str(spread)]) == 0
     a, b = json.loads(local.read_text()), json.loads(spread.read_text())
     assert _untimed(a) == _untimed(b)
-    info = b["meta"]["backend"]
+    info = b["meta"]["executor"]
     assert info["name"] == "ray" and info["address"] == cluster.address and len(info["nodes"]) == 2
     per_node = info["tasks_per_node"]
     assert len(per_node) == 2 and all(n >= 1 for n in per_node.values()) and sum(per_node.values()) == 6
@@ -157,14 +157,14 @@ def test_cli_on_two_nodes_spreads_the_episodes_and_writes_the_local_runs_json(cl
 
 @needs_ray
 def test_a_node_killed_mid_run_loses_no_episode_and_counts_none_twice(cluster, tmp_path):
-    from uavnav_mj.eval.runner import EpisodeStream, evaluate, plan, read_stream
-    from uavnav_mj.scaleout.ray_backend import RayBackend
+    from uavnav_mj.eval import EpisodeStream, evaluate, plan, read_stream
+    from uavnav_mj.scaleout.ray_executor import RayExecutor
 
     doomed = cluster.add_node(**NODE)
     cluster.wait_for_nodes()
     tasks = plan(["DenseStatic"], ["goal-cbf"], 6, 6, 5000)  # ~1 s each
     local, _ = evaluate(tasks, _toy_policy(), workers=1)
-    backend = RayBackend(address=cluster.address)
+    backend = RayExecutor(address=cluster.address)
     stream = EpisodeStream(tmp_path / "s.jsonl", {"plan": "test"})
     killed = []
 
@@ -175,7 +175,7 @@ def test_a_node_killed_mid_run_loses_no_episode_and_counts_none_twice(cluster, t
             cluster.remove_node(doomed, allow_graceful=False)
             killed.append(time.time())
 
-    rows, interrupted = evaluate(tasks, _toy_policy(), workers=1, backend=backend, on_row=on_row)
+    rows, interrupted = evaluate(tasks, _toy_policy(), workers=1, executor=backend, on_row=on_row)
     stream.close()
     assert killed, f"the third node ran no episode: {backend.tasks_per_node}"
     assert not interrupted and _strip(rows) == _strip(local)
@@ -184,7 +184,7 @@ def test_a_node_killed_mid_run_loses_no_episode_and_counts_none_twice(cluster, t
     assert len(backend.describe()["nodes"]) == 3 and sum(backend.tasks_per_node.values()) == len(tasks)
     # a backend started at once, while the cluster may still list the dead node alive, probes the two
     # live ones and drops the dead one instead of failing
-    again = RayBackend(address=cluster.address, check_versions=True)
+    again = RayExecutor(address=cluster.address, check_versions=True)
     again.start()
     try:
         assert sorted(n["node_id"] for n in again.nodes) == sorted(
@@ -195,15 +195,15 @@ def test_a_node_killed_mid_run_loses_no_episode_and_counts_none_twice(cluster, t
 
 @needs_ray
 def test_nodes_with_other_software_are_a_one_line_error(cluster, tmp_path, monkeypatch, capsys):
-    import uavnav_mj.scaleout.ray_backend as rb
-    from uavnav_mj.eval.runner import main
+    import uavnav_mj.scaleout.ray_executor as rb
+    from uavnav_mj.eval import main
 
     assert rb.version_differences({"numpy": "2.4.6", "a": "1"}, {"numpy": "1.26.0", "a": "1"}) == [
         "numpy 2.4.6 here, 1.26.0 there"]
     real = rb.node_versions()
     monkeypatch.setattr(rb, "node_versions", lambda: {**real, "mujoco": "0.0.1"})  # the driver's view only
     with pytest.raises(SystemExit) as exc:
-        main(["--world", "DenseStatic", "--method", "clf-qp", "--episodes", "1", "--backend", "ray",
+        main(["--world", "DenseStatic", "--method", "clf-qp", "--episodes", "1", "--executor", "ray",
               "--ray-address", cluster.address, "--json", str(tmp_path / "x.json"), "--no-progress"])
     assert exc.value.code == 2
     _one_line_error(capsys, f"runs other software: mujoco 0.0.1 here, {real['mujoco']} there")
@@ -215,17 +215,17 @@ def test_nodes_with_other_software_are_a_one_line_error(cluster, tmp_path, monke
 def test_ray_rows_equal_the_process_pools_and_the_local_instance_is_loopback_and_stopped():
     import ray
 
-    from uavnav_mj.eval.runner import evaluate, plan
-    from uavnav_mj.scaleout.ray_backend import LOOPBACK_ENV, RayBackend
+    from uavnav_mj.eval import evaluate, plan
+    from uavnav_mj.scaleout.ray_executor import LOOPBACK_ENV, RayExecutor
 
     tasks = plan(["DenseDynamic"], ["goal-cbf", "clf-qp", "rl-10hz"], 2, 2, 5000)
     pool, interrupted = evaluate(tasks, _toy_policy(), workers=2)
     assert not interrupted
     before = os.environ.pop(LOOPBACK_ENV)
     try:
-        backend = RayBackend(num_cpus=2)
+        backend = RayExecutor(num_cpus=2)
         streamed = []
-        rows, interrupted = evaluate(tasks, _toy_policy(), workers=2, backend=backend, on_row=streamed.append)
+        rows, interrupted = evaluate(tasks, _toy_policy(), workers=2, executor=backend, on_row=streamed.append)
         assert not interrupted and _strip(rows) == _strip(pool) and len(streamed) == len(tasks)
         assert [(r["method"], r["seed"]) for r in rows] == [(m, s) for _, m, s in tasks]
         info = backend.describe()
@@ -234,7 +234,7 @@ def test_ray_rows_equal_the_process_pools_and_the_local_instance_is_loopback_and
         # the instance was started for the run and stopped after it; the loopback setting undone
         assert not ray.is_initialized() and LOOPBACK_ENV not in os.environ
         # the string form, as the CLI and benchmark() users pass it
-        rows, _ = evaluate(tasks[:2], _toy_policy(), workers=1, backend="ray")
+        rows, _ = evaluate(tasks[:2], _toy_policy(), workers=1, executor="ray")
         assert _strip(rows) == _strip(pool[:2])
     finally:
         os.environ[LOOPBACK_ENV] = before
@@ -254,15 +254,15 @@ def _crash_once(i: int) -> int:
 def test_a_worker_killed_mid_task_is_retried_and_its_result_counted_once(tmp_path, monkeypatch):
     import ray.cloudpickle
 
-    from uavnav_mj.eval.runner import run_pool
-    from uavnav_mj.scaleout.ray_backend import RayBackend
+    from uavnav_mj.scaleout.executors import run_pool
+    from uavnav_mj.scaleout.ray_executor import RayExecutor
 
     ray.cloudpickle.register_pickle_by_value(sys.modules[__name__])  # the workers cannot import this file
     marks = tmp_path / "marks"
     marks.mkdir()
     monkeypatch.setenv("UAVNAV_TEST_MARKS", str(marks))  # the local instance's workers inherit it
     seen = []
-    results, interrupted = run_pool(_crash_once, range(6), backend=RayBackend(num_cpus=2),
+    results, interrupted = run_pool(_crash_once, range(6), executor=RayExecutor(num_cpus=2),
                                     on_result=lambda i, r: seen.append(i))
     assert not interrupted and results == [i * i for i in range(6)] and sorted(seen) == list(range(6))
     attempts = {i: len(list(marks.glob(f"{i}-*"))) for i in range(6)}
@@ -270,7 +270,7 @@ def test_a_worker_killed_mid_task_is_retried_and_its_result_counted_once(tmp_pat
     # without retries the crash ends the run: what finished is kept, the rest is None
     for mark in marks.iterdir():
         mark.unlink()
-    results, interrupted = run_pool(_crash_once, range(6), backend=RayBackend(num_cpus=1, max_retries=0))
+    results, interrupted = run_pool(_crash_once, range(6), executor=RayExecutor(num_cpus=1, max_retries=0))
     assert interrupted and results[0] is None and all(r in (None, i * i) for i, r in enumerate(results))
 
 
@@ -289,10 +289,10 @@ class _Twice:
 
 
 def test_run_pool_keeps_the_first_result_of_each_index():
-    from uavnav_mj.eval.runner import run_pool
+    from uavnav_mj.scaleout.executors import run_pool
 
     seen = []
-    results, interrupted = run_pool(abs, [-1, -2, -3], backend=_Twice(), on_result=lambda i, r: seen.append((i, r)))
+    results, interrupted = run_pool(abs, [-1, -2, -3], executor=_Twice(), on_result=lambda i, r: seen.append((i, r)))
     assert not interrupted and results == [1, 2, 3] and seen == [(0, 1), (1, 2), (2, 3)]
 
 
@@ -303,7 +303,7 @@ def test_sigterm_on_the_ray_backend_keeps_the_finished_episodes_and_stops_the_in
     out, stream = tmp_path / "cut.json", tmp_path / "cut.json.episodes.jsonl"
     env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "osmesa")}
     proc = subprocess.Popen([sys.executable, "-m", "uavnav_mj.eval", "--world", "DenseStatic", "--method",
-                             "goal-cbf", "--episodes", "40", "--seed", "5000", "--backend", "ray", "--workers", "1",
+                             "goal-cbf", "--episodes", "40", "--seed", "5000", "--executor", "ray", "--workers", "1",
                              "--json", str(out), "--no-progress"], cwd=ROOT, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     with reaped(proc):
@@ -327,7 +327,7 @@ def test_a_loopback_address_is_connected_to_with_the_loopback_setting(monkeypatc
     import ray
     from ray._private import ray_constants, services
 
-    from uavnav_mj.scaleout.ray_backend import LOOPBACK_ENV, RayBackend, RayBackendError, is_loopback
+    from uavnav_mj.scaleout.ray_executor import LOOPBACK_ENV, RayExecutor, RayExecutorError, is_loopback
 
     assert [is_loopback(a) for a in ("127.0.0.1:6379", "localhost:6379", "ray://127.0.0.1:10001", "[::1]:6379",
                                      "10.1.2.3:6379", "auto", "head.example:6379")] == [True] * 4 + [False] * 3
@@ -343,21 +343,22 @@ def test_a_loopback_address_is_connected_to_with_the_loopback_setting(monkeypatc
 
     monkeypatch.setattr(ray, "init", fake_init)
     for address in ("127.0.0.1:6399", "10.1.2.3:6379"):
-        with pytest.raises(RayBackendError, match="export RAY_AUTH_MODE=token"):
-            RayBackend(address=address).start()
+        with pytest.raises(RayExecutorError, match="export RAY_AUTH_MODE=token"):
+            RayExecutor(address=address).start()
     assert seen == [("127.0.0.1:6399", False, "0", "127.0.0.1"), ("10.1.2.3:6379", True, None, None)]
     assert ray_constants.ENABLE_RAY_CLUSTER is True and LOOPBACK_ENV not in os.environ  # undone
 
 
 def test_ray_missing_and_misused_options_are_one_line_errors(tmp_path, monkeypatch, capsys):
-    from uavnav_mj.eval.runner import main, make_backend
+    from uavnav_mj.eval import main
+    from uavnav_mj.scaleout.executors import make_executor
 
     monkeypatch.setitem(sys.modules, "ray", None)  # as if not installed: importing it raises ImportError
     with pytest.raises(ModuleNotFoundError, match=r"install the ray extra: pip install 'uavnav_mj\[ray\]'"):
-        make_backend("ray")
-    for argv, needle in ((["--backend", "ray"], "--backend ray: the Ray backend needs ray, which is not installed"),
-                         (["--ray-address", "127.0.0.1:6379"], "--ray-address needs --backend ray"),
-                         (["--backend", "dask"], "invalid choice: 'dask'")):
+        make_executor("ray")
+    for argv, needle in ((["--executor", "ray"], "--executor ray: the Ray executor needs ray, which is not installed"),
+                         (["--ray-address", "127.0.0.1:6379"], "--ray-address needs --executor ray"),
+                         (["--executor", "dask"], "invalid choice: 'dask'")):
         with pytest.raises(SystemExit) as exc:
             main([*argv, "--json", str(tmp_path / "x.json")])
         assert exc.value.code == 2
@@ -367,7 +368,7 @@ def test_ray_missing_and_misused_options_are_one_line_errors(tmp_path, monkeypat
 
 
 def test_the_local_backend_does_not_import_ray(tmp_path):
-    code = ("import sys; from uavnav_mj.eval.runner import main\n"
+    code = ("import sys; from uavnav_mj.eval import main\n"
             f"rc = main(['--world', 'DenseStatic', '--method', 'clf-qp', '--episodes', '2', '--workers', '2',"
             f" '--json', {str(tmp_path / 'r.json')!r}, '--no-progress'])\n"
             "print(rc, 'ray' in sys.modules)\n")
@@ -376,7 +377,7 @@ def test_the_local_backend_does_not_import_ray(tmp_path):
                           cwd=ROOT)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip().splitlines()[-1] == "0 False"
-    assert json.loads((tmp_path / "r.json").read_text())["meta"]["backend"] == {"name": "local", "processes": 2}
+    assert json.loads((tmp_path / "r.json").read_text())["meta"]["executor"] == {"name": "local", "processes": 2}
 
 
 # ---------------------------------------------------------------------------------- Ray Tune
@@ -403,7 +404,7 @@ def test_tuning_refuses_seeds_outside_the_tuning_range_in_one_line(capsys):
 
 
 def test_the_tuned_method_with_the_shipped_gains_is_lidar_cbf():
-    from uavnav_mj.eval.runner import evaluate, plan
+    from uavnav_mj.eval import evaluate, plan
     from uavnav_mj.studies.tune import TUNED_METHOD, shipped_gains, tuned_method
 
     m = tuned_method(shipped_gains())

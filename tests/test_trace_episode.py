@@ -5,7 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from uavnav_mj.eval.runner import make_env
+from uavnav_mj.eval import make_env
 from uavnav_mj.policies.methods import run_episode
 
 _SCRIPT = Path(__file__).parents[1] / "scripts" / "trace_episode.py"

@@ -459,7 +459,7 @@ def test_the_filter_in_the_loop_is_named_checked_and_flies_every_call(tmp_path):
             calls.append(inp.period)
             return inp.v_des
 
-    register_method("count-test", lambda backend: Count(), "counts its calls")
+    register_method("count-test", lambda solver: Count(), "counts its calls")
     try:
         cfg = TrainConfig(steps=150, learning_starts=100, checkpoint_every=1000, net_arch=(16, 16), temp_size=20,
                           action="speed", filter="count-test", filter_hz=5.0, collector="inline")

@@ -231,7 +231,7 @@ def test_eval_video_records_first_episode_without_changing_results(tmp_path, cap
     is filmed at the requested size and frame rate, and every row equals the unrecorded run's."""
     import json
 
-    from uavnav_mj.eval.runner import runner as ev
+    from uavnav_mj import eval as ev
 
     common = ["--world", "DenseDynamic", "--method", "goal-cbf", "--method", "oracle-cbf", "--episodes", "2",
               "--workers", "1", "--no-progress"]
@@ -260,7 +260,7 @@ def test_eval_video_records_first_episode_without_changing_results(tmp_path, cap
 
 
 def test_eval_rejects_bad_video_arguments(capsys):
-    from uavnav_mj.eval.runner import runner as ev
+    from uavnav_mj import eval as ev
 
     for bad, msg in ((["--video-size", "100x100"], "multiples of 16"), (["--video-size", "big"], "WIDTHxHEIGHT"),
                      (["--video-episodes", "0"], "--video-episodes must be >= 1")):

@@ -52,10 +52,10 @@ def test_ppo_trains_on_train_v0_from_the_gymnasium_id_in_remote_env_runners():
     import ray
     from ray.rllib.algorithms.ppo import PPOConfig
 
-    from uavnav_mj.scaleout.ray_backend import RayBackend
+    from uavnav_mj.scaleout.ray_executor import RayExecutor
 
-    backend = RayBackend(num_cpus=2)  # a local instance on 127.0.0.1, stopped below
-    backend.start()
+    executor = RayExecutor(num_cpus=2)  # a local instance on 127.0.0.1, stopped below
+    executor.start()
     algo = None
     try:
         assert [n["NodeManagerAddress"] for n in ray.nodes()] == ["127.0.0.1"]
@@ -92,4 +92,4 @@ def test_ppo_trains_on_train_v0_from_the_gymnasium_id_in_remote_env_runners():
     finally:
         if algo is not None:
             algo.stop()
-        backend.stop()
+        executor.stop()

@@ -2,6 +2,6 @@
 
 import sys
 
-from uavnav_mj.eval.runner import main
+from uavnav_mj.eval.cli import main
 
 sys.exit(main())

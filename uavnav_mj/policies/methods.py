@@ -8,7 +8,7 @@ There is one registry of methods (:func:`register_method`, :func:`method`, :func
 so are the table below and the README's (:func:`methods_table`). A method of your own::
 
     from uavnav_mj.policies.methods import register_method
-    register_method("my-filter", factory=lambda backend: MyFilter(), summary="my filter on the policy's v_des")
+    register_method("my-filter", factory=lambda solver: MyFilter(), summary="my filter on the policy's v_des")
 
 and then ``uavnav_mj.eval.benchmark(filter="my-filter")``. The filter presets of ours and of the
 paper's variants (``PAPER_PARAMS``, ``LIDAR_PARAMS``, ``SHIELD_PARAMS``, ``LIDAR_SPEED_MARGIN``,
@@ -47,10 +47,10 @@ from uavnav_mj.task.filters import FilterInput, FilterWrapper, VelocityFilter
 # every other value and the reasons for them; imported above and re-exported here.
 
 
-def ours(backend: str = "daqp", **changes: Any) -> dict[str, Any]:
+def ours(solver: str = "daqp", **changes: Any) -> dict[str, Any]:
     """The keyword arguments of :class:`SafetyFilter` that make our filter (with ``LIDAR_PARAMS``):
     clustered LiDAR circles, the deadlock escape and the shield; ``changes`` override any of them."""
-    return {"source": "clusters", "fallback": "shield", "escape": True, "backend": backend,
+    return {"source": "clusters", "fallback": "shield", "escape": True, "solver": solver,
             "shield": Shield(SHIELD_PARAMS), "lidar_speed_margin": LIDAR_SPEED_MARGIN, "snap_speed": SNAP_SPEED,
             **changes}
 
@@ -99,8 +99,8 @@ class PathFilter(FilterWrapper):
 
 # ---------------------------------------------------------------------------------- registry
 FilterFactory = Callable[[str], "VelocityFilter | None"]
-"""``factory(backend) -> a fresh velocity filter`` (``None``: the policy alone); ``backend`` is the
-QP solver's name (``uavnav_mj.safety.cbf.BACKENDS``), which a filter without a QP ignores."""
+"""``factory(solver) -> a fresh velocity filter`` (``None``: the policy alone); ``solver`` is the
+QP solver's name (``uavnav_mj.safety.cbf.SOLVERS``), which a filter without a QP ignores."""
 
 
 @dataclass(frozen=True)
@@ -128,9 +128,9 @@ class Method:
     """The filter's own rate when it runs faster than the decisions (``EnvConfig.filter_hz``: a
     policy at 1 Hz above a filter at 10 Hz); ``None``: once a decision."""
 
-    def make_filter(self, backend: str = "daqp") -> VelocityFilter | None:
+    def make_filter(self, solver: str = "daqp") -> VelocityFilter | None:
         """A fresh filter of this method (``None`` for the policy alone)."""
-        filt = self.factory(backend)
+        filt = self.factory(solver)
         if filt is not None and not isinstance(filt, VelocityFilter):
             raise TypeError(f"method {self.name!r}: its factory returned {type(filt).__name__}, expected a "
                             "VelocityFilter (reset() and __call__(FilterInput)) or None")
@@ -146,7 +146,7 @@ def register_method(name: str, factory: FilterFactory, summary: str, *, decision
                     replace: bool = False) -> Method:
     """Add a method to the registry (``replace``: overwrite one of that name) and return it.
 
-    ``factory(backend)`` builds a fresh filter (or returns ``None``: the policy alone). To run in
+    ``factory(solver)`` builds a fresh filter (or returns ``None``: the policy alone). To run in
     ``uavnav_mj.eval``'s worker processes (``workers > 1``) the factory must be picklable (a
     module-level function, not a lambda) and the registration must happen on import of a module
     the workers import; with one worker anything goes. ``policy``: a shipped policy's name that
@@ -157,7 +157,7 @@ def register_method(name: str, factory: FilterFactory, summary: str, *, decision
     if name in _REGISTRY and not replace:
         raise ValueError(f"method {name!r} is already registered (pass replace=True to overwrite it)")
     if not callable(factory):
-        raise TypeError(f"method {name!r}: factory={factory!r} is not callable; expected factory(backend) -> filter")
+        raise TypeError(f"method {name!r}: factory={factory!r} is not callable; expected factory(solver) -> filter")
     for field, text in (("summary", summary), ("details", details)):
         if not isinstance(text, str) or "\n" in text or (field == "summary" and not text.strip()):
             raise ValueError(f"method {name!r}: {field}={text!r} must be one line of text"
@@ -202,42 +202,42 @@ def method(name: str) -> Method:
         raise ValueError(f"method={name!r} is not one of {method_names()}") from None
 
 
-def _policy_alone(backend: str) -> None:
+def _policy_alone(solver: str) -> None:
     return None
 
 
-def _clf_qp(backend: str) -> SafetyFilter:
-    return SafetyFilter(PAPER_PARAMS, source="none", fallback="hover", backend=backend)
+def _clf_qp(solver: str) -> SafetyFilter:
+    return SafetyFilter(PAPER_PARAMS, source="none", fallback="hover", solver=solver)
 
 
-def _clf_cbf_qp(backend: str) -> SafetyFilter:
-    return SafetyFilter(PAPER_PARAMS, source="paper", fallback="hover", backend=backend)
+def _clf_cbf_qp(solver: str) -> SafetyFilter:
+    return SafetyFilter(PAPER_PARAMS, source="paper", fallback="hover", solver=solver)
 
 
-def _clf_cbf_qp_novmax(backend: str) -> SafetyFilter:
+def _clf_cbf_qp_novmax(solver: str) -> SafetyFilter:
     return SafetyFilter(dataclasses.replace(PAPER_PARAMS, speed_polygon=False), source="paper", fallback="hover",
-                        backend=backend)
+                        solver=solver)
 
 
-def _lidar_cbf(backend: str) -> SafetyFilter:
-    return SafetyFilter(LIDAR_PARAMS, **ours(backend))
+def _lidar_cbf(solver: str) -> SafetyFilter:
+    return SafetyFilter(LIDAR_PARAMS, **ours(solver))
 
 
-def _goal_cbf(backend: str) -> GoalFilter:
-    return GoalFilter(SafetyFilter(LIDAR_PARAMS, **ours(backend)))
+def _goal_cbf(solver: str) -> GoalFilter:
+    return GoalFilter(SafetyFilter(LIDAR_PARAMS, **ours(solver)))
 
 
-def path_cbf_filter(backend: str = "daqp", params: PlannerParams | None = None) -> PathFilter:
+def path_cbf_filter(solver: str = "daqp", params: PlannerParams | None = None) -> PathFilter:
     """A fresh filter of the method ``path-cbf``; ``params``: the planner's (``None``: its defaults)."""
-    return PathFilter(SafetyFilter(LIDAR_PARAMS, **ours(backend)), params)
+    return PathFilter(SafetyFilter(LIDAR_PARAMS, **ours(solver)), params)
 
 
-def _oracle_cbf(backend: str) -> SafetyFilter:
-    return SafetyFilter(LIDAR_PARAMS, **ours(backend, source="oracle"))
+def _oracle_cbf(solver: str) -> SafetyFilter:
+    return SafetyFilter(LIDAR_PARAMS, **ours(solver, source="oracle"))
 
 
-def _lidar_cbf_v1(backend: str) -> SafetyFilter:  # the design before the shield, for the comparison of mission times
-    return SafetyFilter(LIDAR_PARAMS, source="clusters", fallback="soften", escape=True, backend=backend)
+def _lidar_cbf_v1(solver: str) -> SafetyFilter:  # the design before the shield, for the comparison of mission times
+    return SafetyFilter(LIDAR_PARAMS, source="clusters", fallback="soften", escape=True, solver=solver)
 
 
 register_method(

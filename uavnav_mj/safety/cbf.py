@@ -49,7 +49,9 @@ from uavnav_mj.core.geometry import range_points
 from uavnav_mj.safety.shield import Obstacles, Shield, oracle_obstacles
 from uavnav_mj.task.filters import FilterInput
 
-BACKENDS = ("daqp", "proxsuite")
+SOLVERS = ("daqp", "proxsuite")
+BACKENDS = SOLVERS
+"""The name of :data:`SOLVERS` before 1.0."""
 SOURCES = ("none", "paper", "clusters", "oracle")
 FALLBACKS = ("hover", "soften", "shield")
 
@@ -63,9 +65,9 @@ class QPSolution:
     seconds: float
 
 
-def solve_qp(H: np.ndarray, f: np.ndarray, A: np.ndarray, b: np.ndarray, backend: str = "daqp") -> QPSolution:
+def solve_qp(H: np.ndarray, f: np.ndarray, A: np.ndarray, b: np.ndarray, solver: str = "daqp") -> QPSolution:
     """min 1/2 x^T H x + f^T x  s.t.  A x <= b. ``ok`` only for a certified optimum."""
-    if backend == "daqp":
+    if solver == "daqp":
         import daqp
 
         A = np.ascontiguousarray(A, dtype=np.float64)
@@ -79,7 +81,7 @@ def solve_qp(H: np.ndarray, f: np.ndarray, A: np.ndarray, b: np.ndarray, backend
                   -4: "iteration_limit", -5: "nonconvex", -6: "overdetermined"}.get(int(flag), f"flag {flag}")
         ok = flag in (1, 2)
         return QPSolution(np.asarray(x, dtype=np.float64) if ok else None, ok, status, dt)
-    if backend == "proxsuite":
+    if solver == "proxsuite":
         import proxsuite
 
         n, m = H.shape[0], A.shape[0]
@@ -101,7 +103,7 @@ def solve_qp(H: np.ndarray, f: np.ndarray, A: np.ndarray, b: np.ndarray, backend
         status = {names.PROXQP_SOLVED: "optimal", names.PROXQP_PRIMAL_INFEASIBLE: "infeasible",
                   names.PROXQP_MAX_ITER_REACHED: "iteration_limit"}.get(st, str(st))
         return QPSolution(np.array(qp.results.x, dtype=np.float64) if ok else None, ok, status, dt)
-    raise ValueError(f"backend={backend!r} must be one of {BACKENDS}")
+    raise ValueError(f"solver={solver!r} must be one of {SOLVERS}")
 
 
 # ---------------------------------------------------------------------------------- geometry
@@ -226,7 +228,7 @@ class SafetyFilter:
       params: gains and limits (``CBFParams``).
       source: where obstacle circles come from (``SOURCES``).
       fallback: the answer to an infeasible QP (``FALLBACKS``); ``"shield"`` needs ``shield``.
-      backend: the QP solver (``BACKENDS``).
+      solver: the QP solver (``SOLVERS``).
       escape: the deadlock escape (a tangential velocity once stuck in front of an obstacle; its
         thresholds are the ``escape_*`` fields of ``params``).
       use_clf: the tracking CLF row.
@@ -240,19 +242,19 @@ class SafetyFilter:
     """
 
     def __init__(self, params: CBFParams | None = None, *, source: str = "paper", fallback: str = "hover",
-                 backend: str = "daqp", escape: bool = False, use_clf: bool = True, shield: Shield | None = None,
+                 solver: str = "daqp", escape: bool = False, use_clf: bool = True, shield: Shield | None = None,
                  lidar_speed_margin: float = 0.5, v_still: float = 0.25,
                  widen_partial: bool = True, snap_speed: float = 0.0) -> None:
         if source not in SOURCES:
             raise ValueError(f"source={source!r} must be one of {SOURCES}")
         if fallback not in FALLBACKS:
             raise ValueError(f"fallback={fallback!r} must be one of {FALLBACKS}")
-        if backend not in BACKENDS:
-            raise ValueError(f"backend={backend!r} must be one of {BACKENDS}")
+        if solver not in SOLVERS:
+            raise ValueError(f"solver={solver!r} must be one of {SOLVERS}")
         if fallback == "shield" and shield is None:
             raise ValueError("fallback='shield' needs a shield")
         self.params = params or CBFParams()
-        self.source, self.fallback, self.backend = source, fallback, backend
+        self.source, self.fallback, self.solver = source, fallback, solver
         self.escape, self.use_clf = escape, use_clf
         self.shield = shield
         """Optional :class:`uavnav_mj.safety.shield.Shield`: the model-predictive check every command passes."""
@@ -434,7 +436,7 @@ class SafetyFilter:
         else:
             st.h_min.append(math.nan)
         self._had_obstacles = bool(circles)
-        sol = solve_qp(H, f, A, b, self.backend)
+        sol = solve_qp(H, f, A, b, self.solver)
         st.solves += 1
         st.solve_times.append(sol.seconds)
         fallback = ""
@@ -503,7 +505,7 @@ class SafetyFilter:
             return self.shield.command.copy()
         if self.fallback == "soften":
             H, f, A, b, _, _ = self.qp(inp, v_des, circles, soften=True)
-            sol = solve_qp(H, f, A, b, self.backend)
+            sol = solve_qp(H, f, A, b, self.solver)
             if sol.ok:
                 st.fallback_soften += 1
                 return sol.x[:2]

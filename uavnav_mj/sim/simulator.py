@@ -21,8 +21,9 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from uavnav_mj import fastloop, names
+from uavnav_mj.core import names
 from uavnav_mj.core.config import FAN_ANGLES, RING_ANGLES, EnvConfig
+from uavnav_mj.sim import fastloop
 from uavnav_mj.sim.controller import QuadrotorParams, VelocityController, yaw_from_quat
 from uavnav_mj.sim.scene import Scene
 from uavnav_mj.worlds.layout import Layout, StartTarget

@@ -7,7 +7,7 @@ with ``collector=inline`` unless told otherwise, and ``--set collector=process``
 second process, reserves two CPUs per trial) that runs
 an ordinary :func:`uavnav_mj.train.trainer.train` into its own folder ``<out>/trials/<config>-seed<k>/``
 (episode log, TensorBoard, checkpoints, policy, metadata), then tests the trained policy with
-:func:`uavnav_mj.eval.runner.evaluate` in the training world on ``--eval-episodes`` seeds from
+:func:`uavnav_mj.eval.evaluate` in the training world on ``--eval-episodes`` seeds from
 ``--eval-seed`` (tuning seeds 5000-9999 only: the benchmark's and the acceptance seeds stay held
 out), and writes ``result.json`` beside it.
 
@@ -197,7 +197,7 @@ def run_trial(spec: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _train_and_test(spec: Mapping[str, Any], stop: StopFile) -> dict[str, Any]:
-    from uavnav_mj.eval.runner import evaluate, plan
+    from uavnav_mj.eval import evaluate, plan
     from uavnav_mj.policies.policy import Policy
     from uavnav_mj.train.trainer import train
 
@@ -268,8 +268,8 @@ def run_sweep(specs: list[dict[str, Any]], *, address: str | None = None, num_cp
     """Every trial of ``specs`` as a Ray task of :func:`trial_cpus` CPUs (one unless a trial runs a
     collector process; finished trials are skipped without a task); returns (one result per spec,
     ``None`` for a trial that did not return, interrupted)."""
-    from uavnav_mj.eval.runner import run_pool
-    from uavnav_mj.scaleout.ray_backend import RayBackend
+    from uavnav_mj.scaleout.executors import run_pool
+    from uavnav_mj.scaleout.ray_executor import RayExecutor
 
     results: list[dict[str, Any] | None] = [None] * len(specs)
     todo = []
@@ -286,7 +286,7 @@ def run_sweep(specs: list[dict[str, Any]], *, address: str | None = None, num_cp
     monitor = _Progress(specs, results, todo) if progress else None
     try:
         cpus = max(trial_cpus(specs[i]) for i in todo)
-        new, interrupted = run_pool(here.run_trial, [specs[i] for i in todo], backend=RayBackend(
+        new, interrupted = run_pool(here.run_trial, [specs[i] for i in todo], executor=RayExecutor(
             address=address, num_cpus=max(num_cpus or os.cpu_count() or 1, cpus) if address is None else None,
             max_retries=max_retries, task_cpus=cpus),
             on_result=None if monitor is None else monitor.finished)
@@ -503,7 +503,7 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:
         p.error(str(exc))
     try:
-        from uavnav_mj.scaleout.ray_backend import require_ray
+        from uavnav_mj.scaleout.ray_executor import require_ray
         from uavnav_mj.train.trainer import require_train_extra
 
         require_ray()
@@ -529,12 +529,12 @@ def main(argv: list[str] | None = None) -> int:
     previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)} if main_thread else {}
     started = time.time()
     try:
-        from uavnav_mj.scaleout.ray_backend import RayBackendError
+        from uavnav_mj.scaleout.ray_executor import RayExecutorError
 
         try:
             results, interrupted = run_sweep(specs, address=args.ray_address, num_cpus=args.num_cpus,
                                              progress=not args.no_progress)
-        except RayBackendError as exc:
+        except RayExecutorError as exc:
             p.error(str(exc))
     finally:
         for s, h in previous.items():

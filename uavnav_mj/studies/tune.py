@@ -4,7 +4,7 @@ The search space is :data:`SEARCH_SPACE`, declared here and nowhere else: a few 
 filter ``lidar-cbf`` (``uavnav_mj.policies.methods.LIDAR_PARAMS`` fields as ``cbf.<field>``,
 ``uavnav_mj.policies.methods.SHIELD_PARAMS`` fields as ``shield.<field>``), each a ``(kind, low, high)``
 range. Every trial is one Ray Tune trial of one CPU that benchmarks the filter with those gains on
-the shipped policy's v_des through :func:`uavnav_mj.eval.runner.evaluate` (ground-truth outcomes) and
+the shipped policy's v_des through :func:`uavnav_mj.eval.evaluate` (ground-truth outcomes) and
 reports :func:`objective`: **collisions first, then mission time** (``collisions + errors`` plus
 the mean over episodes of mission time / the world's time limit, which is below 1, so one
 collision more always loses to any mission time).
@@ -116,7 +116,7 @@ def tune_space(space: Mapping[str, tuple[str, float, float]] = SEARCH_SPACE) -> 
 
 # ---------------------------------------------------------------------------------- one trial
 class TunedFactory:
-    """``factory(backend)`` of our filter (``lidar-cbf``) with some gains changed: ``cbf`` fields
+    """``factory(solver)`` of our filter (``lidar-cbf``) with some gains changed: ``cbf`` fields
     replace ``LIDAR_PARAMS``', ``shield`` fields ``SHIELD_PARAMS``'. Picklable; a field that does not
     exist or a value the parameters refuse is a ``ValueError`` in one line when it is built."""
 
@@ -131,13 +131,13 @@ class TunedFactory:
         except TypeError as exc:
             raise ValueError(f"gains {self.cbf} / {self.shield}: {exc}") from None
 
-    def __call__(self, backend: str = "daqp"):
+    def __call__(self, solver: str = "daqp"):
         from uavnav_mj.policies.methods import ours
         from uavnav_mj.safety.cbf import SafetyFilter
         from uavnav_mj.safety.shield import Shield
 
         cbf, shield = self.params()
-        return SafetyFilter(cbf, **ours(backend, shield=Shield(shield)))
+        return SafetyFilter(cbf, **ours(solver, shield=Shield(shield)))
 
 
 def tuned_method(gains: Mapping[str, Mapping[str, float]], name: str = TUNED_METHOD):
@@ -173,7 +173,7 @@ def evaluate_gains(gains: Mapping[str, Mapping[str, float]], worlds: Sequence[st
                    episodes: int = 5, seed: int = TUNING_SEEDS.start, policy: Any = None) -> dict[str, Any]:
     """:func:`objective` of ``lidar-cbf`` with ``gains`` over ``episodes`` seeded episodes of each
     world (seeds ``seed`` ...; tuning seeds only), in this process."""
-    from uavnav_mj.eval.runner import evaluate, plan
+    from uavnav_mj.eval import evaluate, plan
     from uavnav_mj.policies.policy import DEFAULT_POLICY
 
     check_tuning_seeds(seed, episodes)
@@ -207,7 +207,7 @@ def search(trials: int = 4, worlds: Sequence[str] = DEFAULT_WORLDS, episodes: in
 
     from uavnav_mj.core.config import world_name
     from uavnav_mj.policies.policy import DEFAULT_POLICY
-    from uavnav_mj.scaleout.ray_backend import RayBackend
+    from uavnav_mj.scaleout.ray_executor import RayExecutor
 
     check_space()
     check_tuning_seeds(seed, episodes)
@@ -218,8 +218,8 @@ def search(trials: int = 4, worlds: Sequence[str] = DEFAULT_WORLDS, episodes: in
     settings = {"worlds": worlds, "episodes": episodes, "seed": seed, "policy": policy}
     # Tune's workers find the trainable by name (under ``python -m uavnav_mj.studies.tune`` this is __main__)
     here = importlib.import_module("uavnav_mj.studies.tune") if __name__ == "__main__" else sys.modules[__name__]
-    backend = RayBackend(address=address, num_cpus=num_cpus)  # a local instance on 127.0.0.1, or the cluster
-    backend.start()
+    executor = RayExecutor(address=address, num_cpus=num_cpus)  # a local instance on 127.0.0.1, or the cluster
+    executor.start()
     started = time.time()
     try:
         tuner = tune.Tuner(
@@ -232,7 +232,7 @@ def search(trials: int = 4, worlds: Sequence[str] = DEFAULT_WORLDS, episodes: in
                                       storage_path=str(Path(storage).resolve()), verbose=1 if progress else 0))
         grid = tuner.fit()
     finally:
-        backend.stop()
+        executor.stop()
     shipped = shipped_gains()
     records = []
     for k, result in enumerate(grid):
@@ -258,9 +258,9 @@ def write_results(out: Path, record: Mapping[str, Any], command: str) -> tuple[P
     """``out``/search.json (the search: space, seeds, every trial) and ``out``/preset.json (the best
     trial's gains), both labelled with what they are; plus search.md, the trials as a table."""
     from uavnav_mj.core.provenance import git_commit
-    from uavnav_mj.eval.runner import policy_digest
+    from uavnav_mj.eval import policy_digest
     from uavnav_mj.policies.policy import Policy
-    from uavnav_mj.scaleout.ray_backend import node_versions
+    from uavnav_mj.scaleout.ray_executor import node_versions
 
     s = record["settings"]
     n = len(s["worlds"]) * s["episodes"]
@@ -377,7 +377,7 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, FileNotFoundError, OSError) as exc:
         p.error(str(exc))
     try:
-        from uavnav_mj.scaleout.ray_backend import require_ray
+        from uavnav_mj.scaleout.ray_executor import require_ray
 
         require_ray()
         import ray.tune  # noqa: F401  (the tune extra of Ray: pandas, pyarrow, ...)
@@ -385,12 +385,12 @@ def main(argv: list[str] | None = None) -> int:
         p.error(f"{exc}; install the ray extra: pip install 'uavnav_mj[ray]'" if "uavnav_mj[ray]" not in str(exc)
                 else str(exc))
     os.environ.setdefault("MUJOCO_GL", "egl")
-    from uavnav_mj.scaleout.ray_backend import RayBackendError
+    from uavnav_mj.scaleout.ray_executor import RayExecutorError
 
     try:
         record = search(args.trials, worlds, args.episodes, args.seed, args.search_seed, args.policy, args.storage,
                         args.ray_address, args.num_cpus, progress=not args.no_progress)
-    except (RayBackendError, RuntimeError) as exc:
+    except (RayExecutorError, RuntimeError) as exc:
         p.error(str(exc))
     command = " ".join(["python -m uavnav_mj.studies.tune", *(argv if argv is not None else sys.argv[1:])])
     search_path, preset_path = write_results(args.out, record, command)

@@ -1,4 +1,4 @@
-"""Ray as a backend of :func:`uavnav_mj.eval.runner.run_pool`: ``python -m uavnav_mj.eval --backend ray``.
+"""Ray as an executor of :func:`uavnav_mj.scaleout.executors.run_pool`: ``python -m uavnav_mj.eval --executor ray``.
 
 Every item (a benchmark episode, a sweep's trial) is one Ray task of one CPU. The tasks run on a
 local Ray instance started for the run (bound to 127.0.0.1, stopped at the end) or on a running
@@ -9,13 +9,13 @@ process pool, so results do not depend on where an episode ran.
 
 A worker process or a node that dies mid-run has its tasks retried by Ray (``max_retries``, for
 system failures only: an exception inside an episode is an error row, never retried). The results
-are collected by item index and :func:`uavnav_mj.eval.runner.run_pool` keeps the first result of each
+are collected by item index and :func:`uavnav_mj.scaleout.executors.run_pool` keeps the first result of each
 index, so a retried task is neither lost nor counted twice. On a cluster, every node's software
 versions (and a digest of this package's source) are checked against the driver's before anything
 runs: a node that would compute other numbers is a one-line error.
 
 Ray is imported only here, and only when a run starts: without it installed, the rest of the
-package works, and asking for this backend is a one-line error naming the ``ray`` extra.
+package works, and asking for this executor is a one-line error naming the ``ray`` extra.
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ VERSIONED = ("proxsuite", "daqp", "numba", "dm-control")
 """Checked on every node beside ``provenance.CORE``: the packages an episode's numbers depend on."""
 
 
-class RayBackendError(RuntimeError):
+class RayExecutorError(RuntimeError):
     """The cluster cannot be used: not reachable, no CPUs, or nodes with other software versions."""
 
 
@@ -57,7 +57,7 @@ def require_ray():
     try:
         import ray
     except ImportError as exc:
-        raise ModuleNotFoundError(f"the Ray backend needs ray, which is not installed ({exc}); install the ray "
+        raise ModuleNotFoundError(f"the Ray executor needs ray, which is not installed ({exc}); install the ray "
                                   f"extra: {RAY_EXTRA}", name="ray") from None
     return ray
 
@@ -134,9 +134,9 @@ def _probe() -> tuple[str, dict[str, str]]:
     return ray.get_runtime_context().get_node_id(), node_versions()
 
 
-# ---------------------------------------------------------------------------------- the backend
-class RayBackend:
-    """:class:`uavnav_mj.eval.runner.Backend` on Ray: one task of ``task_cpus`` CPUs per item.
+# ---------------------------------------------------------------------------------- the executor
+class RayExecutor:
+    """:class:`uavnav_mj.scaleout.executors.Executor` on Ray: one task of ``task_cpus`` CPUs per item.
 
     ``address=None`` starts a local instance of ``num_cpus`` CPUs (default: the machine's) on
     127.0.0.1 at :meth:`start` and stops it at :meth:`stop`; an address (``"auto"``,
@@ -171,7 +171,7 @@ class RayBackend:
 
     def start(self) -> None:
         """Start the local instance or connect to the cluster, and check its nodes. Raises
-        :class:`RayBackendError` in one line when that fails."""
+        :class:`RayExecutorError` in one line when that fails."""
         if self._ray is not None:
             return
         if (self.address is None or is_loopback(self.address)) and not _initialized():
@@ -208,7 +208,8 @@ class RayBackend:
                         "RAY_AUTH_MODE") != "token":
                     hint = (" (a cluster that `ray start` started authenticates with a token: export "
                             "RAY_AUTH_MODE=token, with the cluster's token in ~/.ray/auth_token)")
-                raise RayBackendError(f"cannot start {where}: {type(exc).__name__}: {_first_line(exc)}{hint}") from None
+                raise RayExecutorError(f"cannot start {where}: {type(exc).__name__}: {_first_line(exc)}{hint}") \
+                    from None
             finally:
                 if main_thread and previous is not None:
                     signal.signal(signal.SIGTERM, previous)  # ray.init puts its own (sys.exit) in place
@@ -239,7 +240,7 @@ class RayBackend:
                        "cpus": float(n.get("Resources", {}).get("CPU", 0.0))} for n in alive]
         cpus = sum(n["cpus"] for n in self.nodes)
         if cpus < self.task_cpus:
-            raise RayBackendError(f"the Ray cluster has {cpus:g} CPUs; each task needs {self.task_cpus:g}")
+            raise RayExecutorError(f"the Ray cluster has {cpus:g} CPUs; each task needs {self.task_cpus:g}")
         check = self.check_versions if self.check_versions is not None else not self._local
         if not check:
             return
@@ -261,14 +262,14 @@ class RayBackend:
                 if gone or not any(n["NodeID"] == node_id and n.get("Alive") for n in ray.nodes()):
                     self.nodes = [n for n in self.nodes if n["node_id"] != node_id]
                     continue
-                raise RayBackendError(f"checking the nodes' versions failed: {type(exc).__name__}: "
+                raise RayExecutorError(f"checking the nodes' versions failed: {type(exc).__name__}: "
                                       f"{_first_line(exc)}") from None
         mine = node_versions()
         address = {n["node_id"]: n["address"] for n in self.nodes}
         for node_id, versions in answers:
             diffs = version_differences(mine, versions)
             if diffs:
-                raise RayBackendError(f"node {address.get(node_id, node_id)} ({node_id[:8]}) runs other software: "
+                raise RayExecutorError(f"node {address.get(node_id, node_id)} ({node_id[:8]}) runs other software: "
                                       f"{'; '.join(diffs)}; install the same versions (and this commit) on every node")
 
     # -- the run
