@@ -1,23 +1,18 @@
 """uavnav_mj: safe, time-efficient quadrotor navigation on MuJoCo physics.
 
-Importing the package registers the Gymnasium environments (namespace ``uavnav_mj``):
+Importing the package registers the Gymnasium environments (namespace ``uavnav_mj``) and
+nothing heavier: MuJoCo and the rest load on first use.
 
-* ``uavnav_mj/Train-v0``: 1000 x 1000 m, 20 static + 5 moving cylinders, re-sampled every episode
-* ``uavnav_mj/TrainFixed-v0``: as Train with one fixed obstacle layout
-* ``uavnav_mj/DenseStatic-v0``: 100 x 100 m, 40 + 10 cylinders in the middle band, static target
-* ``uavnav_mj/DenseDynamic-v0``: 100 x 100 m, 40 + 10 cylinders, target moving in the central 80 x 80
-* ``uavnav_mj/TrainClustered-v0``: as Train, plus two 100 x 100 m patches with a test world's cylinders
-* ``uavnav_mj/TrainEdges-v0``: as TrainClustered, the patches often against the walls, starts in them
-* ``uavnav_mj/TrainWalls-v0``: as TrainEdges, starts often 3-8 m from a wall, the target moving at 1 m/s
-* ``uavnav_mj/TrainFields-v0``: as TrainWalls, a start at a wall beside a patch against that wall
-* ``uavnav_mj/TrainCross-v0``: as TrainFields, patches as dense as the test worlds', missions across one
-* ``uavnav_mj/TrainCorners-v0``: as TrainCross, the patches in corners of the arena
-* ``uavnav_mj/TrainConfined-v0``: as TrainCorners, each patch's moving cylinders kept in their patch
-* ``uavnav_mj/TrainFourCorners-v0``: as TrainCorners, a dense field in each of the four corners
-* ``uavnav_mj/TrainCornersPrecise-v0``: as TrainCorners, a mission ending within the dense worlds' 2 m
-  of the target (TrainCorners: 10 m)
-* ``uavnav_mj/TrainArrival-v0``: as TrainCornersPrecise, half the missions across a field flown from
-  beyond it to a target 3-8 m from the wall behind it
+The public API, at the top level:
+
+* :class:`UavNavEnv` (``gymnasium.make("uavnav_mj/DenseStatic-v0")`` makes one) and the worlds:
+  :data:`ENV_IDS`, :func:`world_ids`, each world's tags in :data:`TAGS`;
+* :func:`benchmark` (and its :class:`BenchmarkResult`): any policy and filter through the
+  benchmark's seeded episodes, ground-truth outcomes and Wilson intervals;
+* :class:`Policy`: a shipped or saved policy, or a Stable-Baselines3 TD3 / SAC zip;
+* :class:`SafetyFilter` (the CLF-CBF-QP filters), the filter protocol :class:`VelocityFilter`
+  and its input :class:`FilterInput`;
+* :func:`register_method` and :func:`method_names`: your filter as a benchmark method.
 
 The subpackages, lowest first; a module imports only from its own subpackage and those before it
 (``tests/test_layers.py`` checks it from the folders, lazy imports included, and that no import
@@ -98,4 +93,48 @@ for _env_id, _world in ENV_IDS.items():
         # rate varies) and reported as truncation.
         gymnasium.register(id=_env_id, entry_point="uavnav_mj.task.env:UavNavEnv", kwargs={"world": _world})
 
-__all__ = ["ENV_IDS", "__version__"]
+TAGS = ("benchmark", "paper", "ours", "experimental")
+"""The tags of worlds and methods: ``benchmark`` (the default run's), ``paper`` (the paper's),
+``ours`` (this project's filters, policies and training world) and ``experimental`` (kept
+registered so that every committed result can be reproduced; out of the default listings)."""
+
+
+def world_ids(tag: str | None = None) -> tuple[str, ...]:
+    """The Gymnasium ids of the worlds, in :data:`ENV_IDS` order; with ``tag`` (one of :data:`TAGS`),
+    those that carry it: ``world_ids("benchmark")`` is Train, DenseStatic and DenseDynamic."""
+    from uavnav_mj.core.config import world_names
+
+    names = set(world_names(tag))
+    return tuple(env_id for env_id, world in ENV_IDS.items() if world in names)
+
+
+_LAZY = {
+    "UavNavEnv": "uavnav_mj.task.env",
+    "benchmark": "uavnav_mj.eval.api",
+    "BenchmarkResult": "uavnav_mj.eval.api",
+    "Policy": "uavnav_mj.policies.policy",
+    "SafetyFilter": "uavnav_mj.safety.cbf",
+    "VelocityFilter": "uavnav_mj.task.filters",
+    "FilterInput": "uavnav_mj.task.filters",
+    "register_method": "uavnav_mj.policies.methods",
+    "method_names": "uavnav_mj.policies.methods",
+}
+
+
+def __getattr__(name: str):
+    """The public API, imported on first use (``import uavnav_mj`` stays as light as Gymnasium)."""
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'uavnav_mj' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})
+
+
+__all__ = ["ENV_IDS", "TAGS", "BenchmarkResult", "FilterInput", "Policy", "SafetyFilter", "UavNavEnv",
+           "VelocityFilter", "__version__", "benchmark", "method_names", "register_method", "world_ids"]

@@ -566,6 +566,27 @@ WORLDS: dict[str, WorldConfig] = {w.name: w for w in (TRAIN, TRAIN_FIXED, DENSE_
                                                          TRAIN_FOUR_CORNERS, TRAIN_CORNERS_PRECISE, TRAIN_ARRIVAL)}
 
 
+TAGS = ("benchmark", "paper", "ours", "experimental")
+"""The tags of worlds and methods (``uavnav_mj.TAGS``)."""
+WORLD_TAGS: dict[str, tuple[str, ...]] = {
+    "Train": ("benchmark", "paper"), "TrainFixed": ("paper",), "DenseStatic": ("benchmark", "paper"),
+    "DenseDynamic": ("benchmark", "paper"), "TrainCorners": ("ours",),
+    **{w: ("experimental",) for w in ("TrainClustered", "TrainEdges", "TrainWalls", "TrainFields", "TrainCross",
+                                      "TrainConfined", "TrainFourCorners", "TrainCornersPrecise", "TrainArrival")},
+}
+"""Each world's tags (``uavnav_mj.policies.methods.TAGS``): ``benchmark`` (the default run's),
+``paper`` (the paper's training and test worlds), ``ours`` (where the shipped ensemble trained),
+``experimental`` (ancestors of ``TrainCorners`` and worlds measured and not adopted, kept registered
+so that every committed result can be reproduced)."""
+
+
+def world_names(tag: str | None = None) -> tuple[str, ...]:
+    """The worlds, in :data:`WORLDS` order; with ``tag``, those that carry it."""
+    if tag is not None and tag not in TAGS:
+        raise ValueError(f"tag {tag!r} is not one of {TAGS}")
+    return tuple(w for w in WORLDS if tag is None or tag in WORLD_TAGS[w])
+
+
 def world_name(text: str) -> str:
     """The world a name or a Gymnasium id means: ``DenseStatic``, ``DenseStatic-v0`` and
     ``uavnav_mj/DenseStatic-v0`` are one world. Raises ``ValueError`` naming the accepted ones."""

@@ -36,7 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from uavnav_mj.core import provenance
-from uavnav_mj.core.config import WORLDS, world_name
+from uavnav_mj.core.config import WORLDS, world_name, world_names
 from uavnav_mj.eval import results
 from uavnav_mj.eval.episodes import DEFAULT_SEED, DENSE_WORLDS, Task, evaluate, plan
 from uavnav_mj.eval.plugins import filter_method
@@ -84,11 +84,14 @@ def _parse_size(p: argparse.ArgumentParser, text: str) -> tuple[int, int]:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m uavnav_mj.eval", description=__doc__.split("\n\n")[0])
     p.add_argument("--world", action="append", type=_world_arg, metavar="WORLD",
-                   help=f"repeatable; a name ({', '.join(WORLDS)}) or its Gymnasium id, e.g. "
+                   help=f"repeatable; a name ({', '.join(w for w in WORLDS if w not in world_names('experimental'))}, "
+                   "or an experimental one kept for reproducibility) or its Gymnasium id, e.g. "
                    "uavnav_mj/DenseStatic-v0 (default: Train and both dense worlds)")
+    experimental = method_names("experimental")
     p.add_argument("--method", action="append", type=_method_arg, metavar="METHOD",
-                   help=f"repeatable, one of {', '.join(method_names())} (default: all but lidar-cbf-v1; rl-1hz "
-                   "in Train; none with --filter)")
+                   help=f"repeatable, one of {', '.join(n for n in method_names() if n not in experimental)} "
+                   "(or an experimental one kept for reproducibility, or an old name; default: those tagged "
+                   "benchmark; rl-1hz and ensemble-rl-1hz in Train; none with --filter)")
     p.add_argument("--filter", action="append", metavar="MODULE:FACTORY",
                    help="repeatable; benchmark FACTORY() of MODULE (any VelocityFilter, see uavnav_mj.task.filters) on "
                    "the policy's v_des at 10 Hz, as the method user:MODULE:FACTORY")

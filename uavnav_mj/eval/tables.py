@@ -94,10 +94,10 @@ def _fmt(v, spec: str) -> str:
 
 
 def paper_figures(world: str, name: str) -> tuple | None:
-    """The paper's figures for method ``name`` in ``world`` (``PAPER``), if it reports any: ours-zeroshot's
-    rows stand beside those of the paper's method they bind (``ours-rl-1hz`` beside ``rl-1hz``)."""
+    """The paper's figures for method ``name`` in ``world`` (``PAPER``), if it reports any: the ensemble's
+    rows stand beside those of the paper's method they bind (``ensemble-rl-1hz`` beside ``rl-1hz``)."""
     paper = PAPER.get(world, {})
-    return paper.get(name.removeprefix("ours-") if name in OURS_METHODS else name)
+    return paper.get(name.removeprefix("ensemble-") if name in OURS_METHODS else name)
 
 
 def format_table(world: str, groups: list[dict[str, Any]]) -> str:

@@ -35,6 +35,7 @@ from uavnav_mj.core.config import (
     PAPER_PARAMS,
     SHIELD_PARAMS,
     SNAP_SPEED,
+    TAGS,  # noqa: F401  (re-exported: the tags of methods and worlds)
     filter_calls,
 )
 from uavnav_mj.policies.planner import PathPlanner, PlannerParams
@@ -123,10 +124,14 @@ class Method:
     """Claims safety: every collision gets a hindsight search (``SAFETY_METHODS``, ``uavnav_mj.safety.forensics``)."""
     policy: str | None = None
     """The shipped policy that drives this method whatever policy the run was given (``None``: the
-    run's policy, ``--policy``); ours-zeroshot's rows are the paper's methods bound to it."""
+    run's policy, ``--policy``); the ensemble's rows are the paper's methods bound to it."""
     filter_hz: float | None = None
     """The filter's own rate when it runs faster than the decisions (``EnvConfig.filter_hz``: a
     policy at 1 Hz above a filter at 10 Hz); ``None``: once a decision."""
+    tags: tuple[str, ...] = ()
+    """Which of :data:`TAGS` it carries: ``benchmark`` (in the default run), ``paper`` (one of the
+    paper's variants), ``ours`` (this project's filters and policies), ``experimental`` (kept
+    registered so that committed results can be reproduced; out of the default listings)."""
 
     def make_filter(self, solver: str = "daqp") -> VelocityFilter | None:
         """A fresh filter of this method (``None`` for the policy alone)."""
@@ -139,11 +144,15 @@ class Method:
 
 _REGISTRY: dict[str, Method] = {}
 
+METHOD_ALIASES = {"ours-rl-1hz": "ensemble-rl-1hz", "ours-rl-10hz": "ensemble-rl-10hz",
+                  "ours-lidar-cbf": "ensemble-lidar-cbf"}
+"""Names before 1.0 -> names now: committed results and commands that name the old ones still run."""
+
 
 def register_method(name: str, factory: FilterFactory, summary: str, *, decision_hz: float = 10.0,
                     uses_policy: bool = True, details: str = "", default: bool = False, paper: bool = False,
                     safety: bool = False, policy: str | None = None, filter_hz: float | None = None,
-                    replace: bool = False) -> Method:
+                    tags: tuple[str, ...] = (), replace: bool = False) -> Method:
     """Add a method to the registry (``replace``: overwrite one of that name) and return it.
 
     ``factory(solver)`` builds a fresh filter (or returns ``None``: the policy alone). To run in
@@ -151,9 +160,12 @@ def register_method(name: str, factory: FilterFactory, summary: str, *, decision
     module-level function, not a lambda) and the registration must happen on import of a module
     the workers import; with one worker anything goes. ``policy``: a shipped policy's name that
     drives this method whatever the run's policy (``None``: the run's). ``filter_hz``: the filter's
-    rate, a whole multiple of ``decision_hz`` (``None``: once a decision)."""
+    rate, a whole multiple of ``decision_hz`` (``None``: once a decision). ``tags``: any of
+    :data:`TAGS` (``benchmark`` and ``paper`` are added for ``default`` and ``paper``)."""
     if not isinstance(name, str) or not name or name != name.strip() or any(c.isspace() for c in name):
         raise ValueError(f"method name {name!r}: expected a non-empty string without whitespace")
+    if name in METHOD_ALIASES:
+        raise ValueError(f"method name {name!r} is the old name of {METHOD_ALIASES[name]!r}; choose another")
     if name in _REGISTRY and not replace:
         raise ValueError(f"method {name!r} is already registered (pass replace=True to overwrite it)")
     if not callable(factory):
@@ -174,8 +186,13 @@ def register_method(name: str, factory: FilterFactory, summary: str, *, decision
         except ValueError as exc:
             raise ValueError(f"method {name!r}: {exc}") from None
         filter_hz = float(filter_hz)
+    if isinstance(tags, str) or not all(tag in TAGS for tag in tags):
+        raise ValueError(f"method {name!r}: tags={tags!r} must be a tuple of {TAGS}")
+    tags = tuple(tag for tag in TAGS if tag in tags or (tag == "benchmark" and default) or (tag == "paper" and paper))
+    if "experimental" in tags and (default or paper):
+        raise ValueError(f"method {name!r}: an experimental method is neither in the default run nor the paper's")
     m = Method(name, float(decision_hz), bool(uses_policy), factory, summary, details, bool(default), bool(paper),
-               bool(safety), policy, filter_hz)
+               bool(safety), policy, filter_hz, tags)
     _REGISTRY[name] = m
     return m
 
@@ -189,15 +206,19 @@ def unregister_method(name: str) -> None:
     del _REGISTRY[name]
 
 
-def method_names() -> tuple[str, ...]:
-    """Every registered method, built-in ones first, in registration order."""
-    return tuple(_REGISTRY)
+def method_names(tag: str | None = None) -> tuple[str, ...]:
+    """Every registered method, built-in ones first, in registration order; with ``tag``, those that
+    carry it (:data:`TAGS`)."""
+    if tag is not None and tag not in TAGS:
+        raise ValueError(f"tag {tag!r} is not one of {TAGS}")
+    return tuple(n for n, m in _REGISTRY.items() if tag is None or tag in m.tags)
 
 
 def method(name: str) -> Method:
-    """The registered method ``name``; ``ValueError`` naming it and the choices otherwise."""
+    """The registered method ``name`` (or the one an old name in :data:`METHOD_ALIASES` means);
+    ``ValueError`` naming it and the choices otherwise."""
     try:
-        return _REGISTRY[name]
+        return _REGISTRY[METHOD_ALIASES.get(name, name)]
     except (KeyError, TypeError):
         raise ValueError(f"method={name!r} is not one of {method_names()}") from None
 
@@ -260,21 +281,22 @@ register_method(
     "lidar-cbf", _lidar_cbf,
     "ours: fitted circle per cluster, velocities, deadlock escape (``LIDAR_PARAMS``); every command through the "
     "model-predictive shield (``uavnav_mj.safety.shield``), which also answers infeasible QPs",
-    default=True, safety=True,
+    default=True, safety=True, tags=("ours",),
     details="**ours**: the QP of `lidar-cbf-v1` below on tracked LiDAR circles, and every command it gives (or its "
             "fallback gives) checked by the **model-predictive shield** (below) on the identified vehicle model; an "
             "infeasible QP is answered by the shield, from the command being flown; commands under 0.3 m/s fly as "
             "hover")
 register_method(
     "goal-cbf", _goal_cbf, "no learning: v_des straight at the target at v_max, through ``lidar-cbf``",
-    uses_policy=False, default=True, safety=True,
+    uses_policy=False, default=True, safety=True, tags=("ours",),
     details="no learning: v_des straight at the target at v_max, through `lidar-cbf`")
 register_method(
     "oracle-cbf", _oracle_cbf, "``lidar-cbf``'s QP and shield on ground-truth circles and speeds", default=True,
-    safety=True,
+    safety=True, tags=("ours",),
     details="`lidar-cbf` (QP and shield) on ground-truth circles and speeds: the upper bound for any LiDAR filter")
 register_method(
     "lidar-cbf-v1", _lidar_cbf_v1, "``lidar-cbf`` before the shield: the QP with the softened fallback",
+    tags=("experimental",),
     details="the design before the shield, kept for comparisons (not in the default run): the returns split into "
             "clusters of adjacent, close points; a circle fitted to each (Kasa least squares, exact on noise-free"
             " hits; split where the fit is poor; the chord's circle for two points, a point for one); cluster "
@@ -287,6 +309,7 @@ register_method(
 register_method(
     "path-cbf", path_cbf_filter, "a reference, no learning: v_des at v_max along the ground-truth shortest path around "
     "the static cylinders, through ``lidar-cbf``", uses_policy=False, safety=True,
+    tags=("experimental",),
     details="a reference, not a method a UAV could fly (not in the default run): v_des at v_max along the shortest "
             "path around the static cylinders, known from ground truth (`uavnav_mj.policies.planner`), "
             "through `lidar-cbf`; "
@@ -294,24 +317,27 @@ register_method(
 register_method(
     "rl-1hz-lidar-cbf", _lidar_cbf, "the policy at 1 Hz above ``lidar-cbf`` at 10 Hz", decision_hz=1.0,
     filter_hz=10.0,
+    tags=("experimental",),
     details="the policy queried at 1 Hz, as trained, its v_des held for the second and filtered by `lidar-cbf` at "
             "10 Hz (not in the default run: the deployment of a policy trained with the filter in the loop; the "
             "hindsight search of `uavnav_mj.safety.forensics` replays one command a decision, so it is not run here)")
 register_method(
     "rl-2hz", _policy_alone, "none", decision_hz=2.0,
+    tags=("experimental",),
     details="the policy alone, queried at 2 Hz (not in the default run: the rate of a 2 Hz training ablation, "
             "tested at its own rate)")
 
-# ours-zeroshot (issue 12): the policy of our own design, raw at 1 and 10 Hz and through lidar-cbf, on the
-# same seeds as the paper's policy in the default run.
-OURS_POLICY = "ours-zeroshot"
-"""The shipped policy of our own design (``assets/policies/ours-zeroshot``), trained in 1000 x 1000 m
-worlds only: its dense-world rows are zero-shot."""
+# The ensemble (issue 12, shipped as ours-zeroshot before 1.0): the policy of our own design, raw at 1 and
+# 10 Hz and through lidar-cbf, on the same seeds as the paper's policy in the default run.
+OURS_POLICY = "mptd3-corners-ensemble"
+"""The shipped policy of our own design (``assets/policies/mptd3-corners-ensemble``, ``ours-zeroshot``
+before 1.0): the mean action of three MPTD3 runs trained in 1000 x 1000 m worlds only
+(``TrainCorners``), so its dense-world rows are zero-shot."""
 for _base in ("rl-1hz", "rl-10hz", "lidar-cbf"):
     _m = _REGISTRY[_base]
     register_method(
-        f"ours-{_base}", _m.factory, f"``{_base}`` driven by ``{OURS_POLICY}`` (whatever ``--policy`` says)",
-        decision_hz=_m.decision_hz, default=True, safety=_m.safety, policy=OURS_POLICY,
+        f"ensemble-{_base}", _m.factory, f"``{_base}`` driven by ``{OURS_POLICY}`` (whatever ``--policy`` says)",
+        decision_hz=_m.decision_hz, default=True, safety=_m.safety, policy=OURS_POLICY, tags=("ours",),
         details=f"`{_base}` driven by our own policy `{OURS_POLICY}` (the mean action of three runs: ego "
                 "observation, speed action, flying starts; 6e5 steps in `TrainCorners`, no dense world), whatever "
                 "`--policy` says")
@@ -320,9 +346,9 @@ METHODS: tuple[str, ...] = method_names()
 """The built-in methods, in table order (:func:`method_names` adds any registered later)."""
 PAPER_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].paper)
 DEFAULT_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].default)
-"""The benchmark's default rows (``lidar-cbf-v1`` is run on request, for comparisons), ours-zeroshot's included."""
+"""The benchmark's default rows (``lidar-cbf-v1`` is run on request, for comparisons), the ensemble's included."""
 OURS_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].policy == OURS_POLICY)
-"""The default rows of ours-zeroshot: the policy-driven methods bound to :data:`OURS_POLICY`."""
+"""The default rows of the ensemble: the policy-driven methods bound to :data:`OURS_POLICY`."""
 SAFETY_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].safety)
 """The methods that claim safety: each of their collisions gets a hindsight search (``uavnav_mj.safety.forensics``)."""
 

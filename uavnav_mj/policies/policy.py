@@ -84,8 +84,15 @@ def _policies_root() -> Path:
     return Path(str(resources.files("uavnav_mj.assets").joinpath("policies")))
 
 
+POLICY_ALIASES = {"ours-zeroshot": "mptd3-corners-ensemble", "ours-ego": "mptd3-corners-ego",
+                  "ours-corners": "mptd3-corners"}
+"""Names of shipped policies before 1.0 -> their names now: committed results that name the old
+ones still load (``Policy.load("ours-zeroshot")`` is the ensemble)."""
+
+
 def shipped_policy_dir(name: str) -> Path:
-    return _policies_root() / name
+    """The folder of the shipped policy ``name`` (or of the policy an old name in :data:`POLICY_ALIASES` means)."""
+    return _policies_root() / POLICY_ALIASES.get(name, name)
 
 
 def shipped_policies() -> list[str]:

@@ -108,6 +108,9 @@ class FilterWrapper:
 
 @runtime_checkable
 class VelocityFilter(Protocol):
+    """What the environment needs of a safety filter: ``reset()`` at the start of an episode, and
+    ``__call__(FilterInput) -> v*`` (shape (2,), m/s) once a decision (or at ``filter_hz``)."""
+
     def reset(self) -> None: ...
 
     def __call__(self, inp: FilterInput) -> np.ndarray: ...
