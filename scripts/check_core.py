@@ -27,10 +27,19 @@ import tempfile
 import traceback
 from pathlib import Path
 
+EXTRA_PACKAGES = {"train": ("torch", "stable_baselines3"), "video": ("imageio", "imageio_ffmpeg")}
 EXTRAS = ("torch", "stable_baselines3", "tensorboard", "matplotlib", "imageio", "imageio_ffmpeg", "ray")
 """Top-level packages of the train and video extras."""
-TRAIN_ONLY = ("uavnav_mj.train.td3", "uavnav_mj.train.buffers")
-"""Modules that need the train extra to import (uavnav_mj.train itself imports without it)."""
+EXTRA_ONLY = {"uavnav_mj.train.td3": "train", "uavnav_mj.train.buffers": "train", "uavnav_mj.eval.video": "video"}
+"""Modules that need an extra to import (``uavnav_mj.train`` itself imports without it): without it,
+each must fail at import in one line naming its extra."""
+
+
+def _importable(package: str) -> bool:
+    """Whether ``package`` is installed and not blocked (``--block-extras`` sets ``sys.modules[name] = None``)."""
+    if package in sys.modules:
+        return sys.modules[package] is not None
+    return importlib.util.find_spec(package) is not None
 
 
 def check() -> str:
@@ -39,10 +48,20 @@ def check() -> str:
 
     import uavnav_mj
 
-    modules = sorted(m.name for m in pkgutil.iter_modules(uavnav_mj.__path__, "uavnav_mj."))
-    core = [m for m in modules if m not in TRAIN_ONLY and not m.endswith("__main__")]
+    modules = sorted(m.name for m in pkgutil.walk_packages(uavnav_mj.__path__, "uavnav_mj.")
+                     if not m.name.startswith("uavnav_mj.assets"))
+    core = [m for m in modules if m not in EXTRA_ONLY and not m.endswith("__main__")]
     for name in core:
         importlib.import_module(name)
+    for name, extra in EXTRA_ONLY.items():
+        if not all(_importable(p) for p in EXTRA_PACKAGES[extra]):
+            try:
+                importlib.import_module(name)
+            except ModuleNotFoundError as exc:
+                if f"uavnav_mj[{extra}]" not in str(exc) or "\n" in str(exc):
+                    raise AssertionError(f"import {name} without the {extra} extra: {exc!r}") from None
+            else:
+                raise AssertionError(f"import {name} worked without the {extra} extra")
 
     from uavnav_mj.policies.methods import method
     from uavnav_mj.policies.policy import Policy
@@ -60,7 +79,7 @@ def check() -> str:
     env.close()
 
     from uavnav_mj import eval as uav_eval
-    from uavnav_mj.train.trainer import trainer as train
+    from uavnav_mj import train
 
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "benchmark.json"

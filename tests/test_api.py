@@ -31,7 +31,8 @@ def test_every_name_in_all_resolves_to_the_object_of_its_module():
 def test_importing_the_package_loads_neither_mujoco_nor_the_filters():
     code = ("import sys, uavnav_mj, gymnasium\n"
             "assert 'uavnav_mj/DenseStatic-v0' in gymnasium.registry\n"
-            "print(sorted(m for m in ('mujoco', 'torch', 'uavnav_mj.safety.cbf', 'uavnav_mj.task.env') if m in sys.modules))")
+            "heavy = ('mujoco', 'torch', 'uavnav_mj.safety.cbf', 'uavnav_mj.task.env')\n"
+            "print(sorted(m for m in heavy if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]", out.stdout
 

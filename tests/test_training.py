@@ -410,7 +410,8 @@ def test_shipped_policies_load_fit_their_world_and_fly():
 
     names = shipped_policies()
     assert DEFAULT_POLICY in names
-    assert {"mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random", "mptd3-corners-ensemble", "mptd3-corners-ego"} <= set(names)
+    assert {"mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random", "mptd3-corners-ensemble",
+            "mptd3-corners-ego"} <= set(names)
     assert isinstance(Policy.load("mptd3-corners-ensemble"), EnsemblePolicy)  # round 20's mean of three runs
     for name in names:
         policy = Policy.load(name)

@@ -17,6 +17,10 @@ that renders, for a parent that sets ``MUJOCO_GL`` before starting workers.
 
 from __future__ import annotations
 
+from uavnav_mj.core.extras import require
+
+require("video", __name__)  # before the imports that need it: one line naming the extra
+
 import math
 import os
 import re

@@ -17,6 +17,10 @@ holds only what has been stored. Each full pool drops its oldest transition firs
 
 from __future__ import annotations
 
+from uavnav_mj.core.extras import require
+
+require("train", __name__)  # before the imports that need it: one line naming the extra
+
 import math
 from typing import Any
 

@@ -21,7 +21,7 @@ buffers) with changes that cut the cost of an update on a CPU without changing t
   also runs where the hand-written one does not apply (other activations, features extractors or
   optimizers, batch norm, a GPU).
 
-Measured (``scripts/bench_update.py``: the update alone, shipped networks [128, 128], batch 128, one
+Measured (``scripts/bench/bench_update.py``: the update alone, shipped networks [128, 128], batch 128, one
 thread, medians of alternated rounds on a 2-core Xeon shared with other jobs): in the quietest run
 stock SB3 TD3 2.72 ms per update, the autograd update 2.00 ms, the hand-written one 0.88 ms (3.1x
 stock, 2.3x the autograd update; a 1e6-update run ~15 min instead of ~33); under heavier load up to
@@ -54,10 +54,14 @@ until ``FastTD3`` flushed subnormal floats (``flush_denormals``, below): the fus
 283 us a call instead of 35 because a third to half of the moments had decayed into the subnormal
 range. With the flush a whole 1e6-step run took 20.8 min instead of 33.4 (README).
 
-``scripts/bench_train.py`` measures training end to end against stock SB3 TD3.
+``scripts/bench/bench_train.py`` measures training end to end against stock SB3 TD3.
 """
 
 from __future__ import annotations
+
+from uavnav_mj.core.extras import require
+
+require("train", __name__)  # before the imports that need it: one line naming the extra
 
 import functools
 import math
