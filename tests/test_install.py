@@ -53,7 +53,7 @@ def test_core_dependencies_leave_the_extras_out():
                for r in extras["all"])
     assert not core & set(EXTRA_PACKAGES)
     setup = (ROOT / "scripts" / "setup.sh").read_text()
-    assert 'pip install -q -e ".[all,dev]"' in setup  # the README's setup installs everything
+    assert 'pip install -q -e ".[all,dev,docs]"' in setup  # the README's setup installs everything
 
 
 def test_core_modules_do_not_import_the_extras_when_they_are_installed():
