@@ -14,10 +14,10 @@ import math
 
 import numpy as np
 
-from uavnav_mj.core.config import DENSE_STATIC
 from uavnav_mj.core.geometry import wrap_angle
 from uavnav_mj.sim.controller import yaw_from_quat
 from uavnav_mj.task.env import UavNavEnv
+from uavnav_mj.worlds.catalog import DENSE_STATIC
 
 
 def main() -> None:

@@ -14,10 +14,10 @@ import json
 from collections import Counter
 from pathlib import Path
 
-from uavnav_mj.core.config import WORLDS
 from uavnav_mj.core.outcomes import OUTCOMES
 from uavnav_mj.core.stats import wilson
 from uavnav_mj.task.env import UavNavEnv
+from uavnav_mj.worlds.catalog import WORLDS
 from uavnav_mj.worlds.layout import MISSIONS
 
 

@@ -16,11 +16,11 @@ import argparse
 
 import numpy as np
 
-from uavnav_mj.core.config import world_name
 from uavnav_mj.core.outcomes import RUNNING
 from uavnav_mj.eval import make_env
 from uavnav_mj.policies.methods import METHODS, method, run_episode
 from uavnav_mj.policies.policy import Policy
+from uavnav_mj.worlds.catalog import world_name
 
 
 def trace(world: str, method_name: str, seed: int, policy=None, every: int = 10,

@@ -2,7 +2,8 @@ import dataclasses
 
 import pytest
 
-from uavnav_mj.core.config import DENSE_STATIC, WorldConfig
+from uavnav_mj.core.config import WorldConfig
+from uavnav_mj.worlds.catalog import DENSE_STATIC
 
 
 @pytest.fixture

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import uavnav_mj
-from uavnav_mj.core.config import TAGS, WORLD_TAGS, WORLDS, world_names
 from uavnav_mj.policies import methods
 from uavnav_mj.policies.policy import POLICY_ALIASES, Policy, shipped_policies
+from uavnav_mj.worlds.catalog import TAGS, WORLD_TAGS, WORLDS, world_names
 
 
 def test_every_name_in_all_resolves_to_the_object_of_its_module():

@@ -6,9 +6,10 @@ import pickle
 import numpy as np
 import pytest
 
-from uavnav_mj.core.config import WORLDS, EnvConfig
+from uavnav_mj.core.config import EnvConfig
 from uavnav_mj.eval import policy_digest
 from uavnav_mj.policies.policy import META_FILE, EnsemblePolicy, Policy
+from uavnav_mj.worlds.catalog import WORLDS
 
 
 def _members() -> list[Policy]:
@@ -62,7 +63,7 @@ def test_members_of_another_interface_or_too_few_are_refused(tmp_path):
 
 
 def _finished_runs(tmp_path) -> list:
-    """Two training-run folders as ``ship_policies.finished_policy`` reads them: the policy, the metadata
+    """Two training-run folders as ``uavnav_mj.train.runs.finished_policy`` reads them: the policy, the metadata
     of a run that reached its budget, and an episode log ("step" then the run's index)."""
     runs = []
     for i, m in enumerate(_members()):
@@ -97,18 +98,29 @@ def test_make_ensemble_builds_from_finished_runs_and_refuses_clearly(tmp_path):
     assert out.returncode == 2 and "not a training run's metadata" in out.stderr and "Traceback" not in out.stderr
 
 
+def test_a_finished_runs_policy_and_the_ensemble_of_finished_runs(tmp_path):
+    from uavnav_mj.train.runs import ensemble_of_runs, finished_policy
+
+    runs = _finished_runs(tmp_path)
+    policy, meta = finished_policy(runs[0])
+    assert meta["num_timesteps"] == 600000 and policy.digest() == Policy.load(runs[0] / "policy").digest()
+    pair = ensemble_of_runs(runs, "pair")
+    assert isinstance(pair, EnsemblePolicy) and pair.name == "pair"
+    assert pair.metadata["member_runs"] == [str(r) for r in runs] and len(pair.metadata["member_names"]) == 2
+    (runs[1] / "metadata.json").write_text(json.dumps({"num_timesteps": 1, "train_config": {"steps": 600000},
+                                                       "env_config": {"world": {"name": "TrainCorners"}}}))
+    with pytest.raises(ValueError, match="trained 1 of 600000 steps"):
+        ensemble_of_runs(runs, "pair")
+
+
 def test_ship_policies_ships_runs_as_one_ensemble_replacing_the_folder(tmp_path, monkeypatch, capsys):
     """``ship_policies.py --ensemble --as NAME``: the folder becomes the ensemble (a single policy's
     stale actor.npz gone), its members act as the runs' policies, and each run's logs ship beside it,
     the name's earlier logs removed. A bad name, too few runs or a run without its log is refused by
     name, and the folder shipped before is left as it was."""
-    import importlib.util
-    from pathlib import Path
+    from helpers import load_script
 
-    script = Path(__file__).parents[1] / "scripts" / "ship_policies.py"
-    spec = importlib.util.spec_from_file_location("ship_policies", script)
-    ship_policies = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(ship_policies)
+    ship_policies = load_script("ship_policies")
     monkeypatch.setattr(ship_policies, "ROOT", tmp_path)  # nothing is written into the repository
     runs = _finished_runs(tmp_path)
     old = tmp_path / "assets" / "policies" / "pair"

@@ -11,12 +11,12 @@ import math
 import numpy as np
 import pytest
 
-from uavnav_mj.core.config import WORLDS
 from uavnav_mj.core.geometry import wrap_angle
 from uavnav_mj.policies.policy import DEFAULT_POLICY, Policy, config_to_dict
 from uavnav_mj.task import observation as ob
 from uavnav_mj.task.env import UavNavEnv
 from uavnav_mj.task.observation import DISTANCE, FAN, METRIC_HIGH, METRIC_LOW, bounds, metric_observation
+from uavnav_mj.worlds.catalog import WORLDS
 
 
 def test_metric_observation_against_geometry():

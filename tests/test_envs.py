@@ -11,8 +11,9 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import uavnav_mj
-from uavnav_mj.core.config import DENSE_STATIC, TRAIN, EnvConfig, WorldConfig
+from uavnav_mj.core.config import EnvConfig, WorldConfig
 from uavnav_mj.task.env import OUTCOMES, UavNavEnv
+from uavnav_mj.worlds.catalog import DENSE_STATIC, TRAIN
 
 IDS = sorted(uavnav_mj.ENV_IDS)
 

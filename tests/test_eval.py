@@ -24,8 +24,9 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _toy_policy(tmp_path):
-    from uavnav_mj.core.config import TRAIN, EnvConfig
+    from uavnav_mj.core.config import EnvConfig
     from uavnav_mj.policies.policy import Policy, config_to_dict
+    from uavnav_mj.worlds.catalog import TRAIN
 
     rng = np.random.default_rng(0)
     shapes = [(18, 8), (8, 2)]
@@ -321,8 +322,9 @@ def test_sb3_zip_policy_acts_like_predict(tmp_path, algo):
     import stable_baselines3 as sb3
     from torch import nn
 
-    from uavnav_mj.core.config import DENSE_STATIC, EnvConfig
+    from uavnav_mj.core.config import EnvConfig
     from uavnav_mj.policies.policy import Policy
+    from uavnav_mj.worlds.catalog import DENSE_STATIC
 
     # SAC with a readable custom activation; TD3 with SB3's default one (ReLU, named nowhere in the zip)
     kwargs = {"net_arch": [32, 16], "activation_fn": nn.Tanh} if algo == "SAC" else {"net_arch": [64, 64]}
@@ -350,8 +352,9 @@ def test_an_sb3_zip_names_its_observation_variant_by_its_bounds(tmp_path):
     import stable_baselines3 as sb3
 
     import uavnav_mj  # noqa: F401  (registers the environments)
-    from uavnav_mj.core.config import DENSE_STATIC, EnvConfig
+    from uavnav_mj.core.config import EnvConfig
     from uavnav_mj.policies.policy import Policy
+    from uavnav_mj.worlds.catalog import DENSE_STATIC
 
     # "paper", "metric" and "ego" all have 18 entries: only the saved bounds tell them apart
     for variant in ("ego", "metric", "paper"):

@@ -6,8 +6,8 @@ import hashlib
 import numpy as np
 import pytest
 
-from uavnav_mj.core.config import DENSE_STATIC, WORLDS
 from uavnav_mj.task.env import UavNavEnv
+from uavnav_mj.worlds.catalog import DENSE_STATIC, WORLDS
 from uavnav_mj.worlds.layout import MISSIONS, sample_layout, sample_start_target
 
 

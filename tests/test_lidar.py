@@ -6,9 +6,10 @@ import math
 import numpy as np
 import pytest
 
-from uavnav_mj.core.config import DENSE_STATIC, FAN_ANGLES, RING_ANGLES, TRAIN
+from uavnav_mj.core.config import FAN_ANGLES, RING_ANGLES
 from uavnav_mj.core.geometry import ray_circle as circle_distance
 from uavnav_mj.task.env import UavNavEnv
+from uavnav_mj.worlds.catalog import DENSE_STATIC, TRAIN
 
 
 def ray_circle(p, angle, centres, radii, r_cap):

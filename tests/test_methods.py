@@ -177,9 +177,9 @@ def test_the_deadlock_escape_thresholds_are_cbf_params():
 
 def test_run_episode_accepts_a_bare_velocity_filter():
     """A filter with only reset() and __call__ (the VelocityFilter protocol) runs in the benchmark."""
-    from uavnav_mj.core.config import WORLDS
     from uavnav_mj.policies.methods import run_episode
     from uavnav_mj.task.env import UavNavEnv
+    from uavnav_mj.worlds.catalog import WORLDS
 
     class Brake:
         def reset(self) -> None:

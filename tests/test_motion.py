@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from uavnav_mj.core.config import DENSE_DYNAMIC, DENSE_STATIC, TRAIN_CONFINED, TRAIN_CORNERS
 from uavnav_mj.task.env import UavNavEnv
 from uavnav_mj.worlds import motionloop
+from uavnav_mj.worlds.catalog import DENSE_DYNAMIC, DENSE_STATIC, TRAIN_CONFINED, TRAIN_CORNERS
 from uavnav_mj.worlds.layout import sample_layout
 from uavnav_mj.worlds.motion import ObstacleMotion, TargetMotion, time_to_contact, time_to_walls
 

@@ -36,8 +36,9 @@ FAST_FAILURE_DETECTION = {"health_check_period_ms": 500, "health_check_timeout_m
 
 
 def _toy_policy():
-    from uavnav_mj.core.config import TRAIN, EnvConfig
+    from uavnav_mj.core.config import EnvConfig
     from uavnav_mj.policies.policy import Policy, config_to_dict
+    from uavnav_mj.worlds.catalog import TRAIN
 
     rng = np.random.default_rng(0)
     shapes = [(18, 8), (8, 2)]

@@ -9,11 +9,12 @@ import numpy as np
 import pytest
 
 import uavnav_mj  # noqa: F401  (registers the ids)
-from uavnav_mj.core.config import WORLDS, EnvConfig
+from uavnav_mj.core.config import EnvConfig
 from uavnav_mj.policies.methods import method
 from uavnav_mj.sim.scene import Scene
 from uavnav_mj.sim.simulator import LAYOUT_FIELDS, Simulator
 from uavnav_mj.task.env import UavNavEnv
+from uavnav_mj.worlds.catalog import WORLDS
 from uavnav_mj.worlds.layout import sample_layout, sample_start_target
 
 

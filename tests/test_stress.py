@@ -88,8 +88,8 @@ def test_fast_world_has_3_m_s_cylinders():
 def test_with_shield_replaces_the_settings_of_a_filter_or_a_wrapped_one():
     import dataclasses
 
-    from uavnav_mj.core.config import SHIELD_PARAMS
     from uavnav_mj.policies.methods import method
+    from uavnav_mj.safety.params import SHIELD_PARAMS
 
     params = dataclasses.replace(SHIELD_PARAMS, commit=0.0)
     for name in ("lidar-cbf", "goal-cbf"):  # goal-cbf wraps lidar-cbf's filter

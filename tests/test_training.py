@@ -19,11 +19,12 @@ import pytest
 import torch as th
 from stable_baselines3 import TD3
 
-from uavnav_mj.core.config import DENSE_STATIC, TRAIN, EnvConfig
+from uavnav_mj.core.config import EnvConfig
 from uavnav_mj.core.outcomes import OUTCOMES
 from uavnav_mj.policies.policy import INTERFACE_FIELDS, Policy, config_to_dict
 from uavnav_mj.train.td3 import BatchedTwinCritic, FastTD3
 from uavnav_mj.train.trainer import TrainConfig, TrainingInterrupted, env_kwargs, main, rng_state, set_rng_state, train
+from uavnav_mj.worlds.catalog import DENSE_STATIC, TRAIN
 
 
 def _spaces():
@@ -404,9 +405,9 @@ def test_cli_user_errors_are_one_line(tmp_path, capsys):
 def test_shipped_policies_load_fit_their_world_and_fly():
     """Every policy in assets/policies loads without unpickling, fits the environment it was trained
     in, and flies one seeded episode of it deterministically (same actions twice)."""
-    from uavnav_mj.core.config import WORLDS
     from uavnav_mj.policies.policy import DEFAULT_POLICY, EnsemblePolicy, shipped_policies
     from uavnav_mj.task.env import UavNavEnv
+    from uavnav_mj.worlds.catalog import WORLDS
 
     names = shipped_policies()
     assert DEFAULT_POLICY in names

@@ -11,10 +11,10 @@ import sys
 import numpy as np
 import pytest
 
-from uavnav_mj.core.config import DENSE_STATIC
 from uavnav_mj.eval.video import EpisodeRecorder, choose_backend, outcome_text, parse_video_name, record_episode
 from uavnav_mj.policies.methods import method, run_episode
 from uavnav_mj.task.env import UavNavEnv
+from uavnav_mj.worlds.catalog import DENSE_STATIC
 
 SHORT = dataclasses.replace(DENSE_STATIC, name="Short", mission_time=3.0)
 

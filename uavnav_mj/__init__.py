@@ -102,7 +102,7 @@ registered so that every committed result can be reproduced; out of the default 
 def world_ids(tag: str | None = None) -> tuple[str, ...]:
     """The Gymnasium ids of the worlds, in :data:`ENV_IDS` order; with ``tag`` (one of :data:`TAGS`),
     those that carry it: ``world_ids("benchmark")`` is Train, DenseStatic and DenseDynamic."""
-    from uavnav_mj.core.config import world_names
+    from uavnav_mj.worlds.catalog import world_names
 
     names = set(world_names(tag))
     return tuple(env_id for env_id, world in ENV_IDS.items() if world in names)

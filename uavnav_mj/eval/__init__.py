@@ -7,6 +7,7 @@
 ``plugins``    a user's filter factory as a method (``--filter module:factory``)
 ``tables``     summary rows with Wilson intervals, the paper's figures beside ours
 ``results``    the JSON, the stream of finished episodes, what a resumed run reads back
+``reports``    the report scripts' helpers: paired mission-time ratios, the paper's Tables I-II
 ``stress``     attackers, sensing faults and faster cylinders for the filters
 ``video``      headless episode videos
 =============  ===================================================================================

@@ -5,12 +5,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any, NamedTuple
 
-from uavnav_mj.core.config import world_name
 from uavnav_mj.eval.episodes import DEFAULT_SEED, DENSE_WORLDS, _load_policy, evaluate, plan
 from uavnav_mj.eval.plugins import filter_method
 from uavnav_mj.eval.tables import software_versions, summaries
 from uavnav_mj.policies.methods import DEFAULT_METHODS, method, method_names
 from uavnav_mj.policies.policy import DEFAULT_POLICY, Policy
+from uavnav_mj.worlds.catalog import world_name
 
 
 class BenchmarkResult(NamedTuple):

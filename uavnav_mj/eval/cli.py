@@ -36,7 +36,6 @@ from pathlib import Path
 from typing import Any
 
 from uavnav_mj.core import provenance
-from uavnav_mj.core.config import WORLDS, world_name, world_names
 from uavnav_mj.eval import results
 from uavnav_mj.eval.episodes import DEFAULT_SEED, DENSE_WORLDS, Task, evaluate, plan
 from uavnav_mj.eval.plugins import filter_method
@@ -53,6 +52,7 @@ from uavnav_mj.eval.tables import format_table, software_versions
 from uavnav_mj.policies.methods import method, method_names
 from uavnav_mj.policies.policy import DEFAULT_POLICY, Policy
 from uavnav_mj.scaleout.executors import EXECUTORS, RAY_EXTRA, InlineExecutor, ProcessExecutor, make_executor
+from uavnav_mj.worlds.catalog import WORLDS, world_name, world_names
 
 log = logging.getLogger(__name__)
 

@@ -113,7 +113,7 @@ def with_shield(filt, params):
 
 def _dense_dynamic(name: str, speed_max: float, **changes):
     """DenseDynamic renamed, with moving cylinders at 0.5-``speed_max`` m/s and ``changes``."""
-    from uavnav_mj.core.config import WORLDS
+    from uavnav_mj.worlds.catalog import WORLDS
 
     base = WORLDS["DenseDynamic"]
     return dataclasses.replace(base, name=name, dynamic_speed_range=(base.dynamic_speed_range[0], speed_max),
@@ -152,7 +152,7 @@ def stress_episode(world, method_name: str, seed: int, policy=None, attacker: st
     if attacker is not None:
         filt = Attacker(filt, attacker, seed=seed)
     if duration is not None:
-        from uavnav_mj.core.config import WORLDS
+        from uavnav_mj.worlds.catalog import WORLDS
 
         world = dataclasses.replace(WORLDS[world] if isinstance(world, str) else world, mission_time=float(duration))
     use_policy = policy if (attacker is None and m.uses_policy) else None

@@ -29,23 +29,17 @@ from typing import Any
 
 import numpy as np
 
-from uavnav_mj.core.config import (
-    LIDAR_PARAMS,
-    LIDAR_SPEED_MARGIN,
-    PAPER_PARAMS,
-    SHIELD_PARAMS,
-    SNAP_SPEED,
-    TAGS,  # noqa: F401  (re-exported: the tags of methods and worlds)
-    filter_calls,
-)
+from uavnav_mj.core.config import filter_calls
 from uavnav_mj.policies.planner import PathPlanner, PlannerParams
 from uavnav_mj.safety.cbf import FilterStats, GoalSeeker, SafetyFilter
+from uavnav_mj.safety.params import LIDAR_PARAMS, LIDAR_SPEED_MARGIN, PAPER_PARAMS, SHIELD_PARAMS, SNAP_SPEED
 from uavnav_mj.safety.shield import Shield
 from uavnav_mj.task.filters import FilterInput, FilterWrapper, VelocityFilter
+from uavnav_mj.worlds.catalog import TAGS  # noqa: F401  (re-exported: the tags of methods and worlds)
 
 # ---------------------------------------------------------------------------------- presets
-# PAPER_PARAMS, LIDAR_PARAMS, SHIELD_PARAMS, LIDAR_SPEED_MARGIN, SNAP_SPEED: in uavnav_mj.core.config, with
-# every other value and the reasons for them; imported above and re-exported here.
+# PAPER_PARAMS, LIDAR_PARAMS, SHIELD_PARAMS, LIDAR_SPEED_MARGIN, SNAP_SPEED: in uavnav_mj.safety.params, with
+# the reasons for them; imported above and re-exported here.
 
 
 def ours(solver: str = "daqp", **changes: Any) -> dict[str, Any]:

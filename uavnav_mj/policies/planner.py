@@ -34,7 +34,7 @@ class PlannerParams:
     margin: float = 2.0
     """Added to each static cylinder's radius, and kept from the walls, in the plan, m (the filter keeps
     its own ``d_safe``; a margin beyond it keeps the filter from slowing the UAV along the path). Chosen
-    on dense-world tuning seeds 5000-5099 among 0.6, 1.2, 2 and 3 m (``scripts/path_margin.py``)."""
+    on dense-world tuning seeds 5000-5099 among 0.6, 1.2, 2 and 3 m (``scripts/research/path_margin.py``)."""
     resolution: float = 0.5
     """Grid cell, m; raised where the arena would need more than about ``max_cells`` cells."""
     lookahead: float = 20.0

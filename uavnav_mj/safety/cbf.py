@@ -25,7 +25,7 @@ Obstacle circles come from one of three sources:
 
 Solvers: ``daqp`` (default: exact active-set, ~10 us here) and ``proxsuite`` (configured against the
 traps in SPEC section 6: cold start, eps_primal_inf 1e-10, max_iter 200, status always checked);
-``scripts/bench_qp.py`` measures both. An infeasible QP is counted and handled by the filter's
+``scripts/bench/bench_qp.py`` measures both. An infeasible QP is counted and handled by the filter's
 ``fallback``: ``"hover"`` (v* = 0, the paper's variants), ``"soften"`` (re-solve with one slack on
 every obstacle constraint at a penalty of 1e6 and without the CLF, i.e. the least violation;
 ``lidar-cbf-v1``) or ``"shield"`` (the model-predictive shield answers from the command being
@@ -44,8 +44,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from uavnav_mj.core.config import CBFParams
 from uavnav_mj.core.geometry import range_points
+from uavnav_mj.safety.params import CBFParams
 from uavnav_mj.safety.shield import Obstacles, Shield, oracle_obstacles
 from uavnav_mj.task.filters import FilterInput
 

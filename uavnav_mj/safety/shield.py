@@ -49,8 +49,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uavnav_mj.core.config import ShieldParams
 from uavnav_mj.safety import shieldloop
+from uavnav_mj.safety.params import ShieldParams
 from uavnav_mj.safety.vehicle import IDENTIFIED, VehicleModel
 
 

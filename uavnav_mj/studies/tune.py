@@ -153,7 +153,7 @@ def objective(rows: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """Collisions first, then mission time: ``collisions + errors + mean(mission time / time
     limit)`` over the episodes (an error counts as a collision and the whole time limit); the
     time term is below 1, so fewer collisions always win. Returns it with its parts."""
-    from uavnav_mj.core.config import WORLDS
+    from uavnav_mj.worlds.catalog import WORLDS
 
     if not rows:
         raise ValueError("objective of no episodes")
@@ -205,9 +205,9 @@ def search(trials: int = 4, worlds: Sequence[str] = DEFAULT_WORLDS, episodes: in
     from ray import tune
     from ray.tune.search.basic_variant import BasicVariantGenerator
 
-    from uavnav_mj.core.config import world_name
     from uavnav_mj.policies.policy import DEFAULT_POLICY
     from uavnav_mj.scaleout.ray_executor import RayExecutor
+    from uavnav_mj.worlds.catalog import world_name
 
     check_space()
     check_tuning_seeds(seed, episodes)
@@ -367,7 +367,7 @@ def main(argv: list[str] | None = None) -> int:
         p.error(f"--trials must be >= 1, got {args.trials}")
     try:
         check_tuning_seeds(args.seed, args.episodes, "--seed/--episodes")
-        from uavnav_mj.core.config import world_name
+        from uavnav_mj.worlds.catalog import world_name
 
         worlds = [world_name(w) for w in (args.world or DEFAULT_WORLDS)]
         if args.policy is not None:

@@ -16,10 +16,10 @@ from collections import Counter
 
 import numpy as np
 
-from uavnav_mj.core.config import WORLDS
 from uavnav_mj.core.geometry import wrap_angle
 from uavnav_mj.task.env import OUTCOMES, UavNavEnv
 from uavnav_mj.task.observation import BETA
+from uavnav_mj.worlds.catalog import WORLDS
 
 
 def goal_seeking_action(obs: np.ndarray) -> np.ndarray:

@@ -15,7 +15,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from uavnav_mj.core.config import WORLDS, BaselineReward, EnvConfig, PBRSReward, WorldConfig
+from uavnav_mj.core.config import BaselineReward, EnvConfig, PBRSReward, WorldConfig
 from uavnav_mj.core.geometry import wrap_angle
 from uavnav_mj.core.outcomes import OUTCOMES, RUNNING
 from uavnav_mj.sim.simulator import Simulator
@@ -31,6 +31,7 @@ from uavnav_mj.task.rewards import (
     stopping_overlap,
     wall_returns,
 )
+from uavnav_mj.worlds.catalog import WORLDS
 from uavnav_mj.worlds.layout import sample_layout, sample_start_target
 
 
@@ -75,7 +76,7 @@ class UavNavEnv(gym.Env):
     ``v_star``, ``target``, and every reward term.
 
     Args:
-      world: a world name from ``uavnav_mj.core.config.WORLDS`` or a ``WorldConfig``.
+      world: a world name from ``uavnav_mj.worlds.catalog.WORLDS`` or a ``WorldConfig``.
       decision_hz: decisions per second (1 for training, 10 for deployment).
       reward: "pbrs", "baseline", or a ``PBRSReward`` / ``BaselineReward``.
       velocity_filter: optional ``VelocityFilter`` that replaces v_des.

@@ -16,7 +16,7 @@ REWARDS = {"pbrs": PBRSReward(), "pbrs-exact": PBRSReward(gamma=0.99), "baseline
 """The reward names the environment (``UavNavEnv(reward=...)``) and ``train --reward`` accept.
 ``pbrs-cautious`` is ours, not the paper's: its reward with a failure (collision or exit) costing
 300 instead of 100, so that a risky shortcut through a dense field stops paying (a diagnostic,
-``scripts/collision_geometry.py``: the raw policy's fan returned the cylinder it hit at its last
+``scripts/research/collision_geometry.py``: the raw policy's fan returned the cylinder it hit at its last
 sensing in 9 of 10 collisions, 1.4 m away). Measured and not adopted: trained with it, the
 shipped configuration collided more, not less (README, "A failure that costs more").
 ``pbrs-2hz`` is the paper's reward per second of flight for decisions at 2 Hz: the speed term

@@ -47,9 +47,10 @@ from typing import Any, Protocol
 import numpy as np
 
 from uavnav_mj.core import provenance
-from uavnav_mj.core.config import ACTIONS, OBSERVATIONS, filter_calls, world_name
+from uavnav_mj.core.config import ACTIONS, OBSERVATIONS, filter_calls
 from uavnav_mj.task.rewards import REWARDS as reward_configs
 from uavnav_mj.train.envs import training_env
+from uavnav_mj.worlds.catalog import world_name
 
 LAYOUT_NAMES = {"TrainFixed": "fixed", "TrainClustered": "clustered", "TrainEdges": "edges", "TrainWalls": "walls",
                 "TrainFields": "fields", "TrainCross": "cross",
@@ -90,7 +91,7 @@ class TrainConfig:
     net_arch: tuple[int, ...] = (128, 128)
     """Actor and each critic. The paper is silent; SB3's TD3 default [400, 300] costs ~6x the
     FLOPs per update, and on 2 CPU cores the update, not the 1 ms physics step, is the budget. An
-    18-dim observation and a 2-dim action do not need more (scripts/bench_train.py)."""
+    18-dim observation and a 2-dim action do not need more (scripts/bench/bench_train.py)."""
     batch_size: int = 128
     """SB3 uses 256, Fujimoto et al. 100; 128 halves the update cost of 256."""
     learning_rate: float = 1e-3

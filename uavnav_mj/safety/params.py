@@ -1,0 +1,194 @@
+"""The safety filters' parameters (:class:`CBFParams`, :class:`ShieldParams`) and the presets of the
+benchmark's methods (``PAPER_PARAMS``, ``LIDAR_PARAMS``, ``SHIELD_PARAMS``, ...), each with how it
+was chosen. ``uavnav_mj.safety.cbf``, ``uavnav_mj.safety.shield`` and ``uavnav_mj.policies.methods``
+import them."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class CBFParams:
+    """Filter gains and limits. Defaults are the paper variants' (the paper gives no values)."""
+
+    k_clf: float = 1.0
+    """CLF rate, 0 < k_clf <= sqrt(2) (v_max - v_T,max)."""
+    lambda_slack: float = 1e3
+    """Penalty on the CLF and boundary slacks (paper: 'heavy')."""
+    lambda_boundary: float | None = None
+    """Penalty on the boundary slack alone (None: ``lambda_slack``, the paper's single lambda)."""
+    k_cbf: float = 1.0
+    """Obstacle CBF gain, 1/s."""
+    a_b: float = 1.0
+    """Boundary CBF gain, 1/s."""
+    margin: float = 1.0
+    """Boundary margin m, m."""
+    d_act: float = 6.0
+    """Activation distance: ring returns (or oracle surfaces) closer than this form constraints, m."""
+    d_safe: float = 0.5
+    """Added to each obstacle radius, m (>= r_uav)."""
+    c_dot_max: float = 2.0
+    """Bound on an estimated obstacle-centre speed, m/s (the worlds' fastest cylinder moves at 2)."""
+    r_dot_max: float = 2.0
+    """Bound on an estimated radius rate, m/s."""
+    n_polygon: int = 16
+    speed_polygon: bool = True
+    soften_penalty: float = 1e6
+    # clusters source only
+    cluster_gap: float = 1.2
+    """Adjacent returns farther apart than this (plus 30 % of the range) start a new cluster, m."""
+    fit_tolerance: float = 0.05
+    """RMS residual below which a circle fit is accepted, m."""
+    max_fit_radius: float = 20.0
+    moving_margin: float = 0.0
+    """Extra radius per m/s of a circle's estimated speed, s: a moving cylinder can reverse at once
+    (an elastic reflection), and the UAV needs about this long to reverse too (0: the paper's)."""
+    d_perceive: float | None = None
+    """clusters source: returns closer than this are clustered and tracked (None: ``d_act``); only
+    circles whose surface is closer than ``d_act`` form QP constraints, the shield sees them all, m"""
+    lag_lookahead: float = 0.0
+    """Obstacle and boundary barriers are evaluated at p + lag_lookahead * v_measured, where the
+    UAV will be if its velocity lags the command by that long, s (0: at p, the paper's)."""
+    # deadlock escape (``SafetyFilter(escape=True)``)
+    escape_speed: float = 0.3
+    """The UAV counts as stuck while its measured speed is below this, m/s ..."""
+    escape_min_distance: float = 3.0
+    """... it is farther than this from the target, m, and some obstacle circle is in the QP."""
+    escape_after: float = 2.0
+    """Stuck this long starts an escape, s."""
+    escape_speed_fraction: float = 0.5
+    """An escape adds a tangential velocity of this fraction of v_max around the nearest circle,
+    toward the target's side."""
+    escape_duration: float = 2.0
+    """How long an escape's tangential velocity is added, s."""
+
+    def __post_init__(self) -> None:
+        for name in ("k_clf", "lambda_slack", "k_cbf", "a_b", "d_act", "soften_penalty", "cluster_gap",
+                     "fit_tolerance", "max_fit_radius", "escape_speed_fraction", "escape_duration"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        for name in ("margin", "d_safe", "c_dot_max", "r_dot_max", "lag_lookahead", "moving_margin", "escape_speed",
+                     "escape_min_distance", "escape_after"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        if self.lambda_boundary is not None and not (math.isfinite(self.lambda_boundary) and self.lambda_boundary > 0):
+            raise ValueError(f"lambda_boundary must be None or a finite number > 0, got {self.lambda_boundary!r}")
+        if not isinstance(self.n_polygon, int) or self.n_polygon < 3:
+            raise ValueError(f"n_polygon must be an integer >= 3, got {self.n_polygon!r}")
+
+    def check(self, v_max: float, target_speed_max: float) -> None:
+        """The paper's feasibility conditions, with both sides in the message."""
+        if self.speed_polygon and v_max < self.c_dot_max + self.r_dot_max:
+            raise ValueError(
+                f"v_max = {v_max} m/s must be >= c_dot_max + R_dot_max = {self.c_dot_max} + {self.r_dot_max} "
+                f"= {self.c_dot_max + self.r_dot_max} m/s for the obstacle CBF to stay feasible"
+            )
+        bound = math.sqrt(2.0) * (v_max - target_speed_max)
+        if self.k_clf > bound:
+            raise ValueError(
+                f"k_clf = {self.k_clf} must be <= sqrt(2) (v_max - v_T,max) = sqrt(2) ({v_max} - "
+                f"{target_speed_max}) = {bound:.4f} for the CLF to stay feasible"
+            )
+
+
+@dataclass(frozen=True)
+class ShieldParams:
+    """Horizon, margins and candidate set of :class:`Shield`."""
+
+    horizon: float = 2.0
+    """prediction horizon, s (covers braking from v_max plus the delay)"""
+    step: float = 0.1
+    """time grid of the check, s (at 7 m/s of closing speed the chord between two samples sags
+    0.7^2 / (8 * 1.6) = 0.04 m into the smallest disc, r = 1 + 0.35 + 0.25 m; part of ``clearance``)"""
+    clearance: float = 0.25
+    """kept beyond r_uav + R at every instant, m"""
+    wall_clearance: float = 0.5
+    """kept between the UAV's centre and the arena's walls, m (the episode ends when it leaves)"""
+    speeds: tuple[float, ...] = (0.25, 0.5, 0.75, 1.0)
+    """candidate speeds as fractions of v_max"""
+    n_headings: int = 24
+    reversal_speed: float = 0.3
+    """a nominal that reverses the command being flown (both at least this fast, m/s, and more
+    than 90 degrees apart) is flown as braking first: a yaw setpoint flipped back and forth every
+    decision makes the attitude loop drift off both commands (measured), which no vehicle model
+    of this kind predicts; 0 disables"""
+    reversal_of_velocity: bool = False
+    """judge a nominal's reversal against the velocity flown when the command being flown is slower
+    than ``reversal_speed`` (after a brake). Off in the shipped design (acceptance round 2); its
+    three LiDAR-side collisions came through that gap: a reversal braked to zero, then the next
+    turned command flown (README, acceptance round 2)"""
+    urgency: float = 1.0
+    """when no command is admissible, violations at time t weigh exp(-t / urgency) (s)"""
+    reach_margin: float = 1.0
+    """obstacles farther than the UAV can get in the horizon (plus this) are not checked, m"""
+    evasive_backups: bool = True
+    """when no candidate is admissible held on or braked from, try each with the evasive backups
+    (eight headings at full speed) before giving up"""
+    unsafe_no_reversal: bool = True
+    """when no command is admissible, candidates that reverse the command being flown (as in
+    ``reversal_speed``) do not compete, unless all do"""
+    commit: float = 0.25
+    """after a decision with no admissible command, the next keeps the command being flown while
+    its score is at most this fraction worse than the best (0: re-choose freely)"""
+    likely_weight: float = 1.0
+    """when no command is admissible against the bounded-speed sets: 0, the sets alone decide;
+    otherwise the pairs that miss the obstacles' likely motion (each moving on at its present
+    velocity; bare distance) compete alone, and if none does, its violation, times this weight,
+    is added to the score (``Shield.least_unsafe``)"""
+
+    def __post_init__(self) -> None:
+        for name in ("horizon", "step"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        if self.step > self.horizon:
+            raise ValueError(f"step={self.step} must be <= horizon={self.horizon}")
+        for name in ("clearance", "wall_clearance", "reach_margin"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        if not self.speeds or not all(0 < s <= 1 for s in self.speeds):
+            raise ValueError(f"speeds={self.speeds!r} must be fractions of v_max in (0, 1]")
+        if not isinstance(self.n_headings, int) or self.n_headings < 4:
+            raise ValueError(f"n_headings must be an integer >= 4, got {self.n_headings!r}")
+
+
+# ---------------------------------------------------------------------------------- filter presets
+PAPER_PARAMS = CBFParams()
+"""The paper's variants. The paper gives no gains; these are ours, fixed before any comparison."""
+
+LIDAR_PARAMS = CBFParams(
+    k_clf=2.5,  # the CLF asks for >= k_clf / sqrt(2) = 1.8 m/s toward the target: the policy, trained in
+    #             1 km worlds, crawls among dense cylinders, and this pulls it through
+    lambda_slack=10.0,  # the CLF stays soft against the policy's wishes near the target ...
+    lambda_boundary=1e7,  # ... the walls are as hard as the obstacles: squeezed between a cylinder and a
+    #                       wall, the softened fallback eats into the cylinder's margin, not the arena
+    a_b=0.4,  # the same k tau < 1/4 argument as k_cbf
+    margin=1.5,
+    k_cbf=0.4,  # k * tau < 1/4 for the quadrotor's velocity lag tau ~ 0.55 s (no overshoot of h = 0)
+    d_act=8.0,
+    d_perceive=12.0,  # the shield looks farther than the QP: braking from 5 m/s takes 3.7 m, and a
+    #                   2 m/s cylinder closes 4 m in 2 s
+    d_safe=0.35 + 0.2 + 0.25,  # r_uav + one 0.1 s period at 2 m/s + tracking margin
+    moving_margin=0.6,  # +0.6 m per m/s of a cluster's speed: a cylinder can reverse at once (reflection)
+    lag_lookahead=0.5,  # barriers at p + 0.5 s * v: where the lagging quadrotor will be
+    r_dot_max=0.0,  # fitted radii do not grow; only chord circles change, and they are re-fitted
+)
+"""Ours. Tuned on seeds 5000-5059 of the dense worlds (the benchmark uses 1000-1099) with the main
+policy at 150k training steps, then fixed. The deadlock escape keeps ``CBFParams``' defaults
+(``escape_*``: stuck below 0.3 m/s for 2 s more than 3 m from the target -> 2 s at 0.5 v_max)."""
+
+SHIELD_PARAMS = ShieldParams()
+"""The model-predictive shield of our filters (``uavnav_mj.safety.shield``); fixed before tuning."""
+
+LIDAR_SPEED_MARGIN = 0.3
+"""Added to the estimated speed of a LiDAR circle seen moving (>= 0.25 m/s) in the shield's
+obstacle sets, m/s. Tuned on seeds 5100-5159 of both dense worlds: 0.5 left 15 and 2 of 60
+deadlock time-outs, 0.3 none."""
+
+SNAP_SPEED = 0.3
+"""Our filters fly commands slower than this as hover (``SafetyFilter.snap_speed``), m/s."""
