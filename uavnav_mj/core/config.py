@@ -5,8 +5,8 @@ All classes are frozen dataclasses validated in ``__post_init__``; make variants
 
 Choices the paper leaves open, and why:
 
-* physics ``dt = 0.01 s``: the attitude loop (natural frequency 14 rad/s) is well resolved and
-  one ``mj_step`` of the scene costs ~10 us, so a 1 s decision is ~100 steps.
+* physics ``dt = 0.01 s``: the attitude loop (natural frequency 14 rad/s) is well resolved, and a
+  1 s decision is 100 steps (what a step and a decision cost: ``docs/performance.md``).
 * ``v_max = 5 m/s``, ``a_max = 2 m/s^2``, ``omega_max = 45 deg/s``: a small quadrotor's cruise
   envelope; at 1 Hz these are the paper's Delta v_max and Delta theta_max per decision.
 * ``r_cap = 50 m``: long enough to see a 40 m training cylinder before it matters at 5 m/s.

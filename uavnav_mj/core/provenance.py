@@ -2,11 +2,8 @@
 
 The CPU is part of a result's provenance: MuJoCo and numpy pick SIMD kernels by CPU, so the same
 code, seed and policy can round differently on another CPU, and a long chaotic flight then ends
-otherwise (measured: re-run on an AMD EPYC here, 3 of the 500 TrainCorners-v0 and 11 of the 500
-TrainConfined-v0 tuning episodes of ours-zeroshot changed outcome, every changed one over 290
-decisions long where the median episode is 45; on one machine every run repeats bit for bit).
-The earlier results record only the host, so that the CPU made the difference is our inference:
-the code, the seeds and the policy were the same."""
+otherwise, while on one machine every run repeats bit for bit (what was measured:
+``docs/performance.md``)."""
 
 from __future__ import annotations
 

@@ -21,40 +21,12 @@ buffers) with changes that cut the cost of an update on a CPU without changing t
   also runs where the hand-written one does not apply (other activations, features extractors or
   optimizers, batch norm, a GPU).
 
-Measured (``scripts/bench/bench_update.py``: the update alone, shipped networks [128, 128], batch 128, one
-thread, medians of alternated rounds on a 2-core Xeon shared with other jobs): in the quietest run
-stock SB3 TD3 2.72 ms per update, the autograd update 2.00 ms, the hand-written one 0.88 ms (3.1x
-stock, 2.3x the autograd update; a 1e6-update run ~15 min instead of ~33); under heavier load up to
-4.5 / 3.6 / 1.4 ms, the hand-written one always 2.8-3.2x stock and 2.0-2.5x autograd. Its matmuls alone
-(the same shapes, buffers and order, nothing else) take ~0.5-0.7 ms of that: the FLOPs (~55 MFLOP
-per update, 128^3 matmuls at ~150 GFLOP/s) are the floor now, not the per-op overhead.
+Inside a training run the update also flushes subnormal floats to zero (``flush_denormals``,
+below): Adam moments that decay into the subnormal range take x86 arithmetic's slow path.
 
-Tried and not kept (same machine, per update unless said):
-
-* ``torch.compile`` (inductor, CPU) of the whole update written functionally (one graph, Adam and
-  Polyak inside): 1.10x *slower* than the eager hand-written update ("default", compile ~20 s),
-  1.05x slower ("max-autotune-no-cudagraphs": it picks the extern ``bmm`` anyway), 4% faster with
-  ``cpp_wrapper`` (~25 s compile): inductor's fused C++ kernels save little over ATen's in-place
-  kernels when the matmuls, which it leaves to MKL, dominate. Compiling the ``out=``-style methods
-  graph-breaks: 1.4x slower, ~70 s compile.
-* Adam on the critic's 38.7k parameters: the fused kernel on one flat tensor 43-58 us; on the
-  per-tensor lists 39-60 us (same); the update as six in-place ops on the flat tensor 83-104 us;
-  ``_foreach`` ops on the lists 146-175 us; ``Adam(fused=True).step()`` 113-177 us.
-* ``torch.ops.mkldnn._linear_pointwise`` (linear + bias + ReLU in one oneDNN call) instead of
-  ``addmm`` + ``relu_``: 58 vs 39 us (fastest) for 128 x 128 x 128.
-* Folding the biases into the matmuls (a ones column in the activations): within noise (65 vs 71 us
-  fastest for a layer, and the bias sums it saves are ~4 us each).
-* One arena for the online and target activations (a smaller working set): +17 us, within noise.
-* ``torch.no_grad`` instead of ``torch.inference_mode`` around the update: 68 us slower.
-* Batching the targets was kept (95 us faster than one target pass per update), as was drawing the
-  batches with one gather per pool (``MultiPoolReplayBuffer.sample_rows_many``).
-
-Inside a training run the update was slower than alone (~1.5 ms against 0.88 on an idle machine)
-until ``FastTD3`` flushed subnormal floats (``flush_denormals``, below): the fused Adam kernel took
-283 us a call instead of 35 because a third to half of the moments had decayed into the subnormal
-range. With the flush a whole 1e6-step run took 20.8 min instead of 33.4 (README).
-
-``scripts/bench/bench_train.py`` measures training end to end against stock SB3 TD3.
+What the update costs against stock SB3 TD3 and the autograd update, what was tried and not kept,
+and whole training runs: ``docs/performance.md`` (measured with ``scripts/bench/bench_update.py`` and
+``scripts/bench/bench_train.py``).
 """
 
 from __future__ import annotations
