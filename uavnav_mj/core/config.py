@@ -384,6 +384,17 @@ class EnvConfig:
     decision, on the decision's v_des; a rate that is a whole multiple of decision_hz runs it that
     many times a decision on the same v_des, with a sensing before each call (a policy at 1 Hz
     above a filter at 10 Hz, as deployed). No effect without a filter."""
+    range_noise: float = 0.0
+    """Sensing fault: the standard deviation of Gaussian noise on every LiDAR return, m (the policy's
+    fan and the filter's ring alike; ``uavnav_mj.task.sensing``). 0: exact ranges."""
+    range_dropout: float = 0.0
+    """Sensing fault: the probability that a return is lost and reads r_cap, per return. 0: none lost."""
+    sensing_latency: int = 0
+    """Sensing fault: the scan delivered is this many sensing updates old (one a decision, or one
+    per filter call with ``filter_hz``). 0: the scan of now."""
+    obstacle_speed_max: float | None = None
+    """The moving cylinders' top speed, m/s, replacing the world's (``WorldConfig.dynamic_speed_range``'s
+    upper end; the lower end is kept, or lowered to it). ``None``: the world's."""
 
     def __post_init__(self) -> None:
         if not isinstance(self.world, WorldConfig):
@@ -392,6 +403,20 @@ class EnvConfig:
             raise ValueError(f"observation={self.observation!r} must be one of {OBSERVATIONS}")
         if self.action not in ACTIONS:
             raise ValueError(f"action={self.action!r} must be one of {ACTIONS}")
+        if isinstance(self.range_noise, bool) or not (isinstance(self.range_noise, (int, float))
+                                                        and math.isfinite(self.range_noise) and self.range_noise >= 0):
+            raise ValueError(f"range_noise={self.range_noise!r} must be a standard deviation >= 0, in m")
+        if isinstance(self.range_dropout, bool) or not (isinstance(self.range_dropout, (int, float))
+                                                          and 0.0 <= self.range_dropout <= 1.0):
+            raise ValueError(f"range_dropout={self.range_dropout!r} must be a probability per return in [0, 1]")
+        if isinstance(self.sensing_latency, bool) or not isinstance(self.sensing_latency, int) or not (
+                0 <= self.sensing_latency <= 100):
+            raise ValueError(f"sensing_latency={self.sensing_latency!r} must be a whole number of sensing updates "
+                             "in [0, 100]")
+        if self.obstacle_speed_max is not None and (isinstance(self.obstacle_speed_max, bool) or not (
+                isinstance(self.obstacle_speed_max, (int, float)) and math.isfinite(self.obstacle_speed_max)
+                and self.obstacle_speed_max >= 0)):
+            raise ValueError(f"obstacle_speed_max={self.obstacle_speed_max!r} must be a speed >= 0, in m/s, or None")
         if not (math.isfinite(self.start_speed_max) and 0.0 <= self.start_speed_max <= self.v_max):
             raise ValueError(f"start_speed_max={self.start_speed_max!r} must be in [0, v_max={self.v_max}] m/s")
         _check_positive(dt=self.dt, decision_hz=self.decision_hz, tick_hz=self.tick_hz,

@@ -23,7 +23,8 @@ class BenchmarkResult(NamedTuple):
 
 def benchmark(policy: Any = None, filter: Any = None, worlds: Sequence[str] | None = None, episodes: int = 100,
               seed: int = DEFAULT_SEED, workers: int = 1, *, filter_name: str | None = None,
-              decision_hz: float = 10.0, progress: bool = False) -> BenchmarkResult:
+              decision_hz: float = 10.0, progress: bool = False,
+              conditions: dict[str, Any] | None = None) -> BenchmarkResult:
     """The benchmark from Python: ``episodes`` seeded episodes (seeds ``seed``, ``seed + 1``, ...) of
     every world and filter. Returns ``(rows, summaries, interrupted)``.
 
@@ -34,6 +35,9 @@ def benchmark(policy: Any = None, filter: Any = None, worlds: Sequence[str] | No
       VelocityFilter`` (its rows are named ``filter_name`` or ``user:<module>:<factory>`` and it runs at
       ``decision_hz``), or a list of these (``None``: the default methods).
     * ``worlds``: names or Gymnasium ids (``None``: both dense worlds).
+    * ``conditions``: sensing faults and the cylinders' top speed for every episode, e.g.
+      ``{"range_noise": 0.03, "range_dropout": 0.1, "sensing_latency": 1, "obstacle_speed_max": 3.0}``
+      (``uavnav_mj.eval.episodes.CONDITIONS``; units in ``uavnav_mj.core.config.EnvConfig``).
     * ``workers > 1`` runs episodes in spawned processes: the policy and factories must then be
       picklable (module-level, not lambdas). Results do not depend on ``workers``.
 
@@ -68,7 +72,7 @@ def benchmark(policy: Any = None, filter: Any = None, worlds: Sequence[str] | No
             extra[m.name] = m
             names.append(m.name)
     tasks = plan(worlds, names, episodes, episodes, seed)
-    rows, interrupted = evaluate(tasks, policy, workers, progress=progress, methods=extra)
+    rows, interrupted = evaluate(tasks, policy, workers, progress=progress, methods=extra, conditions=conditions)
     name = policy.name if isinstance(policy, Policy) else getattr(policy, "__qualname__", type(policy).__name__)
     return BenchmarkResult(rows, summaries(rows, name, software_versions()), interrupted)
 

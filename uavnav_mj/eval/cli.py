@@ -37,7 +37,7 @@ from typing import Any
 
 from uavnav_mj.core import provenance
 from uavnav_mj.eval import results
-from uavnav_mj.eval.episodes import DEFAULT_SEED, DENSE_WORLDS, Task, evaluate, plan
+from uavnav_mj.eval.episodes import DEFAULT_SEED, DENSE_WORLDS, Task, check_conditions, evaluate, plan
 from uavnav_mj.eval.plugins import filter_method
 from uavnav_mj.eval.results import (
     EpisodeStream,
@@ -97,6 +97,15 @@ def main(argv: list[str] | None = None) -> int:
                    "the policy's v_des at 10 Hz, as the method user:MODULE:FACTORY")
     p.add_argument("--filter-name", action="append", metavar="NAME",
                    help="repeatable; the method name of the n-th --filter in the results")
+    faults = p.add_argument_group("sensing faults and faster cylinders (every episode; recorded in the plan and rows)")
+    faults.add_argument("--range-noise", type=float, default=0.0, metavar="M",
+                        help="Gaussian noise on every LiDAR return, standard deviation in m (default 0)")
+    faults.add_argument("--range-dropout", type=float, default=0.0, metavar="P",
+                        help="probability that a return is lost and reads r_cap, per return (default 0)")
+    faults.add_argument("--sensing-latency", type=int, default=0, metavar="N",
+                        help="the scan delivered is N sensing updates (decisions) old (default 0)")
+    faults.add_argument("--obstacle-speed-max", type=float, default=None, metavar="M/S",
+                        help="the moving cylinders' top speed in m/s (default: the world's, 2)")
     p.add_argument("--episodes", type=int, default=100, help="episodes per world and method (default 100)")
     p.add_argument("--train-episodes", type=int, default=None, help="episodes of the default Train test "
                    "(default: --episodes)")
@@ -174,6 +183,12 @@ def main(argv: list[str] | None = None) -> int:
     worlds = args.world or ["Train", *DENSE_WORLDS]
     names = [*(args.method or []), *user_methods]
     train_episodes = args.train_episodes or args.episodes
+    try:
+        conditions = check_conditions({"range_noise": args.range_noise, "range_dropout": args.range_dropout,
+                                       "sensing_latency": args.sensing_latency,
+                                       "obstacle_speed_max": args.obstacle_speed_max})
+    except ValueError as exc:
+        p.error(str(exc))
     tasks = plan(worlds, names or None, args.episodes, train_episodes, args.seed)
     bound: dict[str, Any] = {}
     for name in dict.fromkeys(t[1] for t in tasks):
@@ -187,6 +202,8 @@ def main(argv: list[str] | None = None) -> int:
                 "filters": {n: m.factory.label for n, m in user_methods.items()}, "episodes": args.episodes,
                 "train_episodes": train_episodes, "seed": args.seed, "tasks": len(tasks), "policy": policy.name,
                 "policy_sha256": policy_digest(policy)}
+    if conditions:  # only when set: a nominal run's plan (and its resume) is as before
+        plan_doc["conditions"] = conditions
     if bound:  # the shipped policies some methods are bound to (ours-zeroshot's rows)
         plan_doc["bound_policies"] = {n: policy_digest(b) for n, b in bound.items()}
     stream_file = stream_path(args.json)
@@ -236,7 +253,7 @@ def main(argv: list[str] | None = None) -> int:
             rows, interrupted = evaluate(tasks, policy, args.workers, str(args.video) if args.video else None,
                                          video_episodes=args.video_episodes, video_options=video_options,
                                          progress=not args.no_progress, methods=user_methods, done=done,
-                                         on_row=stream.write, executor=executor)
+                                         on_row=stream.write, executor=executor, conditions=conditions)
         except KeyboardInterrupt:  # before or after the episodes ran: what finished is in the stream
             rows, interrupted = [r for _, r in sorted(_stream_rows(stream_file, tasks).items())], True
         got["raise"] = False

@@ -26,13 +26,34 @@ TRAIN_TEST_METHODS = ["rl-1hz", *(n for n in OURS_METHODS if method(n).decision_
 
 Task = tuple[str, str, int]
 """(world, method, seed)"""
+CONDITIONS = ("range_noise", "range_dropout", "sensing_latency", "obstacle_speed_max")
+"""The sensing faults and the cylinders' top speed a run may set for every episode (``EnvConfig``
+fields; ``--range-noise`` etc. on the command line): recorded in the plan and in each row."""
+
+
+def check_conditions(conditions: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The conditions that differ from the nominal ones (0, or ``None`` for the speed), checked:
+    ``ValueError`` in one line naming an unknown one or a bad value."""
+    out = {}
+    for key, value in dict(conditions or {}).items():
+        if key not in CONDITIONS:
+            raise ValueError(f"condition {key!r} is not one of {CONDITIONS}")
+        if value is None or (value == 0 and key != "obstacle_speed_max" and not isinstance(value, bool)):
+            continue
+        out[key] = value
+    if out:
+        from uavnav_mj.core.config import EnvConfig
+        from uavnav_mj.worlds.catalog import DENSE_STATIC
+
+        EnvConfig(world=DENSE_STATIC, **out)  # raises naming the value and what was expected
+    return out
 
 
 _WORKER: dict[str, Any] = {}
 
 
 def _init_worker(policy: Any, methods: Mapping[str, Method], video_dir: str | None,
-                 video_options: dict[str, Any] | None = None) -> None:
+                 video_options: dict[str, Any] | None = None, conditions: dict[str, Any] | None = None) -> None:
     os.environ.setdefault("MUJOCO_GL", "egl")
     _WORKER.clear()
     _WORKER["policy"] = Policy.load(policy) if isinstance(policy, (str, Path)) else policy
@@ -41,20 +62,24 @@ def _init_worker(policy: Any, methods: Mapping[str, Method], video_dir: str | No
     _WORKER["envs"] = {}
     _WORKER["video_dir"] = video_dir
     _WORKER["video_options"] = dict(video_options or {})
+    _WORKER["conditions"] = dict(conditions or {})
 
 
-def make_env(world: str, m: Method | str, policy: Any = None, track_clearance: bool = True):
+def make_env(world: str, m: Method | str, policy: Any = None, track_clearance: bool = True,
+             conditions: Mapping[str, Any] | None = None):
     """The benchmark's environment of method ``m`` in ``world``: its decision rate, a fresh filter of
     it (at its ``filter_hz`` where it has one) and ground-truth clearance tracking (which
     doubles the cost of a policy-only episode; turn it off where ``min_clearance`` is not
     wanted). When the method uses the policy, the env takes the policy's ``env_options()`` (its
-    observation and action variants) and a ``policy`` with ``check_env`` is checked against it."""
+    observation and action variants) and a ``policy`` with ``check_env`` is checked against it.
+    ``conditions``: sensing faults and the cylinders' top speed (:data:`CONDITIONS`)."""
     from uavnav_mj.task.env import UavNavEnv
 
     m = method(m) if isinstance(m, str) else m
     options = policy.env_options() if policy is not None and m.uses_policy and hasattr(policy, "env_options") else {}
     if m.filter_hz is not None:
         options["filter_hz"] = m.filter_hz
+    options.update(check_conditions(conditions))
     env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=m.make_filter(),
                     track_clearance=track_clearance, **options)
     if policy is not None and m.uses_policy and hasattr(policy, "check_env"):
@@ -77,13 +102,15 @@ def _env_for(world: str, m: Method):
     key = (world, m.name)
     envs = _WORKER["envs"]
     if key not in envs:
-        envs[key] = make_env(world, m, _policy_for(m))
+        envs[key] = make_env(world, m, _policy_for(m), conditions=_WORKER.get("conditions"))
     return envs[key]
 
 
 def _run_task(job: tuple[str, str, int, bool]) -> dict[str, Any]:
     world, name, seed, record = job
     row: dict[str, Any] = {"world": world, "method": name, "seed": seed}
+    if _WORKER.get("conditions"):
+        row["conditions"] = dict(_WORKER["conditions"])
     try:
         m = _WORKER["methods"][name]
         env = _env_for(world, m)
@@ -133,7 +160,7 @@ def evaluate(tasks: list[Task], policy: Any, workers: int = 1, video_dir: str | 
              video_episodes: int = 1, video_options: dict[str, Any] | None = None, progress: bool = False, *,
              methods: Mapping[str, Method] | None = None, done: Mapping[Task, dict[str, Any]] | None = None,
              on_row: Callable[[dict[str, Any]], None] | None = None,
-             executor: str | Executor | None = None,
+             executor: str | Executor | None = None, conditions: Mapping[str, Any] | None = None,
              backend: str | Executor | None = None) -> tuple[list[dict[str, Any]], bool]:
     """Run the tasks; returns (rows in task order, interrupted).
 
@@ -146,12 +173,14 @@ def evaluate(tasks: list[Task], policy: Any, workers: int = 1, video_dir: str | 
     of ``workers`` processes), ``"ray"`` (Ray tasks on a local Ray instance of ``workers`` CPUs,
     :func:`uavnav_mj.scaleout.executors.make_executor`) or an
     :class:`uavnav_mj.scaleout.executors.Executor`; the rows do not depend on it (``backend`` is its
-    name before 1.0).
+    name before 1.0). ``conditions``: sensing faults and the cylinders' top speed for every episode
+    (:data:`CONDITIONS`, e.g. ``{"range_noise": 0.05}``); each row records them.
 
     With ``video_dir``, the first ``video_episodes`` episodes of each (world, method) are filmed
     into ``video_dir`` as ``{world}-{method}-seed{seed}.mp4`` (their rows gain ``"video"``);
     ``video_options`` are keyword arguments of :class:`uavnav_mj.eval.video.EpisodeRecorder` (camera,
     size, fps, ...). Filming only reads the simulation: every row is what it would be without it."""
+    conditions = check_conditions(conditions)
     if video_episodes < 0:
         raise ValueError(f"video_episodes={video_episodes!r} must be >= 0")
     methods = dict(methods or {})
@@ -181,7 +210,7 @@ def evaluate(tasks: list[Task], policy: Any, workers: int = 1, video_dir: str | 
             _picklable(m, f"method {m.name!r} (its filter factory)")
     new, interrupted = run_pool(
         _run_task, jobs, workers=workers, processes=processes, initializer=_init_worker,
-        initargs=(policy, table, video_dir, video_options), progress=progress,
+        initargs=(policy, table, video_dir, video_options, conditions), progress=progress,
         on_result=None if on_row is None else (lambda _, row: on_row(row)), executor=executor)
     finished = {(j[0], j[1], j[2]): row for j, row in zip(jobs, new) if row is not None}
     rows = []
@@ -192,4 +221,5 @@ def evaluate(tasks: list[Task], policy: Any, workers: int = 1, video_dir: str | 
     return rows, interrupted
 
 
-__all__ = ["DEFAULT_SEED", "DENSE_WORLDS", "TRAIN_TEST_METHODS", "Task", "evaluate", "make_env", "plan"]
+__all__ = ["CONDITIONS", "DEFAULT_SEED", "DENSE_WORLDS", "TRAIN_TEST_METHODS", "Task", "check_conditions", "evaluate",
+           "make_env", "plan"]

@@ -31,6 +31,7 @@ from uavnav_mj.task.rewards import (
     stopping_overlap,
     wall_returns,
 )
+from uavnav_mj.task.sensing import Scan, SensorModel
 from uavnav_mj.worlds.catalog import WORLDS
 from uavnav_mj.worlds.layout import sample_layout, sample_start_target
 
@@ -83,6 +84,10 @@ class UavNavEnv(gym.Env):
       render_mode: None or "rgb_array". render_size: (width, height) px. camera: "top" or "chase".
       track_clearance: compute the ground-truth clearance (UAV sphere to the nearest cylinder
         surface) at every physics step; ``info["min_clearance"]`` is the episode's minimum so far.
+      range_noise, range_dropout, sensing_latency: sensing faults that the policy's observation and
+        the filter both see (``uavnav_mj.task.sensing``): noise std in m, a loss probability per
+        return (a lost one reads r_cap), a delay in sensing updates.
+      obstacle_speed_max: the moving cylinders' top speed, m/s (``None``: the world's).
       **overrides: any other ``EnvConfig`` field (dt, v_max, a_max, omega_max, r_cap, ...).
     """
 
@@ -118,6 +123,9 @@ class UavNavEnv(gym.Env):
         # "metric-motion": the scans of the last MOTION_LOOKBACK s, (ring, ring azimuths, x, y), oldest first
         self._scans: deque[tuple[np.ndarray, np.ndarray, float, float]] = deque(
             maxlen=round(MOTION_LOOKBACK * self.config.decision_hz) + 1)
+        cfg = self.config
+        self._sensor = SensorModel(cfg.range_noise, cfg.range_dropout, cfg.sensing_latency, cfg.r_cap)
+        self._scan: Scan | None = None  # the delivered scan, when a sensing fault is on
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -136,6 +144,9 @@ class UavNavEnv(gym.Env):
                 self.sim.set_velocity(speed * math.cos(st.start_yaw), speed * math.sin(st.start_yaw))
         self._v_star = np.zeros(2)
         self._outcome = None
+        if self._sensor.active:  # drawn last: the world, start and target do not depend on the faults
+            self._sensor.reset(np.random.default_rng(self.np_random.integers(2**63)))
+            self._measure()
         if self.velocity_filter is not None:
             self.velocity_filter.reset()
         self._scans.clear()
@@ -177,6 +188,7 @@ class UavNavEnv(gym.Env):
             for call in range(calls):
                 if call:
                     sim.sense()
+                    self._measure()
                     if sim.event is not None:
                         break
                 self._filtered(v_des)
@@ -185,6 +197,7 @@ class UavNavEnv(gym.Env):
                     break
         self._decisions += 1
         sim.sense()
+        self._measure()
         self._outcome = sim.event
         terminated = self._outcome is not None
         truncated = not terminated and self._decisions >= cfg.max_decisions
@@ -207,18 +220,41 @@ class UavNavEnv(gym.Env):
         return obs, reward, terminated, truncated, info
 
     # ------------------------------------------------------------------ task
+    def _measure(self) -> None:
+        """The scan delivered after a sensing, through the sensing faults (only when one is on)."""
+        if self._sensor.active:
+            sim = self.sim
+            self._scan = self._sensor.measure(Scan(sim.fan_ranges, sim.fan_azimuths, sim.ring_ranges,
+                                                   sim.ring_azimuths))
+
+    @property
+    def scan(self) -> Scan:
+        """The LiDAR scan the policy and the filter read now: the simulator's, through the sensing
+        faults (``range_noise``, ``range_dropout``, ``sensing_latency``) when one is on."""
+        if self._sensor.active and self._scan is not None:
+            return self._scan
+        sim = self.sim
+        return Scan(sim.fan_ranges, sim.fan_azimuths, sim.ring_ranges, sim.ring_azimuths)
+
     def _sensed(self) -> tuple[np.ndarray, RewardState]:
-        """The observation and what the reward reads, from the latest sensing."""
+        """The observation (from the delivered scan) and what the reward reads (ground truth), from
+        the latest sensing."""
         cfg, sim = self.config, self.sim
         p, v, t, fan = sim.position, sim.velocity, sim.target, sim.fan_ranges
+        seen = self._scan if self._sensor.active else None
         x, y, xt, yt = float(p[0]), float(p[1]), float(t[0]), float(t[1])
         geometry = target_geometry(x, y, sim.yaw, xt, yt)
         motion = None
         if cfg.observation == "metric-motion":
-            self._scans.append((sim.ring_ranges, sim.ring_azimuths, x, y))
+            if seen is None:
+                self._scans.append((sim.ring_ranges, sim.ring_azimuths, x, y))
+            else:
+                self._scans.append((seen.ring, seen.ring_azimuths, x, y))
             ring, azimuths, x0, y0 = self._scans[0]
-            motion = motion_entries(ring, azimuths, sim.fan_azimuths, (x - x0, y - y0), sim.yaw, cfg.v_max, cfg.r_cap)
-        obs = observe(cfg.observation, x, y, sim.yaw, math.hypot(v[0], v[1]), xt, yt, fan, cfg.world.width,
+            fan_az = sim.fan_azimuths if seen is None else seen.fan_azimuths
+            motion = motion_entries(ring, azimuths, fan_az, (x - x0, y - y0), sim.yaw, cfg.v_max, cfg.r_cap)
+        obs = observe(cfg.observation, x, y, sim.yaw, math.hypot(v[0], v[1]), xt, yt,
+                      fan if seen is None else seen.fan, cfg.world.width,
                       cfg.world.height, cfg.v_max, cfg.r_cap, geometry, motion)
         brake = 0.0
         if isinstance(cfg.reward, PBRSReward) and cfg.reward.k_B > 0.0:
@@ -247,10 +283,12 @@ class UavNavEnv(gym.Env):
         cfg, sim = self.config, self.sim
         xy, r, vel = sim.obstacles()
         target = sim.target_motion
+        seen = self._scan if self._sensor.active else None
         return FilterInput(
             time=sim.time, period=self._filter_period,
             position=sim.position[:2], velocity=sim.velocity, yaw=sim.yaw, v_des=np.array(v_des, dtype=np.float64),
-            ring_ranges=sim.ring_ranges, ring_angles=sim.ring_azimuths,
+            ring_ranges=sim.ring_ranges if seen is None else seen.ring.copy(),
+            ring_angles=sim.ring_azimuths if seen is None else seen.ring_azimuths.copy(),
             r_cap=cfg.r_cap, v_max=cfg.v_max, target=sim.target,
             target_velocity=target.vel.copy() if target.moving else np.zeros(2),
             target_speed_max=cfg.world.target_speed, arena=(cfg.world.width, cfg.world.height),
@@ -283,8 +321,10 @@ class UavNavEnv(gym.Env):
     velocity = property(lambda self: self.sim.velocity, doc="The UAV's horizontal velocity (vx, vy), m/s.")
     time = property(lambda self: self.sim.time, doc="Mission time, s.")
     target = property(lambda self: self.sim.target, doc="The target's position (x, y) now, m.")
-    ring_ranges = property(lambda self: self.sim.ring_ranges, doc="Latest ring ranges (24,), m.")
-    fan_ranges = property(lambda self: self.sim.fan_ranges, doc="Latest fan ranges (9,), m.")
+    ring_ranges = property(lambda self: self.sim.ring_ranges,
+                           doc="Latest ring ranges (24,), m, as measured (no sensing fault: see ``scan``).")
+    fan_ranges = property(lambda self: self.sim.fan_ranges,
+                          doc="Latest fan ranges (9,), m, as measured (no sensing fault: see ``scan``).")
     ring_azimuths = property(lambda self: self.sim.ring_azimuths, doc="World azimuths of the ring rays, rad.")
     speed_command = property(lambda self: self._v_cmd, doc="v_A, the commanded speed the next action changes, m/s.")
 
@@ -353,6 +393,11 @@ def make_config(world: str | WorldConfig, decision_hz: float, reward: str | PBRS
     unknown = set(overrides) - {f.name for f in dataclasses.fields(EnvConfig)}
     if unknown:
         raise ValueError(f"unknown EnvConfig fields {sorted(unknown)}")
+    speed = overrides.get("obstacle_speed_max")
+    if speed is not None and isinstance(speed, (int, float)) and not isinstance(speed, bool) and math.isfinite(speed) \
+            and speed >= 0:  # (EnvConfig refuses a bad one, naming it)
+        lo = world.dynamic_speed_range[0]
+        world = dataclasses.replace(world, dynamic_speed_range=(min(lo, float(speed)), float(speed)))
     return EnvConfig(world=world, decision_hz=decision_hz, reward=reward, **overrides)
 
 

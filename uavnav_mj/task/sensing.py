@@ -1,0 +1,72 @@
+"""Sensing faults, as a real vehicle meets them: what the policy's observation and the safety filter
+both read of the LiDAR, corrupted the same way (``UavNavEnv(range_noise=..., range_dropout=...,
+sensing_latency=...)``; ``EnvConfig`` documents each option and its unit).
+
+* **Range noise**: each return gets Gaussian noise of standard deviation ``range_noise`` m, the
+  reading clipped to [0, r_cap].
+* **Dropout**: each return is lost with probability ``range_dropout`` and reads r_cap (no echo).
+* **Latency**: the scan delivered is the one measured ``sensing_latency`` sensing updates earlier
+  (one update a decision, or one per filter call with ``filter_hz``), its ranges and ray azimuths
+  as measured then, read at the position now (as an uncompensated late scan would be).
+
+Noise and dropout are applied when a scan is measured, so a late scan carries its own noise. Every
+draw comes from the generator the environment seeds from the episode's seed; with every option at
+zero nothing is drawn and the scan is the simulator's, bit for bit.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Scan:
+    """One LiDAR scan as delivered: the forward fan (policy) and the ring (filter), ranges in m,
+    world azimuths in rad."""
+
+    fan: np.ndarray
+    fan_azimuths: np.ndarray
+    ring: np.ndarray
+    ring_azimuths: np.ndarray
+
+
+class SensorModel:
+    """The faults of one environment: :meth:`reset` at every episode, :meth:`measure` at every sensing."""
+
+    def __init__(self, range_noise: float, range_dropout: float, latency: int, r_cap: float) -> None:
+        self.range_noise, self.range_dropout, self.latency, self.r_cap = range_noise, range_dropout, latency, r_cap
+        self._rng = np.random.default_rng(0)
+        self._queue: deque[Scan] = deque(maxlen=latency + 1)
+
+    @property
+    def active(self) -> bool:
+        """Whether any fault is on (with none, :meth:`measure` hands the scan through untouched)."""
+        return self.range_noise > 0.0 or self.range_dropout > 0.0 or self.latency > 0
+
+    def reset(self, rng: np.random.Generator) -> None:
+        self._rng = rng
+        self._queue.clear()
+
+    def _corrupt(self, ranges: np.ndarray) -> np.ndarray:
+        out = np.array(ranges, dtype=np.float64)
+        if self.range_noise > 0.0:
+            out = np.clip(out + self._rng.normal(0.0, self.range_noise, out.shape), 0.0, self.r_cap)
+        if self.range_dropout > 0.0:
+            out[self._rng.random(out.shape) < self.range_dropout] = self.r_cap
+        return out
+
+    def measure(self, scan: Scan) -> Scan:
+        """The scan delivered now, given the one measured now."""
+        if not self.active:
+            return scan
+        measured = Scan(self._corrupt(scan.fan), scan.fan_azimuths, self._corrupt(scan.ring), scan.ring_azimuths)
+        if not self._queue:  # the first scan of an episode stands in for the ones before it
+            self._queue.extend([measured] * self.latency)
+        self._queue.append(measured)
+        return self._queue[0]
+
+
+__all__ = ["Scan", "SensorModel"]
