@@ -51,7 +51,7 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--dir", type=Path, default=Path("docs/results/acceptance"))
     p.add_argument("--out", type=Path, default=Path("docs/results/acceptance"))
-    p.add_argument("--readme", action="store_true", help="also replace the acceptance block of README.md")
+    p.add_argument("--readme", action="store_true", help="also replace the acceptance block of docs/benchmark.md")
     args = p.parse_args(argv)
     episodes, chunks, meta = load(args.dir)
     if not episodes:
@@ -131,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
     print(text)
     args.out.with_suffix(".md").write_text(text + "\n")
     if args.readme:
-        replace_block(Path(__file__).resolve().parents[1] / "README.md", "acceptance", text + "\n")
+        replace_block(Path(__file__).resolve().parents[1] / "docs" / "benchmark.md", "acceptance", text + "\n")
     args.out.with_suffix(".json").write_text(json.dumps({"rows": rows, "paired_times": paired, "collisions": collisions,
                                                          "runs": meta}, indent=1) + "\n")
     return 0

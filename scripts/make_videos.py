@@ -1,4 +1,4 @@
-"""The showcase videos of the README, from seeded episodes anyone can reproduce.
+"""The showcase videos of the documentation, from seeded episodes anyone can reproduce.
 
     .venv/bin/python scripts/make_videos.py [--out videos] [--policy mptd3-pbrs-random]
 
@@ -17,7 +17,8 @@ with the outcome):
 
 ``--clip NAME`` (repeatable) renders only those clips and keeps the others' entries of ``videos.json``.
 
-Each run prints the episode's outcome, so the README can say what each video shows.
+Each run prints the episode's outcome, and a run into ``videos/`` rewrites the table of the videos in
+``docs/benchmark.md`` (the block between ``<!-- videos -->`` markers), so the page says what each shows.
 """
 
 from __future__ import annotations
@@ -76,9 +77,9 @@ def main() -> None:
     if args.out.resolve() == (ROOT / "videos").resolve():
         lines = ["| video | world | method | seed | outcome | mission time | size |", "|---|---|---|---|---|---|---|"]
         for name, c in summary.items():
-            lines.append(f"| [{name}](videos/{name}) | {c['world']} | `{c['method']}` | {c['seed']} | {c['outcome']} | "
+            lines.append(f"| `videos/{name}` | {c['world']} | `{c['method']}` | {c['seed']} | {c['outcome']} | "
                          f"{c['mission_time_s']} s | {c['MB']} MB |")
-        replace_block(ROOT / "README.md", "videos", "\n".join(lines) + "\n")
+        replace_block(ROOT / "docs" / "benchmark.md", "videos", "\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

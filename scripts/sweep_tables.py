@@ -12,7 +12,7 @@ run from its ``episodes.csv``. Per configuration over its seeds: the mean with a
 bootstrap 95 % interval and the interquartile mean (``uavnav_mj.core.stats``, as the sweep's own table).
 A difference between two rows is called one only where their intervals do not overlap. Writes
 ``docs/results/tables/tables.json`` and ``tables.md`` and replaces the block between
-``<!-- sweep-tables -->`` markers in README.md (``--no-readme``: not that).
+``<!-- sweep-tables -->`` markers in ``docs/paper.md`` (``--no-readme``: not that).
 
 The sweep's own table (``runs/tables/sweep.md``) tests on tuning seeds (5000-5499); this one on the
 benchmark's test seeds, which no training choice was made on.
@@ -185,7 +185,7 @@ def main() -> int:
                                                      indent=1) + "\n")
     (args.out / "tables.md").write_text(md)
     if not args.no_readme:
-        replace_block(ROOT / "README.md", "sweep-tables", md)
+        replace_block(ROOT / "docs" / "paper.md", "sweep-tables", md)
     print(md)
     return 0
 

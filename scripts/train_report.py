@@ -11,7 +11,7 @@
   reports them, and over the last 100k steps.
 * Writes ``docs/results/train_tables.json``, ``docs/results/train_tables.md`` and
   ``docs/training_curves.png``, and replaces the block between ``<!-- train-tables -->`` markers
-  in README.md.
+  in ``docs/paper.md``.
 """
 
 from __future__ import annotations
@@ -191,7 +191,7 @@ def main() -> None:
     (out / "train_tables.md").write_text(md)
     plot_curves(curves, ROOT / "docs" / "training_curves.png")
     if not args.no_readme:
-        replace_block(ROOT / "README.md", "train-tables", md)
+        replace_block(ROOT / "docs" / "paper.md", "train-tables", md)
     print(md)
 
 

@@ -28,7 +28,7 @@ from uavnav_mj.policies.methods import (
 from uavnav_mj.safety.cbf import CBFParams, SafetyFilter
 from uavnav_mj.task.filters import FilterInput
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+METHODS_PAGE = Path(__file__).resolve().parents[1] / "docs" / "filters.md"
 
 
 def test_methods_registry():
@@ -130,8 +130,8 @@ def test_the_module_docstring_and_readme_tables_are_the_registry():
     assert rst in methods.__doc__
     for name in METHODS:
         assert f"``{name}``" in rst and f"| `{name}` | {method(name).decision_hz:g} Hz |" in methods_table("markdown")
-    assert read_block(README, methods.README_MARKER) == methods_table("markdown"), (
-        "README.md's methods table differs from the registry's: regenerate it with "
+    assert read_block(METHODS_PAGE, methods.README_MARKER) == methods_table("markdown"), (
+        "docs/filters.md's methods table differs from the registry's: regenerate it with "
         "`.venv/bin/python -c 'from uavnav_mj.policies.methods import write_readme_table; write_readme_table()'`")
     with pytest.raises(ValueError, match="fmt='html'"):
         methods_table("html")

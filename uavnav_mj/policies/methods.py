@@ -381,8 +381,8 @@ README_MARKER = "methods"
 """The README block that holds :func:`methods_table` in Markdown (``uavnav_mj.core.readme``)."""
 
 
-def write_readme_table(path: str = "README.md") -> None:
-    """Rewrite the README's methods block from the registry (``tests/test_methods.py`` checks it)."""
+def write_readme_table(path: str = "docs/filters.md") -> None:
+    """Rewrite the methods block of ``docs/filters.md`` from the registry (``tests/test_methods.py`` checks it)."""
     from uavnav_mj.core.readme import replace_block
 
     replace_block(path, README_MARKER, methods_table("markdown"))
