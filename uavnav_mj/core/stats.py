@@ -66,3 +66,37 @@ def bootstrap_ci(values, statistic=None, level: float = 0.95, reps: int = 10_000
     stats = np.asarray(statistic(x[rng.integers(0, x.size, size=(reps, x.size))], axis=-1), dtype=float)
     lo, hi = np.quantile(stats, [(1.0 - level) / 2.0, (1.0 + level) / 2.0])
     return float(lo), float(hi)
+
+
+def sum_ratio(x, y) -> dict:
+    """``{"ratio", "ci95", "seeds"}``: ``sum(x) / sum(y)`` over paired entries (``x[i]`` with ``y[i]``, e.g.
+    two methods' mission times on the same seed), with a percentile-bootstrap 95 % interval
+    (:func:`bootstrap_ci`) that resamples the pairs; ``seeds`` is the number of pairs."""
+    import numpy as np
+
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+
+    def ratio(idx, axis=-1):
+        idx = idx.astype(int)
+        return x[idx].sum(axis=axis) / y[idx].sum(axis=axis)
+
+    return {"ratio": float(x.sum() / y.sum()), "ci95": bootstrap_ci(np.arange(len(x)), ratio), "seeds": len(x)}
+
+
+def rule_of_three(n: int) -> float:
+    """The 95 % upper bound of a rate of which no event was seen in ``n`` trials: 3 / n (the rule
+    of three; exact binomial: 1 - 0.05 ** (1 / n), within 4 % of it from n = 30 on)."""
+    if not (isinstance(n, int) and n >= 1):
+        raise ValueError(f"rule_of_three needs an integer n >= 1, got {n!r}")
+    return min(1.0, 3.0 / n)
+
+
+def rate(k: int, n: int) -> dict:
+    """A rate as the tables print it: ``{"k", "n", "rate", "ci95"}`` with the Wilson interval, and
+    ``"upper95"``, the rule-of-three bound 3 / n, where ``k == 0``."""
+    lo, hi = wilson(k, n)
+    out = {"k": k, "n": n, "rate": k / n, "ci95": [round(lo, 5), round(hi, 5)]}
+    if k == 0:
+        out["upper95"] = round(rule_of_three(n), 5)
+    return out
+
