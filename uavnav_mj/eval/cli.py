@@ -81,6 +81,43 @@ def _parse_size(p: argparse.ArgumentParser, text: str) -> tuple[int, int]:
     return w, h
 
 
+def _protocol_main(p: argparse.ArgumentParser, args: argparse.Namespace, argv: list[str] | None, executor) -> int:
+    """``--protocol VERSION --card CARD.json``: one submission through the protocol, one card."""
+    from uavnav_mj.eval import cards
+    from uavnav_mj.eval.protocol import protocol
+
+    if args.protocol is None or args.card is None:
+        p.error("--protocol and --card go together (and --full needs them)")
+    others = [flag for flag, given in (("--world", args.world), ("--resume", args.resume), ("--video", args.video),
+                                       ("--range-noise etc.", args.range_noise or args.range_dropout
+                                        or args.sensing_latency or args.obstacle_speed_max is not None))
+              if given]
+    if others:
+        p.error(f"--protocol fixes the worlds, seeds and conditions: drop {', '.join(others)}")
+    if len(args.method or []) + len(args.filter or []) > 1:
+        p.error("--protocol runs one submission: at most one --method or one --filter")
+    try:
+        proto = protocol(args.protocol)
+        if os.getcwd() not in sys.path:
+            sys.path.append(os.getcwd())  # a policy or filter module in the working directory
+        sub = cards.submission(proto, policy=args.policy, filter=(args.filter or [None])[0],
+                               method_name=(args.method or [None])[0], name=args.name)
+        card = cards.run_protocol(proto, sub, full=args.full, workers=args.workers, executor=executor,
+                                  progress=not args.no_progress)
+        cards.write_card(args.card, card)
+    except (ValueError, FileNotFoundError) as exc:
+        p.error(str(exc))
+    nominal = [r for r in card["results"] if r["condition"] == "nominal"]
+    for r in card["results"]:
+        m = r["metrics"]
+        t = m["time_over_bound"]
+        print(f"{r['world']:<13} {r['condition']:<17} success {m['success']['k']}/{m['success']['n']}  collisions "
+              f"{m['collision']['k']}  time/bound {'-' if t is None else format(t['mean'], '.2f')}")
+    print(f"{card['protocol']} {card['run']} run of {card['submission']['name']} ({len(nominal)} worlds, "
+          f"{len(card['results'])} cells, {card['wall_time_s']} s) -> {args.card}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m uavnav_mj.eval", description=__doc__.split("\n\n")[0])
     p.add_argument("--world", action="append", type=_world_arg, metavar="WORLD",
@@ -97,6 +134,14 @@ def main(argv: list[str] | None = None) -> int:
                    "the policy's v_des at 10 Hz, as the method user:MODULE:FACTORY")
     p.add_argument("--filter-name", action="append", metavar="NAME",
                    help="repeatable; the method name of the n-th --filter in the results")
+    proto = p.add_argument_group("the protocol (uavnav_mj.eval.protocol): one submission, one result card")
+    proto.add_argument("--protocol", metavar="VERSION", help="run the protocol VERSION (v1) for one submission: "
+                       "--policy [--filter MODULE:FACTORY] or one --method; needs --card")
+    proto.add_argument("--full", action="store_true", help="with --protocol: the full run (1,000 seeds a world; "
+                       "default: the quick run, 100)")
+    proto.add_argument("--card", type=Path, metavar="CARD.json", help="with --protocol: where the card is written")
+    proto.add_argument("--name", help="with --protocol: the submission's name on the card (default: the method's, "
+                       "the filter's or the policy's)")
     faults = p.add_argument_group("sensing faults and faster cylinders (every episode; recorded in the plan and rows)")
     faults.add_argument("--range-noise", type=float, default=0.0, metavar="M",
                         help="Gaussian noise on every LiDAR return, standard deviation in m (default 0)")
@@ -152,6 +197,8 @@ def main(argv: list[str] | None = None) -> int:
         executor = make_executor(args.executor, args.workers, args.ray_address)
     except (ValueError, ModuleNotFoundError) as exc:
         p.error(f"--executor {args.executor}: {exc}")
+    if args.protocol is not None or args.card is not None or args.full:
+        return _protocol_main(p, args, argv, executor)
     video_options = None
     if args.video is not None:
         video_options = {"camera": args.video_camera, "size": _parse_size(p, args.video_size), "fps": args.video_fps}
