@@ -172,6 +172,11 @@ def main(argv: list[str] | None = None) -> int:
                    f"JSON{results.STREAM_SUFFIX}")
     p.add_argument("--resume", action="store_true",
                    help="run only the tasks the stream (or the JSON) of an earlier run of the same plan lacks")
+    p.add_argument("--report", type=Path, default=None, metavar="DIR",
+                   help="also write an HTML report of the run to DIR/index.html: the tables, every episode "
+                   "(filtered by outcome) and, for each failure, a top-down plot of its replayed flight")
+    p.add_argument("--video-failures", type=int, default=0, metavar="N",
+                   help="with --report: film the first N failures too (the video extra)")
     p.add_argument("--video", type=Path, default=None, metavar="DIR",
                    help="record the first episode(s) of each world and method as mp4 into DIR")
     p.add_argument("--video-episodes", type=int, default=1, metavar="N",
@@ -197,6 +202,17 @@ def main(argv: list[str] | None = None) -> int:
         executor = make_executor(args.executor, args.workers, args.ray_address)
     except (ValueError, ModuleNotFoundError) as exc:
         p.error(f"--executor {args.executor}: {exc}")
+    if args.video_failures and args.report is None:
+        p.error("--video-failures needs --report")
+    if args.video_failures < 0:
+        p.error(f"--video-failures must be >= 0, got {args.video_failures}")
+    if args.video_failures:
+        try:
+            from uavnav_mj.core.extras import require
+
+            require("video", "--video-failures")
+        except ModuleNotFoundError as exc:
+            p.error(str(exc))
     if args.protocol is not None or args.card is not None or args.full:
         return _protocol_main(p, args, argv, executor)
     video_options = None
@@ -336,6 +352,11 @@ def main(argv: list[str] | None = None) -> int:
     info = meta["executor"]
     where = (f"{args.workers} workers" if executor is None
              else f"Ray tasks ({info.get('cpus')} CPUs on {len(info.get('nodes') or [])} nodes)")
+    if args.report is not None:
+        from uavnav_mj.eval.run_report import write_report
+
+        page = write_report(args.report, doc, rows, policy, user_methods, conditions, args.video_failures)
+        print(f"report: {page}")
     print(f"{len(rows)}/{len(tasks)} episodes in {meta['wall_time_s']} s with {where} -> {args.json}"
           + (f" (resumed: {len(done)} from before)" if done else "")
           + ("  (INTERRUPTED: partial results; --resume runs the rest)" if interrupted else ""))
