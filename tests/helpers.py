@@ -2,12 +2,27 @@
 
 from __future__ import annotations
 
+import importlib.util
 import time
 from contextlib import contextmanager
 from pathlib import Path
 
+SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
+"""The repository's ``scripts/`` folder."""
+
 TIMING = ("qp_solve_us_p50", "qp_solve_us_p99", "filter_us_p50", "filter_us_p99")
 """Summary fields that depend on the wall clock."""
+
+
+def load_script(name: str):
+    """The script ``scripts/NAME.py`` (``research/filter_rule``: a probe of the design rounds) loaded by path as
+    a module, for a test of the script's own code: scripts are not package API (what they share lives in
+    the package). Its ``__file__`` is the script, to run it as a command."""
+    path = SCRIPTS / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def strip_timings(rows):
