@@ -4,19 +4,17 @@
         runs/ablation/ego-seed0 runs/ablation/ego-seed1 runs/ablation/ego-seed2
 
 Each run must have reached its step budget, and its policy must fit the environment it was trained in
-(as ``scripts/ship_policies.py`` checks); the members must share one interface. The ensemble's
-``policy.json`` records its members' runs and names, and each member's own metadata is kept in its
-sub-folder.
+(``uavnav_mj.train.runs.finished_policy``, which ``scripts/ship_policies.py`` applies too); the members must
+share one interface. The ensemble's ``policy.json`` records its members' runs and names, and each member's
+own metadata is kept in its sub-folder.
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))  # the scripts beside this one
-import ship_policies  # noqa: E402
+from uavnav_mj.train.runs import ensemble_of_runs
 
 
 def main() -> None:
@@ -30,7 +28,7 @@ def main() -> None:
     if inside:
         p.error(f"--out {args.out} lies inside the member run {inside[0]}: it would overwrite that run's files")
     try:
-        ensemble = ship_policies.ensemble(args.runs, args.name)
+        ensemble = ensemble_of_runs(args.runs, args.name)
     except (ValueError, FileNotFoundError) as exc:
         p.error(str(exc))
     print(f"{args.name}: {len(ensemble.members)} members -> {ensemble.save(args.out)}")

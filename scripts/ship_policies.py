@@ -23,42 +23,12 @@ import re
 import shutil
 from pathlib import Path
 
-from uavnav_mj.core.config import WORLDS, EnvConfig
-from uavnav_mj.policies.policy import META_FILE, WEIGHTS_FILE, EnsemblePolicy, Policy
+from uavnav_mj.policies.policy import META_FILE, WEIGHTS_FILE
+from uavnav_mj.train.runs import ensemble_of_runs, finished_policy
 
 ROOT = Path(__file__).resolve().parents[1]
 
 NAMES = ("mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random")
-
-
-def finished_policy(run: Path) -> tuple[Policy, dict]:
-    """The policy of a training run that reached its step budget, checked against the world it was
-    trained in, and the run's metadata; ``ValueError`` naming what is missing otherwise."""
-    meta_file = run / "metadata.json"
-    if not meta_file.is_file():
-        raise ValueError(f"{run}: no metadata.json (not a training run's folder)")
-    try:
-        meta = json.loads(meta_file.read_text())
-        steps, budget, world = meta["num_timesteps"], meta["train_config"]["steps"], meta["env_config"]["world"]["name"]
-    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError) as exc:
-        raise ValueError(f"{meta_file}: not a training run's metadata (num_timesteps, train_config.steps and "
-                         f"env_config.world.name expected; {type(exc).__name__}: {exc})") from None
-    if world not in WORLDS:
-        raise ValueError(f"{meta_file}: world {world!r} is not one of {sorted(WORLDS)}")
-    if steps < budget:
-        raise ValueError(f"{run}: trained {steps} of {budget} steps; finish it with --resume first")
-    policy = Policy.load(run / "policy")
-    policy.check_env(EnvConfig(world=WORLDS[world], **policy.env_options()))
-    return policy, meta
-
-
-def ensemble(runs: list[Path], name: str) -> EnsemblePolicy:
-    """The mean-action ensemble, named ``name``, of the finished runs' policies (each checked as
-    :func:`finished_policy` does); its metadata records the member runs and their names."""
-    members = [finished_policy(run)[0] for run in runs]
-    return EnsemblePolicy(members, {"name": name, "algorithm": "mean action of MPTD3 actors",
-                                    "member_runs": [str(r) for r in runs],
-                                    "member_names": [m.name for m in members]})
 
 
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
@@ -118,7 +88,7 @@ def ship_ensemble(runs: list[Path], name: str) -> Path:
     """Ship the runs as one ensemble policy ``name``: ``assets/policies/<name>/`` is replaced by it."""
     dest = policy_dest(name)
     _check_runs(runs, dest)
-    policy = ensemble(runs, name)
+    policy = ensemble_of_runs(runs, name)
     _replace(dest, policy.save)
     _ship_logs(name, runs, [f"{name}-member{i}" for i in range(len(runs))])
     return dest

@@ -25,10 +25,11 @@ import json
 import sys
 from pathlib import Path
 
-from train_report import PAPER_T1, PAPER_T2, test_policy, training_stats
-
 from uavnav_mj.core.provenance import git_commit, software_versions
 from uavnav_mj.core.readme import replace_block
+from uavnav_mj.eval.reports import PAPER_TABLE_I as PAPER_T1
+from uavnav_mj.eval.reports import PAPER_TABLE_II as PAPER_T2
+from uavnav_mj.eval.reports import paper_test, training_stats
 from uavnav_mj.studies.sweep import interval
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -61,7 +62,7 @@ def trial_figures(trial: dict, episodes: int, workers: int, out: Path) -> dict:
     if path.is_file():
         test = json.loads(path.read_text())
     else:
-        test = test_policy(str(trial["folder"] / "policy"), episodes, workers)
+        test = paper_test(str(trial["folder"] / "policy"), episodes, workers)
         test["versions"], test["git_commit"] = software_versions(), git_commit()  # the code that tested it
         out.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps(test, indent=1) + "\n")

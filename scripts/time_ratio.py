@@ -5,11 +5,11 @@
 For each world and each pair ``A:B`` (default: ``ours-lidar-cbf`` against ``goal-cbf`` and against
 ``lidar-cbf``) it takes the seeds that both methods ran in that world and both reached the target,
 and prints the ratio of their summed mission times (A's over B's), with a percentile-bootstrap
-95 % interval over those seeds (``uavnav_mj.core.stats.bootstrap_ci``, resampling seeds with their pair),
+95 % interval over those seeds (``uavnav_mj.core.stats.sum_ratio``, resampling seeds with their pair),
 then the share of those seeds where A was faster and the median of the per-seed ratios.
 A side written ``METHOD@PATH`` takes that method's episodes from another JSON (two policies flown
 by the same method on the same seeds: ``--pair rl-1hz-lidar-cbf:lidar-cbf@control.json``). A path
-that is a folder stands for all its ``*.json`` together (an acceptance run's chunks: ``--json
+that is a folder stands for all its ``*.json`` (or ``*.json.gz``) together (an acceptance run's chunks: ``--json
 docs/results/acceptance-ours --pair ours-lidar-cbf:goal-cbf@docs/results/acceptance-2``).
 
 ``--straight-line METHOD`` (repeatable) prints instead how far each method's flights are from the
@@ -22,66 +22,12 @@ ignored); where it moves, the straight line to where it started is only a refere
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-import numpy as np
-
-from uavnav_mj.core.config import EnvConfig
-from uavnav_mj.core.stats import bootstrap_ci
+from uavnav_mj.eval.reports import over_straight_line, paired_ratios, read_episodes
 
 ROOT = Path(__file__).resolve().parents[1]
 PAIRS = ("ours-lidar-cbf:goal-cbf", "ours-lidar-cbf:lidar-cbf")
-
-
-def success_times(episodes: list[dict], method: str) -> dict[str, dict[int, float]]:
-    """``{world: {seed: mission_time}}`` of the method's successful episodes."""
-    times: dict[str, dict[int, float]] = {}
-    for e in episodes:
-        if e["method"] == method and e["outcome"] == "success":
-            times.setdefault(e["world"], {})[e["seed"]] = e["mission_time"]
-    return times
-
-
-def sum_ratio(x: np.ndarray, y: np.ndarray) -> dict:
-    """``{"ratio", "ci95", "seeds"}``: sum(x) / sum(y) over paired entries, with a percentile-bootstrap 95 %
-    interval that resamples the pairs."""
-
-    def ratio(idx, axis=-1):
-        idx = idx.astype(int)
-        return x[idx].sum(axis=axis) / y[idx].sum(axis=axis)
-
-    return {"ratio": float(x.sum() / y.sum()), "ci95": bootstrap_ci(np.arange(len(x)), ratio), "seeds": len(x)}
-
-
-def ratios(episodes: list[dict], a: str, b: str, episodes_b: list[dict] | None = None) -> dict[str, dict]:
-    """``{world: {"ratio", "ci95", "seeds", "mean_a", "mean_b"}}`` for the worlds where both ran;
-    B's episodes from ``episodes_b`` when given, else from ``episodes``."""
-    times_a = success_times(episodes, a)
-    times_b = success_times(episodes if episodes_b is None else episodes_b, b)
-    out = {}
-    for world in sorted(set(times_a) & set(times_b)):
-        ta, tb = times_a[world], times_b[world]
-        seeds = sorted(set(ta) & set(tb))
-        if not seeds:
-            continue
-        x, y = np.array([ta[s] for s in seeds]), np.array([tb[s] for s in seeds])
-        out[world] = {**sum_ratio(x, y), "mean_a": float(x.mean()), "mean_b": float(y.mean()),
-                      "a_faster": float(np.mean(x < y)), "median_episode_ratio": float(np.median(x / y))}
-    return out
-
-
-def over_straight_line(episodes: list[dict], method: str, v_max: float = EnvConfig.v_max) -> dict[str, dict]:
-    """``{world: {"ratio", "ci95", "seeds"}}``: the method's summed mission times over its summed straight-line
-    times (start distance / ``v_max``), over its successful episodes in each world."""
-    out = {}
-    for world in sorted({e["world"] for e in episodes if e["method"] == method}):
-        succ = [e for e in episodes if e["world"] == world and e["method"] == method and e["outcome"] == "success"]
-        if not succ:
-            continue
-        out[world] = sum_ratio(np.array([e["mission_time"] for e in succ]),
-                               np.array([e["start_distance"] / v_max for e in succ]))
-    return out
 
 
 def parse_side(text: str) -> tuple[str, Path | None]:
@@ -114,10 +60,10 @@ def main() -> None:
     def episodes(path: Path | None) -> list[dict]:
         path = args.json if path is None else path
         if path not in loaded:
-            files = sorted(path.glob("*.json")) if path.is_dir() else [path] if path.is_file() else []
-            if not files:
-                p.error(f"{path}: no such file, nor a folder of result JSONs")
-            loaded[path] = [e for f in files for e in json.loads(f.read_text())["episodes"]]
+            try:
+                loaded[path] = read_episodes(path)
+            except FileNotFoundError as exc:
+                p.error(str(exc))
         return loaded[path]
 
     def require(method: str, path: Path | None) -> None:
@@ -137,7 +83,7 @@ def main() -> None:
         for m, path in ((a, path_a), (b, path_b)):
             require(m, path)
         name_a, name_b = (m if path is None else f"{m}@{path.name}" for m, path in ((a, path_a), (b, path_b)))
-        paired = ratios(episodes(path_a), a, b, episodes(path_b))
+        paired = paired_ratios(episodes(path_a), a, b, episodes(path_b))
         if not paired:
             p.error(f"{name_a} ({path_a or args.json}) and {name_b} ({path_b or args.json}) reached the target "
                     "in no common world and seed: nothing to pair")

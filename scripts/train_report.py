@@ -17,7 +17,6 @@
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import os
 import sys
@@ -27,36 +26,16 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 
-from uavnav_mj.core.outcomes import count as count_outcomes  # noqa: E402
-from uavnav_mj.core.readme import replace_block  # noqa: E402,F401  (make_videos.py imports it from here)
-from uavnav_mj.eval import DEFAULT_SEED, evaluate, software_versions  # noqa: E402
+from uavnav_mj.core.readme import replace_block  # noqa: E402
+from uavnav_mj.eval import software_versions  # noqa: E402
+from uavnav_mj.eval.reports import PAPER_TABLE_I as PAPER_T1  # noqa: E402
+from uavnav_mj.eval.reports import PAPER_TABLE_II as PAPER_T2  # noqa: E402
+from uavnav_mj.eval.reports import paper_test, training_stats  # noqa: E402
 from uavnav_mj.policies.policy import Policy, shipped_policies  # noqa: E402
 
 POLICIES = ("mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random")
 SEED_RUNS = ("mptd3-pbrs-random-seed1",)
 """the main configuration again with other seeds: how far seeds alone move the figures"""
-# Paper Table I (test, of 1000) and Table II (train %, test %, train steps, test steps)
-PAPER_T1 = {"mptd3-pbrs-fixed": (774, 396.53), "mptd3-pbrs-random": (962, 267.29)}
-PAPER_T2 = {"mptd3-baseline-random": (91.07, 95.6, 336.78, 328.89), "mptd3-pbrs-random": (91.58, 96.2, 270.3, 267.29)}
-
-
-def test_policy(name: str, episodes: int, workers: int) -> dict:
-    tasks = [("Train", "rl-1hz", DEFAULT_SEED + i) for i in range(episodes)]
-    rows, interrupted = evaluate(tasks, name, workers)
-    if interrupted:
-        raise KeyboardInterrupt
-    v_max = Policy.load(name).metadata["env_config"]["v_max"]
-    ok = [r for r in rows if r["outcome"] != "error"]
-    succ = [r for r in ok if r["outcome"] == "success"]
-    return {
-        "policy": name, "episodes": len(rows), "errors": len(rows) - len(ok),
-        "outcomes": count_outcomes(r["outcome"] for r in ok),
-        "success": len(succ), "mean_steps": float(np.mean([r["decisions"] for r in ok])),
-        "mean_steps_success": float(np.mean([r["decisions"] for r in succ])) if succ else None,
-        "time_over_lower_bound": float(np.mean([r["mission_time"] / (r["start_distance"] / v_max) for r in succ]))
-        if succ else None,
-        "seeds": [DEFAULT_SEED, DEFAULT_SEED + episodes - 1],
-    }
 
 
 def run_info(name: str) -> dict:
@@ -64,18 +43,6 @@ def run_info(name: str) -> dict:
     meta = Policy.load(name).metadata
     return {"seed": meta["train_config"]["seed"], "num_timesteps": meta["num_timesteps"],
             "wall_time_s": meta.get("wall_time_s"), "resumed": meta.get("resumed")}
-
-
-def training_stats(path: Path) -> dict:
-    with path.open(newline="") as f:
-        rows = list(csv.DictReader(f))
-    step = np.array([int(r["step"]) for r in rows])
-    succ = np.array([int(r["success"]) for r in rows])
-    length = np.array([int(r["length"]) for r in rows])
-    last = step > step.max() - 100_000
-    return {"episodes": len(rows), "steps": int(step.max()), "success_rate": float(succ.mean()),
-            "mean_steps": float(length.mean()), "success_rate_last100k": float(succ[last].mean()),
-            "mean_steps_last100k": float(length[last].mean()), "_curve": (step, succ, length)}
 
 
 def plot_curves(curves: dict[str, tuple], out: Path) -> None:
@@ -171,7 +138,7 @@ def main() -> None:
                 tests[name] = previous[name]
             continue
         if name in shipped_policies():
-            tests[name] = test_policy(name, args.episodes, args.workers)
+            tests[name] = paper_test(name, args.episodes, args.workers)
     for name, t in tests.items():
         t["run"] = run_info(name)
     train, curves = {}, {}

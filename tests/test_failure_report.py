@@ -1,14 +1,10 @@
 """The failure report's reading of an exit: which wall, seen from the start."""
 
-import importlib.util
-from pathlib import Path
 
 import numpy as np
+from helpers import load_script
 
-_SCRIPT = Path(__file__).parents[1] / "scripts" / "failure_report.py"
-_SPEC = importlib.util.spec_from_file_location("failure_report", _SCRIPT)
-failure_report = importlib.util.module_from_spec(_SPEC)
-_SPEC.loader.exec_module(failure_report)
+failure_report = load_script("failure_report")
 
 
 def test_exit_side_tells_the_start_wall_the_far_wall_and_the_sides():

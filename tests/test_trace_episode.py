@@ -1,17 +1,15 @@
 """The episode trace: the benchmark's own episode, sampled every N decisions, in ground truth."""
 
-import importlib.util
 import subprocess
 import sys
-from pathlib import Path
+
+from helpers import load_script
 
 from uavnav_mj.eval import make_env
 from uavnav_mj.policies.methods import run_episode
 
-_SCRIPT = Path(__file__).parents[1] / "scripts" / "trace_episode.py"
-_SPEC = importlib.util.spec_from_file_location("trace_episode", _SCRIPT)
-trace_episode = importlib.util.module_from_spec(_SPEC)
-_SPEC.loader.exec_module(trace_episode)
+trace_episode = load_script("trace_episode")
+_SCRIPT = trace_episode.__file__
 
 
 def test_trace_is_the_benchmark_episode_sampled_to_its_end():
