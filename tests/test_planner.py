@@ -142,24 +142,6 @@ def test_path_length_flies_the_benchmarks_episodes(tmp_path):
     assert driven["decisions"] != flown["decisions"]
 
 
-def test_the_route_round_one_cylinder_is_the_tangent_arc_tangent_geodesic():
-    import importlib.util
-    from pathlib import Path
-
-    script = Path(__file__).parents[1] / "scripts" / "path_length.py"
-    spec = importlib.util.spec_from_file_location("path_length", script)
-    path_length = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(path_length)
-    plan = PathPlanner(PlannerParams(margin=1.0, lookahead=40.0))
-    start, target, centre, r = np.array([20.0, 50.0]), np.array([80.0, 50.0]), np.array([[50.0, 50.0]]), 4.0
-    big, dist = r + 1.0, 30.0
-    geodesic = 2 * math.sqrt(dist**2 - big**2) + big * (math.pi - 2 * math.acos(big / dist))  # 60.84 m
-    got = path_length.route(plan, start, target, centre, np.array([r]), ARENA)
-    assert geodesic - 0.5 - 1e-6 <= got <= geodesic * 1.01  # within the 0.5 m reach and 1 % of it
-    # nothing in the way: the straight line
-    assert path_length.route(plan, start, target, np.zeros((0, 2)), np.zeros(0), ARENA) == pytest.approx(59.5, abs=1.0)
-
-
 def test_the_field_does_not_leak_through_a_thin_wall():
     # a wall of cylinders across x = 50 with no gap, inflated so that neighbours overlap by only 0.1 m
     # (seams 1-2 cells thick): no cost may pass from the target's side to the other

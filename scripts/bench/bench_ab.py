@@ -1,6 +1,6 @@
-"""Simulation speed of two commits side by side: ``scripts/bench_sim.py`` of each, alternated.
+"""Simulation speed of two commits side by side: ``scripts/bench/bench_sim.py`` of each, alternated.
 
-    python scripts/bench_ab.py --base REV [--rounds 3] [--decisions 1000]
+    python scripts/bench/bench_ab.py --base REV [--rounds 3] [--decisions 1000]
 
 ``REV`` is checked out into a temporary git worktree; each round runs the base's bench_sim and then
 this tree's (each with its own package first on ``PYTHONPATH``), so slow phases of a shared machine
@@ -17,12 +17,15 @@ import sys
 import tempfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def run_bench(tree: Path, decisions: int) -> dict[tuple[str, str], float]:
     env = {**os.environ, "PYTHONPATH": str(tree)}
-    out = subprocess.run([sys.executable, str(tree / "scripts" / "bench_sim.py"), "--decisions", str(decisions)],
+    script = tree / "scripts" / "bench" / "bench_sim.py"
+    if not script.is_file():  # a commit from before scripts/bench/
+        script = tree / "scripts" / "bench_sim.py"
+    out = subprocess.run([sys.executable, str(script), "--decisions", str(decisions)],
                          capture_output=True, text=True, env=env, cwd=tree, check=True).stdout
     rows = {}
     for line in out.splitlines():

@@ -5,7 +5,7 @@ process (the main policy where the method uses it) and prints p50 / p99 / max of
 as the benchmark measures it (``SafetyFilter`` times every call), and the QP solve alone. Run it
 with nothing else on the machine: p99 is a tail, and a busy core moves it first.
 
-    .venv/bin/python scripts/bench_filter.py [--episodes 20] [--seed 5000]
+    .venv/bin/python scripts/bench/bench_filter.py [--episodes 20] [--seed 5000]
 """
 
 from __future__ import annotations
@@ -61,7 +61,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps({"rows": rows, "seed": args.seed, "episodes": args.episodes,
-                                         "command": "python scripts/bench_filter.py " + " ".join(argv or sys.argv[1:]),
+                                         "command": "python scripts/bench/bench_filter.py "
+                                                    + " ".join(argv or sys.argv[1:]),
                                          "versions": provenance.software_versions("daqp")}, indent=1) + "\n")
     return 0
 

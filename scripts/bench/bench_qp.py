@@ -1,6 +1,6 @@
 """QP solvers side by side on random instances of the filter's QP: correctness and solve time.
 
-    .venv/bin/python scripts/bench_qp.py [--instances 3000] [--seed 0]
+    .venv/bin/python scripts/bench/bench_qp.py [--instances 3000] [--seed 0]
 
 Instances: UAV and target anywhere in a 100 x 100 m arena, v_des up to 5 m/s, 0-4 obstacle
 circles (radius 0-3 m, 0.3-8 m away, moving up to 2 m/s), speed polygon on or off, CLF slack

@@ -1,7 +1,7 @@
 """The Ray backend's overhead against the process pool, and its speedup with the worker count.
 
-    .venv/bin/python scripts/bench_ray.py [--rounds 3] [--workers 2] [--episodes 40] [--scaling]
-    .venv/bin/python scripts/bench_ray.py --rounds 0 --scaling     # the scaling alone
+    .venv/bin/python scripts/bench/bench_ray.py [--rounds 3] [--workers 2] [--episodes 40] [--scaling]
+    .venv/bin/python scripts/bench/bench_ray.py --rounds 0 --scaling     # the scaling alone
 
 **Overhead**: the same benchmark tasks (``--world``/``--method``, ``--episodes`` seeded episodes)
 through :func:`uavnav_mj.eval.evaluate` with ``--workers`` worker processes (the process pool) and
@@ -29,7 +29,7 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"  # before Ray is imported: every node on 127.0.0.1
 os.environ.setdefault("MUJOCO_GL", "egl")
 

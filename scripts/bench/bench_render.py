@@ -1,6 +1,6 @@
 """Rendering speed at 640 x 480 with the overlays on, and what recording costs an evaluation.
 
-    MUJOCO_GL=osmesa .venv/bin/python scripts/bench_render.py [--seed 1000] [--fps 10] [--no-hud]
+    MUJOCO_GL=osmesa .venv/bin/python scripts/bench/bench_render.py [--seed 1000] [--fps 10] [--no-hud]
 
 Records one seeded DenseDynamic episode of the main policy through ``lidar-cbf`` (10 Hz decisions)
 with :class:`uavnav_mj.eval.video.EpisodeRecorder` in the top view and in the chase view, the way

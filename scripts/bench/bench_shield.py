@@ -4,7 +4,7 @@ Random states like a dense world's (10 obstacles within reach, 41 candidates wit
 the 20 instants of the 2 s horizon), the same inputs to both; prints microseconds per call and
 the ratio. Run it with nothing else on the machine.
 
-    .venv/bin/python scripts/bench_shield.py [--calls 300] [--obstacles 10]
+    .venv/bin/python scripts/bench/bench_shield.py [--calls 300] [--obstacles 10]
 """
 
 from __future__ import annotations

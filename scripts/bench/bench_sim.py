@@ -1,7 +1,7 @@
 """Simulation speed: decisions per second per world at 1 Hz and 10 Hz, and the overhead of
 ``env.step`` over the bare ``mj_step`` cost of the same physics steps, measured side by side.
 
-    python scripts/bench_sim.py [--decisions 3000] [--seed 0] [--reference] [--observation V] [--worlds W ...]
+    python scripts/bench/bench_sim.py [--decisions 3000] [--seed 0] [--reference] [--observation V] [--worlds W ...]
                                 [--filter METHOD]
 
 For each world and rate: a fixed seeded policy (full speed, gentle turns) is stepped, after a
@@ -24,10 +24,11 @@ import time
 import mujoco
 import numpy as np
 
-from uavnav_mj.core.config import OBSERVATIONS, WORLDS
+from uavnav_mj.core.config import OBSERVATIONS
 from uavnav_mj.policies.methods import method
 from uavnav_mj.sim import fastloop
 from uavnav_mj.task.env import UavNavEnv
+from uavnav_mj.worlds.catalog import WORLDS
 
 WARMUP = 3
 

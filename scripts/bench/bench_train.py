@@ -1,6 +1,6 @@
 """Training throughput: stock SB3 TD3 against our FastTD3 setup, side by side, on the real environment.
 
-    .venv/bin/python scripts/bench_train.py [--steps 20000] [--threads 1]
+    .venv/bin/python scripts/bench/bench_train.py [--steps 20000] [--threads 1]
 
 Each configuration trains on ``uavnav_mj/Train-v0`` (MuJoCo physics, 1 Hz decisions, multi-pool
 buffer) for ``--steps`` environment steps after 1,000 random warm-up steps, one update per step.

@@ -1,6 +1,6 @@
 """The TD3 gradient update alone: stock SB3 TD3, FastTD3's autograd update and its hand-written one, side by side.
 
-    .venv/bin/python scripts/bench_update.py [--rounds 15] [--updates 200] [--env] [--threads 1]
+    .venv/bin/python scripts/bench/bench_update.py [--rounds 15] [--updates 200] [--env] [--threads 1]
 
 Every variant has the shipped network and batch ([128, 128], batch 128, ``TrainConfig``'s learning rate,
 tau, delay and noise) and its own copy of one multi-pool buffer of 5,000 transitions: random data of the

@@ -1,6 +1,6 @@
 """Where a training run's time goes: cProfile of FastTD3 with the shipped settings on Train-v0.
 
-    .venv/bin/python scripts/profile_train.py [--steps 5000]
+    .venv/bin/python scripts/bench/profile_train.py [--steps 5000]
 
 Trains ``--steps`` environment steps (after 1,000 random warm-up steps, unprofiled) and prints the
 share of the profiled time spent in the update (``FastTD3.train``), the environment step, and inside

@@ -10,8 +10,10 @@ rule, no commitment), ``new`` (the shipped ``SHIELD_PARAMS``) and ``velocity`` (
 candidate). Prints collisions with 95 % Wilson
 intervals per arm and writes every episode to ``--jsonl`` (appends; resumable).
 
-    .venv/bin/python scripts/ab_shield.py crowd --seed 6300 --episodes 144 --jsonl docs/results/shield-ab/crowd.jsonl
-    .venv/bin/python scripts/ab_shield.py policy --seed 5200 --episodes 130 --jsonl docs/results/shield-ab/policy.jsonl
+    .venv/bin/python scripts/research/ab_shield.py crowd --seed 6300 --episodes 144 \
+        --jsonl docs/results/shield-ab/crowd.jsonl
+    .venv/bin/python scripts/research/ab_shield.py policy --seed 5200 --episodes 130 \
+        --jsonl docs/results/shield-ab/policy.jsonl
 """
 
 from __future__ import annotations
@@ -25,9 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
-from uavnav_mj.core.config import SHIELD_PARAMS
 from uavnav_mj.core.stats import wilson
 from uavnav_mj.eval.stress import ATTACKERS, crowded_world, stress_episode
+from uavnav_mj.safety.params import SHIELD_PARAMS
 
 ARMS = {
     "old": dataclasses.replace(SHIELD_PARAMS, likely_weight=0.0, unsafe_no_reversal=False, evasive_backups=False,

@@ -2,10 +2,10 @@
 # The ablation behind ours-zeroshot (issue 12), one queue of runs per call, each resumable:
 # train 3e5 MPTD3 steps on one core, then test the policy in Train-v0 on tuning seeds only
 # (500 episodes from seed 5000, raw, at the policy's decision rate). No dense world and no dense seed is used.
-#   bash scripts/ablation.sh paper:0 stall:0 ours:1     # NAME:SEED ...
+#   bash scripts/research/ablation.sh paper:0 stall:0 ours:1     # NAME:SEED ...
 # RUNS=DIR (default runs/ablation) holds the runs; the test rows go to docs/results/ours-ablation/.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 PY=${PY:-.venv/bin/python}
 RUNS=${RUNS:-runs/ablation}
 RESULTS=${RESULTS:-docs/results/ours-ablation}
@@ -32,6 +32,6 @@ for item in "$@"; do
   fi
   json="$RESULTS/$name-seed$seed.json"
   resume=(); [ -f "$json.episodes.jsonl" ] && resume=(--resume)
-  [ -f "$json" ] || "$PY" -m uavnav_mj.eval --world Train --method "$method" --policy "$out/policy" \
+  [ -f "$json" ] || [ -f "$json.gz" ] || "$PY" -m uavnav_mj.eval --world Train --method "$method" --policy "$out/policy" \
     --episodes 500 --seed 5000 --workers 1 --no-progress --json "$json" "${resume[@]}"
 done

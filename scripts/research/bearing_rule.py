@@ -1,8 +1,8 @@
 """Round 11's rule for the bearing action, applied to its result files (issue 12).
 
-    .venv/bin/python scripts/bearing_rule.py [--dir docs/results/ours-ablation] [--seeds 0 1]
+    .venv/bin/python scripts/research/bearing_rule.py [--dir docs/results/ours-ablation] [--seeds 0 1]
 
-Written before any of its episodes were run (docs/ours.md, "The bearing action"). The control is
+Written before any of its episodes were run (docs/research/ours.md, "The bearing action"). The control is
 ``ours-corners`` (``TrainCorners`` seed 0, the shipped ``ours-zeroshot`` until round 16). The
 configuration is adopted iff
 
@@ -21,29 +21,17 @@ with no episode that both it and the control reached counts as not below 1.
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 from uavnav_mj.core.stats import wilson_apart
+from uavnav_mj.eval.reports import paired_ratios, ratio_text, successes
+from uavnav_mj.studies.rules import RAW_FLOOR, print_two_seed_verdict, rule_arguments
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def _script(name: str):
-    spec = importlib.util.spec_from_file_location(name, Path(__file__).with_name(f"{name}.py"))
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-time_ratio = _script("time_ratio")
-filter_rule = _script("filter_rule")
-successes = filter_rule.successes
-
+ROOT = Path(__file__).resolve().parents[2]
+RESULTS = ROOT / "docs" / "results" / "ours-ablation"
 WORLD = "TrainCorners"
 METHOD = "lidar-cbf"
 FILTER_SEEDS = range(5500, 5600)
-RAW_FLOOR = filter_rule.RAW_FLOOR
 RULE_SEEDS = (0, 1)
 
 
@@ -55,9 +43,9 @@ def verdict(filtered: dict[int, list[dict]], control: list[dict], raw_corners: d
     per_seed, k_all, n_all = {}, 0, 0
     for seed, episodes in sorted(filtered.items()):
         episodes = [e for e in episodes if e["seed"] in FILTER_SEEDS]
-        ratio = time_ratio.ratios(episodes, METHOD, METHOD, control).get(WORLD)
-        goal = time_ratio.ratios(episodes, METHOD, "goal-cbf", control).get(WORLD)
-        k, n = successes(episodes, METHOD)
+        ratio = paired_ratios(episodes, METHOD, METHOD, control).get(WORLD)
+        goal = paired_ratios(episodes, METHOD, "goal-cbf", control).get(WORLD)
+        k, n = successes(episodes, METHOD, WORLD)
         k_all, n_all = k_all + k, n_all + n
         (kc, nc), (kt, nt) = raw_corners[seed], raw_train[seed]
         if nc == 0 or nt == 0:
@@ -67,7 +55,7 @@ def verdict(filtered: dict[int, list[dict]], control: list[dict], raw_corners: d
                           "raw_corners": (kc, nc), "raw_train": (kt, nt),
                           "raw_corners_ok": wilson_apart(kc, nc, *control_corners) >= 0,
                           "raw_train_ok": kt / nt >= RAW_FLOOR}
-    k_c, n_c = successes(control, METHOD)
+    k_c, n_c = successes(control, METHOD, WORLD)
     if n_all == 0 or n_c == 0:
         raise ValueError(f"no {WORLD} episode through the filter ({n_all} of the seeds', {n_c} of the control's)")
     a = all(s["faster"] for s in per_seed.values()) and wilson_apart(k_all, n_all, k_c, n_c) >= 0
@@ -77,7 +65,7 @@ def verdict(filtered: dict[int, list[dict]], control: list[dict], raw_corners: d
 
 
 def main() -> None:
-    p, args, load = filter_rule.rule_arguments(__doc__, RULE_SEEDS, "bearing")
+    p, args, load = rule_arguments(__doc__, RULE_SEEDS, "bearing", RESULTS)
 
     def raw(name: str, world: str) -> tuple[int, int]:
         return successes(load(name), "rl-1hz", world)
@@ -92,12 +80,12 @@ def main() -> None:
         p.error(str(exc))
     for seed, r in v["per_seed"].items():
         (k, n), (kc, nc), (kt, nt) = r["success"], r["raw_corners"], r["raw_train"]
-        print(f"seed {seed}: through {METHOD} {k}/{n}; " + filter_rule.ratio_text("against the control", r["ratio"])
-              + "; " + filter_rule.ratio_text("against goal-cbf (reported)", r["goal_ratio"])
+        print(f"seed {seed}: through {METHOD} {k}/{n}; " + ratio_text("against the control", r["ratio"])
+              + "; " + ratio_text("against goal-cbf (reported)", r["goal_ratio"])
               + f"; raw {WORLD}-v0 {kc}/{nc}, raw Train-v0 {kt}/{nt}")
     (k, n), (kc, nc) = v["success"], v["control_success"]
     print(f"(a) {v['a']}: pooled success through the filter {k}/{n} against the control's {kc}/{nc}; (b) {v['b']}")
-    filter_rule.print_two_seed_verdict(args.seeds, RULE_SEEDS, v["adopted"])
+    print_two_seed_verdict(args.seeds, RULE_SEEDS, v["adopted"])
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """What the policy could see of the cylinder it hit: for every collision of a policy flown raw at
 1 Hz in a world, the hit cylinder at each of the last sensings before the contact.
 
-    .venv/bin/python scripts/collision_geometry.py --policy ours-zeroshot --world TrainCorners \
+    .venv/bin/python scripts/research/collision_geometry.py --policy ours-zeroshot --world TrainCorners \
         --episodes 500 --seed 5000 [--lookback 3] [--workers 2] [--json F]
 
 The policy's observation holds the forward fan only (9 rays at -60 ... +60 deg, 15 deg apart); the
@@ -27,7 +27,6 @@ from pathlib import Path
 
 import numpy as np
 
-from uavnav_mj.core.config import world_name
 from uavnav_mj.core.geometry import ray_circle, wrap_angle
 from uavnav_mj.core.provenance import write_episode_report
 from uavnav_mj.eval import make_env
@@ -35,6 +34,7 @@ from uavnav_mj.policies.methods import run_episode
 from uavnav_mj.policies.policy import Policy
 from uavnav_mj.scaleout.executors import run_pool
 from uavnav_mj.studies.tune import check_tuning_seeds
+from uavnav_mj.worlds.catalog import world_name
 
 TOL = 0.1
 """A ray returned a cylinder when its range is within this of the ray's analytic distance to it, m."""
@@ -159,7 +159,7 @@ def main() -> None:
           f"({sum(r['moving'] for r in never)} moving); bearings at the last sensing: "
           f"{Counter(int(abs(r['before'][0]['bearing_deg']) // 30 * 30) for r in never if r['before'])}")
     if args.json:
-        write_episode_report(args.json, " ".join(["scripts/collision_geometry.py", *sys.argv[1:]]),
+        write_episode_report(args.json, " ".join(["scripts/research/collision_geometry.py", *sys.argv[1:]]),
                              vars(args) | {"json": str(args.json)}, rows)
 
 

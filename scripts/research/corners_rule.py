@@ -1,9 +1,9 @@
 """The rule of rounds 12-15 against the shipped ``TrainCorners`` policy, applied to their result files (issue 12).
 
-    .venv/bin/python scripts/corners_rule.py [--dir docs/results/ours-ablation] [--seeds 0 1] [--run brake]
+    .venv/bin/python scripts/research/corners_rule.py [--dir docs/results/ours-ablation] [--seeds 0 1] [--run brake]
 
-Written for round 12 before any of its episodes were run (docs/ours.md, "A stopping distance in the reward"). The
-control is ``TrainCorners`` seed 0, ``ours-corners`` (the shipped ``ours-zeroshot`` until round
+Written for round 12 before any of its episodes were run (docs/research/ours.md, "A stopping distance in the
+reward"). The control is ``TrainCorners`` seed 0, ``ours-corners`` (the shipped ``ours-zeroshot`` until round
 16); every figure is raw at 1 Hz on tuning episodes (``ours_report.sh`` runs 500, seeds
 5000-5499; the script counts what the files hold). The configuration is adopted iff
 
@@ -12,7 +12,7 @@ control is ``TrainCorners`` seed 0, ``ours-corners`` (the shipped ``ours-zerosho
 * (b) neither seed is below the control with the intervals apart in ``TrainConfined-v0`` or
   ``Train-v0``, and each reaches the issue's 97 % floor in ``Train-v0``.
 
-With ``--confirm``, round 16's rule (docs/ours.md, "Round 16"), written after round 15's result:
+With ``--confirm``, round 16's rule (docs/research/ours.md, "Round 16"), written after round 15's result:
 the control and the ego seeds 0, 1 and 2 on 1,000 fresh ``TrainCorners-v0`` episodes, seeds
 7000-7999 (``NAME-corners-7000.json``). Adopted iff
 
@@ -42,16 +42,14 @@ three; (b) ``Train-v0``'s tuning file at 97 % and not below with the intervals a
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from uavnav_mj.core.stats import wilson_apart
+from uavnav_mj.eval.reports import successes
+from uavnav_mj.studies.rules import RAW_FLOOR, print_two_seed_verdict, rule_arguments
 
-sys.path.insert(0, str(Path(__file__).parent))  # the scripts beside this one
-import filter_rule  # noqa: E402
-
-successes = filter_rule.successes
-RAW_FLOOR = filter_rule.RAW_FLOOR
+ROOT = Path(__file__).resolve().parents[2]
+RESULTS = ROOT / "docs" / "results" / "ours-ablation"
 RULE_SEEDS = (0, 1)
 RUNS = ("brake", "brake-walls", "wide", "ego", "precise", "arrival")
 """The runs judged by this rule: rounds 12, 13, 14, 15, 17 and 18."""
@@ -151,16 +149,16 @@ def main() -> None:
             return "ego-confirm" if a.confirm else "ensemble" if a.ensemble else "ensemble-new"
         return f"{a.run}-select" if a.select else a.run
 
-    p, args, load = filter_rule.rule_arguments(__doc__, RULE_SEEDS, case,
-                                               {"--run": {"choices": RUNS, "default": RUNS[0]},
-                                                "--confirm": {"action": "store_true",
-                                                              "help": "round 16's rule (the ego seeds 0-2)"},
-                                                "--select": {"action": "store_true",
-                                                             "help": "round 18's shipping rule among --seeds"},
-                                                "--ensemble": {"action": "store_true",
-                                                               "help": "round 19's rule (the ego seeds' mean)"},
-                                                "--ensemble-new": {"action": "store_true",
-                                                                   "help": "round 20's rule (new seeds' mean)"}})
+    p, args, load = rule_arguments(__doc__, RULE_SEEDS, case, RESULTS,
+                                   {"--run": {"choices": RUNS, "default": RUNS[0]},
+                                    "--confirm": {"action": "store_true",
+                                                  "help": "round 16's rule (the ego seeds 0-2)"},
+                                    "--select": {"action": "store_true",
+                                                 "help": "round 18's shipping rule among --seeds"},
+                                    "--ensemble": {"action": "store_true",
+                                                   "help": "round 19's rule (the ego seeds' mean)"},
+                                    "--ensemble-new": {"action": "store_true",
+                                                       "help": "round 20's rule (new seeds' mean)"}})
     chosen = [flag for flag, on in (("--confirm", args.confirm), ("--select", args.select),
                                      ("--ensemble", args.ensemble), ("--ensemble-new", args.ensemble_new)) if on]
     if len(chosen) > 1:
@@ -199,7 +197,7 @@ def main() -> None:
               + f"; above in {first}-v0 {r['above']} (intervals apart {r['apart_above']}); "
               + f"worse with intervals apart in {r['worse'] or 'none'}; {RAW_FLOOR:.0%} floor {r['floor']}")
     print(f"(a) {v['a']}; (b) {v['b']}")
-    filter_rule.print_two_seed_verdict(args.seeds, RULE_SEEDS, v["adopted"])
+    print_two_seed_verdict(args.seeds, RULE_SEEDS, v["adopted"])
 
 
 def confirm(p, args, load) -> None:

@@ -1,6 +1,6 @@
 """What a trained critic says about the action the actor takes: Q(s, a) across lambda_v.
 
-    .venv/bin/python scripts/critic_probe.py --model runs/mptd3-pbrs-random/model.zip [--seed 1027]
+    .venv/bin/python scripts/research/critic_probe.py --model runs/mptd3-pbrs-random/model.zip [--seed 1027]
         [--decisions 5] [--policy mptd3-pbrs-random]
 
 Flies ``--decisions`` decisions of seed ``--seed`` in ``Train-v0`` with the shipped ``--policy``,

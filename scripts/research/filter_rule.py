@@ -1,8 +1,8 @@
 """Round 9's rule for the filter in the training loop, applied to its result files (issue 12).
 
-    .venv/bin/python scripts/filter_rule.py [--dir docs/results/ours-ablation] [--seeds 0 1 2]
+    .venv/bin/python scripts/research/filter_rule.py [--dir docs/results/ours-ablation] [--seeds 0 1 2]
 
-Written before any of its episodes were run (docs/ours.md, "The filter in the loop over three seeds").
+Written before any of its episodes were run (docs/research/ours.md, "The filter in the loop over three seeds").
 On TrainCorners-v0 tuning seeds 5500-5699, each training seed S of the configuration
 (``filter-seedS-corners-5500.json``: the policy as trained, ``rl-1hz-lidar-cbf``, and at 10 Hz,
 ``lidar-cbf``) is paired episode by episode with the shipped policy flown as the benchmark flies it
@@ -28,29 +28,18 @@ the verdict.
 
 from __future__ import annotations
 
-import argparse
-import importlib.util
-import json
 from pathlib import Path
 
 from uavnav_mj.core.stats import wilson_apart
+from uavnav_mj.eval.reports import paired_ratios, ratio_text, successes
+from uavnav_mj.studies.rules import RAW_FLOOR, rule_arguments
 
-ROOT = Path(__file__).resolve().parents[1]
-_SPEC = importlib.util.spec_from_file_location("time_ratio", Path(__file__).with_name("time_ratio.py"))
-time_ratio = importlib.util.module_from_spec(_SPEC)
-_SPEC.loader.exec_module(time_ratio)
-
+ROOT = Path(__file__).resolve().parents[2]
+RESULTS = ROOT / "docs" / "results" / "ours-ablation"
 WORLD = "TrainCorners"
 WAYS = ("rl-1hz-lidar-cbf", "lidar-cbf")
 CONTROL = "lidar-cbf"
-RAW_FLOOR = 0.97
 RULE_SEEDS = (0, 1, 2)
-
-
-def successes(episodes: list[dict], method: str, world: str = WORLD) -> tuple[int, int]:
-    """(successes, episodes) of the method in the world."""
-    mine = [e for e in episodes if e["method"] == method and e["world"] == world]
-    return sum(e["outcome"] == "success" for e in mine), len(mine)
 
 
 def verdict(seeds: dict[int, list[dict]], control: list[dict], raw_train: dict[int, tuple[int, int]]) -> dict:
@@ -59,18 +48,18 @@ def verdict(seeds: dict[int, list[dict]], control: list[dict], raw_train: dict[i
     ``ratios[way]`` is None for a way with no episode that both the seed and the control reached."""
     per_seed, k_all, n_all = {}, 0, 0
     for seed, episodes in sorted(seeds.items()):
-        ways = {way: time_ratio.ratios(episodes, way, CONTROL, control).get(WORLD) for way in WAYS}
+        ways = {way: paired_ratios(episodes, way, CONTROL, control).get(WORLD) for way in WAYS}
         below = all(r is not None and r["ci95"][1] < 1.0 for r in ways.values())
         above = any(r is not None and r["ci95"][0] > 1.0 for r in ways.values())
         for way in WAYS:
-            k, n = successes(episodes, way)
+            k, n = successes(episodes, way, WORLD)
             k_all, n_all = k_all + k, n_all + n
         k, n = raw_train[seed]
         if n == 0:
             raise ValueError(f"seed {seed}: no raw Train-v0 episode to test the {RAW_FLOOR:.0%} floor on")
         per_seed[seed] = {"ratios": ways, "below": below, "above": above,
                           "raw_train": (k, n), "raw_ok": k / n >= RAW_FLOOR}
-    k_c, n_c = successes(control, CONTROL)
+    k_c, n_c = successes(control, CONTROL, WORLD)
     if n_all == 0 or n_c == 0:
         raise ValueError(f"no {WORLD} episode through the filter ({n_all} of the seeds', {n_c} of the control's)")
     a = sum(s["below"] for s in per_seed.values()) >= 2 and not any(s["above"] for s in per_seed.values())
@@ -81,45 +70,8 @@ def verdict(seeds: dict[int, list[dict]], control: list[dict], raw_train: dict[i
             "adopted": a and b, "ship": ship}
 
 
-def ratio_text(name: str, r: dict | None) -> str:
-    """One paired ratio (``time_ratio.ratios``' entry, or None) as the rules print it."""
-    return f"{name}: none paired" if r is None else \
-        f"{name} {r['ratio']:.3f} ({r['ci95'][0]:.3f}-{r['ci95'][1]:.3f}, {r['seeds']} ep.)"
-
-
-def rule_arguments(doc: str, seeds: tuple[int, ...], case, extra: dict[str, dict] | None = None):
-    """A rule script's ``--dir`` and ``--seeds`` (and the ``extra`` options, name: ``add_argument``
-    keywords): ``(parser, args, load)``, where ``load(name)`` gives the episodes of ``--dir``/name,
-    or a usage error naming ``ours_report.sh CASE``, which makes it (``case``: a string, or a
-    function of the parsed arguments)."""
-    p = argparse.ArgumentParser(description=doc.split("\n\n")[0])
-    p.add_argument("--dir", type=Path, default=ROOT / "docs" / "results" / "ours-ablation")
-    p.add_argument("--seeds", type=int, nargs="+", default=list(seeds))
-    for name, kwargs in (extra or {}).items():
-        p.add_argument(name, **kwargs)
-    args = p.parse_args()
-
-    def load(name: str) -> list[dict]:
-        path = args.dir / name
-        if not path.is_file():
-            p.error(f"{path}: no such file (run: bash scripts/ours_report.sh {case(args) if callable(case) else case})")
-        return json.loads(path.read_text())["episodes"]
-
-    return p, args, load
-
-
-def print_two_seed_verdict(seeds: list[int], rule_seeds: tuple[int, ...], adopted: bool) -> None:
-    """The last line of a two-seed round's rule script (rounds 11 and 12): its verdict, or that the
-    seeds given are not the rule's."""
-    if tuple(sorted(seeds)) != rule_seeds:
-        print(f"partial report over seeds {sorted(seeds)}: the rule's verdict needs seeds "
-              + " and ".join(map(str, rule_seeds)))
-    else:
-        print("verdict: " + ("adopted (train seed 2, then ship by the issue's rule)" if adopted else "not adopted"))
-
-
 def main() -> None:
-    p, args, load = rule_arguments(__doc__, RULE_SEEDS, "filter3")
+    p, args, load = rule_arguments(__doc__, RULE_SEEDS, "filter3", RESULTS)
 
     def raw(name: str, world: str) -> tuple[int, int]:
         k, n = successes(load(name), "rl-1hz", world)
@@ -134,7 +86,7 @@ def main() -> None:
         v = verdict(seeds, control, raw_train)
     except ValueError as exc:
         p.error(str(exc))
-    kg, ng = successes(control, "goal-cbf")
+    kg, ng = successes(control, "goal-cbf", WORLD)
     k0, n0 = raw("corners-seed0.json", "Train")
     kc0, nc0 = raw("corners-seed0-corners.json", WORLD)
     print(f"control (the shipped policy): raw Train-v0 {k0}/{n0}, raw {WORLD}-v0 {kc0}/{nc0}; goal-cbf {kg}/{ng}")

@@ -5,7 +5,7 @@ its length set to v_max, so any time the policy loses by choosing a slow speed i
 its choice of path is left to compare with ``goal-cbf`` (straight at the target at v_max through the
 same filter). Measured on the training world's tuning seeds only (the transfer stays zero-shot)::
 
-    PYTHONPATH=scripts python -m uavnav_mj.eval --world TrainClustered --method goal-cbf \\
+    PYTHONPATH=scripts/research python -m uavnav_mj.eval --world TrainClustered --method goal-cbf \\
         --method lidar-cbf --filter full_speed:full_speed --filter-name full-speed \\
         --policy ours-zeroshot --episodes 100 --seed 5000 --json docs/results/ours-ablation/full-speed.json
 """

@@ -1,38 +1,38 @@
 #!/usr/bin/env bash
 # Everything measured of ours-zeroshot after its training runs (issue 12), each step resumable:
-#   bash scripts/ours_report.sh ablation # tuning seeds: the 3e5-step runs in TrainClustered-v0 (ablation.sh did Train-v0)
-#   bash scripts/ours_report.sh select   # tuning seeds: ours' three seeds after 6e5 steps, in both training worlds
-#   bash scripts/ours_report.sh test     # Train-v0 test of the three seeds (RUN=corners|...): 1000 episodes, seeds 1000-1999
-#   bash scripts/ours_report.sh test-policy # the same test of POLICY (default: the shipped ours-zeroshot)
-#   bash scripts/ours_report.sh edges    # tuning seeds: the TrainEdges-v0 ablation (patches against the walls)
-#   bash scripts/ours_report.sh longer   # tuning seeds: the TrainEdges runs continued to 1.2e6 steps
-#   bash scripts/ours_report.sh walls    # tuning seeds: the TrainWalls-v0 ablation (starts at a wall, moving target)
-#   bash scripts/ours_report.sh fields   # tuning seeds: the TrainFields-v0 ablation (starts beside a field at a wall)
-#   bash scripts/ours_report.sh cross    # tuning seeds: the TrainCross-v0 ablation (missions across a field from its wall)
-#   bash scripts/ours_report.sh corners  # tuning seeds: the TrainCorners-v0 ablation (those fields in corners)
-#   bash scripts/ours_report.sh confined # tuning seeds: the TrainConfined-v0 ablation (patches keep their moving ones)
-#   bash scripts/ours_report.sh motion   # tuning seeds: the motion observation (the scan of 1 s ago beside today's)
-#   bash scripts/ours_report.sh cautious # tuning seeds: the cautious reward (a failure costs 300, not 100)
-#   bash scripts/ours_report.sh 2hz      # tuning seeds: decisions at 2 Hz in training, tested at 2 Hz (rl-2hz)
-#   bash scripts/ours_report.sh filter   # tuning seeds: lidar-cbf in the training loop, judged through lidar-cbf
-#   bash scripts/ours_report.sh filter3  # tuning seeds: round 9, the filter in the loop over three seeds (filter_rule.py)
-#   bash scripts/ours_report.sh four     # tuning seeds: round 10, TrainFourCorners (a dense field in each corner)
-#   bash scripts/ours_report.sh bearing  # tuning seeds: round 11, the bearing action (heading relative to the target's)
-#   bash scripts/ours_report.sh brake    # tuning seeds: round 12, a stopping-distance penalty in the reward
-#   bash scripts/ours_report.sh brake-walls # tuning seeds: round 13, that penalty with the walls in it
-#   bash scripts/ours_report.sh wide     # tuning seeds: round 14, 256 x 256 networks (--net-arch 256 256)
-#   bash scripts/ours_report.sh ego      # tuning seeds: round 15, the egocentric observation (--observation ego)
-#   bash scripts/ours_report.sh ego-confirm # fresh tuning seeds: round 16, the ego seeds 0-2 on 1,000 new episodes
-#   bash scripts/ours_report.sh ego-select  # tuning seeds: the ego seeds in the seven worlds of the shipping rule
-#   bash scripts/ours_report.sh precise  # tuning seeds: round 17, the ego configuration in TrainCornersPrecise
-#   bash scripts/ours_report.sh arrival  # tuning seeds: round 18, the ego configuration in TrainArrival
-#   bash scripts/ours_report.sh arrival-select  # tuning seeds: round 18's choice among its seeds, should it adopt
-#   bash scripts/ours_report.sh ensemble # fresh tuning seeds: round 19, the mean of the three ego seeds against seed 2
-#   bash scripts/ours_report.sh ensemble-new # fresh tuning seeds: round 20, the mean of three new ego seeds
-#   bash scripts/ours_report.sh ensemble-c # after round 20: a third ensemble (ego seeds 6-8), for the spread
-#   bash scripts/ours_report.sh fresh    # after the choice: the shipped ours-zeroshot raw on 500 acceptance seeds a world
-#   bash scripts/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
-#   bash scripts/ours_report.sh filtered # after the choice: every seed of RUN through lidar-cbf in the dense worlds
+#   bash scripts/research/ours_report.sh ablation # tuning seeds: the 3e5-step runs in TrainClustered-v0 (ablation.sh did Train-v0)
+#   bash scripts/research/ours_report.sh select   # tuning seeds: ours' three seeds after 6e5 steps, in both training worlds
+#   bash scripts/research/ours_report.sh test     # Train-v0 test of the three seeds (RUN=corners|...): 1000 episodes, seeds 1000-1999
+#   bash scripts/research/ours_report.sh test-policy # the same test of POLICY (default: the shipped ours-zeroshot)
+#   bash scripts/research/ours_report.sh edges    # tuning seeds: the TrainEdges-v0 ablation (patches against the walls)
+#   bash scripts/research/ours_report.sh longer   # tuning seeds: the TrainEdges runs continued to 1.2e6 steps
+#   bash scripts/research/ours_report.sh walls    # tuning seeds: the TrainWalls-v0 ablation (starts at a wall, moving target)
+#   bash scripts/research/ours_report.sh fields   # tuning seeds: the TrainFields-v0 ablation (starts beside a field at a wall)
+#   bash scripts/research/ours_report.sh cross    # tuning seeds: the TrainCross-v0 ablation (missions across a field from its wall)
+#   bash scripts/research/ours_report.sh corners  # tuning seeds: the TrainCorners-v0 ablation (those fields in corners)
+#   bash scripts/research/ours_report.sh confined # tuning seeds: the TrainConfined-v0 ablation (patches keep their moving ones)
+#   bash scripts/research/ours_report.sh motion   # tuning seeds: the motion observation (the scan of 1 s ago beside today's)
+#   bash scripts/research/ours_report.sh cautious # tuning seeds: the cautious reward (a failure costs 300, not 100)
+#   bash scripts/research/ours_report.sh 2hz      # tuning seeds: decisions at 2 Hz in training, tested at 2 Hz (rl-2hz)
+#   bash scripts/research/ours_report.sh filter   # tuning seeds: lidar-cbf in the training loop, judged through lidar-cbf
+#   bash scripts/research/ours_report.sh filter3  # tuning seeds: round 9, the filter in the loop over three seeds (filter_rule.py)
+#   bash scripts/research/ours_report.sh four     # tuning seeds: round 10, TrainFourCorners (a dense field in each corner)
+#   bash scripts/research/ours_report.sh bearing  # tuning seeds: round 11, the bearing action (heading relative to the target's)
+#   bash scripts/research/ours_report.sh brake    # tuning seeds: round 12, a stopping-distance penalty in the reward
+#   bash scripts/research/ours_report.sh brake-walls # tuning seeds: round 13, that penalty with the walls in it
+#   bash scripts/research/ours_report.sh wide     # tuning seeds: round 14, 256 x 256 networks (--net-arch 256 256)
+#   bash scripts/research/ours_report.sh ego      # tuning seeds: round 15, the egocentric observation (--observation ego)
+#   bash scripts/research/ours_report.sh ego-confirm # fresh tuning seeds: round 16, the ego seeds 0-2 on 1,000 new episodes
+#   bash scripts/research/ours_report.sh ego-select  # tuning seeds: the ego seeds in the seven worlds of the shipping rule
+#   bash scripts/research/ours_report.sh precise  # tuning seeds: round 17, the ego configuration in TrainCornersPrecise
+#   bash scripts/research/ours_report.sh arrival  # tuning seeds: round 18, the ego configuration in TrainArrival
+#   bash scripts/research/ours_report.sh arrival-select  # tuning seeds: round 18's choice among its seeds, should it adopt
+#   bash scripts/research/ours_report.sh ensemble # fresh tuning seeds: round 19, the mean of the three ego seeds against seed 2
+#   bash scripts/research/ours_report.sh ensemble-new # fresh tuning seeds: round 20, the mean of three new ego seeds
+#   bash scripts/research/ours_report.sh ensemble-c # after round 20: a third ensemble (ego seeds 6-8), for the spread
+#   bash scripts/research/ours_report.sh fresh    # after the choice: the shipped ours-zeroshot raw on 500 acceptance seeds a world
+#   bash scripts/research/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
+#   bash scripts/research/ours_report.sh filtered # after the choice: every seed of RUN through lidar-cbf in the dense worlds
 # ours' runs were continued from 3e5 to 6e5 steps (train --steps 600000 --resume); their 3e5 policies are
 # kept as RUNS/ours-seedS/policy-300k.
 # Tuning seeds (5000-5699) only for the choice; no dense world before the policy is shipped.
@@ -40,13 +40,13 @@
 # WORKERS=N (default 1; 2 for transfer) evaluation processes (the episodes are seeded one by one: the same results
 # with any N). POLICY and NAME: see test-policy and fresh.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/../.."
 PY=${PY:-.venv/bin/python}
 RUNS=${RUNS:-runs/ablation}
 mkdir -p docs/results/ours-ablation docs/results/ours
 evaluate() {  # evaluate JSON ARGS...: run (or resume, or skip if done) one eval into JSON
   local json=$1; shift
-  [ -f "$json" ] && return 0
+  [ -f "$json" ] || [ -f "$json.gz" ] && return 0  # done (docs/results/ours-ablation keeps its files as .json.gz)
   local resume=(); [ -f "$json.episodes.jsonl" ] && resume=(--resume)
   "$PY" -m uavnav_mj.eval "$@" --workers "${WORKERS:-1}" --no-progress --json "$json" "${resume[@]}"
 }
@@ -201,7 +201,7 @@ case ${1:-} in
         --episodes 100 --seed 5000
     done
     tune_seeds filter TrainCorners TrainConfined TrainCross TrainFields TrainWalls TrainEdges Train TrainClustered ;;
-  filter3)  # round 9 (scripts/filter_rule.py states the rule): on TrainCorners-v0 tuning seeds 5500-5699, never
+  filter3)  # round 9 (scripts/research/filter_rule.py states the rule): on TrainCorners-v0 tuning seeds 5500-5699, never
     # used before it, goal-cbf and the shipped policy through lidar-cbf at 10 Hz (the control, as the benchmark
     # flies it), then each seed of the filter runs through lidar-cbf as trained and at 10 Hz; then raw at 1 Hz in Train-v0 and
     # TrainCorners-v0 (500 tuning episodes, seeds 5000-5499); then the rule's verdict
@@ -214,7 +214,7 @@ case ${1:-} in
         --episodes 200 --seed 5500
     done
     tune_seeds filter Train TrainCorners
-    "$PY" scripts/filter_rule.py --seeds ${SEEDS:-0 1 2} ;;
+    "$PY" scripts/research/filter_rule.py --seeds ${SEEDS:-0 1 2} ;;
   four)  # round 10: TrainCorners' configuration trained in TrainFourCorners (SEEDS, default 0 1 2), raw at 1 Hz in
     # TrainFourCorners-v0 and the eight training worlds (the control, TrainCorners seed 0, has those already); the
     # control, ours-corners (that seed's policy, ours-zeroshot until round 16), in TrainFourCorners-v0, beside it
@@ -225,26 +225,26 @@ case ${1:-} in
   bearing)  # round 11: TrainCorners' configuration with the bearing action (train --action bearing; SEEDS, default
     # 0 1): through lidar-cbf at 10 Hz on TrainCorners-v0 tuning seeds 5500-5599, paired with the control's
     # corners-seed0-corners-5500.json (filter3 made it), then raw at 1 Hz in TrainCorners-v0 and Train-v0 (500
-    # tuning episodes, seeds 5000-5499); then the verdict of the rule in docs/ours.md (scripts/bearing_rule.py)
+    # tuning episodes, seeds 5000-5499); then the verdict of the rule in docs/research/ours.md (scripts/research/bearing_rule.py)
     for seed in ${SEEDS:-0 1}; do
       trained "$(policy_600k "bearing-seed$seed")" 600000
       evaluate "docs/results/ours-ablation/bearing-seed$seed-corners-5500.json" --world TrainCorners \
         --method lidar-cbf --policy "$(policy_600k "bearing-seed$seed")" --episodes 100 --seed 5500
     done
     SEEDS=${SEEDS:-0 1} tune_seeds bearing TrainCorners Train
-    "$PY" scripts/bearing_rule.py --seeds ${SEEDS:-0 1} ;;
+    "$PY" scripts/research/bearing_rule.py --seeds ${SEEDS:-0 1} ;;
   brake|brake-walls|wide|ego)  # rounds 12-15: TrainCorners' configuration with --reward pbrs-brake /
     # pbrs-brake-walls / --net-arch 256 256 / --observation ego (SEEDS, default 0 1), raw at 1 Hz in
     # TrainCorners-v0, TrainConfined-v0 and Train-v0 (500 tuning episodes,
     # seeds 5000-5499); the control, TrainCorners seed 0 (the shipped policy), has them already; then the rule
     SEEDS=${SEEDS:-0 1} tune_seeds "$1" TrainCorners TrainConfined Train
-    "$PY" scripts/corners_rule.py --run "$1" --seeds ${SEEDS:-0 1} ;;
+    "$PY" scripts/research/corners_rule.py --run "$1" --seeds ${SEEDS:-0 1} ;;
   precise)  # round 17: the ego configuration trained in TrainCornersPrecise (SEEDS, default 0 1) raw at 1 Hz in
     # TrainCornersPrecise-v0, TrainCorners-v0, TrainConfined-v0 and Train-v0 (500 tuning episodes, seeds
     # 5000-5499); the control, ego seed 2 (ours-zeroshot), in TrainCornersPrecise-v0 first; then the rule
     SEEDS=2 tune_seeds ego TrainCornersPrecise
     SEEDS=${SEEDS:-0 1} tune_seeds precise TrainCornersPrecise TrainCorners TrainConfined Train
-    "$PY" scripts/corners_rule.py --run precise --seeds ${SEEDS:-0 1} ;;
+    "$PY" scripts/research/corners_rule.py --run precise --seeds ${SEEDS:-0 1} ;;
   ego-confirm)  # round 16: the control (TrainCorners seed 0) and the ego seeds 0-2 raw at 1 Hz on 1,000 fresh
     # TrainCorners-v0 episodes (seeds 7000-7999), seed 2 also in TrainCorners-v0, TrainConfined-v0 and Train-v0 (500
     # tuning episodes, as round 15's seeds); then round 16's rule
@@ -256,15 +256,16 @@ case ${1:-} in
         --policy "$(policy_600k "ego-seed$seed")" --episodes 1000 --seed 7000
     done
     SEEDS=2 tune_seeds ego TrainCorners TrainConfined Train
-    "$PY" scripts/corners_rule.py --confirm ;;
+    "$PY" scripts/research/corners_rule.py --confirm ;;
   ego-select)  # round 16's choice among the ego seeds (SEEDS, default 0 1 2), should it adopt them: raw at 1 Hz in the
     # seven training worlds of the shipping rule (500 tuning episodes, seeds 5000-5499), before any dense world
     tune_seeds ego TrainCorners Train TrainClustered TrainEdges TrainWalls TrainFields TrainCross
     "$PY" - ${SEEDS:-0 1 2} <<'PYEOF'
-import json, sys
+import sys
+from uavnav_mj.core.resultfiles import read_json
 suffixes = ["-corners", "", "-clustered", "-edges", "-walls", "-fields", "-cross"]
 for seed in sys.argv[1:]:
-    rows = [json.load(open(f"docs/results/ours-ablation/ego-seed{seed}{x}.json"))["results"][0] for x in suffixes]
+    rows = [read_json(f"docs/results/ours-ablation/ego-seed{seed}{x}.json")["results"][0] for x in suffixes]
     print(f"ego seed {seed}: {sum(r['success'] for r in rows)} of {sum(r['episodes'] for r in rows)} over the seven worlds")
 PYEOF
     ;;
@@ -273,11 +274,11 @@ PYEOF
     # the control, ego seed 2 (ours-zeroshot), in TrainArrival-v0 first; then the rule
     SEEDS=2 tune_seeds ego TrainArrival
     SEEDS=${SEEDS:-0 1} tune_seeds arrival TrainArrival TrainCorners TrainConfined Train
-    "$PY" scripts/corners_rule.py --run arrival --seeds ${SEEDS:-0 1} ;;
+    "$PY" scripts/research/corners_rule.py --run arrival --seeds ${SEEDS:-0 1} ;;
   arrival-select)  # round 18's choice among its seeds (SEEDS, default 0 1 2), should it adopt them: each seed's
     # tuning successes summed over the rule's four worlds, before any dense world
     tune_seeds arrival TrainArrival TrainCorners TrainConfined Train
-    "$PY" scripts/corners_rule.py --run arrival --select --seeds ${SEEDS:-0 1 2} ;;
+    "$PY" scripts/research/corners_rule.py --run arrival --select --seeds ${SEEDS:-0 1 2} ;;
   ensemble)  # round 19: the mean-action ensemble of the ego seeds 0-2 against ego seed 2 (ours-zeroshot), raw at
     # 1 Hz: both on 1,000 fresh TrainCorners-v0 episodes (seeds 8000-8999), the ensemble on the tuning files'
     # worlds (500 episodes, seeds 5000-5499); then the rule
@@ -290,7 +291,7 @@ PYEOF
       evaluate "docs/results/ours-ablation/ego-ensemble$(world_suffix "$world").json" --world "$world" \
         --method rl-1hz --policy "$RUNS/ego-ensemble/policy" --episodes 500 --seed 5000
     done
-    "$PY" scripts/corners_rule.py --ensemble ;;
+    "$PY" scripts/research/corners_rule.py --ensemble ;;
   ensemble-new)  # round 20: the mean-action ensemble of the new ego seeds 3-5 against ego seed 2 (ours-zeroshot), raw
     # at 1 Hz on 3,000 fresh episodes (seeds 9000-9999 of TrainCorners-v0, TrainConfined-v0, TrainArrival-v0), the
     # ensemble on Train-v0's tuning episodes (500, seeds 5000-5499); then the rule
@@ -303,7 +304,7 @@ PYEOF
     done
     evaluate docs/results/ours-ablation/ego-ensemble-new.json --world Train --method rl-1hz \
       --policy "$RUNS/ego-ensemble-new/policy" --episodes 500 --seed 5000
-    "$PY" scripts/corners_rule.py --ensemble-new ;;
+    "$PY" scripts/research/corners_rule.py --ensemble-new ;;
   ensemble-c)  # a report after round 20, never a choice: the mean of three new ego seeds 6-8 (trained as round 20's),
     # for the spread over ensembles: its Train-v0 test and raw in the dense worlds on the benchmark's seeds, and
     # the same of its members

@@ -1,13 +1,13 @@
-"""The tables of ours-zeroshot's design record, docs/ours.md (issue 12), from the evaluation JSONs of its runs.
+"""The tables of ours-zeroshot's design record, docs/research/ours.md (issue 12), from the evaluation JSONs of its runs.
 
-    .venv/bin/python scripts/ours_tables.py [--no-readme]
+    .venv/bin/python scripts/research/ours_tables.py [--no-readme]
 
 Reads ``docs/results/ours-ablation/NAME.json`` (Train-v0, tuning seeds 5000-5499, from
-``scripts/ablation.sh``) and ``NAME-clustered.json`` (TrainClustered-v0, the same seeds, from
-``scripts/ours_report.sh select``), ``NAME-edges.json`` (TrainEdges-v0, ``ours_report.sh edges``), and
+``scripts/research/ablation.sh``) and ``NAME-clustered.json`` (TrainClustered-v0, the same seeds, from
+``scripts/research/ours_report.sh select``), ``NAME-edges.json`` (TrainEdges-v0, ``ours_report.sh edges``), and
 ``docs/results/ours/train-test-RUN-seedS.json`` (Train-v0 test, seeds 1000-1999,
-``RUN=edges|ours ours_report.sh test``). Writes ``docs/results/ours.md`` and the block
-between ``<!-- ours-tables -->`` markers in docs/ours.md. Over training seeds: the mean and the IQM
+``RUN=edges|ours ours_report.sh test``). Writes ``docs/research/ours-tables.md`` and the block
+between ``<!-- ours-tables -->`` markers in docs/research/ours.md. Over training seeds: the mean and the IQM
 with percentile-bootstrap 95 % intervals (``uavnav_mj.core.stats``; with 3 seeds the interval cannot
 reach beyond the smallest and largest seed).
 """
@@ -15,18 +15,20 @@ reach beyond the smallest and largest seed).
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
 
+from uavnav_mj.core import resultfiles
 from uavnav_mj.core.readme import replace_block
 from uavnav_mj.core.stats import bootstrap_ci, iqm
 from uavnav_mj.policies.methods import OURS_POLICY
 from uavnav_mj.policies.policy import Policy
 from uavnav_mj.train.trainer import LAYOUT_NAMES
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
+RECORD = ROOT / "docs" / "research"
+"""The design record (``ours.md``) and its tables (``ours-tables.md``)."""
 ABLATION = ROOT / "docs" / "results" / "ours-ablation"
 TEST = ROOT / "docs" / "results" / "ours"
 CONFIGS = {  # run name: (what it adds, world, observation, action, flying starts)
@@ -69,9 +71,9 @@ their dense-world rows, and the prefix of those rows' method names (the benchmar
 
 
 def _row(path: Path) -> dict | None:
-    if not path.exists():
+    if not resultfiles.exists(path):
         return None
-    (row,) = json.loads(path.read_text())["results"]
+    (row,) = resultfiles.read_json(path)["results"]
     return row
 
 
@@ -260,7 +262,7 @@ def _ego_table() -> list[str]:
     fresh = [(label, row) for label, row in fresh if row is not None]
     if fresh:
         out += ["", "**Round 16's fresh episodes** (`TrainCorners-v0` seeds 7000-7999, never run before round 16; "
-                "1,000 episodes, raw at 1 Hz; `bash scripts/ours_report.sh ego-confirm`)", "",
+                "1,000 episodes, raw at 1 Hz; `bash scripts/research/ours_report.sh ego-confirm`)", "",
                 "| run | success | coll. / o.o.b. / t.o. |", "|---|---|---|"]
         out += [f"| {label} | {_rate(row)} | {_outcomes(row)} |" for label, row in fresh]
     return out
@@ -310,15 +312,15 @@ def _test_cells(r: dict) -> str:
 def _transfer_table() -> list[str]:
     """Every seed of a configuration raw in the dense worlds (``ours_report.sh transfer``): a report made after
     the shipped policy was chosen on the training worlds, never a choice."""
-    rows = {(run, s): json.loads(p.read_text())["results"] for run in LABELS for s in SEEDS
-            if (p := TEST / f"transfer-{run}-seed{s}.json").exists()}
+    rows = {(run, s): resultfiles.read_json(p)["results"] for run in LABELS for s in SEEDS
+            if resultfiles.exists(p := TEST / f"transfer-{run}-seed{s}.json")}
     if not rows:
         return []
     heads = " | ".join(f"{w}-v0 {RATES[m]}" for w, m in TRANSFER_CELLS)
     out = ["", "**Zero-shot over the training seeds** (a report after the choice, which was made on the training "
            "worlds: every seed of a configuration raw in the dense worlds on the default benchmark's seeds, 100 "
-           "episodes a cell, `bash scripts/ours_report.sh transfer`; successes, then collisions / out of bounds / "
-           "time-outs; paper: 44 / 73 / 65 / 79)", "", f"| training world | seed | {heads} |",
+           "episodes a cell, `bash scripts/research/ours_report.sh transfer`; successes, then collisions / out of "
+           "bounds / time-outs; paper: 44 / 73 / 65 / 79)", "", f"| training world | seed | {heads} |",
            "|---|---|" + "---|" * len(TRANSFER_CELLS)]
 
     def cell(results: list[dict], world: str, method: str) -> dict:
@@ -330,8 +332,8 @@ def _transfer_table() -> list[str]:
         out.append(f"| {LABELS[run]} | {s} | {_transfer_cells(cells)} |")
     ensembles = []  # each ensemble's cells
     for label, _, path, prefix in ENSEMBLES:
-        if path.exists():
-            doc = json.loads(path.read_text())
+        if resultfiles.exists(path):
+            doc = resultfiles.read_json(path)
             results = doc["results"]
             if prefix:  # the benchmark's ours-* rows: they must be the shipped ensemble's
                 bound, shipped = doc["meta"]["plan"].get("bound_policies", {}).get(OURS_POLICY), \
@@ -413,13 +415,13 @@ def tables() -> str:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--no-readme", action="store_true", help="print and write docs/results/ours.md only")
+    p.add_argument("--no-readme", action="store_true", help="print and write docs/research/ours-tables.md only")
     args = p.parse_args()
     md = tables()
-    (ROOT / "docs" / "results" / "ours.md").write_text(md)
+    (RECORD / "ours-tables.md").write_text(md)
     print(md)
     if not args.no_readme:
-        replace_block(ROOT / "docs" / "ours.md", "ours-tables", md)
+        replace_block(RECORD / "ours.md", "ours-tables", md)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """How long is the path reference's route? The planned path against the straight line, geometry only.
 
-    .venv/bin/python scripts/path_length.py --world DenseStatic --seed 1000 --episodes 100
+    .venv/bin/python scripts/research/path_length.py --world DenseStatic --seed 1000 --episodes 100
 
 For each seed, the route that ``path-cbf``'s planner (:class:`uavnav_mj.policies.planner.PathPlanner`, its
 default margin) lays around the static cylinders from the start to the target, followed in 2 m

@@ -1,6 +1,6 @@
 """Tune the ground-truth path reference's margin (``PlannerParams.margin``) on tuning seeds.
 
-    .venv/bin/python scripts/path_margin.py --world DenseStatic --seed 5000 --episodes 100 \
+    .venv/bin/python scripts/research/path_margin.py --world DenseStatic --seed 5000 --episodes 100 \
         --margins 0.6 1.2 2.0 3.0 --json docs/results/path-reference/margin-DenseStatic.json
 
 Flies ``goal-cbf`` and ``path-cbf`` with each margin on the same seeds and prints, per margin, the
@@ -18,10 +18,9 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from time_ratio import sum_ratio
 
 from uavnav_mj.core.provenance import write_episode_report
-from uavnav_mj.core.stats import wilson
+from uavnav_mj.core.stats import sum_ratio, wilson
 from uavnav_mj.eval import TIMING_KEYS, make_env
 from uavnav_mj.policies.methods import method, path_cbf_filter, register_method, run_episode
 from uavnav_mj.policies.planner import PlannerParams
@@ -70,7 +69,7 @@ def main() -> None:
               f"failures {fails}; time against goal-cbf {r['ratio']:.3f} ({r['ci95'][0]:.3f}-{r['ci95'][1]:.3f}) "
               f"over {r['seeds']} paired episodes")
     if args.json:
-        write_episode_report(args.json, " ".join(["scripts/path_margin.py", *sys.argv[1:]]), vars(args) | {
+        write_episode_report(args.json, " ".join(["scripts/research/path_margin.py", *sys.argv[1:]]), vars(args) | {
             "json": str(args.json)}, rows)
 
 

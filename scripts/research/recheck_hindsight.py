@@ -1,6 +1,6 @@
 """Run the hindsight search again for every collision of a policy-driven safety method in result files.
 
-    .venv/bin/python scripts/recheck_hindsight.py docs/results/acceptance-ours [FILE_OR_DIR ...] [--policy P]
+    .venv/bin/python scripts/research/recheck_hindsight.py docs/results/acceptance-ours [FILE_OR_DIR ...] [--policy P]
 
 Each collision row that carries a hindsight search is flown again from its seed (``eval.make_env``,
 ``methods.run_episode`` with ``explain``), which must reproduce it (a collision at the same mission

@@ -1,7 +1,7 @@
 """How far a policy's action depends on the world frame: the situations it meets, turned by 90, 180
 and 270 degrees about the UAV (walls and all), and the change in its action (issue 12, round 15).
 
-    .venv/bin/python scripts/rotation_probe.py [--policy ours-zeroshot] [--world TrainCorners]
+    .venv/bin/python scripts/research/rotation_probe.py [--policy ours-zeroshot] [--world TrainCorners]
         [--episodes 30] [--seed 5000] [--json F]
 
 The physics has no preferred direction, so a turned situation asks for the same action. The policy
@@ -21,10 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
-from uavnav_mj.core.config import WORLDS
 from uavnav_mj.eval import make_env
 from uavnav_mj.policies.policy import Policy
 from uavnav_mj.task.observation import turned
+from uavnav_mj.worlds.catalog import WORLDS
 
 
 def probe(policy: Policy, world: str, episodes: int, seed: int) -> dict:

@@ -1,7 +1,7 @@
 """Hindsight search (``uavnav_mj.safety.forensics``) for collisions of a stress run: each collision is
 flown again from its seed (bit for bit) with the search on. Writes docs/results/stress_hindsight.json.
 
-    .venv/bin/python scripts/stress_hindsight.py [--json docs/results/stress.json] [--per-cell 3]
+    .venv/bin/python scripts/research/stress_hindsight.py [--json docs/results/stress.json] [--per-cell 3]
 """
 
 from __future__ import annotations

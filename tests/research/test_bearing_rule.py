@@ -1,17 +1,14 @@
 """Round 11's rule: every seed faster than the control through the filter, none worse raw."""
 
-import importlib.util
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
+from helpers import load_script
 
-_SCRIPT = Path(__file__).parents[1] / "scripts" / "bearing_rule.py"
-_SPEC = importlib.util.spec_from_file_location("bearing_rule", _SCRIPT)
-bearing_rule = importlib.util.module_from_spec(_SPEC)
-_SPEC.loader.exec_module(bearing_rule)
+bearing_rule = load_script("research/bearing_rule")
+_SCRIPT = bearing_rule.__file__
 
 N = 40
 

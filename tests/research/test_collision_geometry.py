@@ -1,20 +1,16 @@
 """The collision diagnostic's geometry: its ray-circle distance against analytic cases and against the
 simulator's own rangefinders, so that "a fan ray returned the cylinder" means what it says."""
 
-import importlib.util
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import load_script
 
 from uavnav_mj.core.geometry import ray_circle
 from uavnav_mj.task.env import UavNavEnv
 
-_SCRIPT = Path(__file__).parents[1] / "scripts" / "collision_geometry.py"
-_SPEC = importlib.util.spec_from_file_location("collision_geometry", _SCRIPT)
-geometry = importlib.util.module_from_spec(_SPEC)
-_SPEC.loader.exec_module(geometry)
+geometry = load_script("research/collision_geometry")
 
 
 def test_ray_circle_against_analytic_distances():

@@ -1,18 +1,15 @@
 """Round 12's rule: both seeds above the control in TrainCorners-v0 (one with the intervals apart),
 neither worse with the intervals apart in TrainConfined-v0 or Train-v0, the 97 % floor kept."""
 
-import importlib.util
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
+from helpers import load_script
 
-_SCRIPT = Path(__file__).parents[1] / "scripts" / "corners_rule.py"
-_SPEC = importlib.util.spec_from_file_location("corners_rule", _SCRIPT)
-corners_rule = importlib.util.module_from_spec(_SPEC)
-_SPEC.loader.exec_module(corners_rule)
+corners_rule = load_script("research/corners_rule")
+_SCRIPT = corners_rule.__file__
 
 CONTROL = {"TrainCorners": (374, 500), "TrainConfined": (373, 500), "Train": (499, 500)}
 
@@ -73,12 +70,13 @@ def test_cli_reads_the_result_files_and_names_a_missing_one(tmp_path):
     (tmp_path / "brake-seed1.json").unlink()
     out = subprocess.run([sys.executable, str(_SCRIPT), "--dir", str(tmp_path)], capture_output=True, text=True)
     assert out.returncode == 2
-    assert "brake-seed1.json: no such file (run: bash scripts/ours_report.sh brake)" in out.stderr
+    assert "brake-seed1.json: no such file (run: bash scripts/research/ours_report.sh brake)" in out.stderr
     assert "Traceback" not in out.stderr
     out = subprocess.run([sys.executable, str(_SCRIPT), "--dir", str(tmp_path), "--run", "brake-walls"],
                          capture_output=True, text=True)
     assert out.returncode == 2
-    assert "brake-walls-seed0-corners.json: no such file (run: bash scripts/ours_report.sh brake-walls)" in out.stderr
+    assert ("brake-walls-seed0-corners.json: no such file (run: bash scripts/research/ours_report.sh brake-walls)"
+            in out.stderr)
 
 
 def test_round_16_confirms_on_fresh_episodes_pooled():
@@ -164,7 +162,7 @@ def test_cli_judges_the_ensemble_from_its_files_and_refuses_two_rules_at_once(tm
         assert out.returncode == 2 and message in out.stderr and "Traceback" not in out.stderr
     (tmp_path / "ego-ensemble-confined.json").unlink()
     out = subprocess.run(args, capture_output=True, text=True)
-    assert out.returncode == 2 and "(run: bash scripts/ours_report.sh ensemble)" in out.stderr
+    assert out.returncode == 2 and "(run: bash scripts/research/ours_report.sh ensemble)" in out.stderr
     out = subprocess.run([sys.executable, str(_SCRIPT), "--dir", str(tmp_path), "--select", "--run", "ego"],
                          capture_output=True, text=True)
     assert out.returncode == 2 and "--select is round 18's shipping rule" in out.stderr

@@ -1,17 +1,16 @@
 """Round 9's rule: two seeds faster than the control both ways, none slower, success not lower."""
 
-import importlib.util
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
+from helpers import load_script
 
-_SCRIPT = Path(__file__).parents[1] / "scripts" / "filter_rule.py"
-_SPEC = importlib.util.spec_from_file_location("filter_rule", _SCRIPT)
-filter_rule = importlib.util.module_from_spec(_SPEC)
-_SPEC.loader.exec_module(filter_rule)
+from uavnav_mj.core import resultfiles
+
+filter_rule = load_script("research/filter_rule")
+_SCRIPT = filter_rule.__file__
 
 N = 40
 
@@ -98,6 +97,10 @@ def test_the_script_reads_the_round_files_and_prints_the_verdict(tmp_path):
     done = _run(tmp_path, 0, 1, 2)
     assert done.returncode == 0, done.stderr
     assert "raw Train-v0 495/500" in done.stdout and "verdict: adopted; ship seed 1" in done.stdout
+    for f in tmp_path.glob("*.json"):  # the round's files committed compressed: the same report
+        resultfiles.compress(f)
+    packed = _run(tmp_path, 0, 1, 2)
+    assert packed.returncode == 0 and packed.stdout == done.stdout, packed.stderr
     partial = _run(tmp_path, 0, 1)
     assert partial.returncode == 0 and "partial report" in partial.stdout and "verdict:" not in partial.stdout
     _write(tmp_path, "filter-seed2.json", raw_eps("TrainCorners"))  # no Train-v0 episode in it

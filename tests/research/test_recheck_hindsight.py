@@ -1,16 +1,14 @@
-"""scripts/recheck_hindsight.py: which rows it flies again, and that it says when a stored collision does not
+"""scripts/research/recheck_hindsight.py: which rows it flies again, and that it says when a stored collision does not
 reproduce (a file made by older code than today's)."""
 
-import importlib.util
 import json
 import subprocess
 import sys
-from pathlib import Path
 
-_SCRIPT = Path(__file__).parents[1] / "scripts" / "recheck_hindsight.py"
-_SPEC = importlib.util.spec_from_file_location("recheck_hindsight", _SCRIPT)
-recheck = importlib.util.module_from_spec(_SPEC)
-_SPEC.loader.exec_module(recheck)
+from helpers import load_script
+
+recheck = load_script("research/recheck_hindsight")
+_SCRIPT = recheck.__file__
 
 HINDSIGHT = {"hindsight": {"escape": {"manoeuvre": "brake", "seconds_before_impact": 0.5}, "tried": 25}}
 

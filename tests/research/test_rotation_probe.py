@@ -1,21 +1,19 @@
-"""scripts/rotation_probe.py: a policy that reads the world frame acts otherwise in a turned
+"""scripts/research/rotation_probe.py: a policy that reads the world frame acts otherwise in a turned
 situation, an ego policy cannot; the command line refuses what it cannot probe in one line."""
 
-import importlib.util
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
+from helpers import load_script
 
-from uavnav_mj.core.config import WORLDS, EnvConfig
+from uavnav_mj.core.config import EnvConfig
 from uavnav_mj.policies.policy import Policy, config_to_dict
+from uavnav_mj.worlds.catalog import WORLDS
 
-_SCRIPT = Path(__file__).parents[1] / "scripts" / "rotation_probe.py"
-_SPEC = importlib.util.spec_from_file_location("rotation_probe", _SCRIPT)
-rotation_probe = importlib.util.module_from_spec(_SPEC)
-_SPEC.loader.exec_module(rotation_probe)
+rotation_probe = load_script("research/rotation_probe")
+_SCRIPT = rotation_probe.__file__
 
 
 def _policy(observation: str) -> Policy:
