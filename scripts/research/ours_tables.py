@@ -23,7 +23,7 @@ from uavnav_mj.core import resultfiles
 from uavnav_mj.core.readme import replace_block
 from uavnav_mj.core.stats import bootstrap_ci, iqm
 from uavnav_mj.policies.methods import OURS_POLICY
-from uavnav_mj.policies.policy import Policy
+from uavnav_mj.policies.policy import POLICY_ALIASES, Policy
 from uavnav_mj.train.trainer import LAYOUT_NAMES
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -336,8 +336,10 @@ def _transfer_table() -> list[str]:
             doc = resultfiles.read_json(path)
             results = doc["results"]
             if prefix:  # the benchmark's ours-* rows: they must be the shipped ensemble's
-                bound, shipped = doc["meta"]["plan"].get("bound_policies", {}).get(OURS_POLICY), \
-                    Policy.load(OURS_POLICY).digest()
+                bound_policies = doc["meta"]["plan"].get("bound_policies", {})
+                names = [OURS_POLICY, *(old for old, new in POLICY_ALIASES.items() if new == OURS_POLICY)]
+                bound = next((bound_policies[n] for n in names if n in bound_policies), None)  # a run before 1.0:
+                shipped = Policy.load(OURS_POLICY).digest()  # the policy under its old name
                 if bound != shipped:
                     raise ValueError(f"{path}: its {prefix}* rows flew {OURS_POLICY} {bound}, not the shipped one "
                                      f"({shipped}): rerun the benchmark's default run")
