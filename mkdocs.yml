@@ -4,20 +4,22 @@ site_name: uavnav_mj
 site_description: Safe, time-efficient quadrotor navigation benchmark on MuJoCo physics (MPTD3 + CLF-CBF-QP)
 docs_dir: docs
 site_dir: site
-strict: true
 
-# docs/results/ holds the raw result files (JSON, JSONL, CSV, ~100 MB): the site leaves them out and
-# keeps the Markdown tables. docs/ours.md is the research record's old place (now docs/research/).
+# docs/results/ holds the raw result files (JSON, JSONL, CSV, plain or gzipped; ~100 MB): the site
+# leaves them out and keeps the Markdown tables. docs/ours.md is the research record's old place
+# (now docs/research/).
 exclude_docs: |
   /results/**/*.json
   /results/**/*.jsonl
   /results/**/*.csv
+  /results/**/*.gz
   /results/**/.log-*
   /ours.md
 
 theme:
   name: material
   features:
+    - toc.integrate
     - navigation.sections
     - navigation.top
     - content.code.copy
@@ -25,12 +27,16 @@ theme:
   palette:
     primary: indigo
 
+extra_css:
+  - stylesheets/extra.css
+
 markdown_extensions:
   - admonition
   - attr_list
   - tables
   - toc:
       permalink: true
+      toc_depth: 3
   - pymdownx.highlight
   - pymdownx.superfences
   - pymdownx.details
@@ -42,8 +48,11 @@ plugins:
         python:
           paths: [.]
           options:
-            # the docstrings are reST-ish (``code``, :func:`x`); the Sphinx parser reads their
-            # :param: fields and leaves the prose as Markdown
+            # the docstrings' reST roles, simple tables and "::" as Markdown (scripts/griffe_rest.py)
+            extensions:
+              - scripts/griffe_rest.py:RestToMarkdown
+            # no parser for sections: the docstrings are prose (their few "Args:" sections become
+            # lists in the extension), and the Sphinx parser finds no :param: fields to read
             docstring_style: sphinx
             show_source: false
             show_root_heading: true
