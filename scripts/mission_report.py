@@ -14,6 +14,7 @@ import json
 from collections import Counter
 from pathlib import Path
 
+from uavnav_mj.core import resultfiles
 from uavnav_mj.core.outcomes import OUTCOMES
 from uavnav_mj.core.stats import wilson
 from uavnav_mj.task.env import UavNavEnv
@@ -42,10 +43,10 @@ def main() -> None:
     p.add_argument("files", type=Path, nargs="+", help="evaluation JSON files (python -m uavnav_mj.eval --json)")
     args = p.parse_args()
     for path in args.files:
-        if not path.is_file():
+        if not resultfiles.exists(path):
             p.error(f"{path}: no such file")
         try:
-            doc = json.loads(path.read_text())
+            doc = resultfiles.read_json(path)
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             p.error(f"{path}: not an evaluation result file with episodes ({exc})")
         episodes = doc.get("episodes") if isinstance(doc, dict) else None

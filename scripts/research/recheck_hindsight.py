@@ -16,9 +16,9 @@ file's ``meta.git_commit``, in files made since it was recorded, says which).
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
+from uavnav_mj.core import resultfiles
 from uavnav_mj.eval import make_env
 from uavnav_mj.policies.methods import method, run_episode
 from uavnav_mj.policies.policy import Policy
@@ -26,10 +26,10 @@ from uavnav_mj.policies.policy import Policy
 
 def collisions(paths: list[Path]) -> list[tuple[Path, str, dict]]:
     """(file, the file's policy, row) for each policy-driven collision row with a hindsight search."""
-    files = [f for p in paths for f in (sorted(p.glob("*.json")) if p.is_dir() else [p])]
+    files = [f for p in paths for f in (resultfiles.files(p) if p.is_dir() else [p])]
     out = []
     for f in files:
-        data = json.loads(f.read_text())
+        data = resultfiles.read_json(f)
         episodes = data.get("episodes") if isinstance(data, dict) else None
         if not isinstance(episodes, list):
             continue
@@ -59,7 +59,7 @@ def main() -> None:
     p.add_argument("--policy", help="the policy of rows whose method has none of its own (default: the file's)")
     args = p.parse_args()
     for path in args.paths:
-        if not path.exists():
+        if not (path.is_dir() or resultfiles.exists(path)):
             p.error(f"{path}: no such file or folder")
     try:
         rows = collisions(args.paths)
