@@ -46,7 +46,7 @@ RUNS=${RUNS:-runs/ablation}
 mkdir -p docs/results/ours-ablation docs/results/ours
 evaluate() {  # evaluate JSON ARGS...: run (or resume, or skip if done) one eval into JSON
   local json=$1; shift
-  [ -f "$json" ] || [ -f "$json.gz" ] && return 0  # done (docs/results/ours-ablation keeps its files as .json.gz)
+  [ -f "$json" ] || [ -f "$json.gz" ] && return 0  # done (docs/results/ours-ablation and ours/ are kept as .json.gz)
   local resume=(); [ -f "$json.episodes.jsonl" ] && resume=(--resume)
   "$PY" -m uavnav_mj.eval "$@" --workers "${WORKERS:-1}" --no-progress --json "$json" "${resume[@]}"
 }
@@ -326,7 +326,7 @@ PYEOF
     run=${RUN:-corners}
     for seed in ${SEEDS:-0 1 2}; do
       json="docs/results/ours/transfer-$run-seed$seed.json"
-      [ -f "$json" ] || [ ! -d "$RUNS/$run-seed$seed" ] && continue
+      [ -f "$json" ] || [ -f "$json.gz" ] || [ ! -d "$RUNS/$run-seed$seed" ] && continue
       trained "$(policy_600k "$run-seed$seed")" 600000
       "$PY" -m uavnav_mj.eval --world DenseStatic --world DenseDynamic --method rl-1hz --method rl-10hz \
         --policy "$(policy_600k "$run-seed$seed")" --episodes 100 --seed 1000 --workers "${WORKERS:-2}" --no-progress \
