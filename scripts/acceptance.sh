@@ -26,7 +26,7 @@ for start in $(seq "$START" 500 $((START + most - 1))); do
     count=$((last - start < 500 ? last - start : 500))
     for w in DenseStatic DenseDynamic; do
       f="$OUT/$w-$m-$start.json"
-      [ -f "$f" ] && continue
+      [ -f "$f" ] || [ -f "$f.gz" ] && continue  # done (the committed chunks are kept as .json.gz)
       "$PY" -m uavnav_mj.eval --world "$w" --method "$m" --episodes "$count" --seed "$start" --json "$f" \
         --no-progress > "$OUT/.log-$w-$m-$start.txt" 2>&1
     done

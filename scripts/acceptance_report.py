@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from uavnav_mj.core import resultfiles
 from uavnav_mj.core.outcomes import count as count_outcomes
 from uavnav_mj.core.readme import replace_block
 from uavnav_mj.core.stats import wilson
@@ -31,8 +32,8 @@ def load(folder: Path) -> tuple[dict, dict, list]:
     episodes: dict[tuple[str, str], dict[int, dict]] = defaultdict(dict)
     chunks: dict[tuple[str, str], list[dict]] = defaultdict(list)
     meta = []
-    for path in sorted(folder.glob("*.json")):
-        doc = json.loads(path.read_text())
+    for path in resultfiles.files(folder):  # X.json or X.json.gz (the committed chunks are compressed)
+        doc = resultfiles.read_json(path)
         meta.append({"file": path.name, **{k: doc["meta"].get(k) for k in ("command", "wall_time_s", "interrupted")}})
         for r in doc["results"]:
             chunks[(r["world"], r["method"])].append(r)
