@@ -141,7 +141,8 @@ def main() -> int:
             return 1
         todo = pages(site)
         if args.page:
-            wanted = {name.strip("/") + "/" if name.strip("/") not in ("", "index") else "" for name in args.page}
+            names = [name.strip("/").removesuffix(".md").removesuffix("index").strip("/") for name in args.page]
+            wanted = {name + "/" if name else "" for name in names}
             missing = wanted - set(todo)
             if missing:
                 p.error(f"no such page(s): {sorted(missing)}; the site has {todo}")
