@@ -44,7 +44,8 @@ def test_core_dependencies_leave_the_extras_out():
     tomllib = pytest.importorskip("tomllib")
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     core = {_name(r) for r in project["dependencies"]}
-    assert core == {"mujoco", "dm-control", "gymnasium", "numpy", "proxsuite", "daqp", "tqdm", "numba"}
+    assert core == {"mujoco", "dm-control", "gymnasium", "numpy", "proxsuite", "daqp", "tqdm", "numba", "scipy",
+                    "jsonschema"}
     extras = project["optional-dependencies"]
     assert {"train", "video", "all", "dev"} <= set(extras)
     assert {_name(r) for r in extras["train"]} == {"torch", "stable-baselines3", "tensorboard", "matplotlib"}
