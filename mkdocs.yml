@@ -70,6 +70,9 @@ nav:
   - Safety filters: filters.md
   - Training: training.md
   - Benchmark and results: benchmark.md
+  - The protocol (v1): protocol.md
+  - Leaderboard: leaderboard.md
+  - Submitting a method: submit.md
   - Stress: stress.md
   - Reproducing the paper: paper.md
   - Scale-out on Ray: scaleout.md
