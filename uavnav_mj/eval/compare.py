@@ -111,8 +111,10 @@ def verdict(entry: Mapping[str, Any]) -> str:
 
 
 def _rows(path: Path, method: str | None) -> tuple[list[dict[str, Any]], str]:
+    from uavnav_mj.core import resultfiles
+
     try:
-        doc = json.loads(path.read_text())
+        doc = resultfiles.read_json(path)  # X.json, or its compressed X.json.gz
         episodes = doc["episodes"]
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"{path}: not a benchmark JSON with episodes ({type(exc).__name__}: {exc})") from None
@@ -153,6 +155,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--methods", nargs=2, metavar=("A", "B"), help="the methods to compare, when a file holds several")
     p.add_argument("--json", type=Path, help="also write the comparison here")
     args = p.parse_args(argv)
+    if args.b is None and args.methods is None:
+        p.error("name B's file, or two methods of A's file with --methods A B")
     name_a, name_b = args.methods or (None, None)
     try:
         rows_a, name_a = _rows(args.a, name_a)
