@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The result cards of every shipped method under the protocol (python -m uavnav_mj.eval --protocol),
-# written into docs/results/cards/, then the leaderboard page built from them into docs/leaderboard/.
+# written into docs/results/cards/, then the leaderboard page built from them into docs/board/ (the site's Leaderboard page embeds it).
 # Run it from a clean checkout (a card from a dirty tree is refused):
 #   bash scripts/cards.sh                 # the quick run (100 seeds a world and condition)
 #   FULL=1 WORKERS=2 bash scripts/cards.sh  # the full run (1,000)
@@ -22,4 +22,4 @@ for m in $METHODS; do
   "$PY" -m uavnav_mj.eval --protocol "$PROTOCOL" "${extra[@]}" --method "$m" --card "$card" \
     --workers "$WORKERS" --no-progress | tail -n 1
 done
-"$PY" -m uavnav_mj.eval.leaderboard "$OUT"/"$PROTOCOL-$run"-*.json --out docs/leaderboard
+"$PY" -m uavnav_mj.eval.leaderboard "$OUT"/"$PROTOCOL-$run"-*.json --out docs/board
