@@ -70,7 +70,7 @@ def test_eval_results_do_not_depend_on_the_number_of_workers(tmp_path):
 
 
 def test_a_method_bound_to_a_policy_flies_it_whatever_the_run_policy_is(tmp_path):
-    """ours-zeroshot's rows: a method bound to a shipped policy (``Method.policy``) flies that policy,
+    """The ensemble's rows: a method bound to a shipped policy (``Method.policy``) flies that policy,
     with its env options, beside rows of the run's policy on the same seeds; the default plan gives
     ours the paper's seeds."""
     from uavnav_mj.eval import DEFAULT_SEED, evaluate, plan, summaries
@@ -90,7 +90,7 @@ def test_a_method_bound_to_a_policy_flies_it_whatever_the_run_policy_is(tmp_path
     seeds = {}
     for world, name, seed in default:
         seeds.setdefault((world, name), []).append(seed)
-    assert seeds[("Train", "ours-rl-1hz")] == seeds[("Train", "rl-1hz")] == [1000, 1001]
+    assert seeds[("Train", "ensemble-rl-1hz")] == seeds[("Train", "rl-1hz")] == [1000, 1001]
     for name in OURS_METHODS:
         assert seeds[("DenseDynamic", name)] == seeds[("DenseDynamic", "rl-1hz")] == [1000, 1001, 1002]
 

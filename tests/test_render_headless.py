@@ -128,7 +128,7 @@ def test_eval_video_works_without_gl_settings(tmp_path):
     proc = subprocess.run(cmd, env=bare_env(), capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     meta = json.loads((tmp_path / "r.json").read_text())["meta"]
-    assert meta["video"]["backend"] == ("osmesa" if HAS_OSMESA else "egl")
+    assert meta["video"]["gl_backend"] == ("osmesa" if HAS_OSMESA else "egl")
     (mp4,) = videos.iterdir()
     assert mp4.name == "DenseStatic-goal-cbf-seed1000.mp4" and mp4.stat().st_size > 10_000
 

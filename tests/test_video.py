@@ -199,7 +199,7 @@ def test_palette_keeps_target_and_obstacles_apart():
 def test_renderer_closes_cleanly_at_exit(tmp_path):
     code = (
         "import dataclasses, numpy as np\n"
-        "from uavnav_mj.core.config import DENSE_STATIC\n"
+        "from uavnav_mj.worlds.catalog import DENSE_STATIC\n"
         "from uavnav_mj.task.env import UavNavEnv\n"
         "from uavnav_mj.eval.video import record_episode\n"
         "w = dataclasses.replace(DENSE_STATIC, name='S', mission_time=1.0)\n"

@@ -125,7 +125,6 @@ class UavNavEnv(gym.Env):
             maxlen=round(MOTION_LOOKBACK * self.config.decision_hz) + 1)
         cfg = self.config
         self._sensor = SensorModel(cfg.range_noise, cfg.range_dropout, cfg.sensing_latency, cfg.r_cap)
-        self._scan: Scan | None = None  # the delivered scan, when a sensing fault is on
 
     # ------------------------------------------------------------------ gym API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -224,15 +223,14 @@ class UavNavEnv(gym.Env):
         """The scan delivered after a sensing, through the sensing faults (only when one is on)."""
         if self._sensor.active:
             sim = self.sim
-            self._scan = self._sensor.measure(Scan(sim.fan_ranges, sim.fan_azimuths, sim.ring_ranges,
-                                                   sim.ring_azimuths))
+            self._sensor.measure(Scan(sim.fan_ranges, sim.fan_azimuths, sim.ring_ranges, sim.ring_azimuths))
 
     @property
     def scan(self) -> Scan:
         """The LiDAR scan the policy and the filter read now: the simulator's, through the sensing
         faults (``range_noise``, ``range_dropout``, ``sensing_latency``) when one is on."""
-        if self._sensor.active and self._scan is not None:
-            return self._scan
+        if self._sensor.active and self._sensor.delivered is not None:
+            return self._sensor.delivered
         sim = self.sim
         return Scan(sim.fan_ranges, sim.fan_azimuths, sim.ring_ranges, sim.ring_azimuths)
 
@@ -241,7 +239,7 @@ class UavNavEnv(gym.Env):
         the latest sensing."""
         cfg, sim = self.config, self.sim
         p, v, t, fan = sim.position, sim.velocity, sim.target, sim.fan_ranges
-        seen = self._scan if self._sensor.active else None
+        seen = self._sensor.delivered if self._sensor.active else None
         x, y, xt, yt = float(p[0]), float(p[1]), float(t[0]), float(t[1])
         geometry = target_geometry(x, y, sim.yaw, xt, yt)
         motion = None
@@ -283,7 +281,7 @@ class UavNavEnv(gym.Env):
         cfg, sim = self.config, self.sim
         xy, r, vel = sim.obstacles()
         target = sim.target_motion
-        seen = self._scan if self._sensor.active else None
+        seen = self._sensor.delivered if self._sensor.active else None
         return FilterInput(
             time=sim.time, period=self._filter_period,
             position=sim.position[:2], velocity=sim.velocity, yaw=sim.yaw, v_des=np.array(v_des, dtype=np.float64),

@@ -40,6 +40,8 @@ class SensorModel:
         self.range_noise, self.range_dropout, self.latency, self.r_cap = range_noise, range_dropout, latency, r_cap
         self._rng = np.random.default_rng(0)
         self._queue: deque[Scan] = deque(maxlen=latency + 1)
+        self.delivered: Scan | None = None
+        """The scan :meth:`measure` delivered last (None before the first of an episode)."""
 
     @property
     def active(self) -> bool:
@@ -49,6 +51,7 @@ class SensorModel:
     def reset(self, rng: np.random.Generator) -> None:
         self._rng = rng
         self._queue.clear()
+        self.delivered = None
 
     def _corrupt(self, ranges: np.ndarray) -> np.ndarray:
         out = np.array(ranges, dtype=np.float64)
@@ -61,12 +64,14 @@ class SensorModel:
     def measure(self, scan: Scan) -> Scan:
         """The scan delivered now, given the one measured now."""
         if not self.active:
+            self.delivered = scan
             return scan
         measured = Scan(self._corrupt(scan.fan), scan.fan_azimuths, self._corrupt(scan.ring), scan.ring_azimuths)
         if not self._queue:  # the first scan of an episode stands in for the ones before it
             self._queue.extend([measured] * self.latency)
         self._queue.append(measured)
-        return self._queue[0]
+        self.delivered = self._queue[0]
+        return self.delivered
 
 
 __all__ = ["Scan", "SensorModel"]
