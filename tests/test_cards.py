@@ -122,3 +122,28 @@ def test_the_leaderboard_page_renders_every_card_in_a_real_browser(goal_card, tm
     assert out.returncode == 0, out.stderr[-2000:]
     assert dom.count('<tr class="row') == 3, dom[:2000]  # the table is built by the page's script
     assert all(f"method-{i}" in dom for i in range(3)) and "leader" in dom and "<svg" in dom
+
+
+def test_two_cards_compare_paired_on_their_seeds(goal_card, tmp_path, capsys):
+    from uavnav_mj.eval import compare
+
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    cards.write_card(a, goal_card)
+    other = copy.deepcopy(goal_card)
+    other["submission"]["name"] = "goal-again"
+    cards.write_card(b, other)
+    rows = cards.episode_rows(cards.read_card(a, allow_dirty=True))
+    assert [(r["world"], r["seed"]) for r in rows] == [("DenseStatic", 1000), ("DenseDynamic", 1000)]
+    if goal_card["code"]["dirty"]:  # the command line refuses dirty cards, as it should
+        with pytest.raises(SystemExit):
+            compare.main([str(a), str(b)])
+        assert "written from a dirty tree" in capsys.readouterr().err
+    else:
+        assert compare.main([str(a), str(b)]) == 0
+        assert "not distinguishable" in capsys.readouterr().out
+    old = copy.deepcopy(goal_card)
+    for r in old["results"]:
+        r.pop("outcomes", None)
+        r.pop("mission_times", None)
+    with pytest.raises(cards.CardError, match="holds no per-episode outcomes"):
+        cards.episode_rows(old)

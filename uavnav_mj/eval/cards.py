@@ -36,6 +36,8 @@ from uavnav_mj.policies.policy import Policy
 CARD_FORMAT = 1
 POOLED = "all"
 """The ``world`` of the results that pool every world of the protocol (intervals from the pooled episodes)."""
+OUTCOME_CODES = {"success": "S", "collision": "C", "out_of_bounds": "O", "timeout": "T", "error": "E"}
+"""One letter per episode outcome in a result's ``outcomes``."""
 VOLATILE = ("created", "wall_time_s")
 """Top-level fields that differ between two runs of one submission on one commit (and each result's ``timing``)."""
 
@@ -187,8 +189,13 @@ def run_protocol(p: Protocol, sub: Submission, *, full: bool = False, workers: i
         for world in (*p.worlds, POOLED):
             cell = [r for r in rows if world == POOLED or r["world"] == world]
             metrics, timing = cell_metrics(cell, p)
-            results.append({"world": world, "condition": cond_name, "episodes": len(cell), "metrics": metrics,
-                            "timing": timing})
+            entry = {"world": world, "condition": cond_name, "episodes": len(cell), "metrics": metrics,
+                     "timing": timing}
+            if world != POOLED:  # per seed, in seed order: what a paired comparison of two cards needs
+                cell = sorted(cell, key=lambda r: r["seed"])
+                entry["outcomes"] = "".join(OUTCOME_CODES[r["outcome"]] for r in cell)
+                entry["mission_times"] = [round(float(r.get("mission_time", 0.0)), 2) for r in cell]
+            results.append(entry)
     card = {"card_format": CARD_FORMAT, "protocol": p.version, "run": "full" if full else "quick",
             "episodes_per_cell": episodes, "seeds": [p.seed, p.seed + episodes - 1], "submission": sub.record,
             "code": {"commit": commit.removesuffix("-dirty") if commit else None, "dirty": dirty},
@@ -223,6 +230,23 @@ def read_card(path: Path | str, allow_dirty: bool = False) -> dict[str, Any]:
     return card
 
 
+def episode_rows(card: Mapping[str, Any], condition: str = "nominal") -> list[dict[str, Any]]:
+    """The card's episodes of ``condition`` as rows (world, seed, outcome, mission_time), for
+    :func:`uavnav_mj.eval.compare.compare_rows`; ``CardError`` for a card without them."""
+    names = {v: k for k, v in OUTCOME_CODES.items()}
+    first = card["seeds"][0] if "seeds" in card else 0
+    out = []
+    for r in card["results"]:
+        if r["condition"] != condition or r["world"] == POOLED:
+            continue
+        if "outcomes" not in r:
+            raise CardError(f"card of {card['submission']['name']!r}: field results/outcomes: it holds no "
+                            "per-episode outcomes (a card from before they were recorded)")
+        out += [{"world": r["world"], "seed": first + i, "outcome": names[c], "mission_time": t}
+                for i, (c, t) in enumerate(zip(r["outcomes"], r["mission_times"]))]
+    return out
+
+
 def stable_part(card: Mapping[str, Any]) -> dict[str, Any]:
     """The card without what differs between two runs of one submission on one commit."""
     out = {k: v for k, v in card.items() if k not in VOLATILE}
@@ -231,5 +255,5 @@ def stable_part(card: Mapping[str, Any]) -> dict[str, Any]:
 
 
 __all__ = ["CARD_FORMAT", "POOLED", "CardError", "Submission", "cell_metrics", "load_policy", "read_card",
-           "run_protocol",
+           "episode_rows", "run_protocol",
            "schema", "stable_part", "submission", "validate", "write_card"]

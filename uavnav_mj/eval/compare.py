@@ -1,7 +1,8 @@
-"""Paired comparison of two methods on the same seeds: ``uavnav-compare A.json B.json`` (or
+"""Paired comparison of two methods on the same seeds: ``uavnav-compare A B`` (or
 ``python -m uavnav_mj.eval.compare``).
 
-A and B are benchmark JSONs (``python -m uavnav_mj.eval --json``), or one JSON and two method names
+A and B are benchmark JSONs (``python -m uavnav_mj.eval --json``), result cards of one protocol
+(``--card``; ``--condition`` picks the protocol's condition), or one JSON and two method names
 (``--methods A B``). For each world, the episodes that both ran on the same seed are paired:
 
 * success: the difference in success rate, and McNemar's exact test on the discordant pairs (the
@@ -110,11 +111,19 @@ def verdict(entry: Mapping[str, Any]) -> str:
     return f"{head}: " + "; ".join(words)
 
 
-def _rows(path: Path, method: str | None) -> tuple[list[dict[str, Any]], str]:
+def _rows(path: Path, method: str | None, condition: str = "nominal") -> tuple[list[dict[str, Any]], str]:
     from uavnav_mj.core import resultfiles
 
     try:
         doc = resultfiles.read_json(path)  # X.json, or its compressed X.json.gz
+    except (OSError, ValueError) as exc:
+        raise ValueError(f"{path}: not readable JSON ({type(exc).__name__}: {exc})") from None
+    if isinstance(doc, dict) and "card_format" in doc:  # a result card: its per-seed outcomes
+        from uavnav_mj.eval.cards import episode_rows, read_card
+
+        card = read_card(path)
+        return episode_rows(card, condition), card["submission"]["name"]
+    try:
         episodes = doc["episodes"]
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"{path}: not a benchmark JSON with episodes ({type(exc).__name__}: {exc})") from None
@@ -150,8 +159,11 @@ def format_report(results: list[dict[str, Any]], name_a: str, name_b: str) -> st
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="uavnav-compare", description=__doc__.split("\n\n")[0])
-    p.add_argument("a", type=Path, help="benchmark JSON of A")
-    p.add_argument("b", type=Path, nargs="?", help="benchmark JSON of B (default: A's file, with --methods)")
+    p.add_argument("a", type=Path, help="benchmark JSON or result card of A")
+    p.add_argument("b", type=Path, nargs="?", help="benchmark JSON or result card of B (default: A's file, with "
+                   "--methods)")
+    p.add_argument("--condition", default="nominal", help="for cards: the protocol condition to compare "
+                   "(default nominal)")
     p.add_argument("--methods", nargs=2, metavar=("A", "B"), help="the methods to compare, when a file holds several")
     p.add_argument("--json", type=Path, help="also write the comparison here")
     args = p.parse_args(argv)
@@ -159,8 +171,8 @@ def main(argv: list[str] | None = None) -> int:
         p.error("name B's file, or two methods of A's file with --methods A B")
     name_a, name_b = args.methods or (None, None)
     try:
-        rows_a, name_a = _rows(args.a, name_a)
-        rows_b, name_b = _rows(args.b or args.a, name_b)
+        rows_a, name_a = _rows(args.a, name_a, args.condition)
+        rows_b, name_b = _rows(args.b or args.a, name_b, args.condition)
     except ValueError as exc:
         p.error(str(exc))
     results = compare_rows(rows_a, rows_b)
