@@ -18,19 +18,31 @@ import pytest
 from uavnav_mj.eval import cards, leaderboard
 from uavnav_mj.eval.protocol import PROTOCOLS, V1, protocol
 
-# one seed a world, nominal and one stress condition: the protocol's machinery at a test's cost
-TINY = dataclasses.replace(V1, quick_episodes=1, conditions=MappingProxyType({
+# one seed a world, nominal and one stress condition: the protocol's machinery at a test's cost, as a
+# protocol of its own (a card says which protocol it follows, and is checked against it)
+TINY = dataclasses.replace(V1, version="uavnav-bench test", quick_episodes=1, conditions=MappingProxyType({
     "nominal": MappingProxyType({}), "latency-1": MappingProxyType({"sensing_latency": 1})}))
 
 
 @pytest.fixture(scope="module")
 def goal_card():
-    sub = cards.submission(TINY, method_name="goal-cbf")
-    return cards.run_protocol(TINY, sub, allow_dirty=True)
+    PROTOCOLS["test"] = TINY
+    try:
+        sub = cards.submission(TINY, method_name="goal-cbf")
+        yield cards.run_protocol(TINY, sub, allow_dirty=True)
+    finally:
+        PROTOCOLS.pop("test", None)
+
+
+@pytest.fixture(autouse=True)
+def _tiny_protocol_known():
+    PROTOCOLS["test"] = TINY
+    yield
+    PROTOCOLS.pop("test", None)
 
 
 def test_the_protocol_is_data_and_names_its_version():
-    assert protocol("v1") is protocol("uavnav-bench v1") is V1 and set(PROTOCOLS) == {"v1"}
+    assert protocol("v1") is protocol("uavnav-bench v1") is V1 and set(PROTOCOLS) == {"v1", "test"}
     assert list(V1.seeds(False)) == list(range(1000, 1100)) and len(V1.seeds(True)) == 1000
     assert V1.conditions["nominal"] == {} and V1.conditions["cylinders-3mps"] == {"obstacle_speed_max": 3.0}
     json.dumps(V1.as_dict())  # all of it is data
@@ -45,7 +57,7 @@ def test_a_card_holds_every_metric_per_world_and_condition_and_validates(goal_ca
     nominal = next(r for r in goal_card["results"] if r["world"] == cards.POOLED and r["condition"] == "nominal")
     assert nominal["episodes"] == 2 and nominal["metrics"]["success"]["n"] == 2
     assert goal_card["submission"]["kind"] == "method" and len(goal_card["submission"]["digest"]) == 64
-    assert goal_card["code"]["dirty"] in (True, False) and goal_card["protocol"] == "uavnav-bench v1"
+    assert goal_card["code"]["dirty"] in (True, False) and goal_card["protocol"] == "uavnav-bench test"
 
 
 def test_two_runs_of_one_submission_differ_only_in_time_fields(goal_card):
@@ -68,9 +80,16 @@ def test_bad_cards_are_refused_in_one_line_naming_the_file_and_field(goal_card, 
     path.write_text(json.dumps(unknown))
     with pytest.raises(cards.CardError, match="field protocol: protocol 'uavnav-bench v7' is not known"):
         cards.read_card(path, allow_dirty=True)
+    small = copy.deepcopy(goal_card)
+    small["protocol"] = "uavnav-bench v1"  # a v1 card must hold v1's 100 seeds and five conditions
+    path.write_text(json.dumps(small))
+    with pytest.raises(cards.CardError, match="field episodes_per_cell/seeds: 1 episodes"):
+        cards.read_card(path, allow_dirty=True)
     dirty = copy.deepcopy(goal_card)
     dirty["code"]["dirty"] = True
-    cards.write_card(path, dirty)
+    with pytest.raises(cards.CardError, match="field code/dirty: the card comes from a dirty tree"):
+        cards.write_card(path, dirty)
+    cards.write_card(path, dirty, allow_dirty=True)
     with pytest.raises(cards.CardError, match="field code/dirty: the card was written from a dirty tree"):
         cards.read_card(path)
     path.write_text("{not json")
@@ -97,7 +116,7 @@ def test_the_leaderboard_marks_who_cannot_be_told_from_the_leader(goal_card):
     data = {r["name"]: r for r in leaderboard.rows([strong, weak])}
     assert data["strong"]["leader"] and not data["weak"]["leader"]
     assert not data["weak"]["distinguishable"]  # 0/2 and 2/2: the Wilson intervals of two episodes overlap
-    other = {**strong, "protocol": "uavnav-bench v2"}
+    other = {**strong, "protocol": "uavnav-bench v1"}
     with pytest.raises(cards.CardError, match="different protocol versions"):
         leaderboard.build([strong, other], Path(tempfile.mkdtemp()))
 
@@ -128,10 +147,10 @@ def test_two_cards_compare_paired_on_their_seeds(goal_card, tmp_path, capsys):
     from uavnav_mj.eval import compare
 
     a, b = tmp_path / "a.json", tmp_path / "b.json"
-    cards.write_card(a, goal_card)
+    cards.write_card(a, goal_card, allow_dirty=True)
     other = copy.deepcopy(goal_card)
     other["submission"]["name"] = "goal-again"
-    cards.write_card(b, other)
+    cards.write_card(b, other, allow_dirty=True)
     rows = cards.episode_rows(cards.read_card(a, allow_dirty=True))
     assert [(r["world"], r["seed"]) for r in rows] == [("DenseStatic", 1000), ("DenseDynamic", 1000)]
     if goal_card["code"]["dirty"]:  # the command line refuses dirty cards, as it should

@@ -61,9 +61,25 @@ def test_the_policy_and_the_filter_read_the_same_corrupted_scan():
     env, delivered, _, obs, filter_rings = _rollout(range_noise=0.05, range_dropout=0.1)
     for k, ring in enumerate(filter_rings):
         assert np.array_equal(ring, delivered[k].ring), k
-    env2 = UavNavEnv("DenseStatic", decision_hz=10.0)
-    obs2, _ = env2.reset(seed=5001)
-    assert not np.array_equal(obs[0], obs2)  # the fan in the observation is the corrupted one
+    _, _, exact, obs_nominal, _ = _rollout()
+    assert any(not np.array_equal(d.ring, e) for d, e in zip(delivered, exact))
+    assert any(not np.array_equal(a, b) for a, b in zip(obs, obs_nominal))  # the observation's fan is corrupted
+
+
+def test_noise_leaves_a_ray_that_saw_nothing_at_r_cap():
+    env, delivered, exact, _, _ = _rollout(steps=20, range_noise=0.1)
+    r_cap = env.config.r_cap
+    for s, e in zip(delivered, exact):
+        assert np.array_equal(s.ring == r_cap, e == r_cap)  # no phantom returns on the 50 m circle
+
+
+def test_faults_leave_later_unseeded_episodes_worlds_alone():
+    a, b = UavNavEnv("DenseStatic", decision_hz=10.0, range_noise=0.05), UavNavEnv("DenseStatic", decision_hz=10.0)
+    a.reset(seed=7)
+    b.reset(seed=7)
+    a.reset()
+    b.reset()  # the second episode draws from the generator the first left
+    assert np.array_equal(a.layout.static_xy, b.layout.static_xy) and np.array_equal(a.target, b.target)
 
 
 def test_faults_are_seeded_and_leave_the_world_as_it_was():

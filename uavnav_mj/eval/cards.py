@@ -7,8 +7,9 @@
 A card holds the protocol version, the submission's name and digest, the code's commit, the
 package versions, the machine, and every metric with its interval per (world, condition). A card
 from a dirty tree, or of a protocol this code does not know, is refused when written and when read.
-Two cards of one submission from one commit differ only in ``created``, ``wall_time_s`` and the
-``timing`` of each result (the filter's latency, a measurement of the machine).
+Two cards of one submission from one commit, on one machine, differ only in ``created``,
+``wall_time_s`` and the ``timing`` of each result (the filter's latency, a measurement of the
+machine). A card is also checked against the protocol it names: its run size, seeds and cells.
 """
 
 from __future__ import annotations
@@ -62,9 +63,23 @@ def validate(card: Any, source: str = "card") -> dict[str, Any]:
         where = "/".join(str(p) for p in e.absolute_path) or "(top level)"
         raise CardError(f"{source}: field {where}: {e.message}")
     try:
-        protocol(card["protocol"])
+        p = protocol(card["protocol"])
     except ValueError as exc:
         raise CardError(f"{source}: field protocol: {exc}") from None
+    episodes = p.episodes(card["run"] == "full")
+    if card.get("episodes_per_cell") != episodes or card.get("seeds") != [p.seed, p.seed + episodes - 1]:
+        raise CardError(f"{source}: field episodes_per_cell/seeds: {card.get('episodes_per_cell')} episodes on seeds "
+                        f"{card.get('seeds')}, but a {card['run']} run of {p.version} has {episodes} on "
+                        f"{[p.seed, p.seed + episodes - 1]}")
+    cells = {(r["world"], r["condition"]) for r in card["results"]}
+    expected = {(w, c) for w in (*p.worlds, POOLED) for c in p.conditions}
+    if cells != expected:
+        raise CardError(f"{source}: field results: the cells {sorted(cells - expected)} are not {p.version}'s, "
+                        f"and {sorted(expected - cells)} are missing")
+    for r in card["results"]:
+        if "outcomes" in r and not (len(r["outcomes"]) == len(r.get("mission_times", [])) == r["episodes"]):
+            raise CardError(f"{source}: field results/outcomes: {r['world']} {r['condition']} holds "
+                            f"{len(r['outcomes'])} outcomes for {r['episodes']} episodes")
     return card
 
 
@@ -152,7 +167,7 @@ def _mean(values: list[float], p: Protocol) -> dict[str, Any] | None:
 def cell_metrics(rows: list[dict[str, Any]], p: Protocol) -> tuple[dict[str, Any], dict[str, Any]]:
     """(metrics, timing) of one (world, condition)'s episode rows."""
     done = [r for r in rows if r["outcome"] != "error"]
-    n = max(1, len(done))
+    n = max(1, len(rows))  # an episode that errored counts as a failure: it never helps a submission's rates
     count = {k: sum(r["outcome"] == k for r in done) for k in ("success", "collision", "timeout", "out_of_bounds")}
     succ = [r for r in done if r["outcome"] == "success"]
     bound = [r["mission_time"] / (r["start_distance"] / p.v_max) for r in succ if r.get("start_distance", 0) > 0]
@@ -205,10 +220,12 @@ def run_protocol(p: Protocol, sub: Submission, *, full: bool = False, workers: i
     return validate(card, "the new card")
 
 
-def write_card(path: Path | str, card: Mapping[str, Any]) -> Path:
-    """Validate ``card`` and write it (atomically)."""
+def write_card(path: Path | str, card: Mapping[str, Any], allow_dirty: bool = False) -> Path:
+    """Validate ``card`` and write it (atomically); a card from a dirty tree is refused (``allow_dirty``: tests)."""
     path = Path(path)
     validate(dict(card), str(path))
+    if card["code"]["dirty"] and not allow_dirty:
+        raise CardError(f"{path}: field code/dirty: the card comes from a dirty tree; it is not written")
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(card, indent=1) + "\n")
@@ -219,10 +236,12 @@ def write_card(path: Path | str, card: Mapping[str, Any]) -> Path:
 def read_card(path: Path | str, allow_dirty: bool = False) -> dict[str, Any]:
     """The card in ``path``, validated; ``CardError`` in one line naming the file and the field, for
     an unreadable file, a schema violation, an unknown protocol or a card from a dirty tree."""
+    from uavnav_mj.core import resultfiles
+
     path = Path(path)
     try:
-        card = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        card = resultfiles.read_json(path)  # CARD.json or CARD.json.gz
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
         raise CardError(f"{path}: not a readable JSON file ({exc})") from None
     validate(card, str(path))
     if card["code"]["dirty"] and not allow_dirty:

@@ -89,6 +89,10 @@ def _protocol_main(p: argparse.ArgumentParser, args: argparse.Namespace, argv: l
     if args.protocol is None or args.card is None:
         p.error("--protocol and --card go together (and --full needs them)")
     others = [flag for flag, given in (("--world", args.world), ("--resume", args.resume), ("--video", args.video),
+                                       ("--seed", args.seed != DEFAULT_SEED), ("--episodes", args.episodes != 100),
+                                       ("--train-episodes", args.train_episodes is not None),
+                                       ("--json", args.json != Path("results/benchmark.json")),
+                                       ("--report", args.report is not None),
                                        ("--range-noise etc.", args.range_noise or args.range_dropout
                                         or args.sensing_latency or args.obstacle_speed_max is not None))
               if given]
@@ -148,7 +152,8 @@ def main(argv: list[str] | None = None) -> int:
     faults.add_argument("--range-dropout", type=float, default=0.0, metavar="P",
                         help="probability that a return is lost and reads r_cap, per return (default 0)")
     faults.add_argument("--sensing-latency", type=int, default=0, metavar="N",
-                        help="the scan delivered is N sensing updates (decisions) old (default 0)")
+                        help="the scan delivered is N sensing updates old: one a decision, or one per filter "
+                        "call for a method whose filter runs faster (default 0)")
     faults.add_argument("--obstacle-speed-max", type=float, default=None, metavar="M/S",
                         help="the moving cylinders' top speed in m/s (default: the world's, 2)")
     p.add_argument("--episodes", type=int, default=100, help="episodes per world and method (default 100)")

@@ -104,10 +104,16 @@ def verdict(entry: Mapping[str, Any]) -> str:
     if t and t["ci95"]:
         lo, hi = t["ci95"]
         words.append("A is faster" if hi < 1 else "A is slower" if lo > 1 else "time not distinguishable at 95 %")
-    better = ("more often" in words[0]) or (len(words) > 1 and words[1] == "A is faster" and "less" not in words[0])
-    worse = ("less often" in words[0]) or (len(words) > 1 and words[1] == "A is slower" and "more" not in words[0])
-    head = "better" if better and not worse else "worse" if worse and not better else (
-        "mixed" if better and worse else "not distinguishable")
+    # success first; time over the seeds both reached decides only where success cannot be told apart,
+    # and a success won at a time lost (or the reverse) is "mixed"
+    success = 1 if "more often" in words[0] else -1 if "less often" in words[0] else 0
+    time = 0 if len(words) < 2 else 1 if words[1] == "A is faster" else -1 if words[1] == "A is slower" else 0
+    if success and time and success != time:
+        head = "mixed"
+    elif success or time:
+        head = "better" if (success or time) > 0 else "worse"
+    else:
+        head = "not distinguishable"
     return f"{head}: " + "; ".join(words)
 
 

@@ -145,6 +145,8 @@ def summarise(rows: list[dict[str, Any]], axes: Sequence[str], methods: Sequence
     out = []
     for axis in axes:
         for value in AXES[axis]:
+            if axis == "attacker" and value is None:
+                continue  # the nominal run is policy-driven and full-length: not an attacked run's baseline
             source = ("nominal", None) if _is_nominal(axis, value) else (axis, value)
             for m in methods:
                 group = by.get((source[0], _key(source[1]), m), [])

@@ -121,6 +121,10 @@ after the nominal ones.</p>
 <script>
 const data = JSON.parse(document.getElementById("data").textContent);
 const conditions = {conditions};
+function esc(s) {{
+  const codes = {{"&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;"}};
+  return String(s).replace(/[&<>"']/g, c => codes[c]);
+}}
 function rateText(r) {{
   if (!r) return "-";
   const pct = (100 * r.rate).toFixed(1) + " %";
@@ -137,6 +141,7 @@ function sortValue(r, key) {{
   const v = key in r ? r[key] : r.conditions[key];
   if (v === null || v === undefined) return Infinity;
   if (typeof v === "object") return "rate" in v ? -v.rate * (key === "success" ? 1 : -1) : v.mean;
+  if (key === "min_clearance_m") return -v;  // the largest clearance first
   return v;
 }}
 function render(key) {{
@@ -151,11 +156,12 @@ function render(key) {{
     tr.className = "row" + (r.distinguishable ? "" : " nd");
     const mark = r.leader ? ' <span class="mark">leader</span>'
                           : (r.distinguishable ? "" : ' <span class="mark">=</span>');
-    let cells = "<td>" + r.name + mark + "</td><td>" + rateText(r.success) + "</td><td>" + rateText(r.collision)
+    let cells = "<td>" + esc(r.name) + mark + "</td><td>" + rateText(r.success) + "</td><td>" + rateText(r.collision)
       + "</td><td>" + meanText(r.time_over_bound, 2) + "</td><td>" + meanText(r.mission_time_s, 1) + "</td><td>"
       + (r.min_clearance_m === null ? "-" : r.min_clearance_m.toFixed(2)) + "</td>";
     for (const c of conditions) cells += "<td>" + rateText(r.conditions[c]) + "</td>";
-    cells += "<td>" + r.run + "</td><td><code>" + r.digest + "</code></td><td><code>" + r.commit + "</code></td>";
+    cells += "<td>" + esc(r.run) + "</td><td><code>" + esc(r.digest) + "</code></td><td><code>" + esc(r.commit)
+      + "</code></td>";
     tr.innerHTML = cells;
     body.appendChild(tr);
   }}
@@ -178,7 +184,7 @@ def build(cards: Sequence[dict[str, Any]], out: Path) -> Path:
     headers = "".join(f'<th data-key="{html.escape(c)}">collisions, {html.escape(c)}</th>' for c in conditions)
     page = PAGE.format(version=html.escape(versions[0]), n=len(data), condition_headers=headers,
                        scatter=_svg_scatter(data), data=json.dumps(data).replace("</", "<\\/"),
-                       conditions=json.dumps(conditions))
+                       conditions=json.dumps(conditions).replace("</", "<\\/"))
     out.mkdir(parents=True, exist_ok=True)
     path = out / "index.html"
     path.write_text(page)

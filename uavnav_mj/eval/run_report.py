@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import html
 import json
+import urllib.parse
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -36,6 +37,7 @@ class FlightLog:
     def __init__(self, inner=None) -> None:
         self.inner, self.path, self.scan, self.obstacles, self.target = inner, [], None, None, None
         self.arena = (0.0, 0.0)
+        self.diverged = False
 
     def __call__(self, env, info) -> None:
         u = env.unwrapped if hasattr(env, "unwrapped") else env
@@ -49,9 +51,11 @@ class FlightLog:
             self.inner(env, info)
 
 
-def replay(row: Mapping[str, Any], policy: Any, methods: Mapping[str, Method], conditions: Mapping[str, Any],
-           video: Path | None = None) -> FlightLog:
-    """Fly the row's episode again (same world, method, seed and conditions) and log it."""
+def replay(row: Mapping[str, Any], policy: Any, methods: Mapping[str, Method],
+           conditions: Mapping[str, Any] | None = None, video: Path | None = None) -> FlightLog:
+    """Fly the row's episode again (same world, method, seed, and the conditions it records) and log
+    it; ``log.diverged`` says whether the replay ended otherwise than the row."""
+    conditions = row.get("conditions", {}) if conditions is None else conditions
     m = methods.get(row["method"]) or method(row["method"])
     pol = (Policy.load(m.policy) if m.policy else policy) if m.uses_policy else None
     env = make_env(row["world"], m, pol, conditions=conditions)
@@ -62,7 +66,8 @@ def replay(row: Mapping[str, Any], policy: Any, methods: Mapping[str, Method], c
         recorder = EpisodeRecorder(video, method=row["method"], seed=row["seed"])
     log = FlightLog(recorder)
     try:
-        run_episode(env, pol, row["seed"], frame_hook=log)
+        again = run_episode(env, pol, row["seed"], frame_hook=log)
+        log.diverged = (again["outcome"], again["decisions"]) != (row["outcome"], row.get("decisions"))
     finally:
         if recorder is not None:
             recorder.finish()
@@ -106,7 +111,8 @@ def plot_flight(log: FlightLog, row: Mapping[str, Any], path: Path) -> Path:
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
-    ax.set_title(f"{row['world']} {row['method']} seed {row['seed']}: {row['outcome']}", fontsize=9)
+    ax.set_title(f"{row['world']} {row['method']} seed {row['seed']}: {row['outcome']}"
+                 + ("  (REPLAY DIVERGED: not this episode)" if log.diverged else ""), fontsize=9)
     ax.legend(fontsize=7, loc="best")
     fig.tight_layout()
     fig.savefig(path, dpi=90)
@@ -163,17 +169,21 @@ def write_report(out: Path, doc: Mapping[str, Any], rows: Sequence[Mapping[str, 
     sections = []
     for k, r in enumerate(failed):
         name = f"{r['world']}-{r['method']}-seed{r['seed']}"
-        parts = [f'<div class="failure" id="{html.escape(name)}"><h3>{html.escape(name)}: {r["outcome"]}</h3>']
+        parts = [f'<div class="failure" id="{html.escape(name)}"><h3>{html.escape(name)}: '
+                 f'{html.escape(r["outcome"])}</h3>']
+        link = urllib.parse.quote(name)  # user:mod:factory would read as a URL scheme
         if r["outcome"] == "error":
             parts.append(f"<pre>{html.escape(str(r.get('error')))}</pre>")
         elif k < max_plots:
             video = out / f"{name}.mp4" if k < video_failures else None
             try:
-                log = replay(r, policy, methods, conditions or {}, video)
+                log = replay(r, policy, methods, r.get("conditions", conditions or {}), video)
                 plot_flight(log, r, out / f"{name}.png")
-                parts.append(f'<img src="{html.escape(name)}.png" alt="top-down plot of {html.escape(name)}">')
+                parts.append(f'<img src="./{link}.png" alt="top-down plot of {html.escape(name)}">')
+                if log.diverged:
+                    parts.append("<p><b>The replay ended otherwise than the run: the plot is not this episode.</b></p>")
                 if video is not None:
-                    parts.append(f'<p><video src="{html.escape(video.name)}" controls width="480"></video></p>')
+                    parts.append(f'<p><video src="./{link}.mp4" controls width="480"></video></p>')
             except Exception as exc:  # a report is best effort: the run's JSON is already written
                 parts.append(f"<p>replay failed: {html.escape(type(exc).__name__)}: {html.escape(str(exc))}</p>")
         if r.get("collision_report"):

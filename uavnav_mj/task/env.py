@@ -143,8 +143,8 @@ class UavNavEnv(gym.Env):
                 self.sim.set_velocity(speed * math.cos(st.start_yaw), speed * math.sin(st.start_yaw))
         self._v_star = np.zeros(2)
         self._outcome = None
-        if self._sensor.active:  # drawn last: the world, start and target do not depend on the faults
-            self._sensor.reset(np.random.default_rng(self.np_random.integers(2**63)))
+        if self._sensor.active:  # a child of the episode's seed: the world's draws, now and later, are untouched
+            self._sensor.reset(np.random.default_rng(self.np_random.bit_generator.seed_seq.spawn(1)[0]))
             self._measure()
         if self.velocity_filter is not None:
             self.velocity_filter.reset()

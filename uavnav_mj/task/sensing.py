@@ -2,16 +2,18 @@
 both read of the LiDAR, corrupted the same way (``UavNavEnv(range_noise=..., range_dropout=...,
 sensing_latency=...)``; ``EnvConfig`` documents each option and its unit).
 
-* **Range noise**: each return gets Gaussian noise of standard deviation ``range_noise`` m, the
-  reading clipped to [0, r_cap].
+* **Range noise**: each return (a ray that hit something, range < r_cap) gets Gaussian noise of
+  standard deviation ``range_noise`` m, the reading clipped to [0, r_cap]; a ray that saw nothing
+  still reads r_cap.
 * **Dropout**: each return is lost with probability ``range_dropout`` and reads r_cap (no echo).
 * **Latency**: the scan delivered is the one measured ``sensing_latency`` sensing updates earlier
   (one update a decision, or one per filter call with ``filter_hz``), its ranges and ray azimuths
   as measured then, read at the position now (as an uncompensated late scan would be).
 
 Noise and dropout are applied when a scan is measured, so a late scan carries its own noise. Every
-draw comes from the generator the environment seeds from the episode's seed; with every option at
-zero nothing is drawn and the scan is the simulator's, bit for bit.
+draw comes from a generator the environment seeds with a child of the episode's seed sequence, so
+the world's own draws (this episode's and the next ones') are those of a fault-free run; with every
+option at zero nothing is drawn and the scan is the simulator's, bit for bit.
 """
 
 from __future__ import annotations
@@ -56,7 +58,9 @@ class SensorModel:
     def _corrupt(self, ranges: np.ndarray) -> np.ndarray:
         out = np.array(ranges, dtype=np.float64)
         if self.range_noise > 0.0:
-            out = np.clip(out + self._rng.normal(0.0, self.range_noise, out.shape), 0.0, self.r_cap)
+            echo = out < self.r_cap
+            noisy = np.clip(out + self._rng.normal(0.0, self.range_noise, out.shape), 0.0, self.r_cap)
+            out = np.where(echo, noisy, out)
         if self.range_dropout > 0.0:
             out[self._rng.random(out.shape) < self.range_dropout] = self.r_cap
         return out
