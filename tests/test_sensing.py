@@ -58,10 +58,10 @@ def test_latency_delivers_the_scan_of_earlier_updates():
 
 
 def test_the_policy_and_the_filter_read_the_same_corrupted_scan():
-    env, delivered, _, obs, filter_rings = _rollout(range_noise=0.05, range_dropout=0.1)
+    env, delivered, _, obs, filter_rings = _rollout(seed=5003, range_noise=0.05, range_dropout=0.1)  # fan echoes
     for k, ring in enumerate(filter_rings):
         assert np.array_equal(ring, delivered[k].ring), k
-    _, _, exact, obs_nominal, _ = _rollout()
+    _, _, exact, obs_nominal, _ = _rollout(seed=5003)
     assert any(not np.array_equal(d.ring, e) for d, e in zip(delivered, exact))
     assert any(not np.array_equal(a, b) for a, b in zip(obs, obs_nominal))  # the observation's fan is corrupted
 
