@@ -5,7 +5,7 @@ the same rates as at 1 Hz, see the env's action semantics) and pass its v_des th
 
 There is one registry of methods (:func:`register_method`, :func:`method`, :func:`method_names`);
 ``METHODS``, ``DEFAULT_METHODS``, ``PAPER_METHODS`` and ``SAFETY_METHODS`` are derived from it, and
-so are the table below and the README's (:func:`methods_table`). A method of your own::
+so are the table below and the one on the docs' Safety filters page (:func:`methods_table`). A method of your own::
 
     from uavnav_mj.policies.methods import register_method
     register_method("my-filter", factory=lambda solver: MyFilter(), summary="my filter on the policy's v_des")
@@ -109,7 +109,7 @@ class Method:
     summary: str
     """One line: what the filter does (the module's table)."""
     details: str = ""
-    """The README's description (one line of Markdown; empty: ``summary``)."""
+    """The Safety filters page's description (one line of Markdown; empty: ``summary``)."""
     default: bool = False
     """In the default benchmark run (``DEFAULT_METHODS``)."""
     paper: bool = False
@@ -350,7 +350,7 @@ SAFETY_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].safet
 # ---------------------------------------------------------------------------------- tables
 def methods_table(fmt: str = "rst", names: tuple[str, ...] | None = None) -> str:
     """The table of ``names`` (default: the built-in ``METHODS``): ``"rst"`` (this module's
-    docstring: name, decision rate, the one-line summary) or ``"markdown"`` (the README's: name,
+    docstring: name, decision rate, the one-line summary) or ``"markdown"`` (the docs page's: name,
     decision rate, whether the policy drives it, the description). Ends with a newline."""
     ms = [method(n) for n in (METHODS if names is None else names)]
     if fmt == "markdown":
@@ -378,7 +378,7 @@ def _markdown(rst: str) -> str:
 
 
 README_MARKER = "methods"
-"""The README block that holds :func:`methods_table` in Markdown (``uavnav_mj.core.readme``)."""
+"""The block of ``docs/filters.md`` that holds :func:`methods_table` in Markdown (``uavnav_mj.core.readme``)."""
 
 
 def write_readme_table(path: str = "docs/filters.md") -> None:
