@@ -4,14 +4,14 @@
 # Run it from a clean checkout (a card from a dirty tree is refused):
 #   bash scripts/cards.sh                 # the quick run (100 seeds a world and condition)
 #   FULL=1 WORKERS=2 bash scripts/cards.sh  # the full run (1,000)
-# The 1 Hz methods (rl-1hz, ensemble-rl-1hz) are not submissions of v1, which runs every submission at 10 Hz.
+# The 1 Hz methods (rl-1hz, ensemble-rl-1hz) are the policies alone as trained (v1 queries a policy at 1 or 10 Hz).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
 PROTOCOL=${PROTOCOL:-v1}
 WORKERS=${WORKERS:-1}
 OUT=${OUT:-docs/results/cards}
-METHODS=${METHODS:-"rl-10hz clf-qp clf-cbf-qp clf-cbf-qp-novmax lidar-cbf goal-cbf oracle-cbf ensemble-rl-10hz ensemble-lidar-cbf"}
+METHODS=${METHODS:-"rl-1hz rl-10hz clf-qp clf-cbf-qp clf-cbf-qp-novmax lidar-cbf goal-cbf oracle-cbf ensemble-rl-1hz ensemble-rl-10hz ensemble-lidar-cbf"}
 run=quick
 extra=()
 if [ -n "${FULL:-}" ]; then run=full; extra=(--full); fi

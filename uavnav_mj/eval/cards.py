@@ -114,12 +114,16 @@ def submission(p: Protocol, *, policy: Any = None, filter: Any = None, method_na
         if filter is not None:
             raise ValueError("a submission is a registered method or a filter factory, not both")
         m = method(method_name)
-        if m.decision_hz != p.decision_hz and m.filter_hz != p.decision_hz:
-            raise ValueError(f"method {m.name!r} decides at {m.decision_hz:g} Hz; {p.version} runs submissions at "
-                             f"{p.decision_hz:g} Hz")
+        filter_rate = m.filter_hz or m.decision_hz
+        has_filter = m.make_filter() is not None
+        if m.decision_hz not in p.policy_rates or (has_filter and filter_rate != p.decision_hz):
+            raise ValueError(f"method {m.name!r} queries its policy at {m.decision_hz:g} Hz"
+                             + (f" and filters at {filter_rate:g} Hz" if has_filter else "")
+                             + f"; {p.version} queries a policy at {' or '.join(f'{r:g}' for r in p.policy_rates)} Hz "
+                             f"and runs a filter at {p.decision_hz:g} Hz")
         pol = load_policy(m.policy or policy or DEFAULT_POLICY) if m.uses_policy else None
         label = name or m.name
-        rec = {"name": label, "kind": "method", "method": m.name,
+        rec = {"name": label, "kind": "method", "method": m.name, "decision_hz": m.decision_hz,
                "policy": _policy_label(pol, m.policy or policy or DEFAULT_POLICY) if pol is not None else None,
                "policy_sha256": _digest(pol), "filter": None}
         return Submission(label, Method(label, m.decision_hz, m.uses_policy, m.factory, m.summary,
@@ -134,7 +138,8 @@ def submission(p: Protocol, *, policy: Any = None, filter: Any = None, method_na
     else:
         m = filter_method(filter, name, p.decision_hz)
         label, kind, filt = m.name, "policy+filter", m.factory.label
-    rec = {"name": label, "kind": kind, "method": None, "policy": _policy_label(pol, policy),
+    rec = {"name": label, "kind": kind, "method": None, "decision_hz": p.decision_hz,
+           "policy": _policy_label(pol, policy),
            "policy_sha256": _digest(pol), "filter": filt}
     return Submission(label, m, pol, _with_digest(rec))
 

@@ -27,9 +27,13 @@ class Protocol:
     full_episodes: int
     """Seeds per world and condition of a full run."""
     decision_hz: float
-    """The rate at which the submission's policy is queried and its filter runs, Hz."""
+    """The rate at which a submission's filter runs, and its policy is queried unless it names one of
+    ``policy_rates``, Hz."""
     v_max: float
     """The UAV's top speed, m/s: the straight-line bound of an episode is its start distance / v_max."""
+    policy_rates: tuple[float, ...] = (10.0,)
+    """The rates at which a submission's policy may be queried, Hz (a policy trained at 1 Hz is
+    tested as trained; its filter, if any, still runs at ``decision_hz``)."""
     conditions: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
     """Condition name -> the environment options it sets (``uavnav_mj.eval.episodes.CONDITIONS``);
     ``nominal`` sets none."""
@@ -51,7 +55,8 @@ class Protocol:
     def as_dict(self) -> dict[str, Any]:
         return {"version": self.version, "worlds": list(self.worlds), "seed": self.seed,
                 "quick_episodes": self.quick_episodes, "full_episodes": self.full_episodes,
-                "decision_hz": self.decision_hz, "v_max": self.v_max,
+                "decision_hz": self.decision_hz, "policy_rates": list(self.policy_rates),
+                "v_max": self.v_max,
                 "conditions": {k: dict(v) for k, v in self.conditions.items()}, "metrics": list(self.metrics),
                 "timing": list(self.timing), "submission": self.submission}
 
@@ -63,6 +68,7 @@ V1 = Protocol(
     quick_episodes=100,
     full_episodes=1000,
     decision_hz=10.0,
+    policy_rates=(1.0, 10.0),
     v_max=5.0,
     conditions=MappingProxyType({
         "nominal": MappingProxyType({}),
@@ -79,8 +85,9 @@ V1 = Protocol(
                "(factory() -> VelocityFilter); or a registered method by name",
 )
 """Version 1: the dense worlds at the benchmark's seeds 1000-1099 (quick) or 1000-1999 (full), the
-submission at 10 Hz, nominal sensing and the four stress conditions of the safety curves (range
-noise 0.05 m, dropout 0.1, one update of latency, cylinders up to 3 m/s). Rates carry Wilson
+submission's filter at 10 Hz and its policy at 10 Hz or 1 Hz, nominal sensing and the four stress
+conditions of the safety curves (range noise 0.05 m, dropout 0.1, one update of latency, cylinders
+up to 3 m/s). Rates carry Wilson
 intervals (3/n at zero); mission time (successes) and time over the straight-line bound carry
 percentile-bootstrap intervals of the mean."""
 
