@@ -110,8 +110,12 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{world:<13}{name:<20}{len(succ):>4}  " + "  ".join(f"{c:<22}" for c in cells), flush=True)
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps({"command": " ".join(["scripts/time_budget.py", *(argv or sys.argv[1:])]),
-                                         "seed": args.seed, "results": out}, indent=1) + "\n")
+        from uavnav_mj.core import provenance
+
+        doc = {"command": " ".join(["scripts/time_budget.py", *(argv or sys.argv[1:])]),
+               "git_commit": provenance.git_commit(), "versions": provenance.software_versions("proxsuite", "daqp"),
+               **provenance.machine(), "seed": args.seed, "policy": args.policy, "results": out}
+        args.json.write_text(json.dumps(doc, indent=1) + "\n")
     return 0
 
 
