@@ -59,6 +59,7 @@ def test_a_tiny_run_writes_its_json_and_resumes(tmp_path):
     first = out.read_text()
     assert curves.main([*args, "--resume"]) == 0  # nothing left to run: the same curves
     assert json.loads(first)["curves"] == json.loads(out.read_text())["curves"]
+    assert curves.main(["--figure-from", str(out)]) == 0 and out.with_suffix(".png").stat().st_size > 5000
 
 
 def test_bad_arguments_are_one_line_errors(capsys):

@@ -212,9 +212,10 @@ def plot(entries: list[dict[str, Any]], axes: Sequence[str], methods: Sequence[s
     import matplotlib.pyplot as plt
 
     cells = {(e["axis"], _key(e["value"]), e["method"]): e for e in entries}
+    colours = {m: f"C{i % 10}" for i, m in enumerate(methods)}  # one colour a method in every panel
     fig, panels = plt.subplots(1, len(axes), figsize=(3.6 * len(axes), 3.4), sharey=True, squeeze=False)
     for ax, axis in zip(panels[0], axes):
-        values = list(AXES[axis])
+        values = [v for v in AXES[axis] if not (axis == "attacker" and v is None)]
         xs = list(range(len(values))) if axis == "attacker" else [float(v) for v in values]
         for m in methods:
             pts = [(x, cells.get((axis, _key(v), m))) for x, v in zip(xs, values)]
@@ -225,16 +226,17 @@ def plot(entries: list[dict[str, Any]], axes: Sequence[str], methods: Sequence[s
             y = [100 * p[1]["rate"] for p in pts]
             lo = [100 * p[1]["ci95"][0] for p in pts]
             hi = [100 * (p[1]["upper95"] if p[1]["k"] == 0 else p[1]["ci95"][1]) for p in pts]
-            line, = ax.plot(x, y, marker="o", label=m)
-            ax.fill_between(x, lo, hi, alpha=0.18, color=line.get_color(), linewidth=0)
+            ax.plot(x, y, marker="o", label=m, color=colours[m])
+            ax.fill_between(x, lo, hi, alpha=0.15, color=colours[m], linewidth=0)
         if axis == "attacker":
-            ax.set_xticks(xs, ["none" if v is None else v for v in values])
+            ax.set_xticks(xs, values)
+            ax.set_xlim(-0.5, len(values) - 0.5)
         ax.set_title(axis.replace("_", " "), fontsize=10)
         ax.set_xlabel(UNITS[axis], fontsize=8)
         ax.grid(alpha=0.3)
     panels[0][0].set_ylabel("collisions, % of episodes")
     panels[0][0].set_ylim(bottom=0)
-    panels[0][-1].legend(fontsize=7, loc="upper left")
+    panels[0][0].legend(fontsize=7, loc="upper left")
     fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -257,7 +259,20 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--resume", action="store_true", help="keep the finished episodes of the stream and run the rest")
     p.add_argument("--no-figure", action="store_true", help="skip the PNG (no matplotlib needed)")
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--figure-from", type=Path, metavar="JSON", help="only redraw the figure of a finished run's JSON "
+                   "(beside it, .png)")
     args = p.parse_args(argv)
+    if args.figure_from is not None:
+        try:
+            doc = json.loads(args.figure_from.read_text())
+            plan = doc["meta"]["plan"]
+        except (OSError, ValueError, KeyError) as exc:
+            p.error(f"--figure-from {args.figure_from}: not a curves JSON ({type(exc).__name__}: {exc})")
+        title = (f"{plan['episodes']} episodes a world per point, seeds {plan['seed']}-"
+                 f"{plan['seed'] + plan['episodes'] - 1}, {' + '.join(plan['worlds'])}; "
+                 "shaded: 95 % Wilson (3/n at zero)")
+        print(plot(doc["curves"], plan["axes"], plan["methods"], args.figure_from.with_suffix(".png"), title))
+        return 0
     from uavnav_mj.policies.methods import method
 
     axes = args.axis or list(AXES)
