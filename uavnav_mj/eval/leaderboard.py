@@ -88,7 +88,7 @@ def _svg_scatter(data: list[dict[str, Any]]) -> str:
                      f'y2="{Y(100 * s["ci95"][1]):.1f}" stroke="{colour}"/>')
         parts.append(f'<circle cx="{cx:.1f}" cy="{cy:.1f}" r="4" fill="{colour}"><title>{html.escape(r["name"])}'
                      '</title></circle>')
-        parts.append(f'<text x="{cx + 6:.1f}" y="{cy - 6:.1f}" font-size="10" fill="{colour}">'
+        parts.append(f'<text x="{cx + 6:.1f}" y="{cy - 6 - 11 * (i % 3):.1f}" font-size="10" fill="{colour}">'
                      f'{html.escape(r["name"])}</text>')
     parts.append("</svg>")
     return "\n".join(parts)
