@@ -85,7 +85,7 @@ def sum_ratio(x, y) -> dict:
 
 def rule_of_three(n: int) -> float:
     """The 95 % upper bound of a rate of which no event was seen in ``n`` trials: 3 / n (the rule
-    of three; exact binomial: 1 - 0.05 ** (1 / n), within 4 % of it from n = 30 on)."""
+    of three; exact binomial: 1 - 0.05 ** (1 / n), within 4 % of it from n = 40 on)."""
     if not (isinstance(n, int) and n >= 1):
         raise ValueError(f"rule_of_three needs an integer n >= 1, got {n!r}")
     return min(1.0, 3.0 / n)
