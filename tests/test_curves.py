@@ -43,7 +43,7 @@ def test_summarise_reads_the_nominal_run_for_every_axis_nominal_point(tmp_path):
     by = {(e["axis"], e["value"]): e for e in entries}
     assert by[("range_noise", 0.0)]["collision"]["upper95"] == 0.75 and by[("obstacle_speed_max", 2.0)]
     noisy = by[("range_noise", 0.05)]
-    assert noisy["collision"]["k"] == 1 and noisy["collision"]["n"] == 3 and noisy["errors"] == 1
+    assert noisy["collision"]["k"] == 1 and noisy["collision"]["n"] == 4 and noisy["errors"] == 1  # errors count
     png = curves.plot(entries, ["range_noise", "obstacle_speed_max"], ["lidar-cbf"], tmp_path / "c.png", "t")
     assert png.stat().st_size > 5000
 

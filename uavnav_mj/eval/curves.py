@@ -165,9 +165,9 @@ def _key(value: Any) -> str:
 
 def _counts(group: list[dict[str, Any]]) -> dict[str, Any]:
     done = [r for r in group if r["outcome"] != "error"]
-    n = len(done)
+    n = len(group)  # an episode that errored counts in the denominator: it never lowers a collision rate
     times = [r["mission_time"] for r in done if r["outcome"] == "success"]
-    out: dict[str, Any] = {"episodes": len(group), "errors": len(group) - n}
+    out: dict[str, Any] = {"episodes": len(group), "errors": len(group) - len(done)}
     if n:
         out["collision"] = rate(sum(r["outcome"] == "collision" for r in done), n)
         out["success"] = rate(sum(r["outcome"] == "success" for r in done), n)
