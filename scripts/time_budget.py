@@ -28,6 +28,7 @@ import numpy as np
 
 from uavnav_mj.core.stats import bootstrap_ci
 from uavnav_mj.eval import make_env
+from uavnav_mj.eval.episodes import policy_for
 from uavnav_mj.policies.methods import method, run_episode
 from uavnav_mj.policies.policy import DEFAULT_POLICY, Policy
 
@@ -59,7 +60,7 @@ class Budget:
 
 def episode(world: str, name: str, seed: int, policy) -> dict:
     m = method(name)
-    pol = (Policy.load(m.policy) if m.policy else policy) if m.uses_policy else None
+    pol = policy_for(m, policy)
     env = make_env(world, m, pol)
     budget = Budget()
     row = run_episode(env, pol, seed, frame_hook=budget)

@@ -93,12 +93,6 @@ for _env_id, _world in ENV_IDS.items():
         # rate varies) and reported as truncation.
         gymnasium.register(id=_env_id, entry_point="uavnav_mj.task.env:UavNavEnv", kwargs={"world": _world})
 
-TAGS = ("benchmark", "paper", "ours", "experimental")
-"""The tags of worlds and methods: ``benchmark`` (the default run's), ``paper`` (the paper's),
-``ours`` (this project's filters, policies and training world) and ``experimental`` (kept
-registered so that every committed result can be reproduced; out of the default listings)."""
-
-
 def world_ids(tag: str | None = None) -> tuple[str, ...]:
     """The Gymnasium ids of the worlds, in :data:`ENV_IDS` order; with ``tag`` (one of :data:`TAGS`),
     those that carry it: ``world_ids("benchmark")`` is Train, DenseStatic and DenseDynamic."""
@@ -109,6 +103,7 @@ def world_ids(tag: str | None = None) -> tuple[str, ...]:
 
 
 _LAZY = {
+    "TAGS": "uavnav_mj.worlds.catalog",
     "UavNavEnv": "uavnav_mj.task.env",
     "benchmark": "uavnav_mj.eval.api",
     "BenchmarkResult": "uavnav_mj.eval.api",

@@ -83,17 +83,6 @@ def _init(policy: Any) -> None:
     _WORKER["policies"] = {}
 
 
-def _policy_of(name: str) -> Any:
-    from uavnav_mj.policies.methods import method
-
-    bound = method(name).policy
-    if bound is None:
-        return _WORKER["policy"]
-    if bound not in _WORKER["policies"]:
-        _WORKER["policies"][bound] = Policy.load(bound)
-    return _WORKER["policies"][bound]
-
-
 def run_job(job: tuple[str, Any, str, str, int]) -> dict[str, Any]:
     """One episode: (axis, value, world, method, seed) -> its row (ground-truth outcome)."""
     import traceback
@@ -106,11 +95,11 @@ def run_job(job: tuple[str, Any, str, str, int]) -> dict[str, Any]:
 
             out = stress_episode(world, name, seed, attacker=value, duration=ATTACK_DURATION)
         else:
-            from uavnav_mj.eval.episodes import make_env
+            from uavnav_mj.eval.episodes import make_env, policy_for
             from uavnav_mj.policies.methods import method, run_episode
 
             m = method(name)
-            policy = _policy_of(name) if m.uses_policy else None
+            policy = policy_for(m, _WORKER["policy"], _WORKER["policies"])
             env = make_env(world, m, policy, conditions=_conditions((axis, value)))
             out = run_episode(env, policy, seed)
             env.close()

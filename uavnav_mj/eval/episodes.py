@@ -87,15 +87,24 @@ def make_env(world: str, m: Method | str, policy: Any = None, track_clearance: b
     return env
 
 
-def _policy_for(m: Method) -> Any:
-    """The policy that drives ``m`` in this worker: the shipped one it is bound to (:attr:`Method.policy`,
-    loaded once), else the run's."""
+def policy_for(m: Method, run_policy: Any, cache: dict[str, Any] | None = None) -> Any:
+    """The policy that drives ``m``: ``None`` for a method that ignores the policy, the shipped one it
+    is bound to (:attr:`Method.policy`, loaded once into ``cache`` when one is given), else the run's."""
+    if not m.uses_policy:
+        return None
     if m.policy is None:
-        return _WORKER["policy"]
-    cache = _WORKER["policies"]
+        return run_policy
+    if cache is None:
+        return Policy.load(m.policy)
     if m.policy not in cache:
         cache[m.policy] = Policy.load(m.policy)
     return cache[m.policy]
+
+
+def _policy_for(m: Method) -> Any:
+    """The policy that drives ``m`` in this worker (:func:`policy_for`, the worker's cache); the
+    run's policy even for a method that ignores it (``make_env`` reads only its options then)."""
+    return _WORKER["policy"] if not m.uses_policy else policy_for(m, _WORKER["policy"], _WORKER["policies"])
 
 
 def _env_for(world: str, m: Method):
@@ -222,4 +231,4 @@ def evaluate(tasks: list[Task], policy: Any, workers: int = 1, video_dir: str | 
 
 
 __all__ = ["CONDITIONS", "DEFAULT_SEED", "DENSE_WORLDS", "TRAIN_TEST_METHODS", "Task", "check_conditions", "evaluate",
-           "make_env", "plan"]
+           "make_env", "plan", "policy_for"]

@@ -21,10 +21,9 @@ from typing import Any
 import numpy as np
 
 from uavnav_mj.core.geometry import range_points
-from uavnav_mj.eval.episodes import make_env
+from uavnav_mj.eval.episodes import make_env, policy_for
 from uavnav_mj.eval.tables import format_table
 from uavnav_mj.policies.methods import Method, method, run_episode
-from uavnav_mj.policies.policy import Policy
 from uavnav_mj.safety.cbf import cluster_returns
 from uavnav_mj.safety.params import LIDAR_PARAMS
 
@@ -32,7 +31,8 @@ FAILURES = ("collision", "out_of_bounds", "timeout", "error")
 
 
 class FlightLog:
-    """A ``frame_hook`` that keeps what a plot of the flight needs, decision by decision."""
+    """A ``frame_hook`` that keeps the flown path, decision by decision; :meth:`finish` takes the rest
+    of what a plot needs (obstacles, target, last scan) once, from the final state."""
 
     def __init__(self, inner=None) -> None:
         self.inner, self.path, self.scan, self.obstacles, self.target = inner, [], None, None, None
@@ -42,13 +42,16 @@ class FlightLog:
     def __call__(self, env, info) -> None:
         u = env.unwrapped if hasattr(env, "unwrapped") else env
         self.path.append(np.array(u.position[:2], dtype=float))
+        if self.inner is not None:
+            self.inner(env, info)
+
+    def finish(self, env) -> None:
+        u = env.unwrapped if hasattr(env, "unwrapped") else env
         self.target = np.array(u.target, dtype=float)
         self.arena = (u.config.world.width, u.config.world.height)
         self.obstacles = u.obstacles()
         scan = u.scan
-        self.scan = (np.array(u.position[:2]), scan.ring.copy(), scan.ring_azimuths.copy(), u.config.r_cap)
-        if self.inner is not None:
-            self.inner(env, info)
+        self.scan = (np.array(u.position[:2]), scan.ring, scan.ring_azimuths, u.config.r_cap)
 
 
 def replay(row: Mapping[str, Any], policy: Any, methods: Mapping[str, Method],
@@ -57,7 +60,7 @@ def replay(row: Mapping[str, Any], policy: Any, methods: Mapping[str, Method],
     it; ``log.diverged`` says whether the replay ended otherwise than the row."""
     conditions = row.get("conditions", {}) if conditions is None else conditions
     m = methods.get(row["method"]) or method(row["method"])
-    pol = (Policy.load(m.policy) if m.policy else policy) if m.uses_policy else None
+    pol = policy_for(m, policy)
     env = make_env(row["world"], m, pol, conditions=conditions)
     recorder = None
     if video is not None:
@@ -67,6 +70,7 @@ def replay(row: Mapping[str, Any], policy: Any, methods: Mapping[str, Method],
     log = FlightLog(recorder)
     try:
         again = run_episode(env, pol, row["seed"], frame_hook=log)
+        log.finish(env)
         log.diverged = (again["outcome"], again["decisions"]) != (row["outcome"], row.get("decisions"))
     finally:
         if recorder is not None:

@@ -391,12 +391,12 @@ def make_config(world: str | WorldConfig, decision_hz: float, reward: str | PBRS
     unknown = set(overrides) - {f.name for f in dataclasses.fields(EnvConfig)}
     if unknown:
         raise ValueError(f"unknown EnvConfig fields {sorted(unknown)}")
-    speed = overrides.get("obstacle_speed_max")
-    if speed is not None and isinstance(speed, (int, float)) and not isinstance(speed, bool) and math.isfinite(speed) \
-            and speed >= 0:  # (EnvConfig refuses a bad one, naming it)
-        lo = world.dynamic_speed_range[0]
-        world = dataclasses.replace(world, dynamic_speed_range=(min(lo, float(speed)), float(speed)))
-    return EnvConfig(world=world, decision_hz=decision_hz, reward=reward, **overrides)
+    cfg = EnvConfig(world=world, decision_hz=decision_hz, reward=reward, **overrides)  # checks every option
+    speed = cfg.obstacle_speed_max
+    if speed is not None:  # the world's moving cylinders up to that speed
+        lo = min(world.dynamic_speed_range[0], float(speed))
+        cfg = dataclasses.replace(cfg, world=dataclasses.replace(world, dynamic_speed_range=(lo, float(speed))))
+    return cfg
 
 
 def _check_options(velocity_filter, render_mode, camera, render_size) -> None:

@@ -40,15 +40,12 @@ class SensorModel:
 
     def __init__(self, range_noise: float, range_dropout: float, latency: int, r_cap: float) -> None:
         self.range_noise, self.range_dropout, self.latency, self.r_cap = range_noise, range_dropout, latency, r_cap
+        self.active = range_noise > 0.0 or range_dropout > 0.0 or latency > 0
+        """Whether any fault is on (with none, :meth:`measure` hands the scan through untouched)."""
         self._rng = np.random.default_rng(0)
         self._queue: deque[Scan] = deque(maxlen=latency + 1)
         self.delivered: Scan | None = None
         """The scan :meth:`measure` delivered last (None before the first of an episode)."""
-
-    @property
-    def active(self) -> bool:
-        """Whether any fault is on (with none, :meth:`measure` hands the scan through untouched)."""
-        return self.range_noise > 0.0 or self.range_dropout > 0.0 or self.latency > 0
 
     def reset(self, rng: np.random.Generator) -> None:
         self._rng = rng

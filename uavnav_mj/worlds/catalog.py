@@ -131,7 +131,10 @@ WORLDS: dict[str, WorldConfig] = {w.name: w for w in (TRAIN, TRAIN_FIXED, DENSE_
 
 
 TAGS = ("benchmark", "paper", "ours", "experimental")
-"""The tags of worlds and methods (``uavnav_mj.TAGS``)."""
+"""The tags of worlds and methods (also ``uavnav_mj.TAGS``): ``benchmark`` (the default run's),
+``paper`` (the paper's), ``ours`` (this project's filters, policies and training world) and
+``experimental`` (kept registered so that every committed result can be reproduced; out of the
+default listings)."""
 WORLD_TAGS: dict[str, tuple[str, ...]] = {
     "Train": ("benchmark", "paper"), "TrainFixed": ("paper",), "DenseStatic": ("benchmark", "paper"),
     "DenseDynamic": ("benchmark", "paper"), "TrainCorners": ("ours",),
