@@ -42,16 +42,20 @@ def test_methods_registry():
 
 def test_method_lists_derive_from_the_registry():
     assert METHODS == ("rl-1hz", "rl-10hz", "clf-qp", "clf-cbf-qp", "clf-cbf-qp-novmax", "lidar-cbf", "goal-cbf",
-                       "oracle-cbf", "lidar-cbf-v1", "path-cbf", "rl-1hz-lidar-cbf", "rl-2hz",
-                       "ensemble-rl-1hz", "ensemble-rl-10hz", "ensemble-lidar-cbf")
+                       "oracle-cbf", "lidar-cbf-tracked", "goal-cbf-tracked", "lidar-cbf-v1", "path-cbf",
+                       "rl-1hz-lidar-cbf", "rl-2hz", "ensemble-rl-1hz", "ensemble-rl-10hz", "ensemble-lidar-cbf",
+                       "ensemble-lidar-cbf-tracked")
     assert PAPER_METHODS == METHODS[:5] and DEFAULT_METHODS == (*METHODS[:8], *OURS_METHODS)
-    assert OURS_METHODS == METHODS[12:] and all(method(n).policy == OURS_POLICY for n in OURS_METHODS)
-    assert all(method(n).policy is None for n in METHODS[:12])
-    assert SAFETY_METHODS == ("lidar-cbf", "goal-cbf", "oracle-cbf", "path-cbf", "ensemble-lidar-cbf")
-    for name in OURS_METHODS:  # the paper's method, bound to our policy: same rate, same filter
+    assert OURS_METHODS == METHODS[14:17] and all(method(n).policy == OURS_POLICY for n in METHODS[14:])
+    assert all(method(n).policy is None for n in METHODS[:14])
+    assert SAFETY_METHODS == ("lidar-cbf", "goal-cbf", "oracle-cbf", "lidar-cbf-tracked", "goal-cbf-tracked",
+                              "path-cbf", "ensemble-lidar-cbf", "ensemble-lidar-cbf-tracked")
+    for name in METHODS[14:]:  # the method, bound to our policy: same rate, same filter, same tags
         base = method(name.removeprefix("ensemble-"))
         assert (method(name).decision_hz, method(name).factory) == (base.decision_hz, base.factory)
-    assert [n for n in METHODS if method(n).uses_policy] == [n for n in METHODS if n not in ("goal-cbf", "path-cbf")]
+        assert method(name).default == base.default and "ours" in method(name).tags
+    assert [n for n in METHODS if method(n).uses_policy] == [n for n in METHODS
+                                                             if n not in ("goal-cbf", "goal-cbf-tracked", "path-cbf")]
     with pytest.raises(ValueError, match=r"method='lidar' is not one of \('rl-1hz', 'rl-10hz'"):
         method("lidar")
 

@@ -32,7 +32,14 @@ import numpy as np
 from uavnav_mj.core.config import filter_calls
 from uavnav_mj.policies.planner import PathPlanner, PlannerParams
 from uavnav_mj.safety.cbf import FilterStats, GoalSeeker, SafetyFilter
-from uavnav_mj.safety.params import LIDAR_PARAMS, LIDAR_SPEED_MARGIN, PAPER_PARAMS, SHIELD_PARAMS, SNAP_SPEED
+from uavnav_mj.safety.params import (
+    LIDAR_PARAMS,
+    LIDAR_SPEED_MARGIN,
+    PAPER_PARAMS,
+    SHIELD_PARAMS,
+    SNAP_SPEED,
+    TRACKER_PARAMS,
+)
 from uavnav_mj.safety.shield import Shield
 from uavnav_mj.task.filters import FilterInput, FilterWrapper, VelocityFilter
 from uavnav_mj.worlds.catalog import TAGS  # noqa: F401  (re-exported: the tags of methods and worlds)
@@ -251,6 +258,14 @@ def _oracle_cbf(solver: str) -> SafetyFilter:
     return SafetyFilter(LIDAR_PARAMS, **ours(solver, source="oracle"))
 
 
+def _lidar_cbf_tracked(solver: str) -> SafetyFilter:
+    return SafetyFilter(LIDAR_PARAMS, **ours(solver, tracker=TRACKER_PARAMS))
+
+
+def _goal_cbf_tracked(solver: str) -> GoalFilter:
+    return GoalFilter(_lidar_cbf_tracked(solver))
+
+
 def _lidar_cbf_v1(solver: str) -> SafetyFilter:  # the design before the shield, for the comparison of mission times
     return SafetyFilter(LIDAR_PARAMS, source="clusters", fallback="soften", escape=True, solver=solver)
 
@@ -288,6 +303,18 @@ register_method(
     "oracle-cbf", _oracle_cbf, "``lidar-cbf``'s QP and shield on ground-truth circles and speeds", default=True,
     safety=True, tags=("ours",),
     details="`lidar-cbf` (QP and shield) on ground-truth circles and speeds: the upper bound for any LiDAR filter")
+register_method(
+    "lidar-cbf-tracked", _lidar_cbf_tracked,
+    "``lidar-cbf`` on tracked circles: a Kalman track per obstacle, the shield's sets from its confidence bounds",
+    safety=True, tags=("ours",),
+    details="`lidar-cbf` with the obstacle tracker of `uavnav_mj.safety.tracking` (issue 34): circles fitted at a "
+            "noise-aware tolerance, each with its least-squares covariance, tracked by a constant-velocity Kalman "
+            "filter; the shield's sets grow at each track's speed plus two sigmas (a new track at 3 m/s), unclipped, "
+            "and tracks unseen for up to 0.5 s coast")
+register_method(
+    "goal-cbf-tracked", _goal_cbf_tracked, "no learning: v_des straight at the target at v_max, through "
+    "``lidar-cbf-tracked``", uses_policy=False, safety=True, tags=("ours",),
+    details="no learning: v_des straight at the target at v_max, through `lidar-cbf-tracked`")
 register_method(
     "lidar-cbf-v1", _lidar_cbf_v1, "``lidar-cbf`` before the shield: the QP with the softened fallback",
     tags=("experimental",),
@@ -327,11 +354,12 @@ OURS_POLICY = "mptd3-corners-ensemble"
 """The shipped policy of our own design (``assets/policies/mptd3-corners-ensemble``, ``ours-zeroshot``
 before 1.0): the mean action of three MPTD3 runs trained in 1000 x 1000 m worlds only
 (``TrainCorners``), so its dense-world rows are zero-shot."""
-for _base in ("rl-1hz", "rl-10hz", "lidar-cbf"):
+for _base in ("rl-1hz", "rl-10hz", "lidar-cbf", "lidar-cbf-tracked"):
     _m = _REGISTRY[_base]
     register_method(
         f"ensemble-{_base}", _m.factory, f"``{_base}`` driven by ``{OURS_POLICY}`` (whatever ``--policy`` says)",
-        decision_hz=_m.decision_hz, default=True, safety=_m.safety, policy=OURS_POLICY, tags=("ours",),
+        decision_hz=_m.decision_hz, default=_m.default, safety=_m.safety, policy=OURS_POLICY,
+        tags=("ours", *(t for t in _m.tags if t not in ("benchmark", "paper", "ours"))),
         details=f"`{_base}` driven by our own policy `{OURS_POLICY}` (the mean action of three runs: ego "
                 "observation, speed action, flying starts; 6e5 steps in `TrainCorners`, no dense world), whatever "
                 "`--policy` says")
@@ -341,7 +369,7 @@ METHODS: tuple[str, ...] = method_names()
 PAPER_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].paper)
 DEFAULT_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].default)
 """The benchmark's default rows (``lidar-cbf-v1`` is run on request, for comparisons), the ensemble's included."""
-OURS_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].policy == OURS_POLICY)
+OURS_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].policy == OURS_POLICY and _REGISTRY[n].default)
 """The default rows of the ensemble: the policy-driven methods bound to :data:`OURS_POLICY`."""
 SAFETY_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].safety)
 """The methods that claim safety: each of their collisions gets a hindsight search (``uavnav_mj.safety.forensics``)."""

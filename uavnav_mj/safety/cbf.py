@@ -47,6 +47,7 @@ import numpy as np
 from uavnav_mj.core.geometry import range_points
 from uavnav_mj.safety.params import CBFParams
 from uavnav_mj.safety.shield import Obstacles, Shield, oracle_obstacles
+from uavnav_mj.safety.tracking import Measurement, Tracker, TrackerParams, fit_covariance
 from uavnav_mj.task.filters import FilterInput
 
 SOLVERS = ("daqp", "proxsuite")
@@ -119,6 +120,12 @@ class Circle:
     """clusters source: consecutive decisions this circle was matched to the previous step's"""
     points: int = 0
     """clusters source: ring returns on the circle (1: a point, 2: a chord, >= 3: a fit)"""
+    speed_bound: float | None = None
+    """with a tracker: the track's speed bound (speed + confidence sigmas, at most the prior), m/s"""
+    unseen: float = 0.0
+    """with a tracker: how long a coasting track has gone unseen, s (0: seen now)"""
+    track_velocity: np.ndarray | None = None
+    """with a tracker: the track's velocity estimate, not clipped (``velocity`` is, for the QP), m/s"""
 
 
 def paper_circle(points: np.ndarray) -> tuple[np.ndarray, float]:
@@ -169,8 +176,11 @@ def cluster_returns(points: np.ndarray, ranges: np.ndarray, gap: float) -> list[
     return clusters
 
 
-def circles_from_cluster(pts: np.ndarray, position: np.ndarray, params: CBFParams) -> list[tuple[np.ndarray, float]]:
-    """Fitted circle(s) for one cluster, ordered points; splits at the largest gap when the fit is poor."""
+def circles_from_cluster(pts: np.ndarray, position: np.ndarray, params: CBFParams,
+                         tolerance: float | None = None) -> list[tuple[np.ndarray, float]]:
+    """Fitted circle(s) for one cluster, ordered points; splits at the largest gap when the fit is
+    poor (RMS residual above ``tolerance``, default ``params.fit_tolerance``)."""
+    tol = params.fit_tolerance if tolerance is None else tolerance
     if len(pts) == 1:
         return [(pts[0].copy(), 0.0)]
     if len(pts) == 2:
@@ -178,7 +188,7 @@ def circles_from_cluster(pts: np.ndarray, position: np.ndarray, params: CBFParam
     c, r, rms = fit_circle(pts)
     near = float(np.min(np.linalg.norm(pts - position, axis=1)))
     centre_dist = float(np.linalg.norm(c - position))
-    good = (rms <= params.fit_tolerance and r <= params.max_fit_radius
+    good = (rms <= tol and r <= params.max_fit_radius
             and centre_dist > near  # the centre lies behind the surface
             and centre_dist > r)  # and the UAV outside the circle (points of two cylinders can fit one
     #                               big circle around the UAV)
@@ -186,7 +196,8 @@ def circles_from_cluster(pts: np.ndarray, position: np.ndarray, params: CBFParam
         return [(c, r)]
     gaps = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     k = int(np.argmax(gaps)) + 1
-    return circles_from_cluster(pts[:k], position, params) + circles_from_cluster(pts[k:], position, params)
+    return (circles_from_cluster(pts[:k], position, params, tol)
+            + circles_from_cluster(pts[k:], position, params, tol))
 
 
 # ---------------------------------------------------------------------------------- filter
@@ -239,12 +250,17 @@ class SafetyFilter:
         speed plus ``lidar_speed_margin``), m/s.
       widen_partial: widen a point or chord circle to the next ray for the shield.
       snap_speed: commands slower than this fly as hover, m/s.
+      tracker: with ``source="clusters"``, track the circles with covariance
+        (:mod:`uavnav_mj.safety.tracking`): velocities come from the tracks, not clipped, and the
+        shield's sets use each track's confidence bounds, coasting tracks included, instead of
+        ``lidar_speed_margin`` and ``v_still``.
     """
 
     def __init__(self, params: CBFParams | None = None, *, source: str = "paper", fallback: str = "hover",
                  solver: str = "daqp", escape: bool = False, use_clf: bool = True, shield: Shield | None = None,
                  lidar_speed_margin: float = 0.5, v_still: float = 0.25,
-                 widen_partial: bool = True, snap_speed: float = 0.0) -> None:
+                 widen_partial: bool = True, snap_speed: float = 0.0,
+                 tracker: TrackerParams | None = None) -> None:
         if source not in SOURCES:
             raise ValueError(f"source={source!r} must be one of {SOURCES}")
         if fallback not in FALLBACKS:
@@ -253,6 +269,8 @@ class SafetyFilter:
             raise ValueError(f"solver={solver!r} must be one of {SOLVERS}")
         if fallback == "shield" and shield is None:
             raise ValueError("fallback='shield' needs a shield")
+        if tracker is not None and source != "clusters":
+            raise ValueError(f"a tracker needs source='clusters', got source={source!r}")
         self.params = params or CBFParams()
         self.source, self.fallback, self.solver = source, fallback, solver
         self.escape, self.use_clf = escape, use_clf
@@ -266,6 +284,8 @@ class SafetyFilter:
         self.v_still = v_still
         self.widen_partial = widen_partial
         self.snap_speed = snap_speed
+        self.tracker = None if tracker is None else Tracker(tracker)
+        """The obstacle tracker (None: the round-2 matching of centres between decisions)."""
         """Commands slower than this are flown as hover, m/s: the environment turns the yaw setpoint
         to the heading of v*, and the heading of a near-zero command is noise; a yaw setpoint that
         jumps with it every decision slows the attitude loop's velocity response far below the
@@ -291,6 +311,10 @@ class SafetyFilter:
         self._escape_dir = np.zeros(2)
         self.last_circles: list[Circle] = []
         self.last_h: list[float] = []
+        self.coasting: list[Circle] = []
+        """with a tracker: the tracks unseen at the latest decision (the shield's sets keep them)"""
+        if self.tracker is not None:
+            self.tracker.reset()
 
     # -- obstacle circles ------------------------------------------------------------------------
     def _circles(self, inp: FilterInput) -> list[Circle]:
@@ -306,6 +330,8 @@ class SafetyFilter:
         reach = p.d_act if self.source == "paper" or p.d_perceive is None else max(p.d_act, p.d_perceive)
         hit = inp.ring_ranges < min(reach, inp.r_cap)
         idx = np.flatnonzero(hit)
+        if self.tracker is not None:
+            return self._tracked_circles(inp, idx, min(reach, inp.r_cap))
         if len(idx) == 0:
             self._prev = {}
             return []
@@ -342,6 +368,47 @@ class SafetyFilter:
                 circle.age = match.age + 1
         self._prev = {"clusters": circles}
         return circles
+
+    def _tracked_circles(self, inp: FilterInput, idx: np.ndarray, reach: float) -> list[Circle]:
+        """This decision's circles (fitted at the tracker's noise-aware tolerance), each with its
+        track's velocity and speed bound; the unseen tracks go to ``self.coasting``."""
+        p, tp = self.params, self.tracker.params
+        tol = max(p.fit_tolerance, tp.fit_sigmas * tp.range_sigma)
+        found, measurements = [], []
+        if len(idx):
+            pts = range_points(inp.position, inp.ring_ranges, inp.ring_angles, reach)
+            for members in cluster_returns(pts, inp.ring_ranges[idx], p.cluster_gap):
+                cluster = pts[members]
+                for c, rad in circles_from_cluster(cluster, inp.position, p, tol):
+                    on_circle = np.abs(np.hypot(cluster[:, 0] - c[0], cluster[:, 1] - c[1]) - rad) < max(0.05, 3 * tol)
+                    n_on = int(np.sum(on_circle))
+                    cov = None
+                    if n_on >= 3:
+                        _, _, rms = fit_circle(cluster[on_circle])
+                        cov = fit_covariance(cluster[on_circle], c, rad, max(rms, tp.range_sigma))
+                    if cov is not None and np.all(np.isfinite(cov)) and cov[2, 2] <= tp.fit_radius_sigma**2:
+                        measurements.append(Measurement(c, rad, n_on, cov[:2, :2], float(cov[2, 2])))
+                        found.append(Circle(c, rad, points=n_on))
+                        continue
+                    # a point or a chord, or a fit too uncertain to trust (three noisy returns of a
+                    # short arc can fit a circle of 6 m): a partial view between its end returns
+                    ends = cluster[on_circle] if n_on >= 1 else cluster
+                    ends = ends[[0, -1]] if len(ends) >= 2 else ends[:1]
+                    measurements.append(Measurement.partial(ends, inp.position, tp))
+                    found.append(Circle(ends.mean(axis=0), float(np.hypot(*(ends[-1] - ends[0]))) / 2,
+                                        points=len(ends)))
+        tracks, coasting = self.tracker.step(inp.time, measurements)
+        for circle, t in zip(found, tracks):
+            circle.key = (t.ident,)
+            circle.age = t.updates
+            circle.track_velocity = t.velocity
+            circle.velocity = _clip_norm(t.velocity, p.c_dot_max)
+            circle.speed_bound = t.speed_bound(tp)
+        self.coasting = [Circle(t.centre, t.radius, _clip_norm(t.velocity, p.c_dot_max), key=(t.ident,), age=t.updates,
+                                points=t.points, speed_bound=t.speed_bound(tp), unseen=inp.time - t.seen,
+                                track_velocity=t.velocity)
+                         for t in coasting]
+        return found
 
     # -- the QP ----------------------------------------------------------------------------------
     def _rows(self, inp: FilterInput, circles: list[Circle], v_des: np.ndarray, nvar: int, clf: bool = True):
@@ -468,6 +535,8 @@ class SafetyFilter:
         (LiDAR: the estimate, where the speed bound trusts it)."""
         if self.source == "oracle":
             return oracle_obstacles(inp.oracle_obstacle_xy, inp.oracle_obstacle_r, inp.oracle_obstacle_vel)
+        if self.tracker is not None:
+            return self._tracked_obstacles(inp, circles)
         if not circles:
             return Obstacles.empty()
         cap = self.params.c_dot_max
@@ -481,18 +550,41 @@ class SafetyFilter:
             else:  # a point or chord slides over the surface as the UAV moves: trust a steady estimate only
                 speeds.append(s if c.age >= 2 else 0.0)
                 velocities.append(c.velocity if c.age >= 2 else np.zeros(2))
-            centre, radius = c.centre, c.radius
-            if self.widen_partial and c.points <= 2:
-                # a point or a chord is a partial view: the cylinder may reach sideways as far as
-                # the next ray, which missed it, but not nearer than the return. So: the circle
-                # of that lateral radius whose near surface is where the return was.
-                rel = c.centre - inp.position
-                dist = float(np.linalg.norm(rel))
-                wide = lateral * (dist - c.radius)
-                if wide > c.radius and dist > 1e-9:
-                    centre, radius = c.centre + (wide - c.radius) * rel / dist, wide
+            centre, radius = self._widened(inp, c, lateral)
             centres.append(centre)
             radii.append(radius)
+        return Obstacles(np.array(centres).reshape(-1, 2), np.array(radii), np.array(speeds),
+                         np.array(velocities, float).reshape(-1, 2))
+
+    def _widened(self, inp: FilterInput, c: Circle, lateral: float) -> tuple[np.ndarray, float]:
+        """A point or a chord is a partial view: the cylinder may reach sideways as far as the next
+        ray, which missed it, but not nearer than the return. So: the circle of that lateral radius
+        whose near surface is where the return was (``widen_partial``; fits are kept as they are)."""
+        if not (self.widen_partial and c.points <= 2):
+            return c.centre, c.radius
+        rel = c.centre - inp.position
+        dist = float(np.linalg.norm(rel))
+        wide = lateral * (dist - c.radius)
+        if wide > c.radius and dist > 1e-9:
+            return c.centre + (wide - c.radius) * rel / dist, wide
+        return c.centre, c.radius
+
+    def _tracked_obstacles(self, inp: FilterInput, circles: list[Circle]) -> Obstacles:
+        """The shield's sets from the tracks: this decision's circles (widened where partial) and
+        the coasting tracks, each inflated by ``confidence`` range sigmas and growing at its
+        track's speed bound (a coasting one also by that bound over the time it went unseen)."""
+        tp = self.tracker.params
+        everything = list(circles) + self.coasting
+        if not everything:
+            return Obstacles.empty()
+        lateral = math.sin(2.0 * math.pi / len(inp.ring_ranges))
+        centres, radii, speeds, velocities = [], [], [], []
+        for c in everything:
+            centre, radius = self._widened(inp, c, lateral)
+            centres.append(centre)
+            radii.append(radius + tp.confidence * tp.range_sigma + c.speed_bound * c.unseen)
+            speeds.append(c.speed_bound)
+            velocities.append(c.track_velocity)
         return Obstacles(np.array(centres).reshape(-1, 2), np.array(radii), np.array(speeds),
                          np.array(velocities, float).reshape(-1, 2))
 

@@ -157,6 +157,54 @@ class ShieldParams:
             raise ValueError(f"n_headings must be an integer >= 4, got {self.n_headings!r}")
 
 
+CHI2_2DOF_999 = 13.8155
+"""The 99.9 % point of the chi-square distribution with 2 degrees of freedom (the tracker's association gate)."""
+
+
+@dataclass(frozen=True)
+class TrackerParams:
+    """The tracker's noise model and bounds."""
+
+    range_sigma: float = 0.05
+    """The range noise (one standard deviation) the filter is designed for, m. Fits are accepted
+    within ``fit_sigmas`` of it, and every circle is inflated by ``confidence`` of it."""
+    fit_sigmas: float = 2.5
+    """A circle fit is accepted while its RMS residual is at most ``max(fit_tolerance, fit_sigmas * range_sigma)``."""
+    accel_sigma: float = 0.2
+    """White-acceleration process noise, m/s^2 (the cylinders move at a constant velocity between
+    reflections; a reflection breaks the gate or is absorbed by the speed bound)."""
+    speed_prior: float = 3.0
+    """The speed bound of a track whose velocity is unknown, and the cap of every bound, m/s."""
+    confidence: float = 2.0
+    """Standard deviations in every bound (speed, radius)."""
+    fit_radius_sigma: float = 0.5
+    """A fit whose radius has a larger standard deviation than this is taken as a partial view, m."""
+    radius_prior: float = 2.0
+    """The radius a partial view's cylinder is assumed to have until a fit of its track measures it,
+    m (the dense worlds' cylinders have 1-3 m) ..."""
+    radius_prior_sigma: float = 0.6
+    """... give or take this (one standard deviation; a uniform 1-3 m has 0.58), m."""
+    across_sigma: float = 0.5
+    """A single return's centre measurement: standard deviation across the ray (where on the
+    surface the ray hit is unknown), m."""
+    coast: float = 0.5
+    """An unseen track is kept this long, s (at least a decision period: 0 ends every track at the
+    next decision, and every obstacle is then new, at ``speed_prior``, all the time)."""
+    gate: float = CHI2_2DOF_999
+    """Mahalanobis gate of an association (squared)."""
+
+    def __post_init__(self) -> None:
+        for name in ("range_sigma", "accel_sigma", "coast"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f"TrackerParams.{name} must be a finite number >= 0, got {value!r}")
+        for name in ("fit_sigmas", "fit_radius_sigma", "speed_prior", "confidence", "radius_prior",
+                     "radius_prior_sigma", "across_sigma", "gate"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"TrackerParams.{name} must be a finite number > 0, got {value!r}")
+
+
 # ---------------------------------------------------------------------------------- filter presets
 PAPER_PARAMS = CBFParams()
 """The paper's variants. The paper gives no gains; these are ours, fixed before any comparison."""
@@ -189,6 +237,10 @@ LIDAR_SPEED_MARGIN = 0.3
 """Added to the estimated speed of a LiDAR circle seen moving (>= 0.25 m/s) in the shield's
 obstacle sets, m/s. Tuned on seeds 5100-5159 of both dense worlds: 0.5 left 15 and 2 of 60
 deadlock time-outs, 0.3 none."""
+
+TRACKER_PARAMS = TrackerParams()
+"""The obstacle tracker of the ``*-tracked`` methods (``uavnav_mj.safety.tracking``): designed for 5 cm of
+range noise and cylinders up to 3 m/s."""
 
 SNAP_SPEED = 0.3
 """Our filters fly commands slower than this as hover (``SafetyFilter.snap_speed``), m/s."""

@@ -1,0 +1,152 @@
+"""The obstacle tracker (``uavnav_mj.safety.tracking``) on analytic ring scans of cylinders.
+
+Every scan here is exact ray-circle geometry (24 rays, 15 degrees apart, as the benchmark's ring),
+with Gaussian range noise from a seeded generator where a test says so."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from uavnav_mj.safety.cbf import SafetyFilter, fit_circle
+from uavnav_mj.safety.params import LIDAR_PARAMS, SHIELD_PARAMS, TrackerParams
+from uavnav_mj.safety.shield import Shield
+from uavnav_mj.safety.tracking import Measurement, Tracker, fit_covariance, partial_centre
+from uavnav_mj.task.filters import FilterInput
+
+ANGLES = np.radians(15.0 * np.arange(24))
+
+
+def ring_scan(position, centres, radii, r_cap=50.0, noise=0.0, rng=None):
+    """Ranges of the 24 ring rays from ``position`` to the nearest of the circles (r_cap: no hit)."""
+    p = np.asarray(position, float)
+    out = np.full(24, r_cap)
+    for c, r in zip(np.atleast_2d(centres), np.atleast_1d(radii)):
+        d = np.asarray(c, float) - p
+        for i, a in enumerate(ANGLES):
+            u = np.array([math.cos(a), math.sin(a)])
+            b = float(u @ d)
+            disc = b * b - (float(d @ d) - r * r)
+            if disc >= 0 and b - math.sqrt(disc) > 0:
+                out[i] = min(out[i], b - math.sqrt(disc))
+    if noise:
+        hit = out < r_cap
+        out[hit] = out[hit] + rng.normal(0.0, noise, int(hit.sum()))
+    return out
+
+
+def filter_input(position, ranges, time, velocity=(0.0, 0.0)) -> FilterInput:
+    return FilterInput(
+        time=time, period=0.1, position=np.asarray(position, float), velocity=np.asarray(velocity, float), yaw=0.0,
+        v_des=np.zeros(2), ring_ranges=ranges, ring_angles=ANGLES, r_cap=50.0, v_max=5.0,
+        target=np.array([90.0, 90.0]), target_velocity=np.zeros(2), target_speed_max=1.0, arena=(100.0, 100.0),
+        r_uav=0.35, oracle_obstacle_xy=np.zeros((0, 2)), oracle_obstacle_r=np.zeros(0),
+        oracle_obstacle_vel=np.zeros((0, 2)))
+
+
+def tracked_filter(**changes) -> SafetyFilter:
+    return SafetyFilter(LIDAR_PARAMS, source="clusters", fallback="shield", shield=Shield(SHIELD_PARAMS),
+                        tracker=TrackerParams(**changes))
+
+
+def test_fit_covariance_matches_the_scatter_of_noisy_fits():
+    rng = np.random.default_rng(5000)
+    centre, radius, sigma = np.array([3.0, 0.0]), 1.5, 0.05
+    ang = np.linspace(math.pi - 0.9, math.pi + 0.9, 7)  # the arc a UAV at the origin sees
+    clean = centre + radius * np.column_stack([np.cos(ang), np.sin(ang)])
+    normals = np.column_stack([np.cos(ang), np.sin(ang)])
+    fits = []
+    for _ in range(2000):
+        pts = clean + normals * rng.normal(0.0, sigma, (7, 1))
+        c, r, _ = fit_circle(pts)
+        fits.append([c[0], c[1], r])
+    empirical = np.cov(np.array(fits).T)
+    predicted = fit_covariance(clean, centre, radius, sigma)
+    for k in range(3):  # within 25 % on every variance: the linearisation is good at this noise
+        assert predicted[k, k] == pytest.approx(empirical[k, k], rel=0.25)
+    assert predicted[0, 2] > 0  # the centre along the ray and the radius go together
+
+
+def test_a_chord_places_the_centre_exactly_for_the_true_radius():
+    centre, radius = np.array([6.0, 2.0]), 2.0
+    for uav in (np.array([0.0, 0.0]), np.array([1.0, -3.0]), np.array([2.0, 4.5])):
+        rel = uav - centre
+        base = math.atan2(rel[1], rel[0])
+        q = centre + radius * np.array([[math.cos(base + s), math.sin(base + s)] for s in (-0.4, 0.3)])
+        est, cov = partial_centre(q, uav, radius, 0.0, TrackerParams())
+        np.testing.assert_allclose(est, centre, atol=1e-9)
+        assert np.all(np.linalg.eigvalsh(cov) > 0)
+
+
+def test_a_static_cylinder_passed_by_a_moving_uav_converges_to_a_small_speed_bound():
+    rng = np.random.default_rng(5001)
+    filt = tracked_filter()
+    filt.reset()
+    bounds = []
+    for k in range(40):  # 4 s past the cylinder at 2.5 m/s, 5 cm of range noise
+        t = 0.1 * k
+        pos = np.array([40.0 + 2.5 * t, 50.0])
+        inp = filter_input(pos, ring_scan(pos, [[46.0, 53.5]], [1.5], noise=0.05, rng=rng), t, (2.5, 0.0))
+        filt(inp)
+        near = [c for c in filt.last_circles if np.hypot(*(c.centre - [46.0, 53.5])) < 3.0]
+        assert near, f"the cylinder was lost at t = {t}"
+        bounds.append(max(c.speed_bound for c in near))
+    assert bounds[0] == pytest.approx(TrackerParams().speed_prior)  # unknown: the prior, never 0 m/s
+    assert max(bounds[25:]) < 0.8, bounds  # known static by then
+    assert filt.tracker.born <= 3  # one track, not a new one every time the view changes
+
+
+def test_a_cylinder_at_3_mps_is_tracked_unclipped_and_bounded_above_its_speed():
+    rng = np.random.default_rng(5002)
+    filt = tracked_filter()
+    filt.reset()
+    v_true = np.array([-3.0, 0.0])  # faster than LIDAR_PARAMS.c_dot_max = 2 m/s
+    pos = np.array([40.0, 50.0])
+    for k in range(25):
+        t = 0.1 * k
+        centre = np.array([52.0, 50.0]) + v_true * t
+        filt(filter_input(pos, ring_scan(pos, [centre], [2.0], noise=0.02, rng=rng), t))
+    (circle,) = [c for c in filt.last_circles if np.hypot(*(c.centre - centre)) < 3.0]
+    np.testing.assert_allclose(circle.track_velocity, v_true, atol=0.35)
+    assert np.hypot(*circle.velocity) <= LIDAR_PARAMS.c_dot_max + 1e-9  # the QP's copy stays feasible
+    sets = filt.shield_obstacles(filter_input(pos, np.full(24, 50.0), t), filt.last_circles)
+    assert sets.speeds.max() >= 3.0
+
+
+def test_an_unseen_track_coasts_with_a_growing_set_then_ends():
+    filt = tracked_filter()
+    filt.reset()
+    pos = np.array([40.0, 50.0])
+    for k in range(10):
+        filt(filter_input(pos, ring_scan(pos, [[45.0, 50.0]], [1.5]), 0.1 * k))
+    radii = []
+    for k in range(10, 17):  # every return lost (a dark surface): 0.1 ... 0.7 s unseen
+        inp = filter_input(pos, np.full(24, 50.0), 0.1 * k)
+        filt(inp)
+        sets = filt.shield_obstacles(inp, filt.last_circles)
+        radii.append(sets.radii.max() if len(sets.radii) else None)
+    assert radii[0] is not None and all(r is not None for r in radii[:5])
+    assert radii[1] > radii[0]  # grown by the speed bound over the time unseen
+    assert radii[-1] is None  # gone after coast = 0.5 s
+
+
+def test_the_tracker_keeps_one_track_per_cylinder_and_separates_two():
+    tr = Tracker(TrackerParams())
+    cov = np.eye(2) * 0.01
+    for k in range(10):
+        t = 0.1 * k
+        tracks, coasting = tr.step(t, [Measurement(np.array([10.0, 0.0]), 1.0, 5, cov, 0.001),
+                                       Measurement(np.array([10.0, 6.0]) + [0.2 * t, 0.0], 1.0, 5, cov, 0.001)])
+    assert tr.born == 2 and len({id(x) for x in tracks}) == 2 and not coasting
+    np.testing.assert_allclose(tracks[1].velocity, [0.2, 0.0], atol=0.15)
+
+
+def test_a_tracker_needs_the_clusters_source_and_sane_parameters():
+    with pytest.raises(ValueError, match="source='clusters'"):
+        SafetyFilter(LIDAR_PARAMS, source="paper", tracker=TrackerParams())
+    with pytest.raises(ValueError, match="speed_prior"):
+        TrackerParams(speed_prior=0.0)
+    with pytest.raises(ValueError, match="range_sigma"):
+        TrackerParams(range_sigma=-0.01)

@@ -1,0 +1,261 @@
+"""Obstacle tracking for the LiDAR filter: circles with a covariance, tracked across decisions.
+
+The round-2 filter (``SafetyFilter(source="clusters")``) took a circle's velocity from the centre
+of the previous decision's nearest circle, and only when the two radii agreed within 5 cm. Under
+range noise the radius of a three-point fit jitters by more than that, so a moving cylinder was
+never matched, and an unmatched circle was flown past as static, at 0 m/s. Speeds were also
+clipped at the design bound c_dot_max = 2 m/s. This module replaces that step:
+
+* **A least-squares circle with its covariance** (:func:`fit_covariance`): the geometric fit's
+  Jacobian gives the centre's and the radius's covariance for the cluster's returns, at the
+  sensor's range noise (``TrackerParams.range_sigma``, a datasheet figure the filter is designed
+  for) or at the fit's own residual, whichever is larger.
+* **A constant-velocity Kalman filter per obstacle** (:class:`Tracker`), with white-acceleration
+  process noise. Each decision's circles are associated to the predicted tracks by Mahalanobis
+  distance (chi-square gate, 2 degrees of freedom), greedily, nearest first. A point or a chord is
+  a partial view: it measures the centre through the radius (``partial_centre``), the track's own
+  once a fit has measured it and ``radius_prior`` before, so a static cylinder's centre stays put
+  while the returns slide over its surface (the round-2 matching read that slide as motion). A fit
+  whose radius is too uncertain (three noisy returns of a short arc) is taken as a partial view.
+* **A confidence bound, not the point estimate.** A track's speed bound is its speed plus
+  ``confidence`` standard deviations of its velocity, and at most ``speed_prior``. A new track
+  starts with the velocity covariance of ``speed_prior``, so it is flown past as a cylinder that
+  may move at ``speed_prior`` in any direction until its own measurements say otherwise; nothing
+  is trusted as static at 0 m/s because it was not matched.
+* **Coasting.** A track not seen at a decision (a dropped return, an occlusion) is kept for
+  ``coast`` seconds at its predicted position, its set grown by its speed bound over the time
+  unseen.
+
+Pure NumPy; :mod:`uavnav_mj.safety.cbf` calls it once a decision.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from uavnav_mj.safety.params import CHI2_2DOF_999, TrackerParams
+
+
+def fit_covariance(points: np.ndarray, centre: np.ndarray, radius: float, sigma: float) -> np.ndarray:
+    """Covariance (3, 3) of (centre x, centre y, radius) of the geometric least-squares circle through
+    ``points`` at radial noise ``sigma``: ``sigma^2 (J^T J)^-1``, J the residuals' Jacobian. A
+    short arc leaves the centre uncertain along the ray and the radius with it (their correlation
+    is in the off-diagonal terms); a singular J gives an infinite covariance."""
+    d = points - centre
+    n = np.linalg.norm(d, axis=1)
+    if np.any(n < 1e-9):
+        return np.full((3, 3), np.inf)
+    J = np.column_stack([-d / n[:, None], -np.ones(len(points))])
+    JTJ = J.T @ J
+    try:
+        cov = np.linalg.inv(JTJ) * sigma * sigma
+    except np.linalg.LinAlgError:
+        return np.full((3, 3), np.inf)
+    if not np.all(np.isfinite(cov)) or np.any(np.diag(cov) < 0):
+        return np.full((3, 3), np.inf)
+    return cov
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = float(np.hypot(*v))
+    return v / n if n > 1e-9 else np.array([1.0, 0.0])
+
+
+def partial_centre(returns: np.ndarray, origin: np.ndarray, radius: float, radius_var: float,
+                   params: TrackerParams) -> tuple[np.ndarray, np.ndarray]:
+    """(centre, its (2, 2) covariance) that a partial view implies for a cylinder of ``radius``
+    (variance ``radius_var``), seen from ``origin``.
+
+    * One return q on the ray u: the centre is q + R u if the ray went through it; where on the
+      surface it hit is unknown, so ``across_sigma`` across the ray.
+    * Two returns (a chord of half-length a, midpoint m, normal n pointing away from the UAV): the
+      centre is m + sqrt(R^2 - a^2) n, exactly, whatever the UAV's position; its error is the
+      radius's, through d depth / dR = R / depth, along n.
+
+    The radius of the track (from its fits) makes the centre of a partial view stay put while the
+    returns slide over a static cylinder's surface; the old matching took the chord's midpoint,
+    which moves with the UAV, and read the slide as the cylinder's velocity."""
+    noise = params.range_sigma**2
+    if len(returns) == 1:
+        u = _unit(returns[0] - origin)
+        centre = returns[0] + radius * u
+        along, across = radius_var + noise, params.across_sigma**2
+    else:
+        q1, q2 = returns[0], returns[-1]
+        mid, half = (q1 + q2) / 2, float(np.hypot(*(q2 - q1))) / 2
+        u = _unit(np.array([-(q2 - q1)[1], (q2 - q1)[0]]))
+        if u @ (mid - origin) < 0:
+            u = -u
+        depth = math.sqrt(max(radius * radius - half * half, 0.0))
+        centre = mid + depth * u
+        gain = radius / max(depth, 0.25 * radius)
+        along, across = gain * gain * radius_var + noise, noise + (0.1 * half) ** 2
+    w = np.array([-u[1], u[0]])
+    return centre, along * np.outer(u, u) + across * np.outer(w, w)
+
+
+@dataclass
+class Measurement:
+    """One circle of this decision, as the tracker takes it."""
+
+    centre: np.ndarray
+    radius: float
+    points: int
+    """ring returns on it: 1 a point, 2 a chord, >= 3 a fit"""
+    cov: np.ndarray
+    """(2, 2) covariance of the centre, m^2"""
+    radius_var: float = math.inf
+    """variance of the radius (inf: a partial view says nothing of it), m^2"""
+    returns: np.ndarray | None = None
+    """a partial view's returns (1 or 2 points, m) and ..."""
+    origin: np.ndarray | None = None
+    """... the UAV position they were seen from: the tracker places the centre behind them by the
+    radius of the track it is associated with (``partial_centre``)"""
+
+    @staticmethod
+    def partial(returns: np.ndarray, origin: np.ndarray, params: TrackerParams) -> Measurement:
+        """A point or chord, its centre placed for the prior radius until a track says otherwise."""
+        centre, cov = partial_centre(returns, origin, params.radius_prior, params.radius_prior_sigma**2, params)
+        return Measurement(centre, float(np.hypot(*(returns[-1] - returns[0]))) / 2, len(returns), cov,
+                           returns=returns, origin=origin)
+
+
+@dataclass
+class Track:
+    """One tracked obstacle: state (x, y, vx, vy) with covariance, and its radius."""
+
+    ident: int
+    x: np.ndarray
+    P: np.ndarray
+    radius: float
+    radius_var: float
+    born: float
+    seen: float
+    """time of the latest measurement, s"""
+    updates: int = 0
+    points: int = 0
+    history: list = field(default_factory=list, repr=False)
+
+    @property
+    def centre(self) -> np.ndarray:
+        return self.x[:2].copy()
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return self.x[2:].copy()
+
+    def velocity_sigma(self) -> float:
+        """The largest standard deviation of the velocity, m/s."""
+        return math.sqrt(max(float(np.linalg.eigvalsh(self.P[2:, 2:])[-1]), 0.0))
+
+    def position_sigma(self) -> float:
+        """The largest standard deviation of the centre, m."""
+        return math.sqrt(max(float(np.linalg.eigvalsh(self.P[:2, :2])[-1]), 0.0))
+
+    def speed_bound(self, params: TrackerParams) -> float:
+        """|v| + confidence * sigma_v, at most ``speed_prior``, m/s."""
+        return min(params.speed_prior, float(np.hypot(*self.x[2:])) + params.confidence * self.velocity_sigma())
+
+
+class Tracker:
+    """Constant-velocity Kalman tracks of the LiDAR circles (see the module's docstring)."""
+
+    def __init__(self, params: TrackerParams | None = None) -> None:
+        self.params = params or TrackerParams()
+        self.reset()
+
+    def reset(self) -> None:
+        self.tracks: list[Track] = []
+        self.time: float | None = None
+        self._next = 0
+        self.associated = 0
+        """measurements associated to an existing track over the episode"""
+        self.born = 0
+        """tracks started over the episode"""
+
+
+    def _predict(self, dt: float) -> None:
+        if dt <= 0:
+            return
+        F = np.eye(4)
+        F[0, 2] = F[1, 3] = dt
+        q = self.params.accel_sigma**2
+        g = np.array([[dt**4 / 4, dt**3 / 2], [dt**3 / 2, dt**2]]) * q
+        Q = np.zeros((4, 4))
+        Q[np.ix_([0, 2], [0, 2])] = g
+        Q[np.ix_([1, 3], [1, 3])] = g
+        for t in self.tracks:
+            t.x = F @ t.x
+            t.P = F @ t.P @ F.T + Q
+
+    def step(self, time: float, measurements: list[Measurement]) -> tuple[list[Track], list[Track]]:
+        """Predict every track to ``time``, associate and update; returns (the track of each
+        measurement, in order; the tracks coasting unseen)."""
+        p = self.params
+        dt = 0.0 if self.time is None else time - self.time
+        self.time = time
+        self._predict(dt)
+        self.tracks = [t for t in self.tracks if time - t.seen <= p.coast + 1e-9]
+        H = np.zeros((2, 4))
+        H[0, 0] = H[1, 1] = 1.0
+        # Mahalanobis distances of every (measurement, track) pair
+        pairs = []
+        for i, m in enumerate(measurements):
+            for j, t in enumerate(self.tracks):
+                S = t.P[:2, :2] + m.cov
+                r = m.centre - t.x[:2]
+                try:
+                    d2 = float(r @ np.linalg.solve(S, r))
+                except np.linalg.LinAlgError:
+                    continue
+                if d2 <= p.gate:
+                    pairs.append((d2, i, j))
+        pairs.sort()
+        owner: dict[int, Track] = {}
+        taken: set[int] = set()
+        for _, i, j in pairs:
+            if i in owner or j in taken:
+                continue
+            t, m = self.tracks[j], measurements[i]
+            if m.returns is not None and math.isfinite(t.radius_var):  # a partial view, behind the track's radius
+                centre, cov = partial_centre(m.returns, m.origin, t.radius, t.radius_var, p)
+                m = Measurement(centre, m.radius, m.points, cov, returns=m.returns, origin=m.origin)
+            S = t.P[:2, :2] + m.cov
+            K = t.P @ H.T @ np.linalg.inv(S)
+            t.x = t.x + K @ (m.centre - t.x[:2])
+            t.P = (np.eye(4) - K @ H) @ t.P
+            t.P = (t.P + t.P.T) / 2
+            if math.isfinite(m.radius_var):
+                if math.isfinite(t.radius_var):
+                    w = t.radius_var / (t.radius_var + m.radius_var)
+                    t.radius, t.radius_var = t.radius + w * (m.radius - t.radius), (1 - w) * t.radius_var
+                else:
+                    t.radius, t.radius_var = m.radius, m.radius_var
+            elif not math.isfinite(t.radius_var):
+                t.radius = max(t.radius, m.radius, p.radius_prior)
+            t.seen, t.updates, t.points = time, t.updates + 1, m.points
+            owner[i], taken = t, taken | {j}
+            self.associated += 1
+        out = []
+        for i, m in enumerate(measurements):
+            if i not in owner:
+                P = np.zeros((4, 4))
+                P[:2, :2] = m.cov
+                P[2, 2] = P[3, 3] = (p.speed_prior / p.confidence) ** 2
+                radius = m.radius if math.isfinite(m.radius_var) else max(m.radius, p.radius_prior)
+                t = Track(self._next, np.concatenate([m.centre, np.zeros(2)]), P, radius, m.radius_var, time, time,
+                          points=m.points)
+                self._next += 1
+                self.born += 1
+                self.tracks.append(t)
+                owner[i] = t
+            out.append(owner[i])
+        seen = {id(t) for t in out}
+        return out, [t for t in self.tracks if id(t) not in seen]
+
+
+__all__ = ["CHI2_2DOF_999", "Measurement", "Track", "Tracker", "TrackerParams", "fit_covariance",
+           "partial_centre"]
