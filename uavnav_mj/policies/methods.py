@@ -38,6 +38,7 @@ from uavnav_mj.safety.params import (
     PAPER_PARAMS,
     SHIELD_PARAMS,
     SNAP_SPEED,
+    TRACKED_PARAMS,
     TRACKER_PARAMS,
 )
 from uavnav_mj.safety.shield import Shield
@@ -259,7 +260,7 @@ def _oracle_cbf(solver: str) -> SafetyFilter:
 
 
 def _lidar_cbf_tracked(solver: str) -> SafetyFilter:
-    return SafetyFilter(LIDAR_PARAMS, **ours(solver, tracker=TRACKER_PARAMS))
+    return SafetyFilter(TRACKED_PARAMS, **ours(solver, tracker=TRACKER_PARAMS))
 
 
 def _goal_cbf_tracked(solver: str) -> GoalFilter:
@@ -310,7 +311,7 @@ register_method(
     details="`lidar-cbf` with the obstacle tracker of `uavnav_mj.safety.tracking` (issue 34): circles fitted at a "
             "noise-aware tolerance, each with its least-squares covariance, tracked by a constant-velocity Kalman "
             "filter; the shield's sets grow at each track's speed plus two sigmas (a new track at 3 m/s), unclipped, "
-            "and tracks unseen for up to 0.5 s coast")
+            "and tracks unseen for up to 0.5 s coast; the QP's obstacle gain k_cbf = 2 (`TRACKED_PARAMS`)")
 register_method(
     "goal-cbf-tracked", _goal_cbf_tracked, "no learning: v_des straight at the target at v_max, through "
     "``lidar-cbf-tracked``", uses_policy=False, safety=True, tags=("ours",),

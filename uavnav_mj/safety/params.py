@@ -5,6 +5,7 @@ import them."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -237,6 +238,15 @@ LIDAR_SPEED_MARGIN = 0.3
 """Added to the estimated speed of a LiDAR circle seen moving (>= 0.25 m/s) in the shield's
 obstacle sets, m/s. Tuned on seeds 5100-5159 of both dense worlds: 0.5 left 15 and 2 of 60
 deadlock time-outs, 0.3 none."""
+
+TRACKED_PARAMS = dataclasses.replace(LIDAR_PARAMS, k_cbf=2.0)
+"""``LIDAR_PARAMS`` for the tracked filter: the shield certifies every command, so the QP's obstacle
+gain only shapes the nominal, and at 0.4 it stretched the flights. ``goal-cbf-tracked`` on seeds
+5000-5019 of both dense worlds, time over the straight-line bound (static / dynamic): k_cbf 0.4:
+1.91 / 2.06; 1.0: 1.56 / 1.70; 2.0: 1.48 / 1.65; 4.0: 1.51 / 1.64; no obstacle rows at all: 1.46 /
+1.71, with more decisions where the shield had no admissible command (14 / 8 an episode against
+10 / 8). No collision in any of these 240 episodes, nor in 320 more under 5 cm of range noise, 3 m/s
+cylinders, 10 % dropout and one update of latency at k_cbf 1 and 2."""
 
 TRACKER_PARAMS = TrackerParams()
 """The obstacle tracker of the ``*-tracked`` methods (``uavnav_mj.safety.tracking``): designed for 5 cm of
