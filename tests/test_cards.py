@@ -65,6 +65,23 @@ def test_two_runs_of_one_submission_differ_only_in_time_fields(goal_card):
     assert cards.stable_part(again) == cards.stable_part(goal_card)
 
 
+def test_a_killed_protocol_run_resumes_from_its_stream(goal_card, tmp_path):
+    sub = cards.submission(TINY, method_name="goal-cbf")
+    stream = cards.card_stream_path(tmp_path / "c.json")
+    cards.run_protocol(TINY, sub, allow_dirty=True, stream=stream)
+    lines = stream.read_text().splitlines()
+    assert len(lines) == 1 + 4  # the plan, then the 2 worlds x 2 conditions
+    stream.write_text("\n".join(lines[:3]) + "\n" + lines[3][:40])  # killed while writing the third row
+    resumed = cards.run_protocol(TINY, sub, allow_dirty=True, stream=stream, resume=True)
+    assert resumed.pop("resumed_episodes") == 2
+    assert cards.stable_part(resumed) == cards.stable_part(goal_card)
+    header = json.loads(stream.read_text().splitlines()[0])
+    header["plan"]["run"] = "full"
+    stream.write_text(json.dumps(header) + "\n")
+    with pytest.raises(cards.CardError, match=r"c\.json\.episodes\.jsonl: field plan: .*run"):
+        cards.run_protocol(TINY, sub, allow_dirty=True, stream=stream, resume=True)
+
+
 def test_bad_cards_are_refused_in_one_line_naming_the_file_and_field(goal_card, tmp_path):
     path = tmp_path / "c.json"
     missing = {k: v for k, v in goal_card.items() if k != "machine"}

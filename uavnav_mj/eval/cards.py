@@ -189,39 +189,82 @@ def cell_metrics(rows: list[dict[str, Any]], p: Protocol) -> tuple[dict[str, Any
 
 
 # ---------------------------------------------------------------------------------- running
+def card_stream_path(card_path: Path | str) -> Path:
+    """Where a protocol run writing ``card_path`` streams its finished episodes:
+    ``<card_path>.episodes.jsonl`` (removed once the card is written)."""
+    return Path(str(card_path) + ".episodes.jsonl")
+
+
 def run_protocol(p: Protocol, sub: Submission, *, full: bool = False, workers: int = 1, executor: Any = None,
-                 progress: bool = False, allow_dirty: bool = False) -> dict[str, Any]:
+                 progress: bool = False, allow_dirty: bool = False, stream: Path | str | None = None,
+                 resume: bool = False) -> dict[str, Any]:
     """Run ``sub`` under ``p`` and return its card (validated). A dirty tree is refused before anything
-    runs (``allow_dirty``: for tests, the card then says ``dirty`` and reading it refuses it)."""
+    runs (``allow_dirty``: for tests, the card then says ``dirty`` and reading it refuses it).
+
+    ``stream``: a JSON-lines file every finished episode is appended to as it finishes (its first
+    line the run's plan: protocol, run, submission and commit). With ``resume``, the episodes an
+    earlier run of the same plan left there are kept and only the rest are run, so a full run
+    killed after an hour loses at most the episodes in flight; a stream of another plan is refused.
+    The card's ``wall_time_s`` then adds the earlier run's time up to its last finished episode."""
+    from uavnav_mj.eval.results import EpisodeStream, plan_differences, read_stream
+
     commit = provenance.git_commit()
     dirty = bool(commit and commit.endswith("-dirty"))
     if dirty and not allow_dirty:
         raise CardError(f"the checkout is dirty ({commit}): a card records the code it came from; commit first")
     started = time.time()
     episodes = p.episodes(full)
+    run_plan = {"protocol": p.version, "run": "full" if full else "quick", "submission": sub.record,
+                "commit": commit}
+    kept: dict[tuple, dict[str, Any]] = {}
+    if stream is not None and resume and Path(stream).is_file():
+        before, rows_before, _ = read_stream(Path(stream))
+        diffs = plan_differences(before or {}, run_plan)
+        if diffs:
+            raise CardError(f"{stream}: field plan: the stream is from another run ({'; '.join(diffs)}); "
+                            "remove it or drop --resume")
+        kept = {(r.get("protocol_condition"), r["world"], r["method"], r["seed"]): r for r in rows_before}
+    base = max((float(r.get("protocol_elapsed_s", 0.0)) for r in kept.values()), default=0.0)
+    out = None if stream is None else EpisodeStream(Path(stream), run_plan, kept.values())
+
+    def on_row(row: dict[str, Any], cond_name: str) -> None:
+        row["protocol_condition"] = cond_name
+        row["protocol_elapsed_s"] = round(base + time.time() - started, 1)
+        if out is not None:
+            out.write(row)
+
     results = []
-    for cond_name, cond in p.conditions.items():
-        tasks = plan(list(p.worlds), [sub.name], episodes, episodes, p.seed)
-        rows, interrupted = evaluate(tasks, sub.policy, workers, methods={sub.name: sub.method}, progress=progress,
-                                     conditions=dict(cond), executor=executor)
-        if interrupted:
-            raise KeyboardInterrupt(f"the {cond_name} run was interrupted: no card is written for a partial run")
-        for world in (*p.worlds, POOLED):
-            cell = [r for r in rows if world == POOLED or r["world"] == world]
-            metrics, timing = cell_metrics(cell, p)
-            entry = {"world": world, "condition": cond_name, "episodes": len(cell), "metrics": metrics,
-                     "timing": timing}
-            if world != POOLED:  # per seed, in seed order: what a paired comparison of two cards needs
-                cell = sorted(cell, key=lambda r: r["seed"])
-                entry["outcomes"] = "".join(OUTCOME_CODES[r["outcome"]] for r in cell)
-                entry["mission_times"] = [round(float(r.get("mission_time", 0.0)), 2) for r in cell]
-            results.append(entry)
+    try:
+        for cond_name, cond in p.conditions.items():
+            tasks = plan(list(p.worlds), [sub.name], episodes, episodes, p.seed)
+            done = {t: kept[(cond_name, *t)] for t in tasks if (cond_name, *t) in kept}
+            rows, interrupted = evaluate(tasks, sub.policy, workers, methods={sub.name: sub.method},
+                                         progress=progress, conditions=dict(cond), executor=executor, done=done,
+                                         on_row=lambda row, c=cond_name: on_row(row, c))
+            if interrupted:
+                raise KeyboardInterrupt(f"the {cond_name} run was interrupted: no card is written for a partial run"
+                                        + (f"; --resume runs the rest from {stream}" if stream is not None else ""))
+            for world in (*p.worlds, POOLED):
+                cell = [r for r in rows if world == POOLED or r["world"] == world]
+                metrics, timing = cell_metrics(cell, p)
+                entry = {"world": world, "condition": cond_name, "episodes": len(cell), "metrics": metrics,
+                         "timing": timing}
+                if world != POOLED:  # per seed, in seed order: what a paired comparison of two cards needs
+                    cell = sorted(cell, key=lambda r: r["seed"])
+                    entry["outcomes"] = "".join(OUTCOME_CODES[r["outcome"]] for r in cell)
+                    entry["mission_times"] = [round(float(r.get("mission_time", 0.0)), 2) for r in cell]
+                results.append(entry)
+    finally:
+        if out is not None:
+            out.close()
     card = {"card_format": CARD_FORMAT, "protocol": p.version, "run": "full" if full else "quick",
             "episodes_per_cell": episodes, "seeds": [p.seed, p.seed + episodes - 1], "submission": sub.record,
             "code": {"commit": commit.removesuffix("-dirty") if commit else None, "dirty": dirty},
             "versions": software_versions(), "machine": provenance.machine(),
-            "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "wall_time_s": round(time.time() - started, 1),
+            "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"), "wall_time_s": round(base + time.time() - started, 1),
             "results": results}
+    if kept:
+        card["resumed_episodes"] = len(kept)
     return validate(card, "the new card")
 
 

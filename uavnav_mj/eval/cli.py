@@ -88,7 +88,7 @@ def _protocol_main(p: argparse.ArgumentParser, args: argparse.Namespace, argv: l
 
     if args.protocol is None or args.card is None:
         p.error("--protocol and --card go together (and --full needs them)")
-    others = [flag for flag, given in (("--world", args.world), ("--resume", args.resume), ("--video", args.video),
+    others = [flag for flag, given in (("--world", args.world), ("--video", args.video),
                                        ("--seed", args.seed != DEFAULT_SEED), ("--episodes", args.episodes != 100),
                                        ("--train-episodes", args.train_episodes is not None),
                                        ("--json", args.json != Path("results/benchmark.json")),
@@ -106,11 +106,17 @@ def _protocol_main(p: argparse.ArgumentParser, args: argparse.Namespace, argv: l
             sys.path.append(os.getcwd())  # a policy or filter module in the working directory
         sub = cards.submission(proto, policy=args.policy, filter=(args.filter or [None])[0],
                                method_name=(args.method or [None])[0], name=args.name)
+        stream = cards.card_stream_path(args.card)
         card = cards.run_protocol(proto, sub, full=args.full, workers=args.workers, executor=executor,
-                                  progress=not args.no_progress)
+                                  progress=not args.no_progress, stream=stream, resume=args.resume)
         cards.write_card(args.card, card)
+        stream.unlink(missing_ok=True)  # the card holds what the stream did
     except (ValueError, FileNotFoundError) as exc:
         p.error(str(exc))
+    except KeyboardInterrupt as exc:
+        print(f"INTERRUPTED: {exc or 'no card written'}; the finished episodes are in "
+              f"{cards.card_stream_path(args.card)}: the same command with --resume runs the rest", file=sys.stderr)
+        return 130
     nominal = [r for r in card["results"] if r["condition"] == "nominal"]
     for r in card["results"]:
         m = r["metrics"]
@@ -176,7 +182,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="the results (default results/benchmark.json); finished rows stream to "
                    f"JSON{results.STREAM_SUFFIX}")
     p.add_argument("--resume", action="store_true",
-                   help="run only the tasks the stream (or the JSON) of an earlier run of the same plan lacks")
+                   help="run only the tasks the stream (or the JSON) of an earlier run of the same plan lacks "
+                   "(with --protocol: the episodes in CARD.json.episodes.jsonl)")
     p.add_argument("--report", type=Path, default=None, metavar="DIR",
                    help="also write an HTML report of the run to DIR/index.html: the tables, every episode "
                    "(filtered by outcome) and, for each failure, a top-down plot of its replayed flight")
