@@ -1,0 +1,122 @@
+"""The report of acceptance round 3 (``scripts/acceptance3.sh``): one row per condition, world and
+method, and the paired comparison of each tracked filter with the round-2 filter it replaces.
+
+Per row: episodes; collisions with their 95 % Wilson interval, or 3/n where none was seen; success
+and time-outs; the mean time over the straight-line bound (start distance / v_max) of the
+successes with a bootstrap 95 % interval; the smallest ground-truth clearance; the filter's p99
+cost. Then every collision, with what was hit. Then, per condition and world, the tracked filter
+against the round-2 one on the same seeds (``uavnav_mj.eval.compare``: McNemar on success, the
+paired bootstrap interval of the time ratio, a verdict in words).
+
+    .venv/bin/python scripts/acceptance3_report.py [--dir docs/results/acceptance-3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from uavnav_mj.core import resultfiles
+from uavnav_mj.core.stats import bootstrap_ci, rate
+from uavnav_mj.eval.compare import compare_rows
+
+CONDITIONS = ("nominal", "range-noise-0.05", "dropout-0.1", "latency-1", "cylinders-3mps")
+PAIRS = (("ensemble-lidar-cbf-tracked", "ensemble-lidar-cbf"), ("goal-cbf-tracked", "goal-cbf"))
+V_MAX = 5.0
+
+
+def summarise(rows: list[dict], p99: float | None) -> dict:
+    n = len(rows)
+    k_coll = sum(r["outcome"] == "collision" for r in rows)
+    ok = [r for r in rows if r["outcome"] == "success"]
+    ratios = [r["mission_time"] / (r["start_distance"] / V_MAX) for r in ok]
+    out = {"episodes": n, "collision": rate(k_coll, n), "success": rate(len(ok), n),
+           "timeouts": sum(r["outcome"] == "timeout" for r in rows),
+           "out_of_bounds": sum(r["outcome"] == "out_of_bounds" for r in rows),
+           "errors": sum(r["outcome"] == "error" for r in rows),
+           "min_clearance": round(min((r["min_clearance"] for r in rows), default=float("nan")), 3),
+           "filter_us_p99": p99}
+    if ratios:
+        lo, hi = bootstrap_ci(np.array(ratios), statistic=np.mean, seed=0)
+        out["time_over_bound"] = {"mean": round(float(np.mean(ratios)), 3), "ci95": [round(lo, 3), round(hi, 3)]}
+    return out
+
+
+def fmt_rate(r: dict) -> str:
+    if r["k"] == 0:
+        return f"0/{r['n']} (<= {100 * r['upper95']:.1f} %)"
+    return f"{r['k']}/{r['n']} ({100 * r['ci95'][0]:.1f}-{100 * r['ci95'][1]:.1f} %)"
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--dir", type=Path, default=Path("docs/results/acceptance-3"))
+    args = ap.parse_args()
+    commit = (args.dir / "commit.txt").read_text().strip()
+    table, collisions, pairs, lines = [], [], [], []
+    for cond in CONDITIONS:
+        path = resultfiles.stored(args.dir / f"{cond}.json")  # X.json or X.json.gz
+        if path is None:
+            continue
+        doc = resultfiles.read_json(path)
+        rows = doc["episodes"]
+        for world in dict.fromkeys(r["world"] for r in rows):
+            for m in dict.fromkeys(r["method"] for r in rows):
+                cell = [r for r in rows if r["world"] == world and r["method"] == m]
+                p99 = next((x.get("filter_us_p99") for x in doc["results"] if x["world"] == world
+                            and x["method"] == m), None)
+                s = summarise(cell, p99)
+                table.append({"condition": cond, "world": world, "method": m, **s})
+                for r in cell:
+                    if r["outcome"] == "collision":
+                        rep = r.get("collision_report") or {}
+                        collisions.append({"condition": cond, "world": world, "method": m, "seed": r["seed"],
+                                           "mission_time": r["mission_time"],
+                                           "hit": {k: rep.get(k) for k in ("obstacle_moving", "obstacle_speed")
+                                                   if k in rep},
+                                           "shield_unsafe": r.get("shield_unsafe")})
+        for new, old in PAIRS:
+            a = [r for r in rows if r["method"] == new]
+            b = [r for r in rows if r["method"] == old]
+            if a and b:
+                for entry in compare_rows(a, b):
+                    pairs.append({"condition": cond, "a": new, "b": old, **entry})
+    lines.append(f"Acceptance round 3: seeds 100000-100099 of each dense world, commit {commit[:7]}.\n")
+    lines.append("| condition | world | method | collisions | success | time-outs | time / bound (95 % CI) "
+                 "| min clearance m | filter p99 us |")
+    lines.append("|---|---|---|---|---|---|---|---|---|")
+    for t in table:
+        tob = t.get("time_over_bound")
+        tob_s = "-" if not tob else f"{tob['mean']:.2f} ({tob['ci95'][0]:.2f}-{tob['ci95'][1]:.2f})"
+        lines.append(f"| {t['condition']} | {t['world']} | `{t['method']}` | {fmt_rate(t['collision'])} | "
+                     f"{t['success']['k']}/{t['success']['n']} | {t['timeouts']} | {tob_s} | "
+                     f"{t['min_clearance']:.2f} | {t['filter_us_p99'] or 0:.0f} |")
+    lines.append("")
+    lines.append("| condition | world | tracked against round 2 | success | time ratio (95 % CI) | verdict |")
+    lines.append("|---|---|---|---|---|---|")
+    for p in pairs:
+        tr = p.get("time")
+        tr_s = "-" if not tr else (f"{tr['ratio']:.3f}" + ("" if tr["ci95"] is None else
+                                                           f" ({tr['ci95'][0]:.3f}-{tr['ci95'][1]:.3f})"))
+        lines.append(f"| {p['condition']} | {p['world']} | `{p['a']}` / `{p['b']}` | {p['success_a']} / "
+                     f"{p['success_b']} of {p['seeds']} | {tr_s} | {p['verdict']} |")
+    lines.append("")
+    lines.append(f"Collisions: {len(collisions)}.")
+    for c in collisions:
+        lines.append(f"* {c['condition']}, {c['world']}, `{c['method']}`, seed {c['seed']}, "
+                     f"t = {c['mission_time']:.1f} s: {json.dumps(c['hit'])}; decisions without an admissible "
+                     f"command: {c['shield_unsafe']}")
+    text = "\n".join(lines) + "\n"
+    print(text)
+    (args.dir.parent / f"{args.dir.name}.md").write_text(text)
+    (args.dir.parent / f"{args.dir.name}.json").write_text(json.dumps(
+        {"commit": commit, "seeds": [100000, 100099], "block": [100000, 109999], "rows": table, "pairs": pairs,
+         "collisions": collisions}, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
