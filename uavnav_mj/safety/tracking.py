@@ -203,16 +203,15 @@ class Tracker:
         H[0, 0] = H[1, 1] = 1.0
         # Mahalanobis distances of every (measurement, track) pair
         pairs = []
-        for i, m in enumerate(measurements):
-            for j, t in enumerate(self.tracks):
-                S = t.P[:2, :2] + m.cov
-                r = m.centre - t.x[:2]
-                try:
-                    d2 = float(r @ np.linalg.solve(S, r))
-                except np.linalg.LinAlgError:
-                    continue
-                if d2 <= p.gate:
-                    pairs.append((d2, i, j))
+        if measurements and self.tracks:  # every (measurement, track) pair at once: 2 x 2 inverses in closed form
+            S = np.array([m.cov for m in measurements])[:, None] + np.array([t.P[:2, :2] for t in self.tracks])[None]
+            r = np.array([m.centre for m in measurements])[:, None] - np.array([t.x[:2] for t in self.tracks])[None]
+            a, b, d = S[..., 0, 0], S[..., 0, 1], S[..., 1, 1]
+            det = a * d - b * b
+            with np.errstate(divide="ignore", invalid="ignore"):
+                d2 = (d * r[..., 0] ** 2 - 2 * b * r[..., 0] * r[..., 1] + a * r[..., 1] ** 2) / det
+            good = (det > 0) & np.isfinite(d2) & (d2 <= p.gate)
+            pairs = [(float(d2[i, j]), int(i), int(j)) for i, j in zip(*np.nonzero(good))]
         pairs.sort()
         owner: dict[int, Track] = {}
         taken: set[int] = set()
