@@ -175,7 +175,15 @@ class TrackerParams:
     """White-acceleration process noise, m/s^2 (the cylinders move at a constant velocity between
     reflections; a reflection breaks the gate or is absorbed by the speed bound)."""
     speed_prior: float = 3.0
-    """The speed bound of a track whose velocity is unknown, and the cap of every bound, m/s."""
+    """The speed bound of a track whose velocity is unknown (a new track's velocity covariance is
+    (speed_prior / confidence)^2), m/s."""
+    speed_cap: float | None = 3.0
+    """The largest speed bound of any track, m/s: a design bound (1.5 x the worlds' fastest
+    cylinder), which trims the bound of a young track whose first estimates overshoot. None: no
+    cap, a track seen at 4 m/s is bounded at 4 m/s plus its sigmas. Measured, goal-cbf-tracked,
+    seeds 5000-5019 of both dense worlds, time over the straight-line bound (static / dynamic) and
+    collisions: cap 3: nominal 1.48 / 1.65, 4 m/s cylinders 1.83 / 1.67, 1 of 40; no cap: 1.58 /
+    1.76 and 1.80 / 2.02, 0 of 40 (one collision is inside either's interval)."""
     confidence: float = 2.0
     """Standard deviations in every bound (speed, radius)."""
     fit_radius_sigma: float = 0.5
@@ -199,6 +207,9 @@ class TrackerParams:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"TrackerParams.{name} must be a finite number >= 0, got {value!r}")
+        if self.speed_cap is not None and not (math.isfinite(self.speed_cap) and self.speed_cap >= self.speed_prior):
+            raise ValueError(f"TrackerParams.speed_cap must be None or a finite number >= speed_prior = "
+                             f"{self.speed_prior}, got {self.speed_cap!r}")
         for name in ("fit_sigmas", "fit_radius_sigma", "speed_prior", "confidence", "radius_prior",
                      "radius_prior_sigma", "across_sigma", "gate"):
             value = getattr(self, name)

@@ -156,8 +156,9 @@ class Track:
         return math.sqrt(max(float(np.linalg.eigvalsh(self.P[:2, :2])[-1]), 0.0))
 
     def speed_bound(self, params: TrackerParams) -> float:
-        """|v| + confidence * sigma_v, at most ``speed_prior``, m/s."""
-        return min(params.speed_prior, float(np.hypot(*self.x[2:])) + params.confidence * self.velocity_sigma())
+        """|v| + confidence * sigma_v (at most ``speed_cap`` where one is set), m/s."""
+        bound = float(np.hypot(*self.x[2:])) + params.confidence * self.velocity_sigma()
+        return bound if params.speed_cap is None else min(params.speed_cap, bound)
 
 
 class Tracker:
