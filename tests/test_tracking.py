@@ -150,3 +150,21 @@ def test_a_tracker_needs_the_clusters_source_and_sane_parameters():
         TrackerParams(speed_prior=0.0)
     with pytest.raises(ValueError, match="range_sigma"):
         TrackerParams(range_sigma=-0.01)
+
+
+@pytest.mark.parametrize("cap", [3.0, None])
+def test_the_speed_cap_is_the_only_design_bound_on_a_tracked_speed(cap):
+    rng = np.random.default_rng(5004)
+    filt = tracked_filter(speed_cap=cap)
+    filt.reset()
+    pos, v_true = np.array([40.0, 50.0]), np.array([0.0, 4.0])
+    for k in range(25):
+        t = 0.1 * k
+        centre = np.array([50.0, 42.0]) + v_true * t
+        filt(filter_input(pos, ring_scan(pos, [centre], [2.0], noise=0.02, rng=rng), t))
+    (circle,) = [c for c in filt.last_circles if np.hypot(*(c.centre - centre)) < 3.0]
+    np.testing.assert_allclose(circle.track_velocity, v_true, atol=0.4)
+    if cap is None:
+        assert circle.speed_bound >= 4.0
+    else:
+        assert circle.speed_bound == pytest.approx(cap)
