@@ -11,7 +11,7 @@ PY=${PY:-.venv/bin/python}
 PROTOCOL=${PROTOCOL:-v1}
 WORKERS=${WORKERS:-1}
 OUT=${OUT:-docs/results/cards}
-METHODS=${METHODS:-"rl-1hz rl-10hz clf-qp clf-cbf-qp clf-cbf-qp-novmax lidar-cbf goal-cbf oracle-cbf ensemble-rl-1hz ensemble-rl-10hz ensemble-lidar-cbf"}
+METHODS=${METHODS:-"rl-1hz rl-10hz clf-qp clf-cbf-qp clf-cbf-qp-novmax lidar-cbf goal-cbf oracle-cbf ensemble-rl-1hz ensemble-rl-10hz ensemble-lidar-cbf goal-cbf-tracked ensemble-lidar-cbf-tracked"}
 run=quick
 extra=()
 if [ -n "${FULL:-}" ]; then run=full; extra=(--full); fi
