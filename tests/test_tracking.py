@@ -168,3 +168,19 @@ def test_the_speed_cap_is_the_only_design_bound_on_a_tracked_speed(cap):
         assert circle.speed_bound >= 4.0
     else:
         assert circle.speed_bound == pytest.approx(cap)
+
+
+def test_a_view_the_gate_leaves_over_but_that_overlaps_a_track_is_no_new_obstacle():
+    tr = Tracker(TrackerParams())
+    fit = np.eye(2) * 1e-4
+    for k in range(10):  # a static cylinder of radius 2 at (10, 0), well fitted
+        tracks, _ = tr.step(0.1 * k, [Measurement(np.array([10.0, 0.0]), 2.0, 6, fit, 1e-4)])
+    assert tr.born == 1
+    # the same cylinder seen as a chord whose placed centre is 1 m off (outside the gate at this covariance)
+    chord = Measurement(np.array([10.8, 0.6]), 0.6, 2, np.eye(2) * 1e-3)
+    tracks, coasting = tr.step(1.0, [chord])
+    assert tr.born == 1 and tr.reacquired == 1 and tracks[0] is tr.tracks[0] and not coasting
+    # a circle clear of it is a new obstacle, at the prior
+    tracks, _ = tr.step(1.1, [Measurement(np.array([10.0, 0.0]), 2.0, 6, fit, 1e-4),
+                              Measurement(np.array([10.0, 6.0]), 1.0, 5, fit, 1e-4)])
+    assert tr.born == 2 and tracks[1].speed_bound(tr.params) == pytest.approx(TrackerParams().speed_prior)

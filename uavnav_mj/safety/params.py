@@ -201,9 +201,12 @@ class TrackerParams:
     next decision, and every obstacle is then new, at ``speed_prior``, all the time)."""
     gate: float = CHI2_2DOF_999
     """Mahalanobis gate of an association (squared)."""
+    overlap: float = 0.5
+    """A circle the gate leaves over that overlaps a track's by this much is another view of that
+    track's obstacle, not a new one, m (cylinders do not overlap one another)."""
 
     def __post_init__(self) -> None:
-        for name in ("range_sigma", "accel_sigma", "coast"):
+        for name in ("range_sigma", "accel_sigma", "coast", "overlap"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"TrackerParams.{name} must be a finite number >= 0, got {value!r}")

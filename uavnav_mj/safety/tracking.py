@@ -17,6 +17,11 @@ clipped at the design bound c_dot_max = 2 m/s. This module replaces that step:
   once a fit has measured it and ``radius_prior`` before, so a static cylinder's centre stays put
   while the returns slide over its surface (the round-2 matching read that slide as motion). A fit
   whose radius is too uncertain (three noisy returns of a short arc) is taken as a partial view.
+* **Cylinders do not overlap.** A circle the gate leaves over whose circle overlaps a track's by
+  ``overlap`` is another view of that obstacle (a fit that became a chord as the UAV came close):
+  it updates that track, or shares it with the view that did. Without this rule every such switch
+  started a new track at ``speed_prior``, and in a tight spot those phantom 3 m/s sets pushed the
+  shield into a real static cylinder (tuning seed 5020 of DenseStatic, nominal sensing).
 * **A confidence bound, not the point estimate.** A track's speed bound is its speed plus
   ``confidence`` standard deviations of its velocity, and at most ``speed_prior``. A new track
   starts with the velocity covariance of ``speed_prior``, so it is flown past as a cylinder that
@@ -176,6 +181,8 @@ class Tracker:
         """measurements associated to an existing track over the episode"""
         self.born = 0
         """tracks started over the episode"""
+        self.reacquired = 0
+        """measurements the gate left over that overlapped a track (updated or shared it)"""
 
 
     def _predict(self, dt: float) -> None:
@@ -192,6 +199,29 @@ class Tracker:
             t.x = F @ t.x
             t.P = F @ t.P @ F.T + Q
 
+    def _update(self, t: Track, m: Measurement, time: float, inflate: float = 0.0) -> None:
+        """The Kalman update of ``t`` with ``m`` (its covariance plus ``inflate`` m^2 on each axis)."""
+        p = self.params
+        if m.returns is not None and math.isfinite(t.radius_var):  # a partial view, behind the track's radius
+            centre, cov = partial_centre(m.returns, m.origin, t.radius, t.radius_var, p)
+            m = Measurement(centre, m.radius, m.points, cov, returns=m.returns, origin=m.origin)
+        H = np.zeros((2, 4))
+        H[0, 0] = H[1, 1] = 1.0
+        S = t.P[:2, :2] + m.cov + inflate * np.eye(2)
+        K = t.P @ H.T @ np.linalg.inv(S)
+        t.x = t.x + K @ (m.centre - t.x[:2])
+        t.P = (np.eye(4) - K @ H) @ t.P
+        t.P = (t.P + t.P.T) / 2
+        if math.isfinite(m.radius_var) and not inflate:
+            if math.isfinite(t.radius_var):
+                w = t.radius_var / (t.radius_var + m.radius_var)
+                t.radius, t.radius_var = t.radius + w * (m.radius - t.radius), (1 - w) * t.radius_var
+            else:
+                t.radius, t.radius_var = m.radius, m.radius_var
+        elif not math.isfinite(t.radius_var):
+            t.radius = max(t.radius, m.radius, p.radius_prior)
+        t.seen, t.updates, t.points = time, t.updates + 1, m.points
+
     def step(self, time: float, measurements: list[Measurement]) -> tuple[list[Track], list[Track]]:
         """Predict every track to ``time``, associate and update; returns (the track of each
         measurement, in order; the tracks coasting unseen)."""
@@ -200,8 +230,6 @@ class Tracker:
         self.time = time
         self._predict(dt)
         self.tracks = [t for t in self.tracks if time - t.seen <= p.coast + 1e-9]
-        H = np.zeros((2, 4))
-        H[0, 0] = H[1, 1] = 1.0
         # Mahalanobis distances of every (measurement, track) pair
         pairs = []
         if measurements and self.tracks:  # every (measurement, track) pair at once: 2 x 2 inverses in closed form
@@ -219,26 +247,31 @@ class Tracker:
         for _, i, j in pairs:
             if i in owner or j in taken:
                 continue
-            t, m = self.tracks[j], measurements[i]
-            if m.returns is not None and math.isfinite(t.radius_var):  # a partial view, behind the track's radius
-                centre, cov = partial_centre(m.returns, m.origin, t.radius, t.radius_var, p)
-                m = Measurement(centre, m.radius, m.points, cov, returns=m.returns, origin=m.origin)
-            S = t.P[:2, :2] + m.cov
-            K = t.P @ H.T @ np.linalg.inv(S)
-            t.x = t.x + K @ (m.centre - t.x[:2])
-            t.P = (np.eye(4) - K @ H) @ t.P
-            t.P = (t.P + t.P.T) / 2
-            if math.isfinite(m.radius_var):
-                if math.isfinite(t.radius_var):
-                    w = t.radius_var / (t.radius_var + m.radius_var)
-                    t.radius, t.radius_var = t.radius + w * (m.radius - t.radius), (1 - w) * t.radius_var
-                else:
-                    t.radius, t.radius_var = m.radius, m.radius_var
-            elif not math.isfinite(t.radius_var):
-                t.radius = max(t.radius, m.radius, p.radius_prior)
-            t.seen, t.updates, t.points = time, t.updates + 1, m.points
-            owner[i], taken = t, taken | {j}
+            self._update(self.tracks[j], measurements[i], time)
+            owner[i], taken = self.tracks[j], taken | {j}
             self.associated += 1
+        # a measurement the gate left over whose circle overlaps a track's by ``overlap`` is another
+        # view of that obstacle (a fit that became a chord, two chords of one cylinder): cylinders do
+        # not overlap, so it is no new obstacle at ``speed_prior``. It updates the track, at a
+        # covariance inflated by its innovation (so it barely moves it), or shares the track
+        # another view updated at this decision.
+        for i, m in enumerate(measurements):
+            if i in owner:
+                continue
+            extent = m.radius if math.isfinite(m.radius_var) else max(m.radius, p.radius_prior)
+            best, best_gap = None, -p.overlap
+            for j, t in enumerate(self.tracks):
+                gap = float(np.hypot(*(m.centre - t.x[:2]))) - t.radius - extent
+                if gap <= best_gap:
+                    best, best_gap = j, gap
+            if best is None:
+                continue
+            t = self.tracks[best]
+            if best not in taken:
+                self._update(t, m, time)
+                taken = taken | {best}
+            owner[i] = t
+            self.reacquired += 1
         out = []
         for i, m in enumerate(measurements):
             if i not in owner:
