@@ -4,6 +4,7 @@
 # from a clean checkout. Every stress condition of protocol v1, both dense worlds, and the round-2 filters
 # beside the tracked ones on the same seeds (a paired comparison). Report: scripts/acceptance3_report.py.
 #   bash scripts/acceptance3.sh            # WORKERS=2 by default; resumable (each JSON streams its rows)
+#   ONLY="nominal latency-1" bash scripts/acceptance3.sh   # some of the conditions (two processes side by side)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
@@ -23,6 +24,7 @@ echo "$commit" > "$OUT/commit.txt"
 methods=(--method ensemble-lidar-cbf-tracked --method goal-cbf-tracked --method ensemble-lidar-cbf --method goal-cbf)
 run() {  # condition name, then its flags
   local name=$1; shift
+  if [ -n "${ONLY:-}" ] && [[ " $ONLY " != *" $name "* ]]; then return; fi
   "$PY" -m uavnav_mj.eval --world DenseStatic --world DenseDynamic "${methods[@]}" --episodes "$N" --seed "$SEED" \
     "$@" --workers "$WORKERS" --json "$OUT/$name.json" --resume --no-progress | tail -n 1
 }
