@@ -73,11 +73,18 @@ def main() -> int:
                 for r in cell:
                     if r["outcome"] == "collision":
                         rep = r.get("collision_report") or {}
+                        hind = rep.get("hindsight") or {}
+                        esc = hind.get("escape") or {}
                         collisions.append({"condition": cond, "world": world, "method": m, "seed": r["seed"],
                                            "mission_time": r["mission_time"],
-                                           "hit": {k: rep.get(k) for k in ("obstacle_moving", "obstacle_speed")
-                                                   if k in rep},
-                                           "shield_unsafe": r.get("shield_unsafe")})
+                                           "hit": {k: rep.get(k) for k in ("obstacle_moving", "obstacle_speed",
+                                                                           "obstacle_radius") if k in rep},
+                                           "shield_unsafe": r.get("shield_unsafe"),
+                                           "last_2s_shield_unsafe": rep.get("last_2s_shield_unsafe"),
+                                           "last_2s_tracking_error_mean": rep.get("last_2s_tracking_error_mean"),
+                                           "avoidable": hind.get("avoidable"),
+                                           "escape": {k: esc.get(k) for k in ("manoeuvre", "seconds_before_impact")
+                                                      if k in esc}})
         for new, old in PAIRS:
             a = [r for r in rows if r["method"] == new]
             b = [r for r in rows if r["method"] == old]
@@ -106,9 +113,15 @@ def main() -> int:
     lines.append("")
     lines.append(f"Collisions: {len(collisions)}.")
     for c in collisions:
+        hit = c["hit"]
+        what = (f"a cylinder moving at {hit.get('obstacle_speed', 0):.2f} m/s" if hit.get("obstacle_moving")
+                else "a static cylinder")
+        esc = c["escape"]
+        verdict = ("avoidable in hindsight: " + f"{esc.get('manoeuvre')} {esc.get('seconds_before_impact')} s before"
+                   if c["avoidable"] else "not avoidable in hindsight" if c["avoidable"] is False else "no hindsight")
         lines.append(f"* {c['condition']}, {c['world']}, `{c['method']}`, seed {c['seed']}, "
-                     f"t = {c['mission_time']:.1f} s: {json.dumps(c['hit'])}; decisions without an admissible "
-                     f"command: {c['shield_unsafe']}")
+                     f"t = {c['mission_time']:.1f} s: {what}; no admissible command in {c['last_2s_shield_unsafe']} "
+                     f"decisions of the last 2 s; v* tracking error {c['last_2s_tracking_error_mean']} m/s; {verdict}")
     text = "\n".join(lines) + "\n"
     print(text)
     (args.dir.parent / f"{args.dir.name}.md").write_text(text)
