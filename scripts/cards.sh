@@ -16,10 +16,14 @@ run=quick
 extra=()
 if [ -n "${FULL:-}" ]; then run=full; extra=(--full); fi
 mkdir -p "$OUT"
+# the cards are written to a staging folder and copied into OUT at the end: overwriting a committed
+# card in place would dirty the checkout, and the next card would then be refused
+STAGE=${STAGE:-$(mktemp -d)}
 for m in $METHODS; do
   card="$OUT/$PROTOCOL-$run-$m.json"
   if [ -f "$card" ] && [ -z "${AGAIN:-}" ]; then echo "kept $card"; continue; fi
-  "$PY" -m uavnav_mj.eval --protocol "$PROTOCOL" "${extra[@]}" --method "$m" --card "$card" \
+  "$PY" -m uavnav_mj.eval --protocol "$PROTOCOL" "${extra[@]}" --method "$m" --card "$STAGE/$(basename "$card")" \
     --workers "$WORKERS" --no-progress | tail -n 1
 done
+cp "$STAGE"/*.json "$OUT"/ 2>/dev/null || true
 "$PY" -m uavnav_mj.eval.leaderboard "$OUT"/"$PROTOCOL-$run"-*.json --out docs/board
