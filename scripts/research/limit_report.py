@@ -6,7 +6,8 @@ straight-line bound, on the same tuning seeds.
 Per (world, method), over the seeds where the method succeeded and the limit is known: the mean of
 mission time / limit and of mission time / straight-line bound, each with a bootstrap 95 % interval
 over seeds (``uavnav_mj.core.stats.bootstrap_ci``), and the limit's own time over the bound on those
-seeds. Tuning seeds only: the limit search never runs on benchmark or acceptance seeds.
+seeds. Where two evaluation files hold the same episode, the later one wins (a method rerun at a
+newer commit). Tuning seeds only: the limit search never runs on benchmark or acceptance seeds.
 """
 
 from __future__ import annotations
@@ -40,7 +41,8 @@ def main(argv: list[str] | None = None) -> int:
     lim = {(r["world"], r["seed"]): r for r in limit["rows"] if r.get("limit_time")}
     lines = ["| world | method | seeds | time / limit (95 % CI) | time / straight-line bound | limit / bound |",
              "|---|---|---|---|---|---|"]
-    rows = [r for doc in evals for r in doc["episodes"]]
+    # where two files hold the same (world, method, seed), the later one on the command line wins
+    rows = list({(r["world"], r["method"], r["seed"]): r for doc in evals for r in doc["episodes"]}.values())
     for world in dict.fromkeys(r["world"] for r in rows):
         for m in dict.fromkeys(r["method"] for r in rows):
             cell = [r for r in rows if r["world"] == world and r["method"] == m and r["outcome"] == "success"
