@@ -284,12 +284,12 @@ class SafetyFilter:
         self.v_still = v_still
         self.widen_partial = widen_partial
         self.snap_speed = snap_speed
-        self.tracker = None if tracker is None else Tracker(tracker)
-        """The obstacle tracker (None: the round-2 matching of centres between decisions)."""
         """Commands slower than this are flown as hover, m/s: the environment turns the yaw setpoint
         to the heading of v*, and the heading of a near-zero command is noise; a yaw setpoint that
         jumps with it every decision slows the attitude loop's velocity response far below the
         vehicle model's (measured)."""
+        self.tracker = None if tracker is None else Tracker(tracker)
+        """The obstacle tracker (None: the round-2 matching of centres between decisions)."""
         self._checked: tuple[float, float] | None = None
         self._polygon: dict[tuple[float, int], tuple[np.ndarray, np.ndarray]] = {}
         self.reset()
