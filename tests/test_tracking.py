@@ -98,17 +98,24 @@ def test_a_static_cylinder_passed_by_a_moving_uav_converges_to_a_small_speed_bou
     assert filt.tracker.born <= 3  # one track, not a new one every time the view changes
 
 
-def test_a_cylinder_at_3_mps_is_tracked_unclipped_and_bounded_above_its_speed():
-    rng = np.random.default_rng(5002)
-    filt = tracked_filter()
+def fly_past_moving(filt: SafetyFilter, start, velocity, seed: int, pos=(40.0, 50.0), radius=2.0, steps=25):
+    """2.5 s of a hovering UAV at ``pos`` watching a cylinder move from ``start`` at ``velocity``
+    (2 cm of range noise); returns the circle of it at the end, the UAV position and the last time."""
+    rng = np.random.default_rng(seed)
     filt.reset()
-    v_true = np.array([-3.0, 0.0])  # faster than LIDAR_PARAMS.c_dot_max = 2 m/s
-    pos = np.array([40.0, 50.0])
-    for k in range(25):
+    pos, v_true = np.asarray(pos, float), np.asarray(velocity, float)
+    for k in range(steps):
         t = 0.1 * k
-        centre = np.array([52.0, 50.0]) + v_true * t
-        filt(filter_input(pos, ring_scan(pos, [centre], [2.0], noise=0.02, rng=rng), t))
+        centre = np.asarray(start, float) + v_true * t
+        filt(filter_input(pos, ring_scan(pos, [centre], [radius], noise=0.02, rng=rng), t))
     (circle,) = [c for c in filt.last_circles if np.hypot(*(c.centre - centre)) < 3.0]
+    return circle, pos, t
+
+
+def test_a_cylinder_at_3_mps_is_tracked_unclipped_and_bounded_above_its_speed():
+    filt = tracked_filter()
+    v_true = np.array([-3.0, 0.0])  # faster than LIDAR_PARAMS.c_dot_max = 2 m/s
+    circle, pos, t = fly_past_moving(filt, [52.0, 50.0], v_true, 5002)
     np.testing.assert_allclose(circle.track_velocity, v_true, atol=0.35)
     assert np.hypot(*circle.velocity) <= LIDAR_PARAMS.c_dot_max + 1e-9  # the QP's copy stays feasible
     sets = filt.shield_obstacles(filter_input(pos, np.full(24, 50.0), t), filt.last_circles)
@@ -154,15 +161,8 @@ def test_a_tracker_needs_the_clusters_source_and_sane_parameters():
 
 @pytest.mark.parametrize("cap", [3.0, None])
 def test_the_speed_cap_is_the_only_design_bound_on_a_tracked_speed(cap):
-    rng = np.random.default_rng(5004)
-    filt = tracked_filter(speed_cap=cap)
-    filt.reset()
-    pos, v_true = np.array([40.0, 50.0]), np.array([0.0, 4.0])
-    for k in range(25):
-        t = 0.1 * k
-        centre = np.array([50.0, 42.0]) + v_true * t
-        filt(filter_input(pos, ring_scan(pos, [centre], [2.0], noise=0.02, rng=rng), t))
-    (circle,) = [c for c in filt.last_circles if np.hypot(*(c.centre - centre)) < 3.0]
+    v_true = np.array([0.0, 4.0])
+    circle, _, _ = fly_past_moving(tracked_filter(speed_cap=cap), [50.0, 42.0], v_true, 5004)
     np.testing.assert_allclose(circle.track_velocity, v_true, atol=0.4)
     if cap is None:
         assert circle.speed_bound >= 4.0
