@@ -540,7 +540,6 @@ class SafetyFilter:
         if not circles:
             return Obstacles.empty()
         cap = self.params.c_dot_max
-        lateral = math.sin(2.0 * math.pi / len(inp.ring_ranges))  # the ring's angular spacing
         speeds, radii, centres, velocities = [], [], [], []
         for c in circles:
             s = float(np.hypot(*c.velocity))
@@ -550,13 +549,13 @@ class SafetyFilter:
             else:  # a point or chord slides over the surface as the UAV moves: trust a steady estimate only
                 speeds.append(s if c.age >= 2 else 0.0)
                 velocities.append(c.velocity if c.age >= 2 else np.zeros(2))
-            centre, radius = self._widened(inp, c, lateral)
+            centre, radius = self._widened(inp, c)
             centres.append(centre)
             radii.append(radius)
         return Obstacles(np.array(centres).reshape(-1, 2), np.array(radii), np.array(speeds),
                          np.array(velocities, float).reshape(-1, 2))
 
-    def _widened(self, inp: FilterInput, c: Circle, lateral: float) -> tuple[np.ndarray, float]:
+    def _widened(self, inp: FilterInput, c: Circle) -> tuple[np.ndarray, float]:
         """A point or a chord is a partial view: the cylinder may reach sideways as far as the next
         ray, which missed it, but not nearer than the return. So: the circle of that lateral radius
         whose near surface is where the return was (``widen_partial``; fits are kept as they are)."""
@@ -564,7 +563,7 @@ class SafetyFilter:
             return c.centre, c.radius
         rel = c.centre - inp.position
         dist = float(np.linalg.norm(rel))
-        wide = lateral * (dist - c.radius)
+        wide = math.sin(2.0 * math.pi / len(inp.ring_ranges)) * (dist - c.radius)  # to the next ray
         if wide > c.radius and dist > 1e-9:
             return c.centre + (wide - c.radius) * rel / dist, wide
         return c.centre, c.radius
@@ -577,10 +576,9 @@ class SafetyFilter:
         everything = list(circles) + self.coasting
         if not everything:
             return Obstacles.empty()
-        lateral = math.sin(2.0 * math.pi / len(inp.ring_ranges))
         centres, radii, speeds, velocities = [], [], [], []
         for c in everything:
-            centre, radius = self._widened(inp, c, lateral)
+            centre, radius = self._widened(inp, c)
             centres.append(centre)
             radii.append(radius + tp.confidence * tp.range_sigma + c.speed_bound * c.unseen)
             speeds.append(c.speed_bound)

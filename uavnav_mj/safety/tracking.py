@@ -37,7 +37,7 @@ Pure NumPy; :mod:`uavnav_mj.safety.cbf` calls it once a decision.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -120,6 +120,11 @@ class Measurement:
     """... the UAV position they were seen from: the tracker places the centre behind them by the
     radius of the track it is associated with (``partial_centre``)"""
 
+    def extent(self, params: TrackerParams) -> float:
+        """How far the obstacle reaches from the centre: the fitted radius, or for a partial view
+        at least ``radius_prior`` (its returns only bound the radius from below), m."""
+        return self.radius if math.isfinite(self.radius_var) else max(self.radius, params.radius_prior)
+
     @staticmethod
     def partial(returns: np.ndarray, origin: np.ndarray, params: TrackerParams) -> Measurement:
         """A point or chord, its centre placed for the prior radius until a track says otherwise."""
@@ -137,12 +142,10 @@ class Track:
     P: np.ndarray
     radius: float
     radius_var: float
-    born: float
     seen: float
     """time of the latest measurement, s"""
     updates: int = 0
     points: int = 0
-    history: list = field(default_factory=list, repr=False)
 
     @property
     def centre(self) -> np.ndarray:
@@ -155,10 +158,6 @@ class Track:
     def velocity_sigma(self) -> float:
         """The largest standard deviation of the velocity, m/s."""
         return math.sqrt(max(float(np.linalg.eigvalsh(self.P[2:, 2:])[-1]), 0.0))
-
-    def position_sigma(self) -> float:
-        """The largest standard deviation of the centre, m."""
-        return math.sqrt(max(float(np.linalg.eigvalsh(self.P[:2, :2])[-1]), 0.0))
 
     def speed_bound(self, params: TrackerParams) -> float:
         """|v| + confidence * sigma_v (at most ``speed_cap`` where one is set), m/s."""
@@ -184,7 +183,6 @@ class Tracker:
         self.reacquired = 0
         """measurements the gate left over that overlapped a track (updated or shared it)"""
 
-
     def _predict(self, dt: float) -> None:
         if dt <= 0:
             return
@@ -199,27 +197,27 @@ class Tracker:
             t.x = F @ t.x
             t.P = F @ t.P @ F.T + Q
 
-    def _update(self, t: Track, m: Measurement, time: float, inflate: float = 0.0) -> None:
-        """The Kalman update of ``t`` with ``m`` (its covariance plus ``inflate`` m^2 on each axis)."""
+    def _update(self, t: Track, m: Measurement, time: float) -> None:
+        """The Kalman update of ``t`` with ``m``, and of its radius where ``m`` is a fit."""
         p = self.params
         if m.returns is not None and math.isfinite(t.radius_var):  # a partial view, behind the track's radius
             centre, cov = partial_centre(m.returns, m.origin, t.radius, t.radius_var, p)
             m = Measurement(centre, m.radius, m.points, cov, returns=m.returns, origin=m.origin)
         H = np.zeros((2, 4))
         H[0, 0] = H[1, 1] = 1.0
-        S = t.P[:2, :2] + m.cov + inflate * np.eye(2)
+        S = t.P[:2, :2] + m.cov
         K = t.P @ H.T @ np.linalg.inv(S)
         t.x = t.x + K @ (m.centre - t.x[:2])
         t.P = (np.eye(4) - K @ H) @ t.P
         t.P = (t.P + t.P.T) / 2
-        if math.isfinite(m.radius_var) and not inflate:
+        if math.isfinite(m.radius_var):
             if math.isfinite(t.radius_var):
                 w = t.radius_var / (t.radius_var + m.radius_var)
                 t.radius, t.radius_var = t.radius + w * (m.radius - t.radius), (1 - w) * t.radius_var
             else:
                 t.radius, t.radius_var = m.radius, m.radius_var
         elif not math.isfinite(t.radius_var):
-            t.radius = max(t.radius, m.radius, p.radius_prior)
+            t.radius = max(t.radius, m.extent(p))
         t.seen, t.updates, t.points = time, t.updates + 1, m.points
 
     def step(self, time: float, measurements: list[Measurement]) -> tuple[list[Track], list[Track]]:
@@ -248,17 +246,17 @@ class Tracker:
             if i in owner or j in taken:
                 continue
             self._update(self.tracks[j], measurements[i], time)
-            owner[i], taken = self.tracks[j], taken | {j}
+            owner[i] = self.tracks[j]
+            taken.add(j)
             self.associated += 1
         # a measurement the gate left over whose circle overlaps a track's by ``overlap`` is another
         # view of that obstacle (a fit that became a chord, two chords of one cylinder): cylinders do
-        # not overlap, so it is no new obstacle at ``speed_prior``. It updates the track, at a
-        # covariance inflated by its innovation (so it barely moves it), or shares the track
-        # another view updated at this decision.
+        # not overlap, so it is no new obstacle at ``speed_prior``. It updates the track, or shares
+        # the track another view updated at this decision.
         for i, m in enumerate(measurements):
             if i in owner:
                 continue
-            extent = m.radius if math.isfinite(m.radius_var) else max(m.radius, p.radius_prior)
+            extent = m.extent(p)
             best, best_gap = None, -p.overlap
             for j, t in enumerate(self.tracks):
                 gap = float(np.hypot(*(m.centre - t.x[:2]))) - t.radius - extent
@@ -269,7 +267,7 @@ class Tracker:
             t = self.tracks[best]
             if best not in taken:
                 self._update(t, m, time)
-                taken = taken | {best}
+                taken.add(best)
             owner[i] = t
             self.reacquired += 1
         out = []
@@ -278,8 +276,7 @@ class Tracker:
                 P = np.zeros((4, 4))
                 P[:2, :2] = m.cov
                 P[2, 2] = P[3, 3] = (p.speed_prior / p.confidence) ** 2
-                radius = m.radius if math.isfinite(m.radius_var) else max(m.radius, p.radius_prior)
-                t = Track(self._next, np.concatenate([m.centre, np.zeros(2)]), P, radius, m.radius_var, time, time,
+                t = Track(self._next, np.concatenate([m.centre, np.zeros(2)]), P, m.extent(p), m.radius_var, time,
                           points=m.points)
                 self._next += 1
                 self.born += 1
