@@ -69,8 +69,13 @@ class EpisodeStream:
         self._file.close()
 
 
-def read_stream(path: Path) -> tuple[dict[str, Any] | None, list[dict[str, Any]], int]:
-    """(plan, rows, lines skipped) of a stream; a line cut short by a kill is skipped."""
+ROW_KEYS = frozenset({"world", "method", "seed", "outcome"})
+"""The keys every streamed episode row has (a line without them is skipped)."""
+
+
+def read_stream(path: Path, keys: frozenset[str] = ROW_KEYS) -> tuple[dict[str, Any] | None, list[dict[str, Any]], int]:
+    """(plan, rows, lines skipped) of a stream; a line cut short by a kill, or a row without all of
+    ``keys``, is skipped."""
     plan_doc, rows, skipped = None, [], 0
     with Path(path).open() as f:
         for k, line in enumerate(f):
@@ -81,7 +86,7 @@ def read_stream(path: Path) -> tuple[dict[str, Any] | None, list[dict[str, Any]]
                 continue
             if k == 0 and isinstance(item, dict) and "plan" in item:
                 plan_doc = item["plan"]
-            elif isinstance(item, dict) and {"world", "method", "seed", "outcome"} <= item.keys():
+            elif isinstance(item, dict) and keys <= item.keys():
                 rows.append(item)
             else:
                 skipped += 1

@@ -42,6 +42,9 @@ import numpy as np
 from uavnav_mj.safety.vehicle import IDENTIFIED, VehicleModel
 from uavnav_mj.task.filters import FilterInput, FilterWrapper
 
+LIMIT_ROW_KEYS = frozenset({"world", "seed", "limit_time"})
+"""The keys of every row of a limit run (its stream's rows are read back by them)."""
+
 
 @dataclass(frozen=True)
 class LimitParams:
@@ -153,9 +156,8 @@ def search(world: RecordedWorld, start: np.ndarray, params: LimitParams | None =
     V, U = np.zeros((1, 2)), np.zeros((1, 2))
     hist_cmds: list[list[np.ndarray]] = [[]]
     hist_path: list[list[np.ndarray]] = [[np.asarray(start, float)]]
+    times = np.concatenate([ts, dec_t[1:], [p.segment]])
     t0, expanded = 0.0, 0
-    d = model.delay
-    early = ts <= d
     while len(P) and t0 < horizon - 1e-9:
         t_abs = t0 + ts
         cen, tgt = world.at(t_abs)
@@ -166,21 +168,11 @@ def search(world: RecordedWorld, start: np.ndarray, params: LimitParams | None =
         B = len(P)
         cands = np.concatenate([np.broadcast_to(fixed, (B,) + fixed.shape), straight[:, None, :]], axis=1)  # (B, C, 2)
         C = cands.shape[1]
-        pd, vd = model.hold(P, V, U, np.array([d]))  # the command in flight acts for the delay
-        pd, vd = pd[:, 0], vd[:, 0]
-        traj, _ = model.hold(np.repeat(pd[:, None], C, 1), np.repeat(vd[:, None], C, 1), cands,
-                             np.maximum(ts - d, 0.0))  # (B, C, S, 2)
-        if early.any():
-            pe, _ = model.hold(P, V, U, ts[early])  # (B, Se, 2)
-            traj[:, :, early] = pe[:, None]
-        dec_pos, _ = model.hold(np.repeat(pd[:, None], C, 1), np.repeat(vd[:, None], C, 1), cands,
-                                np.maximum(dec_t[1:] - d, 0.0))  # (B, C, D-1, 2)
-        if len(dec_t) > 1 and (dec_t[1:] <= d).any():
-            pe, _ = model.hold(P, V, U, dec_t[1:][dec_t[1:] <= d])
-            dec_pos[:, :, dec_t[1:] <= d] = pe[:, None]
-        end_p, end_v = model.hold(np.repeat(pd[:, None], C, 1), np.repeat(vd[:, None], C, 1), cands,
-                                  np.array([p.segment - d]))
-        end_p, end_v = end_p[:, :, 0], end_v[:, :, 0]
+        # one flight of every candidate: the samples, the decisions after the start, the segment's end
+        pos, vel = _fly(model, P, V, U, cands, times)
+        S, D = len(ts), len(dec_t) - 1
+        traj, dec_pos = pos[:, :, :S], pos[:, :, S:S + D]  # (B, C, S, 2), (B, C, D, 2)
+        end_p, end_v = pos[:, :, -1], vel[:, :, -1]
         expanded += B * C
         dx = traj[..., None, 0] - cen[None, None, :, :, 0]
         dy = traj[..., None, 1] - cen[None, None, :, :, 1]
@@ -213,24 +205,34 @@ def search(world: RecordedWorld, start: np.ndarray, params: LimitParams | None =
     return SearchResult(False, math.nan, np.zeros((0, 2)), np.zeros((0, 2)), expanded)
 
 
-class PlanTracker(FilterWrapper):
-    """Flies a searched plan on the physics: v* = the segment's command + ``gain`` x (planned position
-    - position), at most v_max; after the plan, straight at the target."""
+def _fly(model: VehicleModel, P: np.ndarray, V: np.ndarray, U: np.ndarray, cands: np.ndarray,
+         t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Positions and velocities (B, C, T, 2) at times ``t`` (T,) > 0 from the start of a segment, for
+    the branches' states ``P``, ``V`` and commands in flight ``U`` (B, 2) and each of their
+    candidates ``cands`` (B, C, 2): ``U`` acts for the model's delay, then the candidate (what
+    :meth:`VehicleModel.rollout` does for one state, here for a whole beam at once)."""
+    d, C = model.delay, cands.shape[1]
+    pd, vd = model.hold(P, V, U, np.array([d]))
+    pd, vd = pd[:, 0], vd[:, 0]
+    pos, vel = model.hold(np.repeat(pd[:, None], C, 1), np.repeat(vd[:, None], C, 1), cands, np.maximum(t - d, 0.0))
+    early = t <= d
+    if early.any():
+        pe, ve = model.hold(P, V, U, t[early])  # (B, Te, 2)
+        pos[:, :, early] = pe[:, None]
+        vel[:, :, early] = ve[:, None]
+    return pos, vel
+
+
+class PlanTracker:
+    """A velocity filter that flies a searched plan on the physics: v* = the segment's command +
+    ``track_gain`` x (planned position - position), at most v_max; after the plan, straight at the
+    target. It ignores v_des, and keeps no ``stats``."""
 
     def __init__(self, result: SearchResult, params: LimitParams) -> None:
-        super().__init__(None)
         self.result, self.params = result, params
 
     def reset(self) -> None:
         pass
-
-    @property
-    def stats(self):
-        return None
-
-    @property
-    def episode_counts(self):
-        return None
 
     def __call__(self, inp: FilterInput) -> np.ndarray:
         k = int(round(inp.time / 0.1))
@@ -285,6 +287,7 @@ def limit_episode(world_name: str, seed: int, params: LimitParams | None = None)
 
 def main(argv: list[str] | None = None) -> int:
     from uavnav_mj.core import provenance
+    from uavnav_mj.eval.results import EpisodeStream, plan_differences, read_stream, stream_path
     from uavnav_mj.studies.tune import check_tuning_seeds
 
     ap = argparse.ArgumentParser(prog="python -m uavnav_mj.studies.limit", description=__doc__.split("\n\n")[0])
@@ -292,7 +295,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--episodes", type=int, default=100)
     ap.add_argument("--seed", type=int, default=5000, help="seed of episode 0 (tuning seeds 5000-9999 only)")
     ap.add_argument("--out", type=Path, required=True, help="the JSON (rows stream to OUT.episodes.jsonl)")
-    ap.add_argument("--resume", action="store_true", help="keep the rows the stream has and run the rest")
+    ap.add_argument("--resume", action="store_true",
+                    help="keep the rows the stream of an earlier run of the same plan has and run the rest")
     args = ap.parse_args(argv)
     if args.episodes < 1:
         ap.error(f"--episodes {args.episodes}: expected at least 1")
@@ -302,28 +306,29 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(str(exc))
     worlds = args.world or ["DenseStatic", "DenseDynamic"]
     params = LimitParams()
-    stream = Path(str(args.out) + ".episodes.jsonl")
+    plan = {"worlds": worlds, "seed": args.seed, "episodes": args.episodes, "params": asdict(params),
+            "commit": provenance.git_commit()}
+    stream = stream_path(args.out)
     done = {}
     if args.resume and stream.is_file():
-        for line in stream.read_text().splitlines():
-            try:
-                r = json.loads(line)
-                done[(r["world"], r["seed"])] = r
-            except (ValueError, KeyError):
-                continue
-    elif stream.exists():
-        stream.unlink()
+        before, kept, _ = read_stream(stream, keys=LIMIT_ROW_KEYS)
+        diffs = plan_differences(before or {}, plan)
+        if diffs:
+            ap.error(f"--resume: {stream} is from another run: {'; '.join(diffs)}")
+        done = {(r["world"], r["seed"]): r for r in kept}
     args.out.parent.mkdir(parents=True, exist_ok=True)
     rows = []
-    with stream.open("a") as f:
+    out = EpisodeStream(stream, plan, done.values())
+    try:
         for w in worlds:
             for seed in range(args.seed, args.seed + args.episodes):
                 row = done.get((w, seed))
                 if row is None:
                     row = limit_episode(w, seed, params)
-                    f.write(json.dumps(row) + "\n")
-                    f.flush()
+                    out.write(row)
                 rows.append(row)
+    finally:
+        out.close()
     summary = {}
     for w in worlds:
         vals = [r["limit_over_bound"] for r in rows if r["world"] == w and r["limit_over_bound"] is not None]
@@ -334,8 +339,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{w}: limit / straight-line bound {summary[w]['limit_over_bound_mean']} over {len(vals)} episodes "
               f"(search found {summary[w]['search_found']}, confirmed on the physics {summary[w]['search_confirmed']})")
     doc = {"meta": {"command": "python -m uavnav_mj.studies.limit " + " ".join(sys.argv[1:] if argv is None else argv),
-                    "params": asdict(params), "commit": provenance.git_commit(), "worlds": worlds,
-                    "seed": args.seed, "episodes": args.episodes},
+                    **plan},
            "summary": summary, "rows": rows}
     args.out.write_text(json.dumps(doc, indent=1) + "\n")
     return 0
