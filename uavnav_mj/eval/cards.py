@@ -30,6 +30,7 @@ from uavnav_mj.core.stats import bootstrap_ci, rate
 from uavnav_mj.eval.episodes import evaluate, plan
 from uavnav_mj.eval.plugins import filter_method, resolve_factory
 from uavnav_mj.eval.protocol import Protocol, protocol
+from uavnav_mj.eval.results import EpisodeStream, plan_differences, read_stream
 from uavnav_mj.eval.tables import software_versions
 from uavnav_mj.policies.methods import Method, method
 from uavnav_mj.policies.policy import Policy
@@ -206,8 +207,6 @@ def run_protocol(p: Protocol, sub: Submission, *, full: bool = False, workers: i
     earlier run of the same plan left there are kept and only the rest are run, so a full run
     killed after an hour loses at most the episodes in flight; a stream of another plan is refused.
     The card's ``wall_time_s`` then adds the earlier run's time up to its last finished episode."""
-    from uavnav_mj.eval.results import EpisodeStream, plan_differences, read_stream
-
     commit = provenance.git_commit()
     dirty = bool(commit and commit.endswith("-dirty"))
     if dirty and not allow_dirty:
