@@ -20,12 +20,14 @@ from pathlib import Path
 import numpy as np
 
 from uavnav_mj.core import resultfiles
+from uavnav_mj.core.config import EnvConfig
 from uavnav_mj.core.stats import bootstrap_ci, rate
 from uavnav_mj.eval.compare import compare_rows
+from uavnav_mj.eval.reports import collision_summary, collision_text
 
 CONDITIONS = ("nominal", "range-noise-0.05", "dropout-0.1", "latency-1", "cylinders-3mps")
 PAIRS = (("ensemble-lidar-cbf-tracked", "ensemble-lidar-cbf"), ("goal-cbf-tracked", "goal-cbf"))
-V_MAX = 5.0
+V_MAX = EnvConfig.v_max
 
 
 def summarise(rows: list[dict], p99: float | None) -> dict:
@@ -70,21 +72,8 @@ def main() -> int:
                             and x["method"] == m), None)
                 s = summarise(cell, p99)
                 table.append({"condition": cond, "world": world, "method": m, **s})
-                for r in cell:
-                    if r["outcome"] == "collision":
-                        rep = r.get("collision_report") or {}
-                        hind = rep.get("hindsight") or {}
-                        esc = hind.get("escape") or {}
-                        collisions.append({"condition": cond, "world": world, "method": m, "seed": r["seed"],
-                                           "mission_time": r["mission_time"],
-                                           "hit": {k: rep.get(k) for k in ("obstacle_moving", "obstacle_speed",
-                                                                           "obstacle_radius") if k in rep},
-                                           "shield_unsafe": r.get("shield_unsafe"),
-                                           "last_2s_shield_unsafe": rep.get("last_2s_shield_unsafe"),
-                                           "last_2s_tracking_error_mean": rep.get("last_2s_tracking_error_mean"),
-                                           "avoidable": hind.get("avoidable"),
-                                           "escape": {k: esc.get(k) for k in ("manoeuvre", "seconds_before_impact")
-                                                      if k in esc}})
+                collisions += [{"condition": cond, "method": m, **collision_summary(r)}
+                               for r in cell if r["outcome"] == "collision"]
         for new, old in PAIRS:
             a = [r for r in rows if r["method"] == new]
             b = [r for r in rows if r["method"] == old]
@@ -113,15 +102,8 @@ def main() -> int:
     lines.append("")
     lines.append(f"Collisions: {len(collisions)}.")
     for c in collisions:
-        hit = c["hit"]
-        what = (f"a cylinder moving at {hit.get('obstacle_speed', 0):.2f} m/s" if hit.get("obstacle_moving")
-                else "a static cylinder")
-        esc = c["escape"]
-        verdict = ("avoidable in hindsight: " + f"{esc.get('manoeuvre')} {esc.get('seconds_before_impact')} s before"
-                   if c["avoidable"] else "not avoidable in hindsight" if c["avoidable"] is False else "no hindsight")
         lines.append(f"* {c['condition']}, {c['world']}, `{c['method']}`, seed {c['seed']}, "
-                     f"t = {c['mission_time']:.1f} s: {what}; no admissible command in {c['last_2s_shield_unsafe']} "
-                     f"decisions of the last 2 s; v* tracking error {c['last_2s_tracking_error_mean']} m/s; {verdict}")
+                     f"t = {c['mission_time']:.1f} s: {collision_text(c)}")
     text = "\n".join(lines) + "\n"
     print(text)
     (args.dir.parent / f"{args.dir.name}.md").write_text(text)

@@ -19,6 +19,7 @@ from pathlib import Path
 from uavnav_mj.eval import cards
 from uavnav_mj.eval.episodes import make_env, policy_for
 from uavnav_mj.eval.protocol import protocol
+from uavnav_mj.eval.reports import collision_summary, collision_text
 from uavnav_mj.policies.methods import method, run_episode
 
 
@@ -52,22 +53,10 @@ def main(argv: list[str] | None = None) -> int:
             seed = first + i
             env = make_env(cell["world"], m, policy, conditions=conditions or None)
             row = run_episode(env, policy, seed, explain=True)
-            rep = row.get("collision_report") or {}
-            hind = rep.get("hindsight") or {}
-            entry = {"world": cell["world"], "condition": cell["condition"], "seed": seed, "outcome": row["outcome"],
-                     "mission_time": round(row["mission_time"], 2), "obstacle_moving": rep.get("obstacle_moving"),
-                     "obstacle_speed": rep.get("obstacle_speed"),
-                     "last_2s_shield_unsafe": rep.get("last_2s_shield_unsafe"),
-                     "last_2s_tracking_error_mean": rep.get("last_2s_tracking_error_mean"),
-                     "avoidable": hind.get("avoidable"), "escape": hind.get("escape")}
+            entry = {**collision_summary(row), "world": cell["world"], "seed": seed, "condition": cell["condition"]}
             out.append(entry)
-            esc = entry["escape"] or {}
-            print(f"{cell['world']} {cell['condition']} seed {seed}: {row['outcome']} at {entry['mission_time']} s; "
-                  f"{'moving' if entry['obstacle_moving'] else 'static'} cylinder "
-                  f"{entry['obstacle_speed'] or 0:.2f} m/s; no admissible command in {entry['last_2s_shield_unsafe']} "
-                  f"decisions of the last 2 s; v* tracking error {entry['last_2s_tracking_error_mean']} m/s; "
-                  + (f"avoidable: {esc.get('manoeuvre')} {esc.get('seconds_before_impact')} s before"
-                     if entry["avoidable"] else "not avoidable in hindsight"), flush=True)
+            print(f"{cell['world']} {cell['condition']} seed {seed}: {row['outcome']} at {entry['mission_time']:.2f} s; "
+                  f"{collision_text(entry)}", flush=True)
     print(f"{len(out)} collisions of {name} replayed from {args.card}")
     if args.json:
         args.json.write_text(json.dumps({"card": str(args.card), "method": name, "collisions": out}, indent=1) + "\n")

@@ -94,3 +94,23 @@ def test_a_folder_of_chunks_plain_and_compressed_reads_as_one_run(tmp_path):
     assert [p.name for p in resultfiles.files(tmp_path)] == ["W-m-0.json", "W-m-10.json", "W-m-5.json"]
     assert sorted(e["seed"] for e in read_episodes(tmp_path)) == list(range(15))
     assert [e["seed"] for e in read_episodes(tmp_path / "W-m-5.json")] == list(range(5, 10))
+
+
+def test_a_collision_is_summarised_in_one_line_from_its_report():
+    from uavnav_mj.eval.reports import collision_summary, collision_text
+
+    row = {"world": "DenseStatic", "seed": 5000, "outcome": "collision", "mission_time": 22.65, "shield_unsafe": 9,
+           "collision_report": {"obstacle_moving": True, "obstacle_speed": 1.874, "obstacle_radius": 2.0,
+                                "last_2s_shield_unsafe": 4, "last_2s_tracking_error_mean": 2.2,
+                                "hindsight": {"avoidable": True, "tried": 30,
+                                              "escape": {"manoeuvre": "left", "seconds_before_impact": 0.5,
+                                                         "command": [0.0, 5.0]}}}}
+    c = collision_summary(row)
+    assert c["escape"] == {"manoeuvre": "left", "seconds_before_impact": 0.5} and c["mission_time"] == 22.65
+    assert collision_text(c) == ("a cylinder moving at 1.87 m/s; no admissible command in 4 decisions of the last 2 s; "
+                                 "v* tracking error 2.2 m/s; avoidable in hindsight: left 0.5 s before")
+    static = collision_summary({"outcome": "collision", "mission_time": 3.0,
+                                "collision_report": {"obstacle_moving": False, "hindsight": {"avoidable": False}}})
+    assert collision_text(static).startswith("a static cylinder;") and collision_text(static).endswith(
+        "not avoidable in hindsight")
+    assert collision_text(collision_summary({"outcome": "collision", "mission_time": 3.0})).endswith("no hindsight")

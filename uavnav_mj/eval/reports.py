@@ -93,6 +93,35 @@ def ratio_text(name: str, r: dict | None) -> str:
         f"{name} {r['ratio']:.3f} ({r['ci95'][0]:.3f}-{r['ci95'][1]:.3f}, {r['seeds']} ep.)"
 
 
+def collision_summary(row: dict) -> dict:
+    """What a collided episode's row says of the collision (its ``collision_report``): what was hit,
+    the shield's decisions without an admissible command and the v* tracking error in the last
+    2 s, and the hindsight verdict with its escape (``None`` where a field is missing)."""
+    rep = row.get("collision_report") or {}
+    hind = rep.get("hindsight") or {}
+    esc = hind.get("escape") or {}
+    return {"world": row.get("world"), "seed": row.get("seed"), "outcome": row.get("outcome"),
+            "mission_time": float(row["mission_time"]),
+            "obstacle_moving": rep.get("obstacle_moving"), "obstacle_speed": rep.get("obstacle_speed"),
+            "obstacle_radius": rep.get("obstacle_radius"), "shield_unsafe": row.get("shield_unsafe"),
+            "last_2s_shield_unsafe": rep.get("last_2s_shield_unsafe"),
+            "last_2s_tracking_error_mean": rep.get("last_2s_tracking_error_mean"),
+            "avoidable": hind.get("avoidable"),
+            "escape": {k: esc[k] for k in ("manoeuvre", "seconds_before_impact") if k in esc}}
+
+
+def collision_text(c: dict) -> str:
+    """One line of a :func:`collision_summary`: what was hit, the last 2 s, the hindsight verdict."""
+    what = (f"a cylinder moving at {c.get('obstacle_speed') or 0:.2f} m/s" if c.get("obstacle_moving")
+            else "a static cylinder")
+    esc = c.get("escape") or {}
+    verdict = (f"avoidable in hindsight: {esc.get('manoeuvre')} {esc.get('seconds_before_impact')} s before"
+               if c.get("avoidable") else "not avoidable in hindsight" if c.get("avoidable") is False
+               else "no hindsight")
+    return (f"{what}; no admissible command in {c.get('last_2s_shield_unsafe')} decisions of the last 2 s; "
+            f"v* tracking error {c.get('last_2s_tracking_error_mean')} m/s; {verdict}")
+
+
 def paper_test(policy: str, episodes: int, workers: int) -> dict:
     """The test of the paper's Tables I and II for ``policy`` (a shipped name or a policy folder):
     ``episodes`` seeded episodes of ``Train-v0`` raw at 1 Hz from seed 1000 (the same for every
