@@ -55,8 +55,8 @@ def main(argv: list[str] | None = None) -> int:
             row = run_episode(env, policy, seed, explain=True)
             entry = {**collision_summary(row), "world": cell["world"], "seed": seed, "condition": cell["condition"]}
             out.append(entry)
-            print(f"{cell['world']} {cell['condition']} seed {seed}: {row['outcome']} at {entry['mission_time']:.2f} s; "
-                  f"{collision_text(entry)}", flush=True)
+            print(f"{cell['world']} {cell['condition']} seed {seed}: {row['outcome']} at "
+                  f"{entry['mission_time']:.2f} s; {collision_text(entry)}", flush=True)
     print(f"{len(out)} collisions of {name} replayed from {args.card}")
     if args.json:
         args.json.write_text(json.dumps({"card": str(args.card), "method": name, "collisions": out}, indent=1) + "\n")
