@@ -184,3 +184,72 @@ def test_a_view_the_gate_leaves_over_but_that_overlaps_a_track_is_no_new_obstacl
     tracks, _ = tr.step(1.1, [Measurement(np.array([10.0, 0.0]), 2.0, 6, fit, 1e-4),
                               Measurement(np.array([10.0, 6.0]), 1.0, 5, fit, 1e-4)])
     assert tr.born == 2 and tracks[1].speed_bound(tr.params) == pytest.approx(TrackerParams().speed_prior)
+
+
+def reflecting_track(params: TrackerParams, speed: float = 2.0, sigma: float = 0.03, seed: int = 5000):
+    """A cylinder at ``speed`` along +x that reflects at t = 2 s, seen as a fit (centre noise
+    ``sigma``) every 0.1 s for 4 s: per decision after the reflection, (speed bound, centre error)."""
+    rng = np.random.default_rng(seed)
+    tr = Tracker(params)
+    after = []
+    for k in range(41):
+        t = 0.1 * k
+        x = speed * t if t <= 2.0 else speed * (4.0 - t)
+        centre = np.array([x, 0.0]) + rng.normal(0.0, sigma, 2)
+        tracks, _ = tr.step(t, [Measurement(centre, 2.0, 6, np.eye(2) * sigma**2, 1e-4)])
+        if t > 2.0:
+            after.append((tracks[0].speed_bound(params), float(np.hypot(*(tracks[0].centre - [x, 0.0])))))
+    return tr, np.array(after)
+
+
+def test_a_reflection_is_a_manoeuvre_the_speed_bound_and_the_centre_keep_up():
+    tr, after = reflecting_track(TrackerParams())
+    assert tr.born == 1 and tr.tracks[0].manoeuvres >= 1
+    assert after[:, 0].min() >= 2.0 * 0.9  # never below the true speed by more than 10 %
+    assert after[3:, 1].max() < 0.3  # within three decisions the centre is back on the cylinder
+    # the constant-velocity track alone (round 3): the velocity turns through zero and the bound with it
+    _, stiff = reflecting_track(TrackerParams(manoeuvre_gate=None, speed_memory=0.0))
+    assert stiff[:, 0].min() < 1.0 and stiff[:, 1].max() > 0.5
+
+
+def test_a_static_cylinder_is_no_manoeuvre():
+    rng = np.random.default_rng(5001)
+    tr = Tracker(TrackerParams())
+    for k in range(100):
+        centre = np.array([10.0, 0.0]) + rng.normal(0.0, 0.03, 2)
+        tracks, _ = tr.step(0.1 * k, [Measurement(centre, 2.0, 6, np.eye(2) * 0.03**2, 1e-4)])
+    assert tracks[0].manoeuvres == 0 and tracks[0].speed_bound(tr.params) < 0.3
+
+
+@pytest.mark.parametrize("stamped", [True, False])
+def test_a_late_scan_is_placed_by_its_stamp(stamped):
+    """A UAV flying 5 m/s past a static cylinder, every scan delivered one decision late: placed
+    where it was measured from (its stamp), the cylinder stays put and static; read at the position
+    now (no stamp), it sits 0.5 m off and the set is what the filter has to fly around."""
+    import dataclasses
+
+    filt = tracked_filter()
+    filt.reset()
+    cyl = np.array([52.0, 54.0])
+    errors = []
+    prev = None
+    for k in range(30):
+        t = 0.1 * k
+        pos = np.array([40.0 + 5.0 * t, 50.0])
+        scan = ring_scan(pos, [cyl], [2.0])
+        if prev is not None:
+            inp = filter_input(pos, prev[1], t, (5.0, 0.0))
+            if stamped:
+                inp = dataclasses.replace(inp, scan_time=prev[0], scan_origin=prev[2])
+            filt(inp)
+            near = [c for c in filt.last_circles if c.points >= 3 and np.hypot(*(c.centre - cyl)) < 3.0]
+            errors += [float(np.hypot(*(c.centre - cyl))) for c in near]
+            sets = filt.shield_obstacles(inp, filt.last_circles)
+        prev = (t, scan, pos.copy())
+    assert errors
+    if stamped:
+        assert max(errors) < 0.05
+        (i,) = np.flatnonzero(np.hypot(*(sets.centres - cyl).T) < 3.0)[:1]
+        assert sets.speeds[i] < 0.5  # known static, its set grown over the scan's age only
+    else:
+        assert max(errors) > 0.4

@@ -123,9 +123,17 @@ class Circle:
     speed_bound: float | None = None
     """with a tracker: the track's speed bound (speed + confidence sigmas, at most the prior), m/s"""
     unseen: float = 0.0
-    """with a tracker: how long a coasting track has gone unseen, s (0: seen now)"""
+    """with a tracker: how long ago the obstacle was last measured, s (a coasting track's time
+    unseen; for one seen now, the age of the scan: 0 unless it came late)"""
     track_velocity: np.ndarray | None = None
     """with a tracker: the track's velocity estimate, not clipped (``velocity`` is, for the QP), m/s"""
+    origin: np.ndarray | None = None
+    """with a tracker: where the scan it was seen in was measured from (None: the UAV's position now), m"""
+    extent: tuple[np.ndarray, float] | None = None
+    """with a tracker, for a point or a chord whose track a fit has measured: the cylinder as the
+    track knows it, (centre, radius + ``confidence`` sigmas), m. The shield keeps it beside the
+    partial view's own circle: a chord's circle of 1 m lies inside a cylinder of 2.8 m, whose
+    flank the UAV was steered into (tuning seed 5207 of DenseStatic, all four faults)"""
 
 
 def paper_circle(points: np.ndarray) -> tuple[np.ndarray, float]:
@@ -374,12 +382,17 @@ class SafetyFilter:
         track's velocity and speed bound; the unseen tracks go to ``self.coasting``."""
         p, tp = self.params, self.tracker.params
         tol = max(p.fit_tolerance, tp.fit_sigmas * tp.range_sigma)
+        # a late scan (``sensing_latency``) is placed where and when it was measured, by its stamp:
+        # the tracker steps to the scan's time, and every set grows by its speed bound over the age
+        origin = inp.position if inp.scan_origin is None else inp.scan_origin
+        stamp = inp.time if inp.scan_time is None else inp.scan_time
+        age = inp.time - stamp
         found, measurements = [], []
         if len(idx):
-            pts = range_points(inp.position, inp.ring_ranges, inp.ring_angles, reach)
+            pts = range_points(origin, inp.ring_ranges, inp.ring_angles, reach)
             for members in cluster_returns(pts, inp.ring_ranges[idx], p.cluster_gap):
                 cluster = pts[members]
-                for c, rad in circles_from_cluster(cluster, inp.position, p, tol):
+                for c, rad in circles_from_cluster(cluster, origin, p, tol):
                     on_circle = np.abs(np.hypot(cluster[:, 0] - c[0], cluster[:, 1] - c[1]) - rad) < max(0.05, 3 * tol)
                     n_on = int(np.sum(on_circle))
                     cov = None
@@ -394,19 +407,23 @@ class SafetyFilter:
                     # short arc can fit a circle of 6 m): a partial view between its end returns
                     ends = cluster[on_circle] if n_on >= 1 else cluster
                     ends = ends[[0, -1]] if len(ends) >= 2 else ends[:1]
-                    measurements.append(Measurement.partial(ends, inp.position, tp))
+                    measurements.append(Measurement.partial(ends, origin, tp))
                     found.append(Circle(ends.mean(axis=0), float(np.hypot(*(ends[-1] - ends[0]))) / 2,
                                         points=len(ends)))
-        tracks, coasting = self.tracker.step(inp.time, measurements)
+        tracks, coasting = self.tracker.step(stamp, measurements)
         for circle, t in zip(found, tracks):
             circle.key = (t.ident,)
             circle.age = t.updates
             circle.track_velocity = t.velocity
             circle.velocity = _clip_norm(t.velocity, p.c_dot_max)
             circle.speed_bound = t.speed_bound(tp)
+            circle.unseen = age
+            circle.origin = origin
+            if circle.points <= 2 and math.isfinite(t.radius_var):
+                circle.extent = (t.centre, t.radius + tp.confidence * math.sqrt(t.radius_var))
         self.coasting = [Circle(t.centre, t.radius, _clip_norm(t.velocity, p.c_dot_max), key=(t.ident,), age=t.updates,
                                 points=t.points, speed_bound=t.speed_bound(tp), unseen=inp.time - t.seen,
-                                track_velocity=t.velocity)
+                                track_velocity=t.velocity, origin=origin)
                          for t in coasting]
         return found
 
@@ -561,7 +578,7 @@ class SafetyFilter:
         whose near surface is where the return was (``widen_partial``; fits are kept as they are)."""
         if not (self.widen_partial and c.points <= 2):
             return c.centre, c.radius
-        rel = c.centre - inp.position
+        rel = c.centre - (inp.position if c.origin is None else c.origin)
         dist = float(np.linalg.norm(rel))
         wide = math.sin(2.0 * math.pi / len(inp.ring_ranges)) * (dist - c.radius)  # to the next ray
         if wide > c.radius and dist > 1e-9:
@@ -569,20 +586,22 @@ class SafetyFilter:
         return c.centre, c.radius
 
     def _tracked_obstacles(self, inp: FilterInput, circles: list[Circle]) -> Obstacles:
-        """The shield's sets from the tracks: this decision's circles (widened where partial) and
-        the coasting tracks, each inflated by ``confidence`` range sigmas and growing at its
-        track's speed bound (a coasting one also by that bound over the time it went unseen)."""
+        """The shield's sets from the tracks: this decision's circles (widened where partial, and a
+        partial view's track's ``extent`` beside it) and the coasting tracks, each inflated by
+        ``confidence`` range sigmas and growing at its track's speed bound (also by that bound over
+        the time since it was measured: a coasting track's time unseen, a late scan's age)."""
         tp = self.tracker.params
         everything = list(circles) + self.coasting
         if not everything:
             return Obstacles.empty()
         centres, radii, speeds, velocities = [], [], [], []
         for c in everything:
-            centre, radius = self._widened(inp, c)
-            centres.append(centre)
-            radii.append(radius + tp.confidence * tp.range_sigma + c.speed_bound * c.unseen)
-            speeds.append(c.speed_bound)
-            velocities.append(c.track_velocity)
+            views = [self._widened(inp, c)] + ([] if c.extent is None else [c.extent])
+            for centre, radius in views:
+                centres.append(centre)
+                radii.append(radius + tp.confidence * tp.range_sigma + c.speed_bound * c.unseen)
+                speeds.append(c.speed_bound)
+                velocities.append(c.track_velocity)
         return Obstacles(np.array(centres).reshape(-1, 2), np.array(radii), np.array(speeds),
                          np.array(velocities, float).reshape(-1, 2))
 

@@ -173,7 +173,7 @@ class TrackerParams:
     """A circle fit is accepted while its RMS residual is at most ``max(fit_tolerance, fit_sigmas * range_sigma)``."""
     accel_sigma: float = 0.2
     """White-acceleration process noise, m/s^2 (the cylinders move at a constant velocity between
-    reflections; a reflection breaks the gate or is absorbed by the speed bound)."""
+    reflections; a reflection is a manoeuvre, ``manoeuvre_gate``)."""
     speed_prior: float = 3.0
     """The speed bound of a track whose velocity is unknown (a new track's velocity covariance is
     (speed_prior / confidence)^2), m/s."""
@@ -204,9 +204,27 @@ class TrackerParams:
     overlap: float = 0.5
     """A circle the gate leaves over that overlaps a track's by this much is another view of that
     track's obstacle, not a new one, m (cylinders do not overlap one another)."""
+    manoeuvre_gate: float | None = CHI2_2DOF_999
+    """Two fits in a row whose squared Mahalanobis distance from the track's prediction exceeds this
+    are a manoeuvre (a reflection): before the second's update the track forgets its velocity (the
+    covariance of a new track, ``speed_prior``) and takes the innovation into its position
+    covariance, so the estimate jumps to the measurement and re-learns the velocity from the next
+    ones. Points and chords never declare one (their placement error is not Gaussian: on static
+    cylinders they did 107 times in 10 episodes), nor does one stray fit. None: never.
+    Without it a constant-velocity track with ``accel_sigma`` = 0.2 m/s^2 took 1.5-2 s to turn
+    after a reflection, its centre up to 2 m behind and its speed bound down to 0.35-0.8 m/s while
+    the cylinder flew 2-3 m/s (tuning seeds 5212, 5225, 5226 of DenseStatic, all four faults)."""
+    speed_memory: float = 3.0
+    """A track's speed bound is never below the lower confidence bound of its speed (|v| -
+    ``confidence`` sigma) at any update of the last ``speed_memory`` seconds, s: a reflection turns
+    a cylinder's velocity, not its speed, and the shield's sets grow in every direction anyway. 0:
+    the bound of the present estimate alone."""
 
     def __post_init__(self) -> None:
-        for name in ("range_sigma", "accel_sigma", "coast", "overlap"):
+        if self.manoeuvre_gate is not None and not (math.isfinite(self.manoeuvre_gate) and self.manoeuvre_gate > 0):
+            raise ValueError(f"TrackerParams.manoeuvre_gate must be None or a finite number > 0, got "
+                             f"{self.manoeuvre_gate!r}")
+        for name in ("range_sigma", "accel_sigma", "coast", "overlap", "speed_memory"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"TrackerParams.{name} must be a finite number >= 0, got {value!r}")

@@ -37,7 +37,7 @@ Pure NumPy; :mod:`uavnav_mj.safety.cbf` calls it once a decision.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -62,6 +62,15 @@ def fit_covariance(points: np.ndarray, centre: np.ndarray, radius: float, sigma:
     if not np.all(np.isfinite(cov)) or np.any(np.diag(cov) < 0):
         return np.full((3, 3), np.inf)
     return cov
+
+
+def _inv2(S: np.ndarray) -> np.ndarray:
+    """The inverse of a symmetric 2 x 2 matrix, in closed form (``np.linalg.inv`` costs ~10x more)."""
+    a, b, d = float(S[0, 0]), float(S[0, 1]), float(S[1, 1])
+    det = a * d - b * b
+    if not det > 0:
+        raise np.linalg.LinAlgError(f"innovation covariance is not positive definite: {S.tolist()}")
+    return np.array([[d, -b], [-b, a]]) / det
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -146,6 +155,12 @@ class Track:
     """time of the latest measurement, s"""
     updates: int = 0
     points: int = 0
+    manoeuvres: int = 0
+    """updates that confirmed a manoeuvre (the velocity was forgotten)"""
+    jumped: bool = False
+    """whether the latest fit's innovation exceeded ``manoeuvre_gate`` (a second in a row confirms)"""
+    speed_floor: list[tuple[float, float]] = field(default_factory=list)
+    """(time, |v| - confidence sigma) at the updates of the last ``speed_memory`` seconds"""
 
     @property
     def centre(self) -> np.ndarray:
@@ -156,12 +171,17 @@ class Track:
         return self.x[2:].copy()
 
     def velocity_sigma(self) -> float:
-        """The largest standard deviation of the velocity, m/s."""
-        return math.sqrt(max(float(np.linalg.eigvalsh(self.P[2:, 2:])[-1]), 0.0))
+        """The largest standard deviation of the velocity, m/s (the 2 x 2 eigenvalue in closed form)."""
+        a, b, d = float(self.P[2, 2]), float(self.P[2, 3]), float(self.P[3, 3])
+        top = 0.5 * (a + d) + math.sqrt(0.25 * (a - d) ** 2 + b * b)
+        return math.sqrt(max(top, 0.0))
 
     def speed_bound(self, params: TrackerParams) -> float:
-        """|v| + confidence * sigma_v (at most ``speed_cap`` where one is set), m/s."""
-        bound = float(np.hypot(*self.x[2:])) + params.confidence * self.velocity_sigma()
+        """max(|v| + confidence * sigma_v, the largest ``speed_floor`` of the last ``speed_memory``
+        seconds), at most ``speed_cap`` where one is set, m/s."""
+        bound = math.hypot(float(self.x[2]), float(self.x[3])) + params.confidence * self.velocity_sigma()
+        for _, floor in self.speed_floor:
+            bound = max(bound, floor)
         return bound if params.speed_cap is None else min(params.speed_cap, bound)
 
 
@@ -203,12 +223,23 @@ class Tracker:
         if m.returns is not None and math.isfinite(t.radius_var):  # a partial view, behind the track's radius
             centre, cov = partial_centre(m.returns, m.origin, t.radius, t.radius_var, p)
             m = Measurement(centre, m.radius, m.points, cov, returns=m.returns, origin=m.origin)
-        H = np.zeros((2, 4))
-        H[0, 0] = H[1, 1] = 1.0
+        r = m.centre - t.x[:2]
         S = t.P[:2, :2] + m.cov
-        K = t.P @ H.T @ np.linalg.inv(S)
-        t.x = t.x + K @ (m.centre - t.x[:2])
-        t.P = (np.eye(4) - K @ H) @ t.P
+        S_inv = _inv2(S)
+        jump = p.manoeuvre_gate is not None and m.points >= 3 and float(r @ S_inv @ r) > p.manoeuvre_gate
+        confirmed, t.jumped = jump and t.jumped, jump
+        if confirmed:
+            # a manoeuvre (a reflection): the prediction is wrong, so its velocity is forgotten and
+            # the innovation joins the position's uncertainty; the update lands near the measurement
+            P = np.zeros((4, 4))
+            P[:2, :2] = t.P[:2, :2] + np.outer(r, r)
+            P[2, 2] = P[3, 3] = (p.speed_prior / p.confidence) ** 2
+            t.P = P
+            t.manoeuvres += 1
+            S_inv = _inv2(t.P[:2, :2] + m.cov)
+        K = t.P[:, :2] @ S_inv  # H = [I 0]
+        t.x = t.x + K @ r
+        t.P = t.P - K @ t.P[:2, :]
         t.P = (t.P + t.P.T) / 2
         if math.isfinite(m.radius_var):
             if math.isfinite(t.radius_var):
@@ -219,6 +250,11 @@ class Tracker:
         elif not math.isfinite(t.radius_var):
             t.radius = max(t.radius, m.extent(p))
         t.seen, t.updates, t.points = time, t.updates + 1, m.points
+        if p.speed_memory > 0:
+            floor = math.hypot(float(t.x[2]), float(t.x[3])) - p.confidence * t.velocity_sigma()
+            t.speed_floor = [(s, f) for s, f in t.speed_floor if time - s < p.speed_memory - 1e-9]
+            if floor > 0:
+                t.speed_floor.append((time, floor))
 
     def step(self, time: float, measurements: list[Measurement]) -> tuple[list[Track], list[Track]]:
         """Predict every track to ``time``, associate and update; returns (the track of each

@@ -223,7 +223,8 @@ class UavNavEnv(gym.Env):
         """The scan delivered after a sensing, through the sensing faults (only when one is on)."""
         if self._sensor.active:
             sim = self.sim
-            self._sensor.measure(Scan(sim.fan_ranges, sim.fan_azimuths, sim.ring_ranges, sim.ring_azimuths))
+            self._sensor.measure(Scan(sim.fan_ranges, sim.fan_azimuths, sim.ring_ranges, sim.ring_azimuths,
+                                      sim.time, sim.position[:2].copy()))
 
     @property
     def scan(self) -> Scan:
@@ -291,6 +292,8 @@ class UavNavEnv(gym.Env):
             target_velocity=target.vel.copy() if target.moving else np.zeros(2),
             target_speed_max=cfg.world.target_speed, arena=(cfg.world.width, cfg.world.height),
             r_uav=cfg.r_uav, oracle_obstacle_xy=xy, oracle_obstacle_r=r, oracle_obstacle_vel=vel,
+            scan_time=None if seen is None else seen.time,
+            scan_origin=None if seen is None or seen.origin is None else seen.origin.copy(),
         )
 
     def _info(self, reward: float, terms: dict[str, float]) -> dict[str, Any]:

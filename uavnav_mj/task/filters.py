@@ -72,6 +72,11 @@ class FilterInput:
     """ground truth, oracle baselines only: obstacle centres (n, 2), m"""
     oracle_obstacle_r: np.ndarray
     oracle_obstacle_vel: np.ndarray
+    scan_time: float | None = None
+    """when the ring scan was measured, s (None: now, at ``time``; with ``sensing_latency`` the
+    delivered scan is older)"""
+    scan_origin: np.ndarray | None = None
+    """the UAV's (x, y) the ring scan was measured from, m (None: ``position``)"""
 
     @property
     def ring_points(self) -> np.ndarray:

@@ -8,7 +8,10 @@ sensing_latency=...)``; ``EnvConfig`` documents each option and its unit).
 * **Dropout**: each return is lost with probability ``range_dropout`` and reads r_cap (no echo).
 * **Latency**: the scan delivered is the one measured ``sensing_latency`` sensing updates earlier
   (one update a decision, or one per filter call with ``filter_hz``), its ranges and ray azimuths
-  as measured then, read at the position now (as an uncompensated late scan would be).
+  as measured then. The policy's observation reads it at the position now (as an uncompensated
+  late scan would be); the scan carries its timestamp and the position it was measured from
+  (``Scan.time``, ``Scan.origin``, as a LiDAR driver stamps its scans), which the filter is handed
+  (``FilterInput.scan_time``, ``scan_origin``) and a filter may use.
 
 Noise and dropout are applied when a scan is measured, so a late scan carries its own noise. Every
 draw comes from a generator the environment seeds with a child of the episode's seed sequence, so
@@ -33,6 +36,10 @@ class Scan:
     fan_azimuths: np.ndarray
     ring: np.ndarray
     ring_azimuths: np.ndarray
+    time: float | None = None
+    """when it was measured (the scan's timestamp), s of mission time (None: not recorded)"""
+    origin: np.ndarray | None = None
+    """where it was measured from, the UAV's (x, y), m (None: not recorded)"""
 
 
 class SensorModel:
@@ -67,7 +74,8 @@ class SensorModel:
         if not self.active:
             self.delivered = scan
             return scan
-        measured = Scan(self._corrupt(scan.fan), scan.fan_azimuths, self._corrupt(scan.ring), scan.ring_azimuths)
+        measured = Scan(self._corrupt(scan.fan), scan.fan_azimuths, self._corrupt(scan.ring), scan.ring_azimuths,
+                        scan.time, scan.origin)
         if not self._queue:  # the first scan of an episode stands in for the ones before it
             self._queue.extend([measured] * self.latency)
         self._queue.append(measured)
