@@ -1,16 +1,22 @@
 #!/usr/bin/env bash
-# Acceptance round 3 (issue 34): the tracked filters, frozen at the commit this runs from, on the next
-# unused acceptance block, 100000-109999 (of it: the first 100 seeds a world, 100000-100099), run once
-# from a clean checkout. Every stress condition of protocol v1, both dense worlds, and the round-2 filters
-# beside the tracked ones on the same seeds (a paired comparison). Report: scripts/acceptance3_report.py.
-#   bash scripts/acceptance3.sh            # WORKERS=2 by default; resumable (each JSON streams its rows)
-#   ONLY="nominal latency-1" bash scripts/acceptance3.sh   # some of the conditions (two processes side by side)
+# Acceptance rounds of the tracked filters (issue 34), each on a frozen design, from a clean checkout,
+# on its own unused acceptance block (round 3: 100000-109999; round 4: 110000-119999; of each block,
+# the first N seeds a world), run once. Every stress condition of protocol v1 (and, from round 4, all
+# four faults at once), both dense worlds, and the round-2 filters beside the tracked ones on the same
+# seeds (a paired comparison). Report: scripts/acceptance_tracked_report.py --round R.
+#   ROUND=4 bash scripts/acceptance_tracked.sh          # WORKERS=2 by default; resumable (each JSON streams its rows)
+#   ROUND=4 ONLY="nominal latency-1" bash scripts/acceptance_tracked.sh   # some of the conditions
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
-OUT=${OUT:-docs/results/acceptance-3}
+ROUND=${ROUND:?"name the round: ROUND=3 (seeds 100000-) or ROUND=4 (110000-)"}
+case "$ROUND" in
+  3) SEED=100000 ;;
+  4) SEED=110000 ;;
+  *) echo "ROUND=$ROUND: rounds 3 and 4 have blocks (100000-109999, 110000-119999); give a new round its own" >&2; exit 2 ;;
+esac
+OUT=${OUT:-docs/results/acceptance-$ROUND}
 WORKERS=${WORKERS:-2}
-SEED=100000
 N=${N:-100}
 if [ -n "$(git status --porcelain --untracked-files=no)" ]; then
   echo "acceptance runs from a clean checkout: commit first" >&2; exit 2
@@ -33,3 +39,6 @@ run range-noise-0.05 --range-noise 0.05
 run dropout-0.1 --range-dropout 0.1
 run latency-1 --sensing-latency 1
 run cylinders-3mps --obstacle-speed-max 3
+if [ "$ROUND" -ge 4 ]; then
+  run all-four --range-noise 0.05 --range-dropout 0.1 --sensing-latency 1 --obstacle-speed-max 3
+fi

@@ -1,5 +1,6 @@
-"""The report of acceptance round 3 (``scripts/acceptance3.sh``): one row per condition, world and
-method, and the paired comparison of each tracked filter with the round-2 filter it replaces.
+"""The report of an acceptance round of the tracked filters (``scripts/acceptance_tracked.sh``): one
+row per condition, world and method, and the paired comparison of each tracked filter with the
+round-2 filter it replaces.
 
 Per row: episodes; collisions with their 95 % Wilson interval, or 3/n where none was seen; success
 and time-outs; the mean time over the straight-line bound (start distance / v_max) of the
@@ -8,7 +9,7 @@ cost. Then every collision, with what was hit. Then, per condition and world, th
 against the round-2 one on the same seeds (``uavnav_mj.eval.compare``: McNemar on success, the
 paired bootstrap interval of the time ratio, a verdict in words).
 
-    .venv/bin/python scripts/acceptance3_report.py [--dir docs/results/acceptance-3]
+    .venv/bin/python scripts/acceptance_tracked_report.py --round 4 [--dir docs/results/acceptance-4]
 """
 
 from __future__ import annotations
@@ -25,7 +26,9 @@ from uavnav_mj.core.stats import bootstrap_ci, rate
 from uavnav_mj.eval.compare import compare_rows
 from uavnav_mj.eval.reports import collision_summary, collision_text
 
-CONDITIONS = ("nominal", "range-noise-0.05", "dropout-0.1", "latency-1", "cylinders-3mps")
+CONDITIONS = ("nominal", "range-noise-0.05", "dropout-0.1", "latency-1", "cylinders-3mps", "all-four")
+BLOCKS = {3: 100000, 4: 110000}
+"""Each round's acceptance block starts here (10,000 seeds; ``scripts/acceptance_tracked.sh``)."""
 PAIRS = (("ensemble-lidar-cbf-tracked", "ensemble-lidar-cbf"), ("goal-cbf-tracked", "goal-cbf"))
 V_MAX = EnvConfig.v_max
 
@@ -55,8 +58,12 @@ def fmt_rate(r: dict) -> str:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--dir", type=Path, default=Path("docs/results/acceptance-3"))
+    ap.add_argument("--round", type=int, required=True, choices=sorted(BLOCKS))
+    ap.add_argument("--dir", type=Path, default=None, help="default docs/results/acceptance-ROUND")
     args = ap.parse_args()
+    args.dir = args.dir or Path(f"docs/results/acceptance-{args.round}")
+    if not (args.dir / "commit.txt").is_file():
+        ap.error(f"{args.dir} holds no round (no commit.txt): run ROUND={args.round} bash scripts/acceptance_tracked.sh")
     commit = (args.dir / "commit.txt").read_text().strip()
     table, collisions, pairs, lines = [], [], [], []
     for cond in CONDITIONS:
@@ -80,7 +87,10 @@ def main() -> int:
             if a and b:
                 for entry in compare_rows(a, b):
                     pairs.append({"condition": cond, "a": new, "b": old, **entry})
-    lines.append(f"Acceptance round 3: seeds 100000-100099 of each dense world, commit {commit[:7]}.\n")
+    first = BLOCKS[args.round]
+    n = max((t["episodes"] for t in table), default=0)
+    last = first + n - 1
+    lines.append(f"Acceptance round {args.round}: seeds {first}-{last} of each dense world, commit {commit[:7]}.\n")
     lines.append("| condition | world | method | collisions | success | time-outs | time / bound (95 % CI) "
                  "| min clearance m | filter p99 us |")
     lines.append("|---|---|---|---|---|---|---|---|---|")
@@ -108,7 +118,7 @@ def main() -> int:
     print(text)
     (args.dir.parent / f"{args.dir.name}.md").write_text(text)
     (args.dir.parent / f"{args.dir.name}.json").write_text(json.dumps(
-        {"commit": commit, "seeds": [100000, 100099], "block": [100000, 109999], "rows": table, "pairs": pairs,
+        {"commit": commit, "seeds": [first, last], "block": [first, first + 9999], "rows": table, "pairs": pairs,
          "collisions": collisions}, indent=1) + "\n")
     return 0
 
