@@ -253,3 +253,26 @@ def test_a_late_scan_is_placed_by_its_stamp(stamped):
         assert sets.speeds[i] < 0.5  # known static, its set grown over the scan's age only
     else:
         assert max(errors) > 0.4
+
+
+def test_a_chord_of_a_fitted_cylinder_is_flown_around_as_the_whole_cylinder():
+    """Fitted up close, then seen as a chord or a point from farther off: the shield's set is the
+    cylinder the track measured (radius 2.8 m), not the chord's small circle."""
+    filt = tracked_filter()
+    filt.reset()
+    cyl, radius = np.array([50.0, 50.0]), 2.8
+    partial_sets = []
+    for k in range(40):
+        t = 0.1 * k
+        pos = np.array([45.0 - 0.2 * k, 50.0])  # 5 m from the centre, backing away to 12.8 m
+        inp = filter_input(pos, ring_scan(pos, [cyl], [radius]), t, (-2.0, 0.0))
+        filt(inp)
+        (view,) = [c for c in filt.last_circles if np.hypot(*(c.centre - cyl)) < radius + 1.0]
+        if view.points <= 2:
+            sets = filt.shield_obstacles(inp, filt.last_circles)
+            partial_sets.append((view, sets))
+    assert partial_sets, "the cylinder was never a partial view"
+    for view, sets in partial_sets:
+        assert view.extent is not None and view.extent[2]
+        # one set holds the whole cylinder: its disc contains the true one
+        assert np.any(np.hypot(*(sets.centres - cyl).T) + radius <= sets.radii + 0.1)

@@ -129,11 +129,13 @@ class Circle:
     """with a tracker: the track's velocity estimate, not clipped (``velocity`` is, for the QP), m/s"""
     origin: np.ndarray | None = None
     """with a tracker: where the scan it was seen in was measured from (None: the UAV's position now), m"""
-    extent: tuple[np.ndarray, float] | None = None
+    extent: tuple[np.ndarray, float, bool] | None = None
     """with a tracker, for a point or a chord whose track a fit has measured: the cylinder as the
-    track knows it, (centre, radius + ``confidence`` sigmas), m. The shield keeps it beside the
-    partial view's own circle: a chord's circle of 1 m lies inside a cylinder of 2.8 m, whose
-    flank the UAV was steered into (tuning seed 5207 of DenseStatic, all four faults)"""
+    track knows it, (centre, radius + ``confidence`` sigmas, m; whether it covers the view's
+    returns). The shield's set is that cylinder, and the partial view's own circle beside it where
+    the cylinder misses a return. The view's circle alone is not enough: a chord's circle of 1 m
+    lies inside a cylinder of 2.8 m, whose flank the UAV was steered into (tuning seed 5207 of
+    DenseStatic, all four faults)"""
 
 
 def paper_circle(points: np.ndarray) -> tuple[np.ndarray, float]:
@@ -384,10 +386,12 @@ class SafetyFilter:
         tol = max(p.fit_tolerance, tp.fit_sigmas * tp.range_sigma)
         # a late scan (``sensing_latency``) is placed where and when it was measured, by its stamp:
         # the tracker steps to the scan's time, and every set grows by its speed bound over the age
-        origin = inp.position if inp.scan_origin is None else inp.scan_origin
-        stamp = inp.time if inp.scan_time is None else inp.scan_time
+        stamped = tp.stamped_scans and inp.scan_time is not None
+        origin = inp.scan_origin if stamped and inp.scan_origin is not None else inp.position
+        stamp = inp.scan_time if stamped else inp.time
         age = inp.time - stamp
         found, measurements = [], []
+        views: dict[int, np.ndarray] = {}  # a partial view's returns, by its index in ``found``
         if len(idx):
             pts = range_points(origin, inp.ring_ranges, inp.ring_angles, reach)
             for members in cluster_returns(pts, inp.ring_ranges[idx], p.cluster_gap):
@@ -410,8 +414,9 @@ class SafetyFilter:
                     measurements.append(Measurement.partial(ends, origin, tp))
                     found.append(Circle(ends.mean(axis=0), float(np.hypot(*(ends[-1] - ends[0]))) / 2,
                                         points=len(ends)))
+                    views[len(found) - 1] = ends
         tracks, coasting = self.tracker.step(stamp, measurements)
-        for circle, t in zip(found, tracks):
+        for i, (circle, t) in enumerate(zip(found, tracks)):
             circle.key = (t.ident,)
             circle.age = t.updates
             circle.track_velocity = t.velocity
@@ -419,8 +424,12 @@ class SafetyFilter:
             circle.speed_bound = t.speed_bound(tp)
             circle.unseen = age
             circle.origin = origin
-            if circle.points <= 2 and math.isfinite(t.radius_var):
-                circle.extent = (t.centre, t.radius + tp.confidence * math.sqrt(t.radius_var))
+            if tp.extents and i in views and math.isfinite(t.radius_var):
+                reach = t.radius + tp.confidence * math.sqrt(t.radius_var)
+                ends = views[i]
+                covers = bool(np.all(np.hypot(ends[:, 0] - t.x[0], ends[:, 1] - t.x[1])
+                                     <= reach + tp.confidence * tp.range_sigma))
+                circle.extent = (t.centre, reach, covers)
         self.coasting = [Circle(t.centre, t.radius, _clip_norm(t.velocity, p.c_dot_max), key=(t.ident,), age=t.updates,
                                 points=t.points, speed_bound=t.speed_bound(tp), unseen=inp.time - t.seen,
                                 track_velocity=t.velocity, origin=origin)
@@ -596,7 +605,10 @@ class SafetyFilter:
             return Obstacles.empty()
         centres, radii, speeds, velocities = [], [], [], []
         for c in everything:
-            views = [self._widened(inp, c)] + ([] if c.extent is None else [c.extent])
+            if c.extent is None:
+                views = [self._widened(inp, c)]
+            else:
+                views = [c.extent[:2]] + ([] if c.extent[2] else [self._widened(inp, c)])
             for centre, radius in views:
                 centres.append(centre)
                 radii.append(radius + tp.confidence * tp.range_sigma + c.speed_bound * c.unseen)

@@ -220,6 +220,13 @@ class TrackerParams:
     a cylinder's velocity, not its speed, and the shield's sets grow in every direction anyway. 0:
     the bound of the present estimate alone."""
 
+    extents: bool = True
+    """A point or a chord whose track a fit has measured is flown around as the cylinder the track
+    knows (``Circle.extent``). False: as the view's own circle only (round 3)."""
+    stamped_scans: bool = True
+    """A late scan is placed where and when it was measured (``FilterInput.scan_time``,
+    ``scan_origin``) and its sets grown over its age. False: read at the position now (round 3)."""
+
     def __post_init__(self) -> None:
         if self.manoeuvre_gate is not None and not (math.isfinite(self.manoeuvre_gate) and self.manoeuvre_gate > 0):
             raise ValueError(f"TrackerParams.manoeuvre_gate must be None or a finite number > 0, got "
