@@ -310,8 +310,10 @@ register_method(
     safety=True, tags=("ours",),
     details="`lidar-cbf` with the obstacle tracker of `uavnav_mj.safety.tracking` (issue 34): circles fitted at a "
             "noise-aware tolerance, each with its least-squares covariance, tracked by a constant-velocity Kalman "
-            "filter; the shield's sets grow at each track's speed plus two sigmas (a new track at 3 m/s), unclipped, "
-            "and tracks unseen for up to 0.5 s coast; the QP's obstacle gain k_cbf = 2 (`TRACKED_PARAMS`)")
+            "filter that re-learns the velocity after a reflection; the shield's sets grow at each track's speed "
+            "plus two sigmas, never below the speed it showed in the last 3 s (a new track at 3 m/s), unclipped; a "
+            "point or chord of a fitted track is flown around as the track's cylinder; a late scan is placed by its "
+            "stamp; tracks unseen for up to 0.5 s coast; the QP's obstacle gain k_cbf = 2 (`TRACKED_PARAMS`)")
 register_method(
     "goal-cbf-tracked", _goal_cbf_tracked, "no learning: v_des straight at the target at v_max, through "
     "``lidar-cbf-tracked``", uses_policy=False, safety=True, tags=("ours",),
