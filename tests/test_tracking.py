@@ -6,6 +6,7 @@ with Gaussian range noise from a seeded generator where a test says so."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace as dataclasses_replace
 
 import numpy as np
 import pytest
@@ -276,3 +277,69 @@ def test_a_chord_of_a_fitted_cylinder_is_flown_around_as_the_whole_cylinder():
         assert view.extent is not None and view.extent[2]
         # one set holds the whole cylinder: its disc contains the true one
         assert np.any(np.hypot(*(sets.centres - cyl).T) + radius <= sets.radii + 0.1)
+
+
+def test_one_stray_fit_is_no_manoeuvre_but_two_in_a_row_are():
+    fit = np.eye(2) * 1e-4
+    for strays, expected in ((1, 0), (2, 1)):
+        tr = Tracker(TrackerParams())
+        for k in range(10):  # a static cylinder, well fitted
+            tr.step(0.1 * k, [Measurement(np.array([10.0, 0.0]), 2.0, 6, fit, 1e-4)])
+        for k in range(10, 10 + strays):  # fits 0.6 m off: past the gate, taken back by the overlap rule
+            tr.step(0.1 * k, [Measurement(np.array([10.6, 0.0]), 2.0, 6, fit, 1e-4)])
+        assert tr.born == 1 and tr.tracks[0].manoeuvres == expected, (strays, tr.tracks[0].manoeuvres)
+
+
+def test_the_speed_memory_holds_the_bound_then_lets_go():
+    params = TrackerParams(accel_sigma=5.0)  # a track that follows a stop within a second
+    tr = Tracker(params)
+    cov = np.eye(2) * 1e-4
+    bounds = {}
+    for k in range(80):  # 2 m/s for 2 s, then at rest
+        t = 0.1 * k
+        x = 2.0 * min(t, 2.0)
+        tracks, _ = tr.step(t, [Measurement(np.array([x, 0.0]), 2.0, 6, cov, 1e-4)])
+        bounds[k] = tracks[0].speed_bound(params)
+    assert bounds[35] >= 1.2  # stopped 1.5 s ago: the speed it showed (less two sigmas) still bounds it
+    own = float(np.hypot(*tracks[0].velocity)) + params.confidence * tracks[0].velocity_sigma()
+    assert bounds[79] == pytest.approx(own) and own < 1.0  # past speed_memory = 3 s: its own estimate again
+    no_memory = Tracker(dataclasses_replace(params, speed_memory=0.0))
+    for k in range(36):
+        t = 0.1 * k
+        tracks, _ = no_memory.step(t, [Measurement(np.array([2.0 * min(t, 2.0), 0.0]), 2.0, 6, cov, 1e-4)])
+    assert tracks[0].speed_bound(params) < 1.0
+
+
+def test_a_late_scan_grows_every_set_over_its_age():
+    import dataclasses
+
+    sizes = {}
+    for age in (0.0, 0.3):
+        filt = tracked_filter()
+        filt.reset()
+        pos = np.array([40.0, 50.0])
+        for k in range(20):  # a static cylinder, hovering: its speed bound settles
+            t = 0.1 * k
+            inp = dataclasses.replace(filter_input(pos, ring_scan(pos, [[46.0, 50.0]], [2.0]), t + age),
+                                      scan_time=t, scan_origin=pos.copy())
+            filt(inp)
+        sets = filt.shield_obstacles(inp, filt.last_circles)
+        (i,) = np.flatnonzero(np.hypot(*(sets.centres - [46.0, 50.0]).T) < 1.0)[:1]
+        sizes[age] = (sets.radii[i], sets.speeds[i])
+    (r0, s0), (r3, s3) = sizes[0.0], sizes[0.3]
+    assert s3 == pytest.approx(s0, abs=1e-9)
+    assert r3 - r0 == pytest.approx(s3 * 0.3, abs=1e-6)
+
+
+def test_a_stamp_needs_its_origin_and_cannot_be_in_the_future():
+    import dataclasses
+
+    filt = tracked_filter()
+    filt.reset()
+    pos = np.array([40.0, 50.0])
+    inp = filter_input(pos, ring_scan(pos, [[46.0, 50.0]], [2.0]), 1.0)
+    with pytest.raises(ValueError, match="scan_origin=None"):
+        filt(dataclasses.replace(inp, scan_time=0.9))
+    with pytest.raises(ValueError, match="no later than time"):
+        filt(dataclasses.replace(inp, scan_time=1.2, scan_origin=pos))
+

@@ -121,7 +121,8 @@ class Circle:
     points: int = 0
     """clusters source: ring returns on the circle (1: a point, 2: a chord, >= 3: a fit)"""
     speed_bound: float | None = None
-    """with a tracker: the track's speed bound (speed + confidence sigmas, at most the prior), m/s"""
+    """with a tracker: the track's speed bound (``Track.speed_bound``: speed + confidence sigmas, never
+    below the speed's recent lower bound, at most ``speed_cap``), m/s"""
     unseen: float = 0.0
     """with a tracker: how long ago the obstacle was last measured, s (a coasting track's time
     unseen; for one seen now, the age of the scan: 0 unless it came late)"""
@@ -386,8 +387,12 @@ class SafetyFilter:
         tol = max(p.fit_tolerance, tp.fit_sigmas * tp.range_sigma)
         # a late scan (``sensing_latency``) is placed where and when it was measured, by its stamp:
         # the tracker steps to the scan's time, and every set grows by its speed bound over the age
+        if (inp.scan_time is None) != (inp.scan_origin is None) or (
+                inp.scan_time is not None and inp.scan_time > inp.time + 1e-9):
+            raise ValueError(f"FilterInput: scan_time={inp.scan_time!r} and scan_origin={inp.scan_origin!r}: a scan "
+                             f"stamp needs both, and no later than time={inp.time!r}")
         stamped = tp.stamped_scans and inp.scan_time is not None
-        origin = inp.scan_origin if stamped and inp.scan_origin is not None else inp.position
+        origin = inp.scan_origin if stamped else inp.position
         stamp = inp.scan_time if stamped else inp.time
         age = inp.time - stamp
         found, measurements = [], []
@@ -425,11 +430,11 @@ class SafetyFilter:
             circle.unseen = age
             circle.origin = origin
             if tp.extents and i in views and math.isfinite(t.radius_var):
-                reach = t.radius + tp.confidence * math.sqrt(t.radius_var)
+                extent = t.radius + tp.confidence * math.sqrt(t.radius_var)
                 ends = views[i]
                 covers = bool(np.all(np.hypot(ends[:, 0] - t.x[0], ends[:, 1] - t.x[1])
-                                     <= reach + tp.confidence * tp.range_sigma))
-                circle.extent = (t.centre, reach, covers)
+                                     <= extent + tp.confidence * tp.range_sigma))
+                circle.extent = (t.centre, extent, covers)
         self.coasting = [Circle(t.centre, t.radius, _clip_norm(t.velocity, p.c_dot_max), key=(t.ident,), age=t.updates,
                                 points=t.points, speed_bound=t.speed_bound(tp), unseen=inp.time - t.seen,
                                 track_velocity=t.velocity, origin=origin)

@@ -206,11 +206,14 @@ class TrackerParams:
     track's obstacle, not a new one, m (cylinders do not overlap one another)."""
     manoeuvre_gate: float | None = CHI2_2DOF_999
     """Two fits in a row whose squared Mahalanobis distance from the track's prediction exceeds this
-    are a manoeuvre (a reflection): before the second's update the track forgets its velocity (the
-    covariance of a new track, ``speed_prior``) and takes the innovation into its position
-    covariance, so the estimate jumps to the measurement and re-learns the velocity from the next
-    ones. Points and chords never declare one (their placement error is not Gaussian: on static
-    cylinders they did 107 times in 10 episodes), nor does one stray fit. None: never.
+    are a manoeuvre (a reflection). At the default, equal to ``gate``, these are fits that the gate
+    left over and the overlap rule gave to the track. Before the second's update the track forgets
+    its velocity: its velocity covariance becomes a new track's (``speed_prior``) and the
+    innovation joins its position covariance. The centre then lands near the measurement, and the
+    velocity is re-learnt from the next fits (the estimate itself is kept until they come).
+    Points and chords never declare one: their placement error is not Gaussian, and on static
+    cylinders they did so 107 times in 10 episodes. Nor does one stray fit: any update within it,
+    or any partial view, ends the run. None: never.
     Without it a constant-velocity track with ``accel_sigma`` = 0.2 m/s^2 took 1.5-2 s to turn
     after a reflection, its centre up to 2 m behind and its speed bound down to 0.35-0.8 m/s while
     the cylinder flew 2-3 m/s (tuning seeds 5212, 5225, 5226 of DenseStatic, all four faults)."""

@@ -23,13 +23,23 @@ clipped at the design bound c_dot_max = 2 m/s. This module replaces that step:
   started a new track at ``speed_prior``, and in a tight spot those phantom 3 m/s sets pushed the
   shield into a real static cylinder (tuning seed 5020 of DenseStatic, nominal sensing).
 * **A confidence bound, not the point estimate.** A track's speed bound is its speed plus
-  ``confidence`` standard deviations of its velocity, and at most ``speed_prior``. A new track
-  starts with the velocity covariance of ``speed_prior``, so it is flown past as a cylinder that
-  may move at ``speed_prior`` in any direction until its own measurements say otherwise; nothing
-  is trusted as static at 0 m/s because it was not matched.
+  ``confidence`` standard deviations of its velocity, never below the speed's lower confidence
+  bound at any update of the last ``speed_memory`` seconds (a reflection turns the velocity, not
+  the speed), and at most ``speed_cap``. A new track starts with the velocity covariance of
+  ``speed_prior``, so it is flown past as a cylinder that may move at ``speed_prior`` in any
+  direction until its own measurements say otherwise; nothing is trusted as static at 0 m/s
+  because it was not matched.
+* **Manoeuvres.** A fit that the gate leaves over, but that the overlap rule gives to a track, is
+  far from where the track predicted it (with ``manoeuvre_gate`` equal to ``gate``, the only way
+  past it); two such fits in a row are a manoeuvre, a reflection: the track's velocity
+  covariance goes back to the prior and the innovation joins its position covariance before the
+  update, so the centre lands near the measurement and the velocity is re-learnt from the next
+  fits (the velocity estimate itself is kept until then).
 * **Coasting.** A track not seen at a decision (a dropped return, an occlusion) is kept for
   ``coast`` seconds at its predicted position, its set grown by its speed bound over the time
   unseen.
+* **Late scans.** The tracker steps to the time a scan was measured (its stamp, which the caller
+  passes as ``time``); the filter grows the sets over the scan's age.
 
 Pure NumPy; :mod:`uavnav_mj.safety.cbf` calls it once a decision.
 """
