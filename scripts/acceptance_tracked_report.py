@@ -63,7 +63,8 @@ def main() -> int:
     args = ap.parse_args()
     args.dir = args.dir or Path(f"docs/results/acceptance-{args.round}")
     if not (args.dir / "commit.txt").is_file():
-        ap.error(f"{args.dir} holds no round (no commit.txt): run ROUND={args.round} bash scripts/acceptance_tracked.sh")
+        ap.error(f"{args.dir} holds no round (no commit.txt): "
+                 f"run ROUND={args.round} bash scripts/acceptance_tracked.sh")
     commit = (args.dir / "commit.txt").read_text().strip()
     table, collisions, pairs, lines = [], [], [], []
     for cond in CONDITIONS:
