@@ -56,10 +56,41 @@ def fmt_rate(r: dict) -> str:
     return f"{r['k']}/{r['n']} ({100 * r['ci95'][0]:.1f}-{100 * r['ci95'][1]:.1f} %)"
 
 
+def collisions_by_condition(rows: list[dict]) -> dict[tuple[str, str], tuple[int, int]]:
+    """(condition, method) -> (collisions, episodes) over both worlds."""
+    out: dict[tuple[str, str], tuple[int, int]] = {}
+    for r in rows:
+        k, n = out.get((r["condition"], r["method"]), (0, 0))
+        out[(r["condition"], r["method"])] = (k + r["collision"]["k"], n + r["collision"]["n"])
+    return out
+
+
+def against(table: list[dict], this: int, other: int, path: Path) -> list[str]:
+    """This round's collisions per condition and method beside ``other``'s (its report JSON), each
+    with its Wilson interval or 3/n: different seeds, so the comparison is of rates, unpaired."""
+    before = collisions_by_condition(json.loads(path.read_text())["rows"])
+    now = collisions_by_condition(table)
+    lines = [f"Collisions over both worlds, round {this} beside round {other} (other seeds: rates, unpaired):", "",
+             f"| condition | method | round {this} | round {other} |", "|---|---|---|---|"]
+    totals: dict[str, list[int]] = {}
+    for (cond, m), (k, n) in now.items():
+        old = before.get((cond, m))
+        lines.append(f"| {cond} | `{m}` | {fmt_rate(rate(k, n))} | {fmt_rate(rate(*old)) if old else '-'} |")
+        if old:
+            t = totals.setdefault(m, [0, 0, 0, 0])
+            t[0], t[1], t[2], t[3] = t[0] + k, t[1] + n, t[2] + old[0], t[3] + old[1]
+    for m, (k, n, k_old, n_old) in totals.items():
+        lines.append(f"| the conditions both ran | `{m}` | {fmt_rate(rate(k, n))} | {fmt_rate(rate(k_old, n_old))} |")
+    return lines
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--round", type=int, required=True, choices=sorted(BLOCKS))
     ap.add_argument("--dir", type=Path, default=None, help="default docs/results/acceptance-ROUND")
+    ap.add_argument("--against", type=int, default=None, choices=sorted(BLOCKS), metavar="ROUND",
+                    help="also set this round's collisions (both worlds) beside an earlier round's report "
+                         "(docs/results/acceptance-ROUND.json: other seeds, so unpaired)")
     args = ap.parse_args()
     args.dir = args.dir or Path(f"docs/results/acceptance-{args.round}")
     if not (args.dir / "commit.txt").is_file():
@@ -110,6 +141,8 @@ def main() -> int:
                                                            f" ({tr['ci95'][0]:.3f}-{tr['ci95'][1]:.3f})"))
         lines.append(f"| {p['condition']} | {p['world']} | `{p['a']}` / `{p['b']}` | {p['success_a']} / "
                      f"{p['success_b']} of {p['seeds']} | {tr_s} | {p['verdict']} |")
+    if args.against is not None:
+        lines += [""] + against(table, args.round, args.against, args.dir.parent / f"acceptance-{args.against}.json")
     lines.append("")
     lines.append(f"Collisions: {len(collisions)}.")
     for c in collisions:
