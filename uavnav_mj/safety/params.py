@@ -230,6 +230,22 @@ class TrackerParams:
     """A late scan is placed where and when it was measured (``FilterInput.scan_time``,
     ``scan_origin``) and its sets grown over its age. False: read at the position now (round 3)."""
 
+    manoeuvre_resets_velocity: bool = False
+    """A probe for the next round, off in round 4's design: a confirmed manoeuvre also sets the
+    velocity estimate to the prior's mean (0), not only its covariance, so a coasting track does not
+    drift along the velocity it had before the reflection. Measured (goal-cbf-tracked, tuning): all
+    four faults, seeds 5300-5399, 2 collisions in 200 either way, time over the bound 1.68 / 1.86
+    against 1.68 / 1.88; nominal, 5000-5099, 1 in 200 (round 4's design: 0), 1.58 / 1.63. No
+    difference shown."""
+    prior_until_fit: bool = False
+    """A probe for the next round, off in round 4's design: a track seen only as points and chords
+    (no fit has measured its radius) keeps ``speed_prior`` as its speed bound. Round 4's two
+    collisions of this kind had young partial-view tracks whose bound sank below the cylinder's
+    speed (acceptance seeds 110163 and 110002). Measured (goal-cbf-tracked, all four faults,
+    tuning seeds 5300-5399 of DenseStatic): 0 collisions, but 53 successes in 100 and 9.0 x the
+    straight-line bound: far cylinders are seen only as points, and every one at 3 m/s leaves no
+    admissible command. Not a design."""
+
     def __post_init__(self) -> None:
         if self.manoeuvre_gate is not None and not (math.isfinite(self.manoeuvre_gate) and self.manoeuvre_gate > 0):
             raise ValueError(f"TrackerParams.manoeuvre_gate must be None or a finite number > 0, got "

@@ -192,6 +192,8 @@ class Track:
         bound = math.hypot(float(self.x[2]), float(self.x[3])) + params.confidence * self.velocity_sigma()
         for _, floor in self.speed_floor:
             bound = max(bound, floor)
+        if params.prior_until_fit and not math.isfinite(self.radius_var):
+            bound = max(bound, params.speed_prior)  # seen only as points and chords so far
         return bound if params.speed_cap is None else min(params.speed_cap, bound)
 
 
@@ -245,6 +247,8 @@ class Tracker:
             P[:2, :2] = t.P[:2, :2] + np.outer(r, r)
             P[2, 2] = P[3, 3] = (p.speed_prior / p.confidence) ** 2
             t.P = P
+            if p.manoeuvre_resets_velocity:
+                t.x = np.concatenate([t.x[:2], np.zeros(2)])  # the prior's mean, with its covariance
             t.manoeuvres += 1
             S_inv = _inv2(t.P[:2, :2] + m.cov)
         K = t.P[:, :2] @ S_inv  # H = [I 0]
