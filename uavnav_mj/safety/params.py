@@ -241,10 +241,10 @@ class TrackerParams:
     """A probe for the next round, off in round 4's design: a track seen only as points and chords
     (no fit has measured its radius) keeps ``speed_prior`` as its speed bound. Round 4's two
     collisions of this kind had young partial-view tracks whose bound sank below the cylinder's
-    speed (acceptance seeds 110163 and 110002). Measured (goal-cbf-tracked, all four faults,
-    tuning seeds 5300-5399 of DenseStatic): 0 collisions, but 53 successes in 100 and 9.0 x the
-    straight-line bound: far cylinders are seen only as points, and every one at 3 m/s leaves no
-    admissible command. Not a design."""
+    speed (acceptance seeds 110163 and 110002). Measured with the reset above (goal-cbf-tracked,
+    all four faults, tuning seeds 5300-5399 of DenseStatic): 0 collisions, but 53 successes in 100
+    and 9.0 x the straight-line bound: far cylinders are seen only as points, and every one at
+    3 m/s leaves no admissible command. Not a design."""
 
     def __post_init__(self) -> None:
         if self.manoeuvre_gate is not None and not (math.isfinite(self.manoeuvre_gate) and self.manoeuvre_gate > 0):
