@@ -128,8 +128,6 @@ class Circle:
     unseen; for one seen now, the age of the scan: 0 unless it came late)"""
     track_velocity: np.ndarray | None = None
     """with a tracker: the track's velocity estimate, not clipped (``velocity`` is, for the QP), m/s"""
-    origin: np.ndarray | None = None
-    """with a tracker: where the scan it was seen in was measured from (None: the UAV's position now), m"""
     extent: tuple[np.ndarray, float, bool] | None = None
     """with a tracker, for a point or a chord whose track a fit has measured: the cylinder as the
     track knows it, (centre, radius + ``confidence`` sigmas, m; whether it covers the view's
@@ -387,13 +385,7 @@ class SafetyFilter:
         tol = max(p.fit_tolerance, tp.fit_sigmas * tp.range_sigma)
         # a late scan (``sensing_latency``) is placed where and when it was measured, by its stamp:
         # the tracker steps to the scan's time, and every set grows by its speed bound over the age
-        if (inp.scan_time is None) != (inp.scan_origin is None) or (
-                inp.scan_time is not None and inp.scan_time > inp.time + 1e-9):
-            raise ValueError(f"FilterInput: scan_time={inp.scan_time!r} and scan_origin={inp.scan_origin!r}: a scan "
-                             f"stamp needs both, and no later than time={inp.time!r}")
-        stamped = tp.stamped_scans and inp.scan_time is not None
-        origin = inp.scan_origin if stamped else inp.position
-        stamp = inp.scan_time if stamped else inp.time
+        origin, stamp = self._scan_stamp(inp)
         age = inp.time - stamp
         found, measurements = [], []
         views: dict[int, np.ndarray] = {}  # a partial view's returns, by its index in ``found``
@@ -428,7 +420,6 @@ class SafetyFilter:
             circle.velocity = _clip_norm(t.velocity, p.c_dot_max)
             circle.speed_bound = t.speed_bound(tp)
             circle.unseen = age
-            circle.origin = origin
             if tp.extents and i in views and math.isfinite(t.radius_var):
                 extent = t.radius + tp.confidence * math.sqrt(t.radius_var)
                 ends = views[i]
@@ -437,9 +428,20 @@ class SafetyFilter:
                 circle.extent = (t.centre, extent, covers)
         self.coasting = [Circle(t.centre, t.radius, _clip_norm(t.velocity, p.c_dot_max), key=(t.ident,), age=t.updates,
                                 points=t.points, speed_bound=t.speed_bound(tp), unseen=inp.time - t.seen,
-                                track_velocity=t.velocity, origin=origin)
+                                track_velocity=t.velocity)
                          for t in coasting]
         return found
+
+    def _scan_stamp(self, inp: FilterInput) -> tuple[np.ndarray, float]:
+        """Where and when the ring scan was measured: its stamp (``FilterInput.scan_origin``,
+        ``scan_time``) with ``TrackerParams.stamped_scans``, else the UAV's position and time now."""
+        if (inp.scan_time is None) != (inp.scan_origin is None) or (
+                inp.scan_time is not None and inp.scan_time > inp.time + 1e-9):
+            raise ValueError(f"FilterInput: scan_time={inp.scan_time!r} and scan_origin={inp.scan_origin!r}: a scan "
+                             f"stamp needs both, and no later than time={inp.time!r}")
+        if self.tracker.params.stamped_scans and inp.scan_time is not None:
+            return inp.scan_origin, inp.scan_time
+        return inp.position, inp.time
 
     # -- the QP ----------------------------------------------------------------------------------
     def _rows(self, inp: FilterInput, circles: list[Circle], v_des: np.ndarray, nvar: int, clf: bool = True):
@@ -571,6 +573,7 @@ class SafetyFilter:
         if not circles:
             return Obstacles.empty()
         cap = self.params.c_dot_max
+        lateral = math.sin(2.0 * math.pi / len(inp.ring_ranges))  # the ring's angular spacing
         speeds, radii, centres, velocities = [], [], [], []
         for c in circles:
             s = float(np.hypot(*c.velocity))
@@ -580,21 +583,23 @@ class SafetyFilter:
             else:  # a point or chord slides over the surface as the UAV moves: trust a steady estimate only
                 speeds.append(s if c.age >= 2 else 0.0)
                 velocities.append(c.velocity if c.age >= 2 else np.zeros(2))
-            centre, radius = self._widened(inp, c)
+            centre, radius = self._widened(c, inp.position, lateral)
             centres.append(centre)
             radii.append(radius)
         return Obstacles(np.array(centres).reshape(-1, 2), np.array(radii), np.array(speeds),
                          np.array(velocities, float).reshape(-1, 2))
 
-    def _widened(self, inp: FilterInput, c: Circle) -> tuple[np.ndarray, float]:
+    def _widened(self, c: Circle, origin: np.ndarray, lateral: float) -> tuple[np.ndarray, float]:
         """A point or a chord is a partial view: the cylinder may reach sideways as far as the next
         ray, which missed it, but not nearer than the return. So: the circle of that lateral radius
-        whose near surface is where the return was (``widen_partial``; fits are kept as they are)."""
+        whose near surface is where the return was, seen from ``origin`` (where the scan was
+        measured), ``lateral`` the sine of the ring's spacing (``widen_partial``; fits are kept as
+        they are)."""
         if not (self.widen_partial and c.points <= 2):
             return c.centre, c.radius
-        rel = c.centre - (inp.position if c.origin is None else c.origin)
+        rel = c.centre - origin
         dist = float(np.linalg.norm(rel))
-        wide = math.sin(2.0 * math.pi / len(inp.ring_ranges)) * (dist - c.radius)  # to the next ray
+        wide = lateral * (dist - c.radius)  # to the next ray
         if wide > c.radius and dist > 1e-9:
             return c.centre + (wide - c.radius) * rel / dist, wide
         return c.centre, c.radius
@@ -608,12 +613,14 @@ class SafetyFilter:
         everything = list(circles) + self.coasting
         if not everything:
             return Obstacles.empty()
+        origin, _ = self._scan_stamp(inp)
+        lateral = math.sin(2.0 * math.pi / len(inp.ring_ranges))
         centres, radii, speeds, velocities = [], [], [], []
         for c in everything:
             if c.extent is None:
-                views = [self._widened(inp, c)]
+                views = [self._widened(c, origin, lateral)]
             else:
-                views = [c.extent[:2]] + ([] if c.extent[2] else [self._widened(inp, c)])
+                views = [c.extent[:2]] + ([] if c.extent[2] else [self._widened(c, origin, lateral)])
             for centre, radius in views:
                 centres.append(centre)
                 radii.append(radius + tp.confidence * tp.range_sigma + c.speed_bound * c.unseen)
