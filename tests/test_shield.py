@@ -179,3 +179,31 @@ def test_a_braked_reversal_is_still_a_reversal_of_the_velocity_flown_when_asked(
         d = sh(turn, p, v, Obstacles.empty(), ARENA, 0.35, 5.0)
         assert (sh.stats.reversals == 1) == braked
         assert (float(np.hypot(*d.command)) == 0.0) == braked
+
+
+def test_the_tracked_shields_horizon_covers_a_full_brake_from_v_max():
+    """The round-5 horizon (1.5 s) still holds the braking backup to rest: commanded at the next
+    decision from 5 m/s, what is left to fly after the horizon is under 0.1 m, inside ``clearance``."""
+    from uavnav_mj.safety.params import SHIELD_PARAMS, TRACKED_SHIELD_PARAMS
+
+    v = np.array([5.0, 0.0])
+    for params in (TRACKED_SHIELD_PARAMS, SHIELD_PARAMS):
+        h = params.horizon
+        pos = IDENTIFIED.rollout_switch(np.zeros(2), v, v, v[None], np.zeros((1, 1, 2)), params.step,
+                                        np.array([h, h + 30.0]))[0, 0, :, 0]
+        left = pos[1] - pos[0]
+        assert 0.0 < left < 0.1 < params.clearance, (h, left)
+    assert TRACKED_SHIELD_PARAMS.horizon < SHIELD_PARAMS.horizon  # the round-2 filters keep theirs
+
+
+def test_turned_nominals_are_candidates_at_the_nominals_speed():
+    sh = Shield(ShieldParams(turns=(15.0, 90.0)))
+    nominal = np.array([3.0, 4.0])
+    cands = sh.candidates(nominal, 5.0)
+    turned = cands[3:7]
+    assert np.allclose(np.hypot(*turned.T), 5.0)
+    angles = np.degrees(np.arctan2(turned[:, 1], turned[:, 0]) - np.arctan2(4.0, 3.0))
+    assert np.allclose(np.sort((angles + 180) % 360 - 180), [-90, -15, 15, 90])
+    assert len(Shield(ShieldParams()).candidates(nominal, 5.0)) == len(cands) - 4  # none by default
+    with pytest.raises(ValueError, match="turns"):
+        ShieldParams(turns=(200.0,))

@@ -8,35 +8,117 @@ shield's overrides and decisions without an admissible command, means over episo
         --seed 5100 --episodes 100 --sensing-latency 1
 
 ``--set GROUP.FIELD=VALUE`` (repeatable) changes a field of ``TRACKED_PARAMS`` (``cbf``),
-``TRACKER_PARAMS`` (``tracker``) or ``SHIELD_PARAMS`` (``shield``); ``none``, ``true`` and
+``TRACKER_PARAMS`` (``tracker``) or ``TRACKED_SHIELD_PARAMS`` (``shield``); ``none``, ``true`` and
 ``false`` are read as such, anything else as a number. With no ``--set`` it runs the shipped
 design. The tuning figures quoted in ``uavnav_mj/safety/params.py`` (k_cbf, speed_cap) and the
 ``reversal_of_velocity`` probe came from these runs. Tuning seeds only (5000-9999).
+
+The same variants run in parallel under the benchmark, as filter factories (the changes in
+``$UAVNAV_VARIANT``, separated by ``;``), with JSON for ``uavnav_mj.eval.compare``; the round-5
+horizon and the ``turns`` and full-pace probes came from these::
+
+    UAVNAV_VARIANT="shield.horizon=1.5" PYTHONPATH=scripts/research .venv/bin/python -m uavnav_mj.eval \
+        --world DenseStatic --world DenseDynamic --filter tracker_variants:goal_filter --filter-name goal-h15 \
+        --episodes 100 --seed 5000 --workers 2 --json results/goal-h15.json
+
+``goal_filter`` is ``goal-cbf-tracked``'s, ``lidar_filter`` ``lidar-cbf-tracked``'s (``--policy
+mptd3-corners-ensemble`` for the ensemble's), ``full_pace_filter`` the latter with the policy's
+heading flown at v_max, ``path_filter`` ``path-cbf``'s ground-truth route through it. A filter given
+with ``--filter`` sees the policy's environment (its observation and action variants), so its
+episodes are not ``goal-cbf-tracked``'s: compare a variant with the factory run with no change.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import sys
 
 import numpy as np
 
 from uavnav_mj.eval.episodes import make_env
-from uavnav_mj.policies.methods import GoalFilter, ours, register_method, run_episode, unregister_method
+from uavnav_mj.policies.methods import GoalFilter, PathFilter, ours, register_method, run_episode, unregister_method
 from uavnav_mj.safety.cbf import SafetyFilter
-from uavnav_mj.safety.params import SHIELD_PARAMS, TRACKED_PARAMS, TRACKER_PARAMS
+from uavnav_mj.safety.params import TRACKED_PARAMS, TRACKED_SHIELD_PARAMS, TRACKER_PARAMS
 from uavnav_mj.safety.shield import Shield
 from uavnav_mj.studies.tune import check_tuning_seeds
+from uavnav_mj.task.filters import FilterInput, FilterWrapper
 
-GROUPS = {"cbf": TRACKED_PARAMS, "tracker": TRACKER_PARAMS, "shield": SHIELD_PARAMS}
+GROUPS = {"cbf": TRACKED_PARAMS, "tracker": TRACKER_PARAMS, "shield": TRACKED_SHIELD_PARAMS}
 
 
 def parse_value(text: str):
     low = text.lower()
     if low in ("none", "true", "false"):
         return {"none": None, "true": True, "false": False}[low]
+    if "," in text:  # a tuple, e.g. shield.turns=10,20,45
+        return tuple(float(v) for v in text.split(",") if v.strip())
     return float(text)
+
+
+def variant_params(items: list[str]) -> tuple:
+    """(cbf, tracker, shield) parameters with ``GROUP.FIELD=VALUE`` items applied; ValueError names a bad one."""
+    changes: dict[str, dict] = {g: {} for g in GROUPS}
+    for item in items:
+        key, sep, value = item.partition("=")
+        group, dot, name = key.partition(".")
+        if not (sep and dot and group in GROUPS and name in {f.name for f in dataclasses.fields(GROUPS[group])}):
+            raise ValueError(f"--set {item!r}: expected GROUP.FIELD=VALUE with GROUP one of {tuple(GROUPS)} and "
+                             "FIELD one of its parameters' fields")
+        try:
+            changes[group][name] = parse_value(value)
+        except ValueError:
+            raise ValueError(f"--set {item!r}: {value!r} is not a number, a list of numbers, none, true or "
+                             "false") from None
+    try:
+        return tuple(dataclasses.replace(GROUPS[g], **changes[g]) for g in ("cbf", "tracker", "shield"))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"--set: {exc}") from None
+
+
+def _from_environment() -> tuple:
+    return variant_params([s.strip() for s in os.environ.get("UAVNAV_VARIANT", "").split(";") if s.strip()])
+
+
+def lidar_filter() -> SafetyFilter:
+    """``lidar-cbf-tracked`` with the ``GROUP.FIELD=VALUE`` changes of ``$UAVNAV_VARIANT`` (separated by
+    ``;``), for ``python -m uavnav_mj.eval --filter tracker_variants:lidar_filter`` (with
+    ``PYTHONPATH=scripts/research``): the same episodes in parallel, JSON for ``uavnav_mj.eval.compare``."""
+    cbf, tracker, shield = _from_environment()
+    return SafetyFilter(cbf, **ours("daqp", tracker=tracker, shield=Shield(shield)))
+
+
+class FullPace(FilterWrapper):
+    """The policy's heading at v_max: its v_des scaled to full speed wherever it asks for more than
+    ``hover`` m/s (the filter then chooses how fast it is safe to fly)."""
+
+    def __init__(self, inner, hover: float = 0.5) -> None:
+        super().__init__(inner)
+        self.hover = hover
+
+    def transform(self, inp: FilterInput) -> FilterInput:
+        v = np.asarray(inp.v_des, float)
+        speed = float(np.hypot(*v))
+        if speed <= self.hover:
+            return inp
+        return dataclasses.replace(inp, v_des=v * (inp.v_max / speed))
+
+
+def full_pace_filter() -> FullPace:
+    """:func:`lidar_filter` under :class:`FullPace`."""
+    return FullPace(lidar_filter())
+
+
+def path_filter() -> PathFilter:
+    """``path-cbf``'s ground-truth shortest path as the nominal, through :func:`lidar_filter` (a
+    reference: how fast the tracked filter lets a good route fly)."""
+    return PathFilter(lidar_filter())
+
+
+def goal_filter() -> GoalFilter:
+    """``goal-cbf-tracked`` with the changes of ``$UAVNAV_VARIANT`` (see :func:`lidar_filter`)."""
+    return GoalFilter(lidar_filter())
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -54,21 +136,10 @@ def main(argv: list[str] | None = None) -> int:
         check_tuning_seeds(args.seed, args.episodes)
     except ValueError as exc:
         ap.error(str(exc))
-    changes: dict[str, dict] = {g: {} for g in GROUPS}
-    for item in args.set:
-        key, sep, value = item.partition("=")
-        group, dot, name = key.partition(".")
-        if not (sep and dot and group in GROUPS and name in {f.name for f in dataclasses.fields(GROUPS[group])}):
-            ap.error(f"--set {item!r}: expected GROUP.FIELD=VALUE with GROUP one of {tuple(GROUPS)} and FIELD one "
-                     "of its parameters' fields")
-        try:
-            changes[group][name] = parse_value(value)
-        except ValueError:
-            ap.error(f"--set {item!r}: {value!r} is not a number, none, true or false")
     try:
-        cbf, tracker, shield = (dataclasses.replace(GROUPS[g], **changes[g]) for g in ("cbf", "tracker", "shield"))
-    except (TypeError, ValueError) as exc:
-        ap.error(f"--set: {exc}")
+        cbf, tracker, shield = variant_params(args.set)
+    except ValueError as exc:
+        ap.error(str(exc))
     register_method("tracker-variant", lambda solver: GoalFilter(SafetyFilter(
         cbf, **ours(solver, tracker=tracker, shield=Shield(shield)))), "a variant of goal-cbf-tracked",
         uses_policy=False, safety=True, tags=("experimental",))

@@ -39,6 +39,7 @@ from uavnav_mj.safety.params import (
     SHIELD_PARAMS,
     SNAP_SPEED,
     TRACKED_PARAMS,
+    TRACKED_SHIELD_PARAMS,
     TRACKER_PARAMS,
 )
 from uavnav_mj.safety.shield import Shield
@@ -260,7 +261,7 @@ def _oracle_cbf(solver: str) -> SafetyFilter:
 
 
 def _lidar_cbf_tracked(solver: str) -> SafetyFilter:
-    return SafetyFilter(TRACKED_PARAMS, **ours(solver, tracker=TRACKER_PARAMS))
+    return SafetyFilter(TRACKED_PARAMS, **ours(solver, tracker=TRACKER_PARAMS, shield=Shield(TRACKED_SHIELD_PARAMS)))
 
 
 def _goal_cbf_tracked(solver: str) -> GoalFilter:

@@ -135,6 +135,11 @@ class ShieldParams:
     commit: float = 0.25
     """after a decision with no admissible command, the next keeps the command being flown while
     its score is at most this fraction worse than the best (0: re-choose freely)"""
+    turns: tuple[float, ...] = ()
+    """extra candidates: the nominal turned by each of these angles, either way, at its own speed
+    (degrees; empty: none, round 4's design). The grid's nearest admissible command to a 5 m/s
+    nominal is often the nominal scaled to 3/4 (1.25 m/s away) rather than a 15 degree turn at full
+    speed (1.3 m/s away), so a blocked flight slows down where it could turn"""
     likely_weight: float = 1.0
     """when no command is admissible against the bounded-speed sets: 0, the sets alone decide;
     otherwise the pairs that miss the obstacles' likely motion (each moving on at its present
@@ -154,6 +159,8 @@ class ShieldParams:
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
         if not self.speeds or not all(0 < s <= 1 for s in self.speeds):
             raise ValueError(f"speeds={self.speeds!r} must be fractions of v_max in (0, 1]")
+        if not all(math.isfinite(a) and 0.0 < a < 180.0 for a in self.turns):
+            raise ValueError(f"turns={self.turns!r} must be angles in (0, 180) degrees")
         if not isinstance(self.n_headings, int) or self.n_headings < 4:
             raise ValueError(f"n_headings must be an integer >= 4, got {self.n_headings!r}")
 
@@ -305,6 +312,20 @@ gain only shapes the nominal, and at 0.4 it stretched the flights. ``goal-cbf-tr
 1.71, with more decisions where the shield had no admissible command (14 / 8 an episode against
 10 / 8). No collision in any of these 240 episodes, nor in 320 more under 5 cm of range noise, 3 m/s
 cylinders, 10 % dropout and one update of latency at k_cbf 1 and 2."""
+
+TRACKED_SHIELD_PARAMS = dataclasses.replace(SHIELD_PARAMS, horizon=1.5)
+"""The shield of the tracked filters (round 5): a 1.5 s horizon, not 2 s. A full brake from v_max
+= 5 m/s commanded at the next decision leaves 0.09 m to fly after 1.5 s on the identified model
+(0.02 m after 2 s; ``tests/test_shield.py``), inside the 0.25 m ``clearance``, so the braking
+backup still ends at rest within the horizon. The half second cut is growth that no brake needs:
+every set's (speed bound x t) and the model's error bound (0.215 m/s x t). Measured on tuning seeds
+(``scripts/research/tracker_variants.py``' factories under ``python -m uavnav_mj.eval``), time over
+the straight-line bound (DenseStatic / DenseDynamic), nominal, seeds 5000-5099: the goal seeker
+1.58 / 1.66 at 2 s, 1.43 / 1.49 at 1.6 s, 1.37 / 1.43 at 1.5 s, 1.38 / 1.40 at 1.4 s; the ensemble
+1.81 / 1.99 at 2 s, 1.70 / 1.82 at 1.5 s. Collisions of the goal seeker in 600 fault episodes
+(all four faults on 5200-5399, 3 m/s cylinders on 5400-5499): 3 at each of the four horizons; of the
+ensemble in 400 (all four on 5200-5299, 3 m/s on 5400-5499): 1 at 2 s, 1 at 1.5 s. The round-2
+filters keep ``SHIELD_PARAMS`` (their rows do not move)."""
 
 TRACKER_PARAMS = TrackerParams()
 """The obstacle tracker of the ``*-tracked`` methods (``uavnav_mj.safety.tracking``): designed for 5 cm of

@@ -142,6 +142,9 @@ class Shield:
         self._backup = np.zeros(2)
         self._unsafe_before = False
         self._evasive = dirs[:: max(1, p.n_headings // 8)]
+        turn = np.radians(np.concatenate([np.asarray(p.turns, float), -np.asarray(p.turns, float)]))
+        self._turns = np.stack([np.stack([np.cos(turn), -np.sin(turn)], -1),
+                                np.stack([np.sin(turn), np.cos(turn)], -1)], 1)  # (K, 2, 2) rotations
 
     @property
     def command(self) -> np.ndarray:
@@ -214,10 +217,10 @@ class Shield:
 
     def candidates(self, nominal: np.ndarray, v_max: float) -> np.ndarray:
         """The commands tried when ``nominal`` is not admissible (C, 2): the nominal scaled to 3/4,
-        1/2 and 1/4, ``n_headings`` headings at each of ``speeds`` x v_max, zero, the command being
-        flown and its backup."""
+        1/2 and 1/4, turned by each of ``turns`` either way, ``n_headings`` headings at each of
+        ``speeds`` x v_max, zero, the command being flown and its backup."""
         nominal = np.asarray(nominal, float)
-        return np.concatenate([nominal[None] * np.array([[0.75], [0.5], [0.25]]),
+        return np.concatenate([nominal[None] * np.array([[0.75], [0.5], [0.25]]), self._turns @ nominal,
                                self._unit_candidates * v_max, self._u_now[None], self._backup[None]])
 
     def relevant(self, position: np.ndarray, obstacles: Obstacles, v_max: float) -> Obstacles:
