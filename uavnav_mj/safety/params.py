@@ -139,7 +139,10 @@ class ShieldParams:
     """extra candidates: the nominal turned by each of these angles, either way, at its own speed
     (degrees; empty: none, round 4's design). The grid's nearest admissible command to a 5 m/s
     nominal is often the nominal scaled to 3/4 (1.25 m/s away) rather than a 15 degree turn at full
-    speed (1.3 m/s away), so a blocked flight slows down where it could turn"""
+    speed (1.3 m/s away), so a blocked flight slows down where it could turn. A probe, off: turns of
+    5, 10, 15, 20, 30 and 45 degrees gave the goal seeker 0.99 (0.97-1.02) / 0.98 (0.94-1.02) of its
+    time without them (DenseStatic / DenseDynamic, tuning seeds 5000-5099, paired, round 4's 2 s
+    horizon): no difference shown"""
     likely_weight: float = 1.0
     """when no command is admissible against the bounded-speed sets: 0, the sets alone decide;
     otherwise the pairs that miss the obstacles' likely motion (each moving on at its present
