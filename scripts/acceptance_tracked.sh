@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Acceptance rounds of the tracked filters (issue 34), each on a frozen design, from a clean checkout,
-# on its own unused acceptance block (round 3: 100000-109999; round 4: 110000-119999; of each block,
+# on its own unused acceptance block (round 3: 100000-109999; round 4: 110000-119999; round 5:
+# 120000-129999; of each block,
 # the first N seeds a world), run once. Every stress condition of protocol v1 (and, from round 4, all
 # four faults at once), both dense worlds, and the round-2 filters beside the tracked ones on the same
 # seeds (a paired comparison). Report: scripts/acceptance_tracked_report.py --round R.
@@ -9,11 +10,12 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
-ROUND=${ROUND:?"name the round: ROUND=3 (seeds 100000-) or ROUND=4 (110000-)"}
+ROUND=${ROUND:?"name the round: ROUND=3 (seeds 100000-), 4 (110000-) or 5 (120000-)"}
 case "$ROUND" in
   3) SEED=100000 ;;
   4) SEED=110000 ;;
-  *) echo "ROUND=$ROUND: rounds 3 and 4 have blocks (100000-109999, 110000-119999); give a new round its own" >&2; exit 2 ;;
+  5) SEED=120000 ;;
+  *) echo "ROUND=$ROUND: rounds 3-5 have blocks (100000-109999, 110000-119999, 120000-129999); give a new round its own" >&2; exit 2 ;;
 esac
 OUT=${OUT:-docs/results/acceptance-$ROUND}
 WORKERS=${WORKERS:-2}

@@ -27,7 +27,7 @@ from uavnav_mj.eval.compare import compare_rows
 from uavnav_mj.eval.reports import collision_summary, collision_text
 
 CONDITIONS = ("nominal", "range-noise-0.05", "dropout-0.1", "latency-1", "cylinders-3mps", "all-four")
-BLOCKS = {3: 100000, 4: 110000}
+BLOCKS = {3: 100000, 4: 110000, 5: 120000}
 """Each round's acceptance block starts here (10,000 seeds; ``scripts/acceptance_tracked.sh``)."""
 PAIRS = (("ensemble-lidar-cbf-tracked", "ensemble-lidar-cbf"), ("goal-cbf-tracked", "goal-cbf"))
 V_MAX = EnvConfig.v_max
