@@ -7,6 +7,8 @@
 # seeds (a paired comparison). Report: scripts/acceptance_tracked_report.py --round R.
 #   ROUND=4 bash scripts/acceptance_tracked.sh          # WORKERS=2 by default; resumable (each JSON streams its rows)
 #   ROUND=4 ONLY="nominal latency-1" bash scripts/acceptance_tracked.sh   # some of the conditions
+#   ROUND=5 FIRST=200 N=800 METHODS="ensemble-lidar-cbf-tracked" OUT=docs/results/acceptance-5-ext \
+#     bash scripts/acceptance_tracked.sh   # more seeds of the round's block (120200-120999), some methods
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
@@ -20,6 +22,10 @@ esac
 OUT=${OUT:-docs/results/acceptance-$ROUND}
 WORKERS=${WORKERS:-2}
 N=${N:-100}
+FIRST=${FIRST:-0}  # the block's seeds from SEED + FIRST: an extension of a round takes seeds it has not run
+case "$FIRST" in ''|*[!0-9]*) echo "FIRST=$FIRST: expected a whole number of seeds" >&2; exit 2 ;; esac
+if [ $((FIRST + N)) -gt 10000 ]; then echo "FIRST + N = $((FIRST + N)) leaves the block of 10,000 seeds" >&2; exit 2; fi
+SEED=$((SEED + FIRST))
 if [ -n "$(git status --porcelain --untracked-files=no)" ]; then
   echo "acceptance runs from a clean checkout: commit first" >&2; exit 2
 fi
@@ -29,7 +35,8 @@ if [ -f "$OUT/commit.txt" ] && [ "$(cat "$OUT/commit.txt")" != "$commit" ]; then
   echo "$OUT was started at $(cat "$OUT/commit.txt"), this is $commit: a round runs one frozen design" >&2; exit 2
 fi
 echo "$commit" > "$OUT/commit.txt"
-methods=(--method ensemble-lidar-cbf-tracked --method goal-cbf-tracked --method ensemble-lidar-cbf --method goal-cbf)
+methods=()
+for m in ${METHODS:-ensemble-lidar-cbf-tracked goal-cbf-tracked ensemble-lidar-cbf goal-cbf}; do methods+=(--method "$m"); done
 run() {  # condition name, then its flags
   local name=$1; shift
   if [ -n "${ONLY:-}" ] && [[ " $ONLY " != *" $name "* ]]; then return; fi

@@ -10,6 +10,7 @@ against the round-2 one on the same seeds (``uavnav_mj.eval.compare``: McNemar o
 paired bootstrap interval of the time ratio, a verdict in words).
 
     .venv/bin/python scripts/acceptance_tracked_report.py --round 4 [--dir docs/results/acceptance-4]
+    .venv/bin/python scripts/acceptance_tracked_report.py --round 5 --dir docs/results/acceptance-5-ext  # an extension
 """
 
 from __future__ import annotations
@@ -97,13 +98,14 @@ def main() -> int:
         ap.error(f"{args.dir} holds no round (no commit.txt): "
                  f"run ROUND={args.round} bash scripts/acceptance_tracked.sh")
     commit = (args.dir / "commit.txt").read_text().strip()
-    table, collisions, pairs, lines = [], [], [], []
+    table, collisions, pairs, lines, seeds = [], [], [], [], set()
     for cond in CONDITIONS:
         path = resultfiles.stored(args.dir / f"{cond}.json")  # X.json or X.json.gz
         if path is None:
             continue
         doc = resultfiles.read_json(path)
         rows = doc["episodes"]
+        seeds.update(r["seed"] for r in rows)
         for world in dict.fromkeys(r["world"] for r in rows):
             for m in dict.fromkeys(r["method"] for r in rows):
                 cell = [r for r in rows if r["world"] == world and r["method"] == m]
@@ -119,9 +121,10 @@ def main() -> int:
             if a and b:
                 for entry in compare_rows(a, b):
                     pairs.append({"condition": cond, "a": new, "b": old, **entry})
-    first = BLOCKS[args.round]
-    n = max((t["episodes"] for t in table), default=0)
-    last = first + n - 1
+    block = BLOCKS[args.round]
+    first, last = (min(seeds), max(seeds)) if seeds else (block, block - 1)  # an extension starts inside the block
+    if seeds and not block <= first <= last < block + 10000:
+        ap.error(f"{args.dir} holds seeds {first}-{last}, outside round {args.round}'s block {block}-{block + 9999}")
     lines.append(f"Acceptance round {args.round}: seeds {first}-{last} of each dense world, commit {commit[:7]}.\n")
     lines.append("| condition | world | method | collisions | success | time-outs | time / bound (95 % CI) "
                  "| min clearance m | filter p99 us |")
@@ -152,7 +155,7 @@ def main() -> int:
     print(text)
     (args.dir.parent / f"{args.dir.name}.md").write_text(text)
     (args.dir.parent / f"{args.dir.name}.json").write_text(json.dumps(
-        {"commit": commit, "seeds": [first, last], "block": [first, first + 9999], "rows": table, "pairs": pairs,
+        {"commit": commit, "seeds": [first, last], "block": [block, block + 9999], "rows": table, "pairs": pairs,
          "collisions": collisions}, indent=1) + "\n")
     return 0
 

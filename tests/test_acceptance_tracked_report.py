@@ -50,3 +50,16 @@ def test_a_folder_without_a_round_is_named_without_a_traceback(tmp_path):
                           capture_output=True, text=True)
     assert done.returncode == 2 and "holds no round (no commit.txt)" in done.stderr
     assert "Traceback" not in done.stderr
+
+
+def test_an_extension_names_its_own_seeds_and_seeds_outside_the_block_are_refused(tmp_path):
+    _round(tmp_path / "acceptance-5-ext", 120200, set())
+    run = [sys.executable, _SCRIPT, "--round", "5", "--dir"]
+    out = subprocess.run(run + [str(tmp_path / "acceptance-5-ext")], check=True, capture_output=True, text=True).stdout
+    doc = json.loads((tmp_path / "acceptance-5-ext.json").read_text())
+    assert doc["seeds"] == [120200, 120201] and doc["block"] == [120000, 129999]
+    assert "seeds 120200-120201 of each dense world" in out
+    _round(tmp_path / "elsewhere", 110000, set())
+    done = subprocess.run(run + [str(tmp_path / "elsewhere")], capture_output=True, text=True)
+    assert done.returncode == 2 and "outside round 5's block 120000-129999" in done.stderr
+    assert "Traceback" not in done.stderr
