@@ -6,12 +6,15 @@ as the benchmark measures it (``SafetyFilter`` times every call), and the QP sol
 with nothing else on the machine: p99 is a tail, and a busy core moves it first.
 
     .venv/bin/python scripts/bench/bench_filter.py [--episodes 20] [--seed 5000]
+    PYTHONPATH=scripts/research .venv/bin/python scripts/bench/bench_filter.py --episodes 10 \
+        --method lidar-cbf-tracked --filter tracker_variants:round4_lidar_filter   # beside round 4's design
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -19,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from uavnav_mj.core import provenance
+from uavnav_mj.eval.plugins import filter_method
 from uavnav_mj.policies.methods import DEFAULT_METHODS, method, run_episode
 from uavnav_mj.policies.policy import DEFAULT_POLICY, Policy
 from uavnav_mj.task.env import UavNavEnv
@@ -29,18 +33,28 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--episodes", type=int, default=20)
     p.add_argument("--seed", type=int, default=5000, help="first seed (default 5000: tuning seeds)")
     p.add_argument("--method", action="append", default=None)
+    p.add_argument("--filter", action="append", default=[], metavar="MODULE:FACTORY",
+                   help="repeatable: also time FACTORY() of MODULE, driven by the main policy, as user:MODULE:FACTORY")
     p.add_argument("--json", type=Path, default=None)
     args = p.parse_args(argv)
     if args.episodes < 1:
         p.error(f"--episodes must be >= 1, got {args.episodes}")
-    names = args.method or [m for m in (*DEFAULT_METHODS, "lidar-cbf-v1") if method(m).decision_hz == 10.0
-                            and method(m).policy is None and method(m).make_filter() is not None]
+    names = args.method or ([] if args.filter else [
+        m for m in (*DEFAULT_METHODS, "lidar-cbf-v1") if method(m).decision_hz == 10.0
+        and method(m).policy is None and method(m).make_filter() is not None])
+    if os.getcwd() not in sys.path:
+        sys.path.insert(0, os.getcwd())  # as the benchmark's --filter: a module beside the caller
+    try:
+        user = [filter_method(spec) for spec in args.filter]
+    except ValueError as exc:
+        p.error(f"--filter: {exc}")
     policy = Policy.load(DEFAULT_POLICY)
     rows = []
-    print(f"{'method':<20}{'world':<14}{'decisions':>10}{'filter p50 us':>15}{'p99 us':>9}{'max us':>9}"
+    width = max([20] + [len(n) + 2 for n in names] + [len(f"user:{spec}") + 2 for spec in args.filter])
+    print(f"{'method':<{width}}{'world':<14}{'decisions':>10}{'filter p50 us':>15}{'p99 us':>9}{'max us':>9}"
           f"{'QP p50 us':>11}{'QP p99 us':>11}")
-    for name in names:
-        m = method(name)
+    for m in [method(n) for n in names] + user:
+        name = m.name
         for world in ("DenseStatic", "DenseDynamic"):
             env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=m.make_filter(), track_clearance=True)
             calls, qp = [], []
@@ -56,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
                  "filter_us_p99": round(float(np.percentile(c, 99)), 1), "filter_us_max": round(float(c.max()), 1),
                  "qp_us_p50": round(float(np.percentile(q, 50)), 1), "qp_us_p99": round(float(np.percentile(q, 99)), 1)}
             rows.append(r)
-            print(f"{name:<20}{world:<14}{r['decisions']:>10}{r['filter_us_p50']:>15.0f}{r['filter_us_p99']:>9.0f}"
+            print(f"{name:<{width}}{world:<14}{r['decisions']:>10}{r['filter_us_p50']:>15.0f}{r['filter_us_p99']:>9.0f}"
                   f"{r['filter_us_max']:>9.0f}{r['qp_us_p50']:>11.0f}{r['qp_us_p99']:>11.0f}")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)

@@ -40,7 +40,7 @@ import numpy as np
 from uavnav_mj.eval.episodes import make_env
 from uavnav_mj.policies.methods import GoalFilter, PathFilter, ours, register_method, run_episode, unregister_method
 from uavnav_mj.safety.cbf import SafetyFilter
-from uavnav_mj.safety.params import TRACKED_PARAMS, TRACKED_SHIELD_PARAMS, TRACKER_PARAMS
+from uavnav_mj.safety.params import SHIELD_PARAMS, TRACKED_PARAMS, TRACKED_SHIELD_PARAMS, TRACKER_PARAMS
 from uavnav_mj.safety.shield import Shield
 from uavnav_mj.studies.tune import check_tuning_seeds
 from uavnav_mj.task.filters import FilterInput, FilterWrapper
@@ -103,6 +103,17 @@ class FullPace(FilterWrapper):
         if speed <= self.hover:
             return inp
         return dataclasses.replace(inp, v_des=v * (inp.v_max / speed))
+
+
+def round4_lidar_filter() -> SafetyFilter:
+    """``lidar-cbf-tracked`` as frozen for round 4: the round-2 shield's 2 s horizon
+    (``SHIELD_PARAMS``), for measurements side by side with the design now (``bench_filter.py --filter``)."""
+    return SafetyFilter(TRACKED_PARAMS, **ours("daqp", tracker=TRACKER_PARAMS, shield=Shield(SHIELD_PARAMS)))
+
+
+def round4_goal_filter() -> GoalFilter:
+    """``goal-cbf-tracked`` as frozen for round 4 (see :func:`round4_lidar_filter`)."""
+    return GoalFilter(round4_lidar_filter())
 
 
 def full_pace_filter() -> FullPace:
