@@ -39,6 +39,8 @@ def test_the_factories_read_their_changes_from_the_environment(monkeypatch):
     assert variants.goal_filter().inner.shield.params.horizon == 1.2
     monkeypatch.setenv("UAVNAV_VARIANT", "")
     assert variants.path_filter().inner.shield.params == variants.GROUPS["shield"]  # no change: the shipped one
+    assert variants.round4_lidar_filter().shield.params.horizon == 2.0  # round 4's design, for side-by-side runs
+    assert variants.round4_goal_filter().inner.shield.params.horizon == 2.0
     monkeypatch.setenv("UAVNAV_VARIANT", "shield.nope=1")
     with pytest.raises(ValueError, match="shield.nope"):
         variants.full_pace_filter()
