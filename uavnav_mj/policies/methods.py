@@ -12,7 +12,8 @@ so are the table below and the one on the docs' Safety filters page (:func:`meth
 
 and then ``uavnav_mj.eval.benchmark(filter="my-filter")``. The filter presets of ours and of the
 paper's variants (``PAPER_PARAMS``, ``LIDAR_PARAMS``, ``SHIELD_PARAMS``, ``LIDAR_SPEED_MARGIN``,
-``SNAP_SPEED``) are in this module's presets section.
+``SNAP_SPEED``; the tracked filters' ``TRACKED_PARAMS``, ``TRACKED_SHIELD_PARAMS``, ``TRACKER_PARAMS``) are
+in ``uavnav_mj.safety.params``, with the reasons for them.
 
 The built-in methods:
 
@@ -314,7 +315,8 @@ register_method(
             "filter that re-learns the velocity after a reflection; the shield's sets grow at each track's speed "
             "plus two sigmas, never below the speed it showed in the last 3 s (a new track at 3 m/s), unclipped; a "
             "point or chord of a fitted track is flown around as the track's cylinder; a late scan is placed by its "
-            "stamp; tracks unseen for up to 0.5 s coast; the QP's obstacle gain k_cbf = 2 (`TRACKED_PARAMS`)")
+            "stamp; tracks unseen for up to 0.5 s coast; the QP's obstacle gain k_cbf = 2 (`TRACKED_PARAMS`); the "
+            "shield looks 1.5 s ahead, not 2 (`TRACKED_SHIELD_PARAMS`)")
 register_method(
     "goal-cbf-tracked", _goal_cbf_tracked, "no learning: v_des straight at the target at v_max, through "
     "``lidar-cbf-tracked``", uses_policy=False, safety=True, tags=("ours",),
