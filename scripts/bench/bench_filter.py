@@ -50,10 +50,11 @@ def main(argv: list[str] | None = None) -> int:
         p.error(f"--filter: {exc}")
     policy = Policy.load(DEFAULT_POLICY)
     rows = []
-    width = max([20] + [len(n) + 2 for n in names] + [len(f"user:{spec}") + 2 for spec in args.filter])
+    timed = [method(n) for n in names] + user
+    width = max([20] + [len(m.name) + 2 for m in timed])
     print(f"{'method':<{width}}{'world':<14}{'decisions':>10}{'filter p50 us':>15}{'p99 us':>9}{'max us':>9}"
           f"{'QP p50 us':>11}{'QP p99 us':>11}")
-    for m in [method(n) for n in names] + user:
+    for m in timed:
         name = m.name
         for world in ("DenseStatic", "DenseDynamic"):
             env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=m.make_filter(), track_clearance=True)

@@ -81,12 +81,16 @@ def _from_environment() -> tuple:
     return variant_params([s.strip() for s in os.environ.get("UAVNAV_VARIANT", "").split(";") if s.strip()])
 
 
+def _tracked(cbf, tracker, shield, solver: str = "daqp") -> SafetyFilter:
+    """``lidar-cbf-tracked``'s filter with these ``CBFParams``, ``TrackerParams`` and ``ShieldParams``."""
+    return SafetyFilter(cbf, **ours(solver, tracker=tracker, shield=Shield(shield)))
+
+
 def lidar_filter() -> SafetyFilter:
     """``lidar-cbf-tracked`` with the ``GROUP.FIELD=VALUE`` changes of ``$UAVNAV_VARIANT`` (separated by
     ``;``), for ``python -m uavnav_mj.eval --filter tracker_variants:lidar_filter`` (with
     ``PYTHONPATH=scripts/research``): the same episodes in parallel, JSON for ``uavnav_mj.eval.compare``."""
-    cbf, tracker, shield = _from_environment()
-    return SafetyFilter(cbf, **ours("daqp", tracker=tracker, shield=Shield(shield)))
+    return _tracked(*_from_environment())
 
 
 class FullPace(FilterWrapper):
@@ -108,7 +112,7 @@ class FullPace(FilterWrapper):
 def round4_lidar_filter() -> SafetyFilter:
     """``lidar-cbf-tracked`` as frozen for round 4: the round-2 shield's 2 s horizon
     (``SHIELD_PARAMS``), for measurements side by side with the design now (``bench_filter.py --filter``)."""
-    return SafetyFilter(TRACKED_PARAMS, **ours("daqp", tracker=TRACKER_PARAMS, shield=Shield(SHIELD_PARAMS)))
+    return _tracked(TRACKED_PARAMS, TRACKER_PARAMS, SHIELD_PARAMS)
 
 
 def round4_goal_filter() -> GoalFilter:
@@ -151,9 +155,8 @@ def main(argv: list[str] | None = None) -> int:
         cbf, tracker, shield = variant_params(args.set)
     except ValueError as exc:
         ap.error(str(exc))
-    register_method("tracker-variant", lambda solver: GoalFilter(SafetyFilter(
-        cbf, **ours(solver, tracker=tracker, shield=Shield(shield)))), "a variant of goal-cbf-tracked",
-        uses_policy=False, safety=True, tags=("experimental",))
+    register_method("tracker-variant", lambda solver: GoalFilter(_tracked(cbf, tracker, shield, solver)),
+                    "a variant of goal-cbf-tracked", uses_policy=False, safety=True, tags=("experimental",))
     conditions = {k: v for k, v in (("range_noise", args.range_noise), ("range_dropout", args.range_dropout),
                                     ("sensing_latency", args.sensing_latency),
                                     ("obstacle_speed_max", args.obstacle_speed_max)) if v}
