@@ -114,3 +114,33 @@ def test_identity_filter_at_10hz_flies_as_no_filter():
 def test_filter_rate_must_split_the_decision_evenly(filter_hz):
     with pytest.raises(ValueError, match=r"filter_hz="):
         UavNavEnv("DenseStatic", decision_hz=1.0, filter_hz=filter_hz)
+
+
+def test_intervention_reward_is_the_mean_cut_over_the_decisions_filter_calls():
+    """``pbrs-intervention`` (k_I = 0.5) adds reward_I = -k_I mean_calls |v* - v_des| / v_max to the
+    paper's terms; here a filter that flies half of v_des for the first four calls of ten and v_des
+    after. The penalty is recomputed from the recorded calls; the paper's reward has no reward_I."""
+    calls = []
+
+    def half_early(inp):
+        calls.append(inp)
+        return inp.v_des * (0.5 if (len(calls) - 1) % 10 < 4 else 1.0)
+
+    env = UavNavEnv("DenseStatic", decision_hz=1.0, velocity_filter=Recorder(half_early), filter_hz=10.0,
+                    action="speed", reward="pbrs-intervention")
+    env.reset(seed=3)
+    for _ in range(3):
+        _, r, term, trunc, info = env.step(np.array([0.6, 0.1]))
+        cut = 4 * 0.5 * float(np.hypot(*info["v_des"])) / 10 / env.config.v_max
+        assert info["reward_I"] == pytest.approx(-0.5 * cut, abs=1e-12) and cut > 0.1
+        assert r == pytest.approx(sum(v for k, v in info.items() if k.startswith("reward_")), abs=1e-9)
+        assert not (term or trunc)
+    plain = UavNavEnv("DenseStatic", decision_hz=1.0, velocity_filter=Recorder(lambda inp: inp.v_des),
+                      filter_hz=10.0, action="speed")
+    plain.reset(seed=3)
+    assert "reward_I" not in plain.step(np.array([0.6, 0.1]))[4]
+
+
+def test_intervention_reward_needs_a_filter():
+    with pytest.raises(ValueError, match=r"k_I=0.5 .*needs a velocity_filter"):
+        UavNavEnv("DenseStatic", reward="pbrs-intervention")

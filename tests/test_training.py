@@ -474,3 +474,12 @@ def test_the_filter_in_the_loop_is_named_checked_and_flies_every_call(tmp_path):
     steps = policy.metadata["num_timesteps"]
     assert 5 * steps - 4 * episodes <= len(calls) <= 5 * steps  # an episode can end mid-decision
     assert all(period == pytest.approx(0.2) for period in calls)
+
+
+def test_the_intervention_reward_needs_a_filter_in_the_loop():
+    from uavnav_mj.train.trainer import TrainConfig
+
+    with pytest.raises(ValueError, match="pbrs-intervention.*--filter METHOD"):
+        TrainConfig(world="TrainCorners", reward="pbrs-intervention")
+    assert TrainConfig(world="TrainCorners", reward="pbrs-intervention", filter="lidar-cbf",
+                       filter_hz=10.0).name == "mptd3-pbrs-intervention-corners-filter-lidar-cbf-10hz"

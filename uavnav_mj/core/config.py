@@ -299,10 +299,16 @@ class PBRSReward:
     k_B > 0. Reward ``"pbrs-brake-walls"``. As for a cylinder, r_uav is kept from the wall, so the
     full penalty comes 0.35 m before the UAV's centre leaves the arena (the exit): a margin, kept
     as round 13 trained it."""
+    k_I: float = 0.0
+    """Ours (0 leaves the paper's reward exactly as it is): the weight of a penalty on the safety
+    filter's intervention when a filter flies the policy in training (``velocity_filter``), -k_I
+    times the mean over the decision's filter calls of |v* - v_des| / v_max, in [0, 2]. It makes
+    asking for what the filter will not fly cost something, so that the policy learns the filter's
+    pace instead of leaning on it. Needs a velocity filter. Reward ``"pbrs-intervention"``."""
 
     def __post_init__(self) -> None:
         _check_nonnegative(k_T=self.k_T, k_C=self.k_C, k_V=self.k_V, v_c=self.v_c, k_D=self.k_D,
-                           k_theta=self.k_theta, k_obs=self.k_obs, k_B=self.k_B)
+                           k_theta=self.k_theta, k_obs=self.k_obs, k_B=self.k_B, k_I=self.k_I)
         if not isinstance(self.brake_walls, bool):
             raise ValueError(f"brake_walls must be True or False, got {self.brake_walls!r}")
         if self.brake_walls and self.k_B == 0.0:

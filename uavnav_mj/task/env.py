@@ -100,6 +100,10 @@ class UavNavEnv(gym.Env):
         self.config = make_config(world, decision_hz, reward, overrides)
         _check_options(velocity_filter, render_mode, camera, render_size)
         self.velocity_filter = velocity_filter
+        if velocity_filter is None and isinstance(self.config.reward, PBRSReward) and self.config.reward.k_I > 0.0:
+            raise ValueError(f"reward k_I={self.config.reward.k_I!r} penalises the velocity filter's intervention; "
+                             "it needs a velocity_filter (or k_I=0)")
+        self._intervention = [0.0, 0]  # |v* - v_des| summed over this decision's filter calls (m/s), and the calls
         # the filter's calls a decision and its period, read on every step: computed once
         self._filter_calls = self.config.filter_calls
         self._filter_period = 1.0 / (self.config.decision_hz * self._filter_calls)
@@ -184,6 +188,7 @@ class UavNavEnv(gym.Env):
             sim.fly(float(v_des[0]), float(v_des[1]), self._theta_cmd)
         else:  # the filter cfg.filter_calls times a decision, on this decision's v_des, each on a fresh sensing
             calls = self._filter_calls
+            self._intervention = [0.0, 0]
             for call in range(calls):
                 if call:
                     sim.sense()
@@ -203,6 +208,8 @@ class UavNavEnv(gym.Env):
         if truncated:
             self._outcome = "timeout"
         obs, cur = self._sensed()
+        if isinstance(cfg.reward, PBRSReward) and cfg.reward.k_I > 0.0:  # the mean over the calls made
+            cur = dataclasses.replace(cur, intervention=self._intervention[0] / (self._intervention[1] * cfg.v_max))
         if isinstance(cfg.reward, PBRSReward):
             p_cur = potential_terms(cfg.reward, cur)
             terms = pbrs_terms(cfg.reward, self._prev_reward_state, cur, self._outcome, self._v_cmd,
@@ -271,6 +278,8 @@ class UavNavEnv(gym.Env):
         v_star = np.asarray(self.velocity_filter(self.filter_input(v_des)), dtype=np.float64)
         if v_star.shape != (2,) or not np.all(np.isfinite(v_star)):
             raise ValueError(f"velocity_filter returned {v_star!r}; expected a finite array of shape (2,)")
+        self._intervention[0] += math.hypot(float(v_star[0] - v_des[0]), float(v_star[1] - v_des[1]))
+        self._intervention[1] += 1
         speed = float(np.hypot(*v_star))
         self._v_cmd = min(cfg.v_max, speed)
         if speed > 1e-3:

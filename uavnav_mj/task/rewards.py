@@ -12,7 +12,8 @@ from uavnav_mj.core.config import BaselineReward, PBRSReward
 
 REWARDS = {"pbrs": PBRSReward(), "pbrs-exact": PBRSReward(gamma=0.99), "baseline": BaselineReward(),
            "pbrs-cautious": PBRSReward(k_C=300.0), "pbrs-2hz": PBRSReward(k_V=0.025),
-           "pbrs-brake": PBRSReward(k_B=1.0), "pbrs-brake-walls": PBRSReward(k_B=1.0, brake_walls=True)}
+           "pbrs-brake": PBRSReward(k_B=1.0), "pbrs-brake-walls": PBRSReward(k_B=1.0, brake_walls=True),
+           "pbrs-intervention": PBRSReward(k_I=0.5)}
 """The reward names the environment (``UavNavEnv(reward=...)``) and ``train --reward`` accept.
 ``pbrs-cautious`` is ours, not the paper's: its reward with a failure (collision or exit) costing
 300 instead of 100, so that a risky shortcut through a dense field stops paying (a diagnostic,
@@ -26,7 +27,10 @@ plus a stopping-distance penalty of weight k_B = 1 (``stopping_overlap``), paid 
 which a fan return lies closer than the UAV needs to stop short of it: the diagnostic's collisions
 are flights into cylinders seen a second's flight ahead (README, "A stopping distance in the
 reward"). ``pbrs-brake-walls`` counts the arena's walls in that penalty as well (README, "The
-walls in the stopping distance")."""
+walls in the stopping distance"). ``pbrs-intervention`` (ours, issue 34) adds a penalty on the safety
+filter's intervention, k_I = 0.5 (``PBRSReward.k_I``): an intervention of v_max / 2 in every call
+costs a quarter of what a decision's progress at full speed pays (k_D 5 m = 1.0). For training
+with the filter in the loop only."""
 
 FAILURES = ("collision", "out_of_bounds")
 
@@ -41,6 +45,9 @@ class RewardState:
     fan: np.ndarray
     brake: float = 0.0
     """``stopping_overlap`` of this sensing, in [0, 1]; computed only for a reward with k_B > 0."""
+    intervention: float = 0.0
+    """The mean over the decision's filter calls of |v* - v_des| / v_max, in [0, 2]; computed only
+    for a reward with k_I > 0."""
 
 
 def wall_returns(x: float, y: float, vx: float, vy: float, width: float,
@@ -111,6 +118,8 @@ def pbrs_terms(cfg: PBRSReward, prev: RewardState, cur: RewardState, outcome: st
     }
     if cfg.k_B > 0.0:  # ours; the paper's reward logs its six terms only
         terms["reward_B"] = -cfg.k_B * cur.brake
+    if cfg.k_I > 0.0:
+        terms["reward_I"] = -cfg.k_I * cur.intervention
     return terms
 
 

@@ -161,6 +161,8 @@ class TrainConfig:
             if self.filter is None:
                 raise ValueError(f"filter_hz={self.filter_hz!r} needs a filter (--filter METHOD)")
             filter_calls(self.filter_hz, self.decision_hz)
+        if reward_configs[self.reward].__dict__.get("k_I", 0.0) > 0.0 and self.filter is None:
+            raise ValueError(f"reward={self.reward!r} penalises the filter's intervention: it needs --filter METHOD")
         if self.reward == "pbrs-exact" and self.gamma != 0.99:
             raise ValueError(f"gamma={self.gamma!r}: the pbrs-exact reward telescopes with gamma 0.99 only")
         if not 0.0 <= self.eta <= 1.0:
