@@ -30,6 +30,7 @@
 #   bash scripts/research/ours_report.sh ensemble # fresh tuning seeds: round 19, the mean of the three ego seeds against seed 2
 #   bash scripts/research/ours_report.sh ensemble-new # fresh tuning seeds: round 20, the mean of three new ego seeds
 #   bash scripts/research/ours_report.sh ensemble-c # after round 20: a third ensemble (ego seeds 6-8), for the spread
+#   bash scripts/research/ours_report.sh intervention # tuning seeds: round 21 (issue 34), a penalty on the filter's intervention
 #   bash scripts/research/ours_report.sh fresh    # after the choice: the shipped ours-zeroshot raw on 500 acceptance seeds a world
 #   bash scripts/research/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 #   bash scripts/research/ours_report.sh filtered # after the choice: every seed of RUN through lidar-cbf in the dense worlds
@@ -215,6 +216,21 @@ case ${1:-} in
     done
     tune_seeds filter Train TrainCorners
     "$PY" scripts/research/filter_rule.py --seeds ${SEEDS:-0 1 2} ;;
+  intervention)  # round 21 (intervention_rule.py states the rule): on TrainCorners-v0 tuning seeds 6000-6199, never used
+    # before it, goal-cbf and the shipped ensemble through lidar-cbf at 10 Hz (the control); then seed 3 of the configuration
+    # trained with --reward pbrs-intervention --filter lidar-cbf --filter-hz 10 (RUNS/intervention-seed3) as trained and at
+    # 10 Hz; then raw at 1 Hz in Train-v0 (500 tuning episodes, seeds 5000-5499); then the rule's verdict
+    evaluate docs/results/ours-ablation/ensemble-corners-6000.json --world TrainCorners \
+      --method goal-cbf --method lidar-cbf --policy mptd3-corners-ensemble --episodes 200 --seed 6000
+    for seed in ${SEEDS:-3}; do
+      trained "$RUNS/intervention-seed$seed/policy" 600000
+      evaluate "docs/results/ours-ablation/intervention-seed$seed-corners-6000.json" --world TrainCorners \
+        --method rl-1hz-lidar-cbf --method lidar-cbf --policy "$RUNS/intervention-seed$seed/policy" \
+        --episodes 200 --seed 6000
+      evaluate "docs/results/ours-ablation/intervention-seed$seed.json" --world Train --method rl-1hz \
+        --policy "$RUNS/intervention-seed$seed/policy" --episodes 500 --seed 5000
+    done
+    "$PY" scripts/research/intervention_rule.py --seeds ${SEEDS:-3} ;;
   four)  # round 10: TrainCorners' configuration trained in TrainFourCorners (SEEDS, default 0 1 2), raw at 1 Hz in
     # TrainFourCorners-v0 and the eight training worlds (the control, TrainCorners seed 0, has those already); the
     # control, ours-corners (that seed's policy, ours-zeroshot until round 16), in TrainFourCorners-v0, beside it

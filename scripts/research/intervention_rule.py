@@ -1,0 +1,86 @@
+"""Round 21's rule: the filter in the training loop with a penalty on its intervention (issue 34, item 5).
+
+    .venv/bin/python scripts/research/intervention_rule.py [--dir docs/results/ours-ablation] [--seeds 3]
+
+Written before any of its episodes were run (``docs/research/intervention.md``). One training seed (3)
+of the shipped configuration with ``--reward pbrs-intervention --filter lidar-cbf --filter-hz 10``
+(6e5 steps), on TrainCorners-v0 tuning seeds 6000-6199 (200, never used before), each way it can fly
+(``intervention-seed3-corners-6000.json``: as trained, ``rl-1hz-lidar-cbf``, and at 10 Hz, ``lidar-cbf``)
+paired episode by episode with the shipped ensemble flown as the benchmark flies it
+(``ensemble-corners-6000.json``: ``lidar-cbf`` at 10 Hz, beside ``goal-cbf`` for the report).
+
+The seed is **worth three seeds** (train seeds 4 and 5, and judge their mean-action ensemble against
+the shipped one on fresh tuning seeds) iff
+
+* (a) both paired mission-time ratios have their bootstrap 95 % interval below 1;
+* (b) success through the filter, both ways pooled, is not below the control's with the Wilson
+  intervals apart;
+* (c) raw success at 1 Hz on Train-v0's tuning episodes (``intervention-seed3.json``, 500, seeds
+  5000-5499) is at least the issue's floor of 97 %.
+
+Otherwise the penalty is **not adopted** at this weight. One seed never ships: the rounds before
+shipped only what held over three seeds, and the shipped policy is an ensemble of three.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from uavnav_mj.core.stats import wilson_apart
+from uavnav_mj.eval.reports import paired_ratios, ratio_text, successes
+from uavnav_mj.studies.rules import RAW_FLOOR, rule_arguments
+
+ROOT = Path(__file__).resolve().parents[2]
+RESULTS = ROOT / "docs" / "results" / "ours-ablation"
+WORLD = "TrainCorners"
+WAYS = ("rl-1hz-lidar-cbf", "lidar-cbf")
+CONTROL = "lidar-cbf"
+RULE_SEEDS = (3,)
+
+
+def verdict(episodes: list[dict], control: list[dict], raw_train: tuple[int, int]) -> dict:
+    """The rule's verdict for one seed: its episodes both ways, the control's, its raw Train-v0 (k, n).
+    ``ratios[way]`` is None where no episode was reached by both (that way is then not below 1)."""
+    ratios = {way: paired_ratios(episodes, way, CONTROL, control).get(WORLD) for way in WAYS}
+    k = sum(successes(episodes, way, WORLD)[0] for way in WAYS)
+    n = sum(successes(episodes, way, WORLD)[1] for way in WAYS)
+    k_c, n_c = successes(control, CONTROL, WORLD)
+    if n == 0 or n_c == 0:
+        raise ValueError(f"no {WORLD} episode through the filter ({n} of the seed's, {n_c} of the control's)")
+    if raw_train[1] == 0:
+        raise ValueError(f"no raw Train-v0 episode to test the {RAW_FLOOR:.0%} floor on")
+    a = all(r is not None and r["ci95"][1] < 1.0 for r in ratios.values())
+    b = wilson_apart(k, n, k_c, n_c) >= 0
+    c = raw_train[0] / raw_train[1] >= RAW_FLOOR
+    return {"ratios": ratios, "a": a, "b": b, "c": c, "success": (k, n), "control_success": (k_c, n_c),
+            "worth_three_seeds": a and b and c}
+
+
+def main() -> None:
+    p, args, load = rule_arguments(__doc__, RULE_SEEDS, "intervention", RESULTS)
+    control = load("ensemble-corners-6000.json")
+    kg, ng = successes(control, "goal-cbf", WORLD)
+    print(f"control (the shipped ensemble through {CONTROL}): {successes(control, CONTROL, WORLD)}; "
+          f"goal-cbf {kg}/{ng}")
+    for seed in args.seeds:
+        raw = load(f"intervention-seed{seed}.json")
+        try:
+            v = verdict(load(f"intervention-seed{seed}-corners-6000.json"), control, successes(raw, "rl-1hz", "Train"))
+        except ValueError as exc:
+            p.error(f"seed {seed}: {exc}")
+        k, n = v["success"]
+        kc, nc = v["control_success"]
+        print(f"seed {seed}: against the control's {CONTROL}: "
+              + ", ".join(ratio_text(way, x) for way, x in v["ratios"].items())
+              + f"; (a) both below 1: {v['a']}")
+        print(f"  (b) {v['b']}: success through the filter {k}/{n} against the control's {kc}/{nc}; "
+              f"(c) {v['c']}: raw Train-v0 {successes(raw, 'rl-1hz', 'Train')}")
+        if tuple(args.seeds) != RULE_SEEDS:
+            print(f"  (a report: the rule was written for seed {RULE_SEEDS[0]})")
+        else:
+            print("verdict: " + ("worth three seeds (train seeds 4 and 5, then judge the ensemble)"
+                                 if v["worth_three_seeds"] else "not adopted"))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,41 @@
+"""Round 21's rule: one seed faster than the shipped ensemble both ways, success not lower, raw floor met."""
+
+from helpers import load_script
+
+rule = load_script("research/intervention_rule")
+
+N = 40
+
+
+def _episodes(method_scales, failures=0, world="TrainCorners", seed0=6000):
+    return [{"world": world, "method": method, "seed": seed0 + s,
+             "outcome": "collision" if s < failures else "success", "mission_time": scale * (50.0 + s)}
+            for method, scale in method_scales.items() for s in range(N)]
+
+
+CONTROL = _episodes({"lidar-cbf": 1.0, "goal-cbf": 0.9})
+
+
+def _seed(trained, at_10hz=None, failures=0):
+    return _episodes({"rl-1hz-lidar-cbf": trained, "lidar-cbf": trained if at_10hz is None else at_10hz}, failures)
+
+
+def test_faster_both_ways_with_the_floor_met_is_worth_three_seeds():
+    v = rule.verdict(_seed(0.9, 0.8), CONTROL, (485, 500))
+    assert v["a"] and v["b"] and v["c"] and v["worth_three_seeds"]
+    assert v["ratios"]["lidar-cbf"]["ratio"] == 0.8
+
+
+def test_each_condition_alone_can_refuse():
+    assert not rule.verdict(_seed(0.9, 1.0), CONTROL, (495, 500))["a"]  # level at 10 Hz: not below 1
+    assert not rule.verdict(_seed(0.9), CONTROL, (484, 500))["worth_three_seeds"]  # raw 96.8 % < 97 %
+    lower = rule.verdict(_seed(0.9, failures=15), CONTROL, (495, 500))  # 50 of 80 against 40 of 40
+    assert not lower["b"] and not lower["worth_three_seeds"]
+    assert rule.verdict(_seed(0.9, failures=1), CONTROL, (495, 500))["b"]  # 78 of 80: the intervals overlap
+
+
+def test_no_episode_through_the_filter_is_an_error_not_a_verdict():
+    import pytest
+
+    with pytest.raises(ValueError, match="no TrainCorners episode"):
+        rule.verdict(_episodes({"rl-1hz": 1.0}), CONTROL, (495, 500))
