@@ -45,6 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from uavnav_mj.core.geometry import range_points
+from uavnav_mj.safety import perceptionloop
 from uavnav_mj.safety.params import CBFParams
 from uavnav_mj.safety.shield import Obstacles, Shield, oracle_obstacles
 from uavnav_mj.safety.tracking import Measurement, Tracker, TrackerParams, fit_covariance
@@ -263,13 +264,19 @@ class SafetyFilter:
         (:mod:`uavnav_mj.safety.tracking`): velocities come from the tracks, not clipped, and the
         shield's sets use each track's confidence bounds, coasting tracks included, instead of
         ``lidar_speed_margin`` and ``v_still``.
+      compiled: the tracker's perception (clusters, fits, covariances) compiled with numba
+        (:mod:`uavnav_mj.safety.perceptionloop`: the same answers, bit for bit); ``None``: where numba
+        is available; ``False``: the NumPy reference.
     """
 
     def __init__(self, params: CBFParams | None = None, *, source: str = "paper", fallback: str = "hover",
                  solver: str = "daqp", escape: bool = False, use_clf: bool = True, shield: Shield | None = None,
                  lidar_speed_margin: float = 0.5, v_still: float = 0.25,
                  widen_partial: bool = True, snap_speed: float = 0.0,
-                 tracker: TrackerParams | None = None) -> None:
+                 tracker: TrackerParams | None = None, compiled: bool | None = None) -> None:
+        if compiled and not perceptionloop.AVAILABLE:
+            raise RuntimeError(f"compiled=True, but the compiled perception is not available: "
+                               f"{perceptionloop.REASON}")
         if source not in SOURCES:
             raise ValueError(f"source={source!r} must be one of {SOURCES}")
         if fallback not in FALLBACKS:
@@ -299,6 +306,10 @@ class SafetyFilter:
         vehicle model's (measured)."""
         self.tracker = None if tracker is None else Tracker(tracker)
         """The obstacle tracker (None: the round-2 matching of centres between decisions)."""
+        self.compiled = perceptionloop.AVAILABLE if compiled is None else bool(compiled)
+        """Whether the tracker's perception runs compiled (``perceptionloop``) or in NumPy."""
+        if self.compiled and self.tracker is not None:
+            perceptionloop.warm()
         self._checked: tuple[float, float] | None = None
         self._polygon: dict[tuple[float, int], tuple[np.ndarray, np.ndarray]] = {}
         self.reset()
@@ -389,7 +400,22 @@ class SafetyFilter:
         age = inp.time - stamp
         found, measurements = [], []
         views: dict[int, np.ndarray] = {}  # a partial view's returns, by its index in ``found``
-        if len(idx):
+        if len(idx) and self.compiled:
+            pts = range_points(origin, inp.ring_ranges, inp.ring_angles, reach)
+            kinds, circles, covs, ends_of, n_ends = perceptionloop.perceive(
+                pts, inp.ring_ranges[idx], origin, p.cluster_gap, tol, p.max_fit_radius, max(0.05, 3 * tol),
+                tp.range_sigma, tp.fit_radius_sigma)
+            for i, kind in enumerate(kinds):
+                if kind == perceptionloop.FIT:
+                    c, rad, n_on = circles[i, :2].copy(), float(circles[i, 2]), int(circles[i, 3])
+                    measurements.append(Measurement(c, rad, n_on, covs[i, :2, :2], float(covs[i, 2, 2])))
+                    found.append(Circle(c, rad, points=n_on))
+                    continue
+                ends = ends_of[i, :n_ends[i]].copy()
+                measurements.append(Measurement.partial(ends, origin, tp))
+                found.append(Circle(ends.mean(axis=0), float(np.hypot(*(ends[-1] - ends[0]))) / 2, points=len(ends)))
+                views[len(found) - 1] = ends
+        elif len(idx):  # the NumPy reference
             pts = range_points(origin, inp.ring_ranges, inp.ring_angles, reach)
             for members in cluster_returns(pts, inp.ring_ranges[idx], p.cluster_gap):
                 cluster = pts[members]
