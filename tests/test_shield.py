@@ -118,6 +118,35 @@ def test_compiled_profile_equals_the_numpy_reference(moving):
 
 
 @pytest.mark.skipif(not shieldloop.AVAILABLE, reason=f"no compiled shield: {shieldloop.REASON}")
+def test_compiled_first_admissible_equals_the_reference_search():
+    """The compiled search cuts pairs short; its answer is the chunked reference's, to the bit: the
+    same candidate, its margin and its backup, or none. States near cylinders, so both cases come."""
+    rng = np.random.default_rng(8)
+    answers = set()
+    for _ in range(300):
+        fast, ref = Shield(compiled=True), Shield(compiled=False)
+        u_now = rng.uniform(-5, 5, 2)
+        fast.reset(u_now), ref.reset(u_now)
+        p, v = rng.uniform(30, 70, 2), rng.uniform(-5, 5, 2)
+        n = int(rng.integers(1, 20))
+        obs = Obstacles(p + rng.uniform(-8, 8, (n, 2)), rng.uniform(1, 3, n), rng.uniform(0, 3, n) * (rng.random(n) < .5),
+                        drift=rng.uniform(-2, 2, (n, 2)))
+        cands = fast.candidates(rng.uniform(-5, 5, 2), 5.0)
+        eight = 5.0 * np.stack([np.cos(np.arange(8) * np.pi / 4), np.sin(np.arange(8) * np.pi / 4)], axis=1)
+        for extra in (None, eight):
+            bk = fast.backups_for(cands, extra)
+            a = fast.first_admissible(p, v, cands, obs, ARENA, 0.35, 0.1, bk)
+            b = ref.first_admissible(p, v, cands, obs, ARENA, 0.35, 0.1, bk)
+            assert a == b
+            if b is not None:  # and it is the first candidate >= 0 of the full profile, with its best backup
+                pair = ref.margin_profile(p, v, cands, obs, ARENA, 0.35, 0.1, bk).min(axis=2)
+                assert b[0] == int(np.flatnonzero(pair.max(axis=1) >= 0)[0]) and b[1] == pair[b[0]].max()
+                assert b[2] == int(pair[b[0]].argmax())
+            answers.add(b is None)
+    assert answers == {True, False}
+
+
+@pytest.mark.skipif(not shieldloop.AVAILABLE, reason=f"no compiled shield: {shieldloop.REASON}")
 @pytest.mark.parametrize("name", ["oracle-cbf", "lidar-cbf"])
 def test_episode_with_the_compiled_shield_flies_as_the_reference(name):
     from uavnav_mj.policies.methods import method, run_episode

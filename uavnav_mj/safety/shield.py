@@ -186,14 +186,8 @@ class Shield:
         clearance, wall = (p.clearance, p.wall_clearance) if buffers else (0.0, 0.0)
         model_row = self._model_row if buffers else np.concatenate([self._model_row[:3], [0.0, 0.0]])
         if self.compiled:
-            c, r, s = obstacles.centres, obstacles.radii, obstacles.speeds
-            drift = np.zeros_like(c) if obstacles.drift is None else obstacles.drift
-            return shieldloop.margin_profile(
-                np.asarray(position, float), np.asarray(velocity, float), self._u_now, cands,
-                np.ascontiguousarray(np.broadcast_to(bk, (len(cands),) + bk.shape[-2:])), float(period), t,
-                model_row, np.array([arena[0], arena[1], wall], float),
-                np.ascontiguousarray(c, float).reshape(-1, 2), np.asarray(r + r_uav + clearance, float).reshape(-1),
-                np.asarray(s, float).reshape(-1), np.ascontiguousarray(drift, float).reshape(-1, 2))
+            return shieldloop.margin_profile(*self._compiled_args(position, velocity, cands, bk, obstacles, arena,
+                                                                  r_uav, period, clearance, wall, model_row))
         pos = self.model.rollout_switch(position, velocity, self._u_now, cands, bk, period, t)  # (C, B, T, 2)
         v0 = np.asarray(velocity, float)
         change = np.maximum(np.hypot(*(cands - v0).T)[:, None], np.hypot(bk[..., 0] - v0[0], bk[..., 1] - v0[1]))
@@ -214,6 +208,42 @@ class Shield:
             need = (r + r_uav + clearance) + s[None, :] * t[:, None]  # (T, N)
             worst = np.minimum(worst, (dist - need).min(axis=-1) - err)
         return worst
+
+    def _compiled_args(self, position, velocity, cands, bk, obstacles, arena, r_uav, period, clearance, wall,
+                       model_row) -> tuple:
+        """The arguments of ``shieldloop``'s kernels, as float64 arrays."""
+        c, r, s = obstacles.centres, obstacles.radii, obstacles.speeds
+        drift = np.zeros_like(c) if obstacles.drift is None else obstacles.drift
+        return (np.asarray(position, float), np.asarray(velocity, float), self._u_now, cands,
+                np.ascontiguousarray(np.broadcast_to(bk, (len(cands),) + bk.shape[-2:])), float(period), self.times,
+                model_row, np.array([arena[0], arena[1], wall], float),
+                np.ascontiguousarray(c, float).reshape(-1, 2), np.asarray(r + r_uav + clearance, float).reshape(-1),
+                np.asarray(s, float).reshape(-1), np.ascontiguousarray(drift, float).reshape(-1, 2))
+
+    def first_admissible(self, position: np.ndarray, velocity: np.ndarray, candidates: np.ndarray,
+                         obstacles: Obstacles, arena: tuple[float, float], r_uav: float, period: float,
+                         backups: np.ndarray) -> tuple[int, float, int] | None:
+        """The first of ``candidates`` (in order) that is admissible with one of its ``backups`` (C, B,
+        2): (its index, its margin with its best backup, that backup's index), or None. Compiled, the
+        pairs that cannot change the answer are cut short (``shieldloop.first_admissible``); the
+        reference rolls out ``CHUNK`` candidates at a time."""
+        cands = np.asarray(candidates, float)
+        if self.compiled:
+            p = self.params
+            c, m, b = shieldloop.first_admissible(*self._compiled_args(
+                position, velocity, cands, np.asarray(backups, float), obstacles, arena, r_uav, period, p.clearance,
+                p.wall_clearance, self._model_row))
+            return None if c < 0 else (c, m, b)
+        for lo in range(0, len(cands), self.CHUNK):
+            sl = slice(lo, lo + self.CHUNK)
+            pair = self.margin_profile(position, velocity, cands[sl], obstacles, arena, r_uav, period,
+                                       backups[sl]).min(axis=2)
+            best_b = pair.argmax(axis=1)
+            m = pair[np.arange(len(best_b)), best_b]
+            if (m >= 0.0).any():
+                i = int(np.flatnonzero(m >= 0.0)[0])
+                return lo + i, float(m[i]), int(best_b[i])
+        return None
 
     def candidates(self, nominal: np.ndarray, v_max: float) -> np.ndarray:
         """The commands tried when ``nominal`` is not admissible (C, 2): the nominal scaled to 3/4,
@@ -321,36 +351,20 @@ class Shield:
             # admissible, so most overrides never roll out the far candidates
             cands = cands[np.argsort(np.hypot(*(cands - nominal).T), kind="stable")]
             bk = self.backups_for(cands)
-            found, prof = None, None
-            for lo in range(0, len(cands), self.CHUNK):
-                sl = slice(lo, lo + self.CHUNK)
-                pair = self.margin_profile(position, velocity, cands[sl], obs, arena, r_uav, period,
-                                           bk[sl]).min(axis=2)
-                best_b = pair.argmax(axis=1)
-                m = pair[np.arange(len(best_b)), best_b]
-                if (m >= 0.0).any():
-                    i = int(np.flatnonzero(m >= 0.0)[0])
-                    found = (lo + i, float(m[i]), int(best_b[i]))
-                    break
+            found = self.first_admissible(position, velocity, cands, obs, arena, r_uav, period, bk)
             if found is None and self.params.evasive_backups:
                 # no candidate can be held or braked from: let every one count on the evasive
                 # backups too (eight headings at full speed), the nearest admissible again first
                 bk = self.backups_for(cands, self._evasive * v_max)
-                prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)
-                pair = prof.min(axis=2)
-                best_b = pair.argmax(axis=1)
-                m = pair[np.arange(len(best_b)), best_b]
-                if (m >= 0.0).any():
-                    i = int(np.flatnonzero(m >= 0.0)[0])
-                    found = (i, float(m[i]), int(best_b[i]))
+                found = self.first_admissible(position, velocity, cands, obs, arena, r_uav, period, bk)
+                if found is not None:
                     st.evasive += 1
             if found is not None:
                 j, mj, bj = found
                 decision = ShieldDecision(cands[j].copy(), True, True, mj, m_nom)
                 backup = bk[j, bj]
             else:
-                if prof is None:  # (the evasive search, when it ran, has it already)
-                    prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)  # (C, B, T)
+                prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)  # (C, B, T)
                 likely = None
                 if self.params.likely_weight and obs.velocities is not None and obs.speeds.any():
                     likely = self.margin_profile(position, velocity, cands, obs.likely(), arena, r_uav, period, bk,

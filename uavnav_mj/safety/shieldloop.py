@@ -50,6 +50,31 @@ def _at(px, py, ux, uy, g0, unit_x, unit_y, t1, g1, t, k, a):
     return px + ux * t - unit_x * g_int, py + uy * t - unit_y * g_int, ux - unit_x * g, uy - unit_y * g
 
 
+def _margin(px, py, ux, uy, s0, pdx, pdy, cx, cy, s1, p1x, p1y, bx, by, s2, switch, t, rate, k, d, a, w, h, wall,
+            centres, need0, speeds, velocities):
+    """The worst-case margin at time ``t`` of the pair whose segments are ``s0`` (the command being
+    flown, until the delay ``d``), ``s1`` (the candidate, for ``switch`` s) and ``s2`` (the backup)."""
+    if t <= d:
+        x, y, _, _ = _at(px, py, ux, uy, s0[0], s0[1], s0[2], s0[3], s0[4], t, k, a)
+    elif t <= d + switch:
+        x, y, _, _ = _at(pdx, pdy, cx, cy, s1[0], s1[1], s1[2], s1[3], s1[4], t - d, k, a)
+    else:
+        x, y, _, _ = _at(p1x, p1y, bx, by, s2[0], s2[1], s2[2], s2[3], s2[4], max(t - d - switch, 0.0), k, a)
+    err = rate * t
+    worst = min(min(x, w - x), min(y, h - y)) - wall - err
+    n_o = len(need0)
+    if n_o:
+        least = math.inf
+        for j in range(n_o):
+            dx = x - (centres[j, 0] + velocities[j, 0] * t)
+            dy = y - (centres[j, 1] + velocities[j, 1] * t)
+            gap = math.sqrt(dx * dx + dy * dy) - (need0[j] + speeds[j] * t)
+            if gap < least:
+                least = gap
+        worst = min(worst, least - err)
+    return worst
+
+
 def _margin_profile(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, need0, speeds,
                     velocities, out):
     """Fills ``out`` (C, B, T) with the worst-case margin of candidate c flown for ``switch`` s and
@@ -98,10 +123,50 @@ def _margin_profile(p0, v0, u_now, cands, backups, switch, times, model, arena, 
                 out[c, b, i] = worst
 
 
+def _first(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, need0, speeds, velocities):
+    """The first candidate (in order) whose best backup keeps a margin >= 0 over the whole horizon:
+    (c, its margin, that backup), (-1, -inf, -1) if none; the arguments as in ``_margin_profile``.
+    A pair is abandoned at the first instant that decides it: its margin so far below 0, or (once a
+    backup of the candidate is admissible) no larger than the best backup's. The margins are
+    ``_margin_profile``'s numbers (``_margin`` does its arithmetic)."""
+    k, d, a, e_rate, e_change = model[0], model[1], model[2], model[3], model[4]
+    w, h, wall = arena[0], arena[1], arena[2]
+    px, py, vx, vy = p0[0], p0[1], v0[0], v0[1]
+    ux, uy = u_now[0], u_now[1]
+    s0 = _segment(vx, vy, ux, uy, k, a)
+    pdx, pdy, vdx, vdy = _at(px, py, ux, uy, s0[0], s0[1], s0[2], s0[3], s0[4], d, k, a)  # the delay's end
+    n_c, n_b, n_t = len(cands), backups.shape[1], len(times)
+    for c in range(n_c):
+        cx, cy = cands[c, 0], cands[c, 1]
+        s1 = _segment(vdx, vdy, cx, cy, k, a)
+        p1x, p1y, v1x, v1y = _at(pdx, pdy, cx, cy, s1[0], s1[1], s1[2], s1[3], s1[4], switch, k, a)  # the switch
+        change_c = math.hypot(cx - vx, cy - vy)
+        best, best_b = -math.inf, -1
+        for b in range(n_b):
+            bx, by = backups[c, b, 0], backups[c, b, 1]
+            s2 = _segment(v1x, v1y, bx, by, k, a)
+            change = max(change_c, math.hypot(bx - vx, by - vy))
+            rate = e_rate + e_change * change
+            running = math.inf
+            for i in range(n_t):
+                m = _margin(px, py, ux, uy, s0, pdx, pdy, cx, cy, s1, p1x, p1y, bx, by, s2, switch, times[i], rate,
+                            k, d, a, w, h, wall, centres, need0, speeds, velocities)
+                running = min(running, m)
+                if running < 0.0 or (best_b >= 0 and running <= best):
+                    break
+            if running >= 0.0 and (best_b < 0 or running > best):
+                best, best_b = running, b
+        if best_b >= 0:
+            return c, best, best_b
+    return -1, -math.inf, -1
+
+
 if AVAILABLE:
     _segment = njit(cache=True, nogil=True, inline="always")(_segment)
     _at = njit(cache=True, nogil=True, inline="always")(_at)
+    _margin = njit(cache=True, nogil=True, inline="always")(_margin)
     _margin_profile = njit(cache=True, nogil=True)(_margin_profile)
+    _first = njit(cache=True, nogil=True)(_first)
 
 
 def margin_profile(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, need0, speeds,
@@ -113,6 +178,16 @@ def margin_profile(p0, v0, u_now, cands, backups, switch, times, model, arena, c
     return out
 
 
+def first_admissible(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, need0, speeds,
+                     velocities) -> tuple[int, float, int]:
+    """The first candidate (in order) with a backup that keeps a margin >= 0 over the horizon:
+    (its index, the largest such margin, the first backup that has it), or (-1, -inf, -1); the
+    arguments as in ``_margin_profile``. Equal to taking ``margin_profile(...).min(axis=2)``, its argmax over
+    the backups and the first candidate >= 0, without the pairs that cannot change the answer."""
+    c, m, b = _first(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, need0, speeds, velocities)
+    return int(c), float(m), int(b)
+
+
 _WARM = [False]
 
 
@@ -121,9 +196,10 @@ def warm() -> None:
     timing carries it."""
     if AVAILABLE and not _WARM[0]:
         z2, z1 = np.zeros((1, 2)), np.ones(1)
-        margin_profile(np.zeros(2), np.zeros(2), np.zeros(2), z2, np.zeros((1, 1, 2)), 0.1, z1,
-                       np.array([3.0, 0.1, 4.0, 0.0, 0.0]), np.array([10.0, 10.0, 0.5]), z2, z1, z1, z2)
+        for kernel in (margin_profile, first_admissible):
+            kernel(np.zeros(2), np.zeros(2), np.zeros(2), z2, np.zeros((1, 1, 2)), 0.1, z1,
+                   np.array([3.0, 0.1, 4.0, 0.0, 0.0]), np.array([10.0, 10.0, 0.5]), z2, z1, z1, z2)
         _WARM[0] = True
 
 
-__all__ = ["AVAILABLE", "REASON", "margin_profile", "warm"]
+__all__ = ["AVAILABLE", "REASON", "first_admissible", "margin_profile", "warm"]

@@ -117,8 +117,11 @@ def partial_centre(returns: np.ndarray, origin: np.ndarray, radius: float, radiu
         centre = mid + depth * u
         gain = radius / max(depth, 0.25 * radius)
         along, across = gain * gain * radius_var + noise, noise + (0.1 * half) ** 2
-    w = np.array([-u[1], u[0]])
-    return centre, along * np.outer(u, u) + across * np.outer(w, w)
+    u0, u1 = float(u[0]), float(u[1])
+    w0, w1 = -u1, u0  # along u u^T + across w w^T, entry by entry (np.outer's products, in scalars)
+    off = along * (u0 * u1) + across * (w0 * w1)
+    return centre, np.array([[along * (u0 * u0) + across * (w0 * w0), off],
+                             [along * (u1 * u0) + across * (w1 * w0), along * (u1 * u1) + across * (w1 * w1)]])
 
 
 @dataclass
@@ -214,20 +217,24 @@ class Tracker:
         """tracks started over the episode"""
         self.reacquired = 0
         """measurements the gate left over that overlapped a track (updated or shared it)"""
+        self._motion: tuple[float, np.ndarray, np.ndarray, np.ndarray] | None = None  # dt, F, Q, F^T
 
     def _predict(self, dt: float) -> None:
         if dt <= 0:
             return
-        F = np.eye(4)
-        F[0, 2] = F[1, 3] = dt
-        q = self.params.accel_sigma**2
-        g = np.array([[dt**4 / 4, dt**3 / 2], [dt**3 / 2, dt**2]]) * q
-        Q = np.zeros((4, 4))
-        Q[np.ix_([0, 2], [0, 2])] = g
-        Q[np.ix_([1, 3], [1, 3])] = g
+        if self._motion is None or self._motion[0] != dt:  # the same dt (a decision) nearly every time
+            F = np.eye(4)
+            F[0, 2] = F[1, 3] = dt
+            q = self.params.accel_sigma**2
+            g = np.array([[dt**4 / 4, dt**3 / 2], [dt**3 / 2, dt**2]]) * q
+            Q = np.zeros((4, 4))
+            Q[0, 0], Q[0, 2], Q[2, 0], Q[2, 2] = g[0, 0], g[0, 1], g[1, 0], g[1, 1]
+            Q[1, 1], Q[1, 3], Q[3, 1], Q[3, 3] = g[0, 0], g[0, 1], g[1, 0], g[1, 1]
+            self._motion = (dt, F, Q, F.T)
+        _, F, Q, FT = self._motion
         for t in self.tracks:
             t.x = F @ t.x
-            t.P = F @ t.P @ F.T + Q
+            t.P = F @ t.P @ FT + Q
 
     def _update(self, t: Track, m: Measurement, time: float) -> None:
         """The Kalman update of ``t`` with ``m``, and of its radius where ``m`` is a fit."""
