@@ -129,8 +129,8 @@ def test_compiled_first_admissible_equals_the_reference_search():
         fast.reset(u_now), ref.reset(u_now)
         p, v = rng.uniform(30, 70, 2), rng.uniform(-5, 5, 2)
         n = int(rng.integers(1, 20))
-        obs = Obstacles(p + rng.uniform(-8, 8, (n, 2)), rng.uniform(1, 3, n), rng.uniform(0, 3, n) * (rng.random(n) < .5),
-                        drift=rng.uniform(-2, 2, (n, 2)))
+        speeds = rng.uniform(0, 3, n) * (rng.random(n) < .5)
+        obs = Obstacles(p + rng.uniform(-8, 8, (n, 2)), rng.uniform(1, 3, n), speeds, drift=rng.uniform(-2, 2, (n, 2)))
         cands = fast.candidates(rng.uniform(-5, 5, 2), 5.0)
         eight = 5.0 * np.stack([np.cos(np.arange(8) * np.pi / 4), np.sin(np.arange(8) * np.pi / 4)], axis=1)
         for extra in (None, eight):
