@@ -118,6 +118,31 @@ def test_compiled_profile_equals_the_numpy_reference(moving):
 
 
 @pytest.mark.skipif(not shieldloop.AVAILABLE, reason=f"no compiled shield: {shieldloop.REASON}")
+@pytest.mark.parametrize("steps", [5, 15, 20, 128])
+def test_compiled_unsafe_scores_equal_the_numpy_expressions(steps):
+    """``Shield.least_unsafe``'s scores, compiled and in NumPy, bit for bit: with and without the
+    likely motion, with pairs that miss it and with none (then its violation is added)."""
+    rng = np.random.default_rng(steps)
+    weight = np.exp(-np.arange(1, steps + 1) * 0.1)
+    branches = set()
+    for k in range(40):
+        prof = rng.normal(-0.5, 1.0, (30, 6, steps))
+        likely = rng.normal(0.3, 1.0, (30, 6, steps))
+        likely[..., 0] = -np.abs(likely[..., 0]) - 0.01  # every pair meets the likely motion ...
+        if k % 2:  # ... but a few, which miss it all along the horizon
+            clear_pairs = rng.random((30, 6)) < 0.05
+            likely[clear_pairs] = np.abs(likely[clear_pairs]) + 0.01
+        ref = (np.minimum(prof, 0.0) * weight).sum(axis=2) + 1e-3 * prof.min(axis=2)
+        assert np.array_equal(shieldloop.unsafe_scores(prof, None, weight, 1.0), ref)
+        clear = likely.min(axis=2) >= 0.0
+        with_likely = (np.where(clear, ref, -np.inf) if clear.any()
+                       else ref + 1.0 * (np.minimum(likely, 0.0) * weight).sum(axis=2))
+        assert np.array_equal(shieldloop.unsafe_scores(prof, likely, weight, 1.0), with_likely)
+        branches.add(bool(clear.any()))
+    assert branches == {True, False}
+
+
+@pytest.mark.skipif(not shieldloop.AVAILABLE, reason=f"no compiled shield: {shieldloop.REASON}")
 def test_compiled_first_admissible_equals_the_reference_search():
     """The compiled search cuts pairs short; its answer is the chunked reference's, to the bit: the
     same candidate, its margin and its backup, or none. States near cylinders, so both cases come."""

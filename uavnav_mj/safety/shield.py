@@ -284,13 +284,16 @@ class Shield:
         ``commit`` (a fraction) of the best."""
         p = self.params
         weight = np.exp(-self.times / p.urgency)
-        score = (np.minimum(prof, 0.0) * weight).sum(axis=2) + 1e-3 * prof.min(axis=2)  # (C, B)
-        if likely is not None and p.likely_weight:
-            clear = likely.min(axis=2) >= 0.0
-            if clear.any():  # some pairs miss everything as it moves now: only they compete
-                score = np.where(clear, score, -np.inf)
-            else:
-                score = score + p.likely_weight * (np.minimum(likely, 0.0) * weight).sum(axis=2)
+        if self.compiled and len(self.times) <= 128:  # the same numbers, without (C, B, T) temporaries
+            score = shieldloop.unsafe_scores(prof, likely if p.likely_weight else None, weight, p.likely_weight)
+        else:
+            score = (np.minimum(prof, 0.0) * weight).sum(axis=2) + 1e-3 * prof.min(axis=2)  # (C, B)
+            if likely is not None and p.likely_weight:
+                clear = likely.min(axis=2) >= 0.0
+                if clear.any():  # some pairs miss everything as it moves now: only they compete
+                    score = np.where(clear, score, -np.inf)
+                else:
+                    score = score + p.likely_weight * (np.minimum(likely, 0.0) * weight).sum(axis=2)
         rs = p.reversal_speed
         ref = self._u_now
         if velocity is not None and float(np.hypot(*ref)) < rs:
@@ -352,19 +355,27 @@ class Shield:
             cands = cands[np.argsort(np.hypot(*(cands - nominal).T), kind="stable")]
             bk = self.backups_for(cands)
             found = self.first_admissible(position, velocity, cands, obs, arena, r_uav, period, bk)
+            prof = None
             if found is None and self.params.evasive_backups:
                 # no candidate can be held or braked from: let every one count on the evasive
-                # backups too (eight headings at full speed), the nearest admissible again first
+                # backups too (eight headings at full speed), the nearest admissible again first.
+                # All of them: when none is admissible (nearly always, here) the fallback needs them all
                 bk = self.backups_for(cands, self._evasive * v_max)
-                found = self.first_admissible(position, velocity, cands, obs, arena, r_uav, period, bk)
-                if found is not None:
+                prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)
+                pair = prof.min(axis=2)
+                best_b = pair.argmax(axis=1)
+                m = pair[np.arange(len(best_b)), best_b]
+                if (m >= 0.0).any():
+                    i = int(np.flatnonzero(m >= 0.0)[0])
+                    found = (i, float(m[i]), int(best_b[i]))
                     st.evasive += 1
             if found is not None:
                 j, mj, bj = found
                 decision = ShieldDecision(cands[j].copy(), True, True, mj, m_nom)
                 backup = bk[j, bj]
             else:
-                prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)  # (C, B, T)
+                if prof is None:  # (the evasive search, when it ran, has it already)
+                    prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)  # (C, B, T)
                 likely = None
                 if self.params.likely_weight and obs.velocities is not None and obs.speeds.any():
                     likely = self.margin_profile(position, velocity, cands, obs.likely(), arena, r_uav, period, bk,

@@ -161,11 +161,71 @@ def _first(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, 
     return -1, -math.inf, -1
 
 
+def _horizon_sum(row, weight):
+    """sum over the horizon of min(row, 0) * weight, summed as NumPy sums a row of at most 128
+    entries (eight running sums from 8 on; ``Shield`` uses NumPy for a longer horizon)."""
+    n = len(row)
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += min(row[i], 0.0) * weight[i]
+        return res
+    r = np.empty(8)
+    for j in range(8):
+        r[j] = min(row[j], 0.0) * weight[j]
+    i = 8
+    while i < n - (n % 8):
+        for j in range(8):
+            r[j] += min(row[i + j], 0.0) * weight[i + j]
+        i += 8
+    res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    while i < n:
+        res += min(row[i], 0.0) * weight[i]
+        i += 1
+    return res
+
+
+def _scores(prof, likely, weight, likely_weight, out):
+    """``Shield.least_unsafe``'s score (C, B) into ``out``: the discounted violation over the horizon
+    plus 1e-3 times the worst margin; with ``likely`` (C, B, T; empty: none), only the pairs that miss
+    the likely motion where any does, else ``likely_weight`` times its discounted violation added."""
+    n_c, n_b, n_t = prof.shape
+    any_clear = False
+    for c in range(n_c):
+        for b in range(n_b):
+            worst = math.inf
+            for i in range(n_t):
+                worst = min(worst, prof[c, b, i])
+            out[c, b] = _horizon_sum(prof[c, b], weight) + 1e-3 * worst
+            if likely.shape[0]:
+                clear = True
+                for i in range(n_t):
+                    if likely[c, b, i] < 0.0:
+                        clear = False
+                        break
+                any_clear = any_clear or clear
+    if likely.shape[0] and likely_weight != 0.0:
+        for c in range(n_c):
+            for b in range(n_b):
+                if any_clear:
+                    clear = True
+                    for i in range(n_t):
+                        if likely[c, b, i] < 0.0:
+                            clear = False
+                            break
+                    if not clear:
+                        out[c, b] = -math.inf
+                else:
+                    out[c, b] = out[c, b] + likely_weight * _horizon_sum(likely[c, b], weight)
+
+
 if AVAILABLE:
     _segment = njit(cache=True, nogil=True, inline="always")(_segment)
     _at = njit(cache=True, nogil=True, inline="always")(_at)
     _margin = njit(cache=True, nogil=True, inline="always")(_margin)
     _margin_profile = njit(cache=True, nogil=True)(_margin_profile)
+    _horizon_sum = njit(cache=True, nogil=True)(_horizon_sum)
+    _scores = njit(cache=True, nogil=True)(_scores)
     _first = njit(cache=True, nogil=True)(_first)
 
 
@@ -188,6 +248,15 @@ def first_admissible(p0, v0, u_now, cands, backups, switch, times, model, arena,
     return int(c), float(m), int(b)
 
 
+def unsafe_scores(prof: np.ndarray, likely: np.ndarray | None, weight: np.ndarray, likely_weight: float) -> np.ndarray:
+    """``Shield.least_unsafe``'s scores (C, B) of the margin profiles (C, B, T), compiled: the same
+    numbers as its NumPy expressions (each row's sum summed as NumPy does)."""
+    out = np.empty(prof.shape[:2])
+    _scores(np.ascontiguousarray(prof), np.zeros((0, 0, 0)) if likely is None else np.ascontiguousarray(likely),
+            np.ascontiguousarray(weight, dtype=np.float64), float(likely_weight), out)
+    return out
+
+
 _WARM = [False]
 
 
@@ -196,10 +265,11 @@ def warm() -> None:
     timing carries it."""
     if AVAILABLE and not _WARM[0]:
         z2, z1 = np.zeros((1, 2)), np.ones(1)
+        unsafe_scores(np.zeros((1, 1, 1)), np.zeros((1, 1, 1)), np.ones(1), 1.0)
         for kernel in (margin_profile, first_admissible):
             kernel(np.zeros(2), np.zeros(2), np.zeros(2), z2, np.zeros((1, 1, 2)), 0.1, z1,
                    np.array([3.0, 0.1, 4.0, 0.0, 0.0]), np.array([10.0, 10.0, 0.5]), z2, z1, z1, z2)
         _WARM[0] = True
 
 
-__all__ = ["AVAILABLE", "REASON", "first_admissible", "margin_profile", "warm"]
+__all__ = ["AVAILABLE", "REASON", "first_admissible", "margin_profile", "unsafe_scores", "warm"]
