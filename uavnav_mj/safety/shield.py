@@ -215,7 +215,8 @@ class Shield:
         c, r, s = obstacles.centres, obstacles.radii, obstacles.speeds
         drift = np.zeros_like(c) if obstacles.drift is None else obstacles.drift
         return (np.asarray(position, float), np.asarray(velocity, float), self._u_now, cands,
-                np.ascontiguousarray(np.broadcast_to(bk, (len(cands),) + bk.shape[-2:])), float(period), self.times,
+                np.array(np.broadcast_to(bk, (len(cands),) + bk.shape[-2:]), order="C"),  # writable: one signature
+                float(period), self.times,
                 model_row, np.array([arena[0], arena[1], wall], float),
                 np.ascontiguousarray(c, float).reshape(-1, 2), np.asarray(r + r_uav + clearance, float).reshape(-1),
                 np.asarray(s, float).reshape(-1), np.ascontiguousarray(drift, float).reshape(-1, 2))
