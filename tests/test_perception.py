@@ -109,3 +109,14 @@ def test_compiled_true_without_numba_is_an_error(monkeypatch):
     monkeypatch.setattr(perceptionloop, "REASON", "disabled for the test")
     with pytest.raises(RuntimeError, match="compiled perception is not available: disabled for the test"):
         SafetyFilter(source="clusters", tracker=TRACKER_PARAMS, compiled=True)
+
+
+def test_use_compiled_switches_the_perception_and_the_shield_together():
+    from uavnav_mj.policies.methods import method
+
+    filt = method("lidar-cbf-tracked").make_filter()
+    assert filt.compiled and filt.shield.compiled
+    filt.use_compiled(False)
+    assert not filt.compiled and not filt.shield.compiled
+    filt.use_compiled(True)
+    assert filt.compiled and filt.shield.compiled

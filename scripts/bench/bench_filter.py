@@ -8,6 +8,11 @@ with nothing else on the machine: p99 is a tail, and a busy core moves it first.
     .venv/bin/python scripts/bench/bench_filter.py [--episodes 20] [--seed 5000]
     PYTHONPATH=scripts/research .venv/bin/python scripts/bench/bench_filter.py --episodes 10 \
         --method lidar-cbf-tracked --filter tracker_variants:round4_lidar_filter   # beside round 4's design
+    .venv/bin/python scripts/bench/bench_filter.py --episodes 10 --method goal-cbf-tracked --reference
+
+``--reference`` also times each method with its NumPy reference instead of the compiled kernels
+(``SafetyFilter.use_compiled(False)``: the same decisions, bit for bit), in the same run, and prints
+the compiled over the reference p50 and p99.
 """
 
 from __future__ import annotations
@@ -25,7 +30,34 @@ from uavnav_mj.core import provenance
 from uavnav_mj.eval.plugins import filter_method
 from uavnav_mj.policies.methods import DEFAULT_METHODS, method, run_episode
 from uavnav_mj.policies.policy import DEFAULT_POLICY, Policy
+from uavnav_mj.safety.cbf import SafetyFilter
 from uavnav_mj.task.env import UavNavEnv
+
+
+def safety_filter(filt) -> SafetyFilter:
+    """The ``SafetyFilter`` inside a method's filter (through its wrappers' ``inner``)."""
+    while not isinstance(filt, SafetyFilter):
+        if not hasattr(filt, "inner"):
+            raise ValueError(f"{filt!r} holds no SafetyFilter: --reference times the package's own filters only")
+        filt = filt.inner
+    return filt
+
+
+def time_filter(name: str, world: str, m, filt, policy, seed: int, episodes: int) -> dict:
+    """The filter's p50 / p99 / max per call and the QP's, over ``episodes`` seeded episodes of ``world``."""
+    env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=filt, track_clearance=True)
+    calls, qp = [], []
+    started = time.perf_counter()
+    for i in range(episodes):
+        row = run_episode(env, policy if m.uses_policy else None, seed + i)
+        calls += row["filter_times_us"]
+        qp += row["qp_times_us"]
+    wall = time.perf_counter() - started
+    c, q = np.asarray(calls), np.asarray(qp)
+    return {"method": name, "world": world, "decisions": len(c), "wall_s": round(wall, 1),
+            "filter_us_p50": round(float(np.percentile(c, 50)), 1),
+            "filter_us_p99": round(float(np.percentile(c, 99)), 1), "filter_us_max": round(float(c.max()), 1),
+            "qp_us_p50": round(float(np.percentile(q, 50)), 1), "qp_us_p99": round(float(np.percentile(q, 99)), 1)}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -35,6 +67,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--method", action="append", default=None)
     p.add_argument("--filter", action="append", default=[], metavar="MODULE:FACTORY",
                    help="repeatable: also time FACTORY() of MODULE, driven by the main policy, as user:MODULE:FACTORY")
+    p.add_argument("--reference", action="store_true",
+                   help="also time each method with the NumPy reference of the compiled kernels, side by side")
     p.add_argument("--json", type=Path, default=None)
     args = p.parse_args(argv)
     if args.episodes < 1:
@@ -51,28 +85,28 @@ def main(argv: list[str] | None = None) -> int:
     policy = Policy.load(DEFAULT_POLICY)
     rows = []
     timed = [method(n) for n in names] + user
-    width = max([20] + [len(m.name) + 2 for m in timed])
+    width = max([20] + [len(m.name) + 2 + 11 * args.reference for m in timed])
     print(f"{'method':<{width}}{'world':<14}{'decisions':>10}{'filter p50 us':>15}{'p99 us':>9}{'max us':>9}"
           f"{'QP p50 us':>11}{'QP p99 us':>11}")
+    variants = ("compiled", "NumPy") if args.reference else ("",)
     for m in timed:
-        name = m.name
         for world in ("DenseStatic", "DenseDynamic"):
-            env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=m.make_filter(), track_clearance=True)
-            calls, qp = [], []
-            started = time.perf_counter()
-            for i in range(args.episodes):
-                row = run_episode(env, policy if m.uses_policy else None, args.seed + i)
-                calls += row["filter_times_us"]
-                qp += row["qp_times_us"]
-            wall = time.perf_counter() - started
-            c, q = np.asarray(calls), np.asarray(qp)
-            r = {"method": name, "world": world, "decisions": len(c), "wall_s": round(wall, 1),
-                 "filter_us_p50": round(float(np.percentile(c, 50)), 1),
-                 "filter_us_p99": round(float(np.percentile(c, 99)), 1), "filter_us_max": round(float(c.max()), 1),
-                 "qp_us_p50": round(float(np.percentile(q, 50)), 1), "qp_us_p99": round(float(np.percentile(q, 99)), 1)}
-            rows.append(r)
-            print(f"{name:<{width}}{world:<14}{r['decisions']:>10}{r['filter_us_p50']:>15.0f}{r['filter_us_p99']:>9.0f}"
-                  f"{r['filter_us_max']:>9.0f}{r['qp_us_p50']:>11.0f}{r['qp_us_p99']:>11.0f}")
+            pair = {}
+            for variant in variants:
+                filt = m.make_filter()
+                if variant == "NumPy":
+                    safety_filter(filt).use_compiled(False)
+                name = f"{m.name} ({variant})" if variant else m.name
+                r = time_filter(name, world, m, filt, policy, args.seed, args.episodes)
+                rows.append(r)
+                pair[variant] = r
+                print(f"{name:<{width}}{world:<14}{r['decisions']:>10}{r['filter_us_p50']:>15.0f}"
+                      f"{r['filter_us_p99']:>9.0f}{r['filter_us_max']:>9.0f}{r['qp_us_p50']:>11.0f}"
+                      f"{r['qp_us_p99']:>11.0f}")
+            if args.reference:
+                a, b = pair["compiled"], pair["NumPy"]
+                p50, p99 = a["filter_us_p50"] / b["filter_us_p50"], a["filter_us_p99"] / b["filter_us_p99"]
+                print(f"{'  compiled / NumPy':<{width}}{world:<14}{'':>10}{p50:>15.2f}{p99:>9.2f}")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps({"rows": rows, "seed": args.seed, "episodes": args.episodes,

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from uavnav_mj.core.geometry import range_points
-from uavnav_mj.safety import perceptionloop
+from uavnav_mj.safety import perceptionloop, shieldloop
 from uavnav_mj.safety.params import CBFParams
 from uavnav_mj.safety.shield import Obstacles, Shield, oracle_obstacles
 from uavnav_mj.safety.tracking import Measurement, Tracker, TrackerParams, fit_covariance
@@ -313,6 +313,19 @@ class SafetyFilter:
         self._checked: tuple[float, float] | None = None
         self._polygon: dict[tuple[float, int], tuple[np.ndarray, np.ndarray]] = {}
         self.reset()
+
+    def use_compiled(self, compiled: bool) -> None:
+        """Run the compiled kernels (the tracker's perception and the shield's margins, search and
+        scores) or their NumPy references: the same answers either way, bit for bit; for benchmarks
+        and tests. ``True`` without numba raises ``RuntimeError``."""
+        if compiled and not (perceptionloop.AVAILABLE and shieldloop.AVAILABLE):
+            raise RuntimeError(f"compiled=True, but numba is not available: {perceptionloop.REASON}")
+        self.compiled = bool(compiled)
+        if self.shield is not None:
+            self.shield.compiled = bool(compiled)
+        if compiled:
+            perceptionloop.warm()
+            shieldloop.warm()
 
     @property
     def escape_velocity(self) -> np.ndarray:
