@@ -91,7 +91,7 @@ def test_episode_with_the_compiled_perception_flies_as_the_reference(faults):
     rows = []
     for compiled in (True, False):
         filt = method("goal-cbf-tracked").make_filter()
-        filt.compiled = compiled
+        filt.inner.use_compiled(compiled)  # the perception and the shield (goal-cbf-tracked: a GoalFilter around it)
         env = UavNavEnv("DenseDynamic", decision_hz=10.0, velocity_filter=filt, track_clearance=True, **faults)
         row = run_episode(env, None, 5004)  # a tuning seed
         for timing in ("filter_times_us", "qp_times_us"):

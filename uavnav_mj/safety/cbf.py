@@ -316,8 +316,10 @@ class SafetyFilter:
 
     def use_compiled(self, compiled: bool) -> None:
         """Run the compiled kernels (the tracker's perception and the shield's margins, search and
-        scores) or their NumPy references: the same answers either way, bit for bit; for benchmarks
-        and tests. ``True`` without numba raises ``RuntimeError``."""
+        scores) or their NumPy references, for benchmarks and tests. The perception, the search and
+        the scores give the reference's answers bit for bit; the margins agree to a few ulps
+        (NumPy's vectorised ``exp`` and libm's), which changed no decision in the episodes checked
+        (``tests/test_perception.py``). ``True`` without numba raises ``RuntimeError``."""
         if compiled and not (perceptionloop.AVAILABLE and shieldloop.AVAILABLE):
             raise RuntimeError(f"compiled=True, but numba is not available: {perceptionloop.REASON}")
         self.compiled = bool(compiled)
