@@ -11,6 +11,7 @@ from dataclasses import replace as dataclasses_replace
 import numpy as np
 import pytest
 
+from uavnav_mj.safety import trackloop
 from uavnav_mj.safety.cbf import SafetyFilter, fit_circle
 from uavnav_mj.safety.params import LIDAR_PARAMS, SHIELD_PARAMS, TrackerParams
 from uavnav_mj.safety.shield import Shield
@@ -343,3 +344,35 @@ def test_a_stamp_needs_its_origin_and_cannot_be_in_the_future():
     with pytest.raises(ValueError, match="no later than time"):
         filt(dataclasses.replace(inp, scan_time=1.2, scan_origin=pos))
 
+
+
+@pytest.mark.skipif(not trackloop.AVAILABLE, reason=f"no compiled tracker: {trackloop.REASON}")
+@pytest.mark.parametrize("params", [TrackerParams(), TrackerParams(manoeuvre_resets_velocity=True),
+                                    TrackerParams(manoeuvre_gate=None)])
+def test_the_compiled_tracker_keeps_the_reference_state_bit_for_bit(params):
+    """Fits and partial views of three cylinders, one reflecting, with dropped decisions: every
+    track's state and covariance equal after every step, compiled and in NumPy; manoeuvres come."""
+    rng = np.random.default_rng(21)
+    fast, ref = Tracker(params, compiled=True), Tracker(params, compiled=False)
+    for k in range(60):
+        t = 0.1 * k
+        x = 2.0 * t if t <= 3.0 else 2.0 * (6.0 - t)
+        truth = [np.array([x, 0.0]), np.array([20.0, 5.0]), np.array([10.0 + 0.8 * t, -8.0])]
+        ms = []
+        for i, c in enumerate(truth):
+            if rng.random() < 0.15:
+                continue  # dropped: the track coasts
+            if i == 1 and k % 3:  # a chord of the static one, seen from the origin
+                ends = c + 2.0 * np.array([[-0.6, -0.8], [0.6, -0.8]]) + rng.normal(0, 0.03, (2, 2))
+                ms.append(Measurement.partial(ends, np.zeros(2), params))
+            else:
+                ms.append(Measurement(c + rng.normal(0, 0.04, 2), 2.0, 6, np.eye(2) * 0.04**2, 1e-3))
+        a, _ = fast.step(t, ms)
+        b, _ = ref.step(t, ms)
+        assert [u.ident for u in a] == [u.ident for u in b]
+        for u, w in zip(fast.tracks, ref.tracks):
+            assert np.array_equal(u.x, w.x) and np.array_equal(u.P, w.P) and u.radius == w.radius
+            assert u.speed_bound(params) == w.speed_bound(params) and u.jumped == w.jumped
+    assert len(fast.tracks) == len(ref.tracks) == 3
+    if params.manoeuvre_gate is not None:
+        assert fast.tracks[0].manoeuvres == ref.tracks[0].manoeuvres >= 1

@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from uavnav_mj.core.geometry import range_points
-from uavnav_mj.safety import perceptionloop, shieldloop
+from uavnav_mj.safety import perceptionloop, shieldloop, trackloop
 from uavnav_mj.safety.params import CBFParams
 from uavnav_mj.safety.shield import Obstacles, Shield, oracle_obstacles
 from uavnav_mj.safety.tracking import Measurement, Tracker, TrackerParams, fit_covariance
@@ -304,7 +304,7 @@ class SafetyFilter:
         to the heading of v*, and the heading of a near-zero command is noise; a yaw setpoint that
         jumps with it every decision slows the attitude loop's velocity response far below the
         vehicle model's (measured)."""
-        self.tracker = None if tracker is None else Tracker(tracker)
+        self.tracker = None if tracker is None else Tracker(tracker, compiled=compiled)
         """The obstacle tracker (None: the round-2 matching of centres between decisions)."""
         self.compiled = perceptionloop.AVAILABLE if compiled is None else bool(compiled)
         """Whether the tracker's perception runs compiled (``perceptionloop``) or in NumPy."""
@@ -315,19 +315,22 @@ class SafetyFilter:
         self.reset()
 
     def use_compiled(self, compiled: bool) -> None:
-        """Run the compiled kernels (the tracker's perception and the shield's margins, search and
-        scores) or their NumPy references, for benchmarks and tests. The perception, the search and
-        the scores give the reference's answers bit for bit; the margins agree to a few ulps
+        """Run the compiled kernels (the tracker's perception and Kalman arithmetic, the shield's margins,
+        search and scores) or their NumPy references, for benchmarks and tests. The perception, the
+        tracker, the search and the scores give the reference's answers bit for bit; the margins agree to a few ulps
         (NumPy's vectorised ``exp`` and libm's), which changed no decision in the episodes checked
         (``tests/test_perception.py``). ``True`` without numba raises ``RuntimeError``."""
-        if compiled and not (perceptionloop.AVAILABLE and shieldloop.AVAILABLE):
+        if compiled and not (perceptionloop.AVAILABLE and shieldloop.AVAILABLE and trackloop.AVAILABLE):
             raise RuntimeError(f"compiled=True, but numba is not available: {perceptionloop.REASON}")
         self.compiled = bool(compiled)
         if self.shield is not None:
             self.shield.compiled = bool(compiled)
+        if self.tracker is not None:
+            self.tracker.compiled = bool(compiled)
         if compiled:
             perceptionloop.warm()
             shieldloop.warm()
+            trackloop.warm()
 
     @property
     def escape_velocity(self) -> np.ndarray:

@@ -51,6 +51,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from uavnav_mj.safety import trackloop
 from uavnav_mj.safety.params import CHI2_2DOF_999, TrackerParams
 
 
@@ -203,8 +204,14 @@ class Track:
 class Tracker:
     """Constant-velocity Kalman tracks of the LiDAR circles (see the module's docstring)."""
 
-    def __init__(self, params: TrackerParams | None = None) -> None:
+    def __init__(self, params: TrackerParams | None = None, compiled: bool | None = None) -> None:
+        if compiled and not trackloop.AVAILABLE:
+            raise RuntimeError(f"compiled=True, but the compiled tracker is not available: {trackloop.REASON}")
         self.params = params or TrackerParams()
+        self.compiled = trackloop.AVAILABLE if compiled is None else bool(compiled)
+        """Whether the Kalman arithmetic runs compiled (``trackloop``: the same state, bit for bit) or in NumPy."""
+        if self.compiled:
+            trackloop.warm()
         self.reset()
 
     def reset(self) -> None:
@@ -232,6 +239,12 @@ class Tracker:
             Q[1, 1], Q[1, 3], Q[3, 1], Q[3, 3] = g[0, 0], g[0, 1], g[1, 0], g[1, 1]
             self._motion = (dt, F, Q, F.T)
         _, F, Q, FT = self._motion
+        if self.compiled and self.tracks:
+            X, P = np.array([t.x for t in self.tracks]), np.array([t.P for t in self.tracks])
+            trackloop.predict(F, np.ascontiguousarray(FT), Q, X, P)
+            for t, x, cov in zip(self.tracks, X, P):
+                t.x, t.P = x, cov
+            return
         for t in self.tracks:
             t.x = F @ t.x
             t.P = F @ t.P @ FT + Q
@@ -242,6 +255,15 @@ class Tracker:
         if m.returns is not None and math.isfinite(t.radius_var):  # a partial view, behind the track's radius
             centre, cov = partial_centre(m.returns, m.origin, t.radius, t.radius_var, p)
             m = Measurement(centre, m.radius, m.points, cov, returns=m.returns, origin=m.origin)
+        if self.compiled:
+            gate = math.inf if p.manoeuvre_gate is None else p.manoeuvre_gate
+            t.x, t.P, jump, confirmed = trackloop.update(t.x, t.P, m.centre, m.cov, m.points >= 3, t.jumped, gate,
+                                                         (p.speed_prior / p.confidence) ** 2,
+                                                         p.manoeuvre_resets_velocity)
+            t.jumped = jump
+            t.manoeuvres += int(confirmed)
+            self._after_update(t, m, time)
+            return
         r = m.centre - t.x[:2]
         S = t.P[:2, :2] + m.cov
         S_inv = _inv2(S)
@@ -262,6 +284,12 @@ class Tracker:
         t.x = t.x + K @ r
         t.P = t.P - K @ t.P[:2, :]
         t.P = (t.P + t.P.T) / 2
+        self._after_update(t, m, time)
+
+    def _after_update(self, t: Track, m: Measurement, time: float) -> None:
+        """The radius (a fit's fused, a partial view's extent while no fit has measured it), the
+        time seen and the speed memory, after the Kalman update of ``t`` by ``m``."""
+        p = self.params
         if math.isfinite(m.radius_var):
             if math.isfinite(t.radius_var):
                 w = t.radius_var / (t.radius_var + m.radius_var)
