@@ -103,7 +103,6 @@ class UavNavEnv(gym.Env):
         if velocity_filter is None and isinstance(self.config.reward, PBRSReward) and self.config.reward.k_I > 0.0:
             raise ValueError(f"reward k_I={self.config.reward.k_I!r} penalises the velocity filter's intervention; "
                              "it needs a velocity_filter (or k_I=0)")
-        self._intervention = [0.0, 0]  # |v* - v_des| summed over this decision's filter calls (m/s), and the calls
         # the filter's calls a decision and its period, read on every step: computed once
         self._filter_calls = self.config.filter_calls
         self._filter_period = 1.0 / (self.config.decision_hz * self._filter_calls)
@@ -183,19 +182,20 @@ class UavNavEnv(gym.Env):
         else:
             self._theta_cmd = wrap_angle(self._theta_cmd + lam_th * cfg.omega_max * period)
         v_des = np.array([self._v_cmd * math.cos(self._theta_cmd), self._v_cmd * math.sin(self._theta_cmd)])
+        cut, made = 0.0, 0  # |v* - v_des| summed over the decision's filter calls (m/s), and the calls
         if self.velocity_filter is None:
             self._v_star = v_des
             sim.fly(float(v_des[0]), float(v_des[1]), self._theta_cmd)
         else:  # the filter cfg.filter_calls times a decision, on this decision's v_des, each on a fresh sensing
             calls = self._filter_calls
-            self._intervention = [0.0, 0]
             for call in range(calls):
                 if call:
                     sim.sense()
                     self._measure()
                     if sim.event is not None:
                         break
-                self._filtered(v_des)
+                cut += self._filtered(v_des)
+                made += 1
                 if sim.fly(float(self._v_star[0]), float(self._v_star[1]), self._theta_cmd,
                            None if calls == 1 else cfg.substeps // calls) is not None:
                     break
@@ -209,7 +209,7 @@ class UavNavEnv(gym.Env):
             self._outcome = "timeout"
         obs, cur = self._sensed()
         if isinstance(cfg.reward, PBRSReward) and cfg.reward.k_I > 0.0:  # the mean over the calls made
-            cur = dataclasses.replace(cur, intervention=self._intervention[0] / (self._intervention[1] * cfg.v_max))
+            cur = dataclasses.replace(cur, intervention=cut / (made * cfg.v_max))
         if isinstance(cfg.reward, PBRSReward):
             p_cur = potential_terms(cfg.reward, cur)
             terms = pbrs_terms(cfg.reward, self._prev_reward_state, cur, self._outcome, self._v_cmd,
@@ -272,19 +272,19 @@ class UavNavEnv(gym.Env):
             brake = stopping_overlap(ranges, closing, cfg.r_uav, cfg.a_max, 1.0 / cfg.decision_hz)
         return obs, RewardState(d_t=geometry[1], alpha=geometry[2], fan=fan / cfg.r_cap, brake=brake)
 
-    def _filtered(self, v_des: np.ndarray) -> None:
-        """v* = filter(v_des) as the setpoint to fly, and (v_A, theta_A) re-synchronised to it."""
+    def _filtered(self, v_des: np.ndarray) -> float:
+        """v* = filter(v_des) as the setpoint to fly, and (v_A, theta_A) re-synchronised to it;
+        returns the intervention |v* - v_des|, m/s."""
         cfg = self.config
         v_star = np.asarray(self.velocity_filter(self.filter_input(v_des)), dtype=np.float64)
         if v_star.shape != (2,) or not np.all(np.isfinite(v_star)):
             raise ValueError(f"velocity_filter returned {v_star!r}; expected a finite array of shape (2,)")
-        self._intervention[0] += math.hypot(float(v_star[0] - v_des[0]), float(v_star[1] - v_des[1]))
-        self._intervention[1] += 1
         speed = float(np.hypot(*v_star))
         self._v_cmd = min(cfg.v_max, speed)
         if speed > 1e-3:
             self._theta_cmd = math.atan2(v_star[1], v_star[0])
         self._v_star = v_star
+        return math.hypot(float(v_star[0] - v_des[0]), float(v_star[1] - v_des[1]))
 
     def filter_input(self, v_des: np.ndarray) -> FilterInput:
         """What the velocity filter sees at this decision, for the velocity ``v_des`` (m/s)."""
