@@ -94,15 +94,21 @@ def test_walls_are_kept():
     assert d.overridden and d.safe and d.command[0] > -5.0
 
 
+def compiled_and_reference(rng, low, high):
+    """A compiled shield and a NumPy one flying the same random command, and a random UAV position
+    in [low, high]^2 and velocity."""
+    fast, ref = Shield(compiled=True), Shield(compiled=False)
+    u_now = rng.uniform(-5, 5, 2)
+    fast.reset(u_now), ref.reset(u_now)
+    return fast, ref, rng.uniform(low, high, 2), rng.uniform(-5, 5, 2)
+
+
 @pytest.mark.skipif(not shieldloop.AVAILABLE, reason=f"no compiled shield: {shieldloop.REASON}")
 @pytest.mark.parametrize("moving", [False, True])
 def test_compiled_profile_equals_the_numpy_reference(moving):
     rng = np.random.default_rng(3)
     for _ in range(50):
-        fast, ref = Shield(compiled=True), Shield(compiled=False)
-        u_now = rng.uniform(-5, 5, 2)
-        fast.reset(u_now), ref.reset(u_now)
-        p, v = rng.uniform(5, 95, 2), rng.uniform(-5, 5, 2)
+        fast, ref, p, v = compiled_and_reference(rng, 5, 95)
         n = int(rng.integers(0, 25))
         obs = Obstacles(rng.uniform(0, 100, (n, 2)), rng.uniform(1, 3, n), rng.uniform(0, 2, n) * (rng.random(n) < .3),
                         drift=rng.uniform(-2, 2, (n, 2)) if moving else None)
@@ -149,10 +155,7 @@ def test_compiled_first_admissible_equals_the_reference_search():
     rng = np.random.default_rng(8)
     answers = set()
     for _ in range(300):
-        fast, ref = Shield(compiled=True), Shield(compiled=False)
-        u_now = rng.uniform(-5, 5, 2)
-        fast.reset(u_now), ref.reset(u_now)
-        p, v = rng.uniform(30, 70, 2), rng.uniform(-5, 5, 2)
+        fast, ref, p, v = compiled_and_reference(rng, 30, 70)
         n = int(rng.integers(1, 20))
         speeds = rng.uniform(0, 3, n) * (rng.random(n) < .5)
         obs = Obstacles(p + rng.uniform(-8, 8, (n, 2)), rng.uniform(1, 3, n), speeds, drift=rng.uniform(-2, 2, (n, 2)))

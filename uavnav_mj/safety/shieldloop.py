@@ -53,7 +53,10 @@ def _at(px, py, ux, uy, g0, unit_x, unit_y, t1, g1, t, k, a):
 def _margin(px, py, ux, uy, s0, pdx, pdy, cx, cy, s1, p1x, p1y, bx, by, s2, switch, t, rate, k, d, a, w, h, wall,
             centres, need0, speeds, velocities):
     """The worst-case margin at time ``t`` of the pair whose segments are ``s0`` (the command being
-    flown, until the delay ``d``), ``s1`` (the candidate, for ``switch`` s) and ``s2`` (the backup)."""
+    flown, until the delay ``d``), ``s1`` (the candidate, for ``switch`` s) and ``s2`` (the backup).
+    ``_margin_profile``'s inner arithmetic, written again on purpose: called from there, numba's
+    inlining made the profile 1.8 x slower (measured), and the two must agree to the bit
+    (``tests/test_shield.py``)."""
     if t <= d:
         x, y, _, _ = _at(px, py, ux, uy, s0[0], s0[1], s0[2], s0[3], s0[4], t, k, a)
     elif t <= d + switch:
