@@ -165,12 +165,13 @@ def test_compiled_first_admissible_equals_the_reference_search():
             bk = fast.backups_for(cands, extra)
             a = fast.first_admissible(p, v, cands, obs, ARENA, 0.35, 0.1, bk)
             b = ref.first_admissible(p, v, cands, obs, ARENA, 0.35, 0.1, bk)
-            assert a == b
-            if b is not None:  # and it is the first candidate >= 0 of the full profile, with its best backup
-                pair = ref.margin_profile(p, v, cands, obs, ARENA, 0.35, 0.1, bk).min(axis=2)
-                assert b[0] == int(np.flatnonzero(pair.max(axis=1) >= 0)[0]) and b[1] == pair[b[0]].max()
-                assert b[2] == int(pair[b[0]].argmax())
-            answers.add(b is None)
+            assert (a is None) == (b is None)
+            if a is not None:  # the first candidate >= 0 of the compiled full profile, its margin to the bit
+                assert a[0] == b[0] and a[2] == b[2] and a[1] == pytest.approx(b[1], rel=0, abs=1e-12)  # ulps: exp
+                pair = fast.margin_profile(p, v, cands, obs, ARENA, 0.35, 0.1, bk).min(axis=2)
+                assert a[0] == int(np.flatnonzero(pair.max(axis=1) >= 0)[0]) and a[1] == pair[a[0]].max()
+                assert a[2] == int(pair[a[0]].argmax())
+            answers.add(a is None)
     assert answers == {True, False}
 
 
