@@ -74,8 +74,8 @@ def test_perceive_equals_the_reference_bit_for_bit(noise, dropout):
         for i, (k, c, rad, n_on, extra) in enumerate(ref):
             assert kind[i] == k and circle[i, 3] == n_on
             assert np.array_equal(circle[i, :2], c) and circle[i, 2] == rad  # equal, not close
-            if k == perceptionloop.FIT:
-                assert np.array_equal(cov[i], extra)
+            if k == perceptionloop.FIT:  # J^T J: NumPy's syrk and numba's gemm, equal on AVX2/AVX-512 kernels
+                np.testing.assert_allclose(cov[i], extra, rtol=1e-12, atol=0)
             else:
                 assert np.array_equal(ends[i, :n_ends[i]], extra)
             kinds_seen.add((k, min(n_on, 3)))

@@ -302,7 +302,8 @@ class PBRSReward:
     k_I: float = 0.0
     """Ours (0 leaves the paper's reward exactly as it is): the weight of a penalty on the safety
     filter's intervention when a filter flies the policy in training (``velocity_filter``), -k_I
-    times the mean over the decision's filter calls of |v* - v_des| / v_max, in [0, 2]. It makes
+    times the mean over the decision's filter calls of |v* - v_des| / v_max (at most 2 for a filter
+    whose answers are no faster than v_max). It makes
     asking for what the filter will not fly cost something, so that the policy learns the filter's
     pace instead of leaning on it. Needs a velocity filter. Reward ``"pbrs-intervention"``."""
 

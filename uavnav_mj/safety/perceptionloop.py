@@ -14,10 +14,17 @@ the same order, so that its answers are *equal*, bit for bit, to the NumPy refer
 * a norm is ``sqrt(x * x + y * y)`` (NumPy's ``norm`` along an axis), or ``sqrt(dot)`` where NumPy
   takes the norm of one vector, and a ``hypot`` is libm's in both.
 
+One product is not the same routine: NumPy computes the covariance's J^T J with BLAS ``syrk`` (it
+sees one buffer and its transpose), numba with ``gemm``, each from its own OpenBLAS build. They give
+the same bits where both use the same kernel family, as on AVX2 and AVX-512 machines (every check
+here: this machine's SkylakeX, and Haswell and Sandybridge forced by ``OPENBLAS_CORETYPE``); on
+OpenBLAS's pre-AVX kernel (Nehalem), or for more than 256 returns on one circle (the ring has 24
+rays), they differ by a few ulps (5e-16 measured), and a decision at a threshold could then differ.
+
 The points themselves (``range_points``: NumPy's vectorised sine and cosine) are computed by NumPy
 and passed in. ``tests/test_perception.py`` checks that whole episodes fly the same, bit for bit, with
-and without it. Without numba, or with ``UAVNAV_MJ_COMPILED=0``, ``AVAILABLE`` is false and the filter
-uses the NumPy reference.
+and without it, and the circles of synthetic scans (their covariances to 1e-12). Without numba, or
+with ``UAVNAV_MJ_COMPILED=0``, ``AVAILABLE`` is false and the filter uses the NumPy reference.
 """
 
 from __future__ import annotations

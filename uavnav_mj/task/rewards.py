@@ -46,8 +46,8 @@ class RewardState:
     brake: float = 0.0
     """``stopping_overlap`` of this sensing, in [0, 1]; computed only for a reward with k_B > 0."""
     intervention: float = 0.0
-    """The mean over the decision's filter calls of |v* - v_des| / v_max, in [0, 2]; computed only
-    for a reward with k_I > 0."""
+    """The mean over the decision's filter calls of |v* - v_des| / v_max (at most 2 where |v*| <= v_max);
+    computed only for a reward with k_I > 0."""
 
 
 def wall_returns(x: float, y: float, vx: float, vy: float, width: float,
