@@ -144,3 +144,31 @@ def test_intervention_reward_is_the_mean_cut_over_the_decisions_filter_calls():
 def test_intervention_reward_needs_a_filter():
     with pytest.raises(ValueError, match=r"k_I=0.5 .*needs a velocity_filter"):
         UavNavEnv("DenseStatic", reward="pbrs-intervention")
+
+
+def test_intervention_reward_of_a_decision_cut_short_is_the_mean_over_the_calls_made():
+    """Flown at full speed along its start heading, the UAV ends the episode inside a decision (a
+    collision or an exit between filter calls); the last decision's reward_I is the mean over the
+    calls it made, not over ten. The filter cuts v_des by half on each decision's first call only."""
+    calls = []
+
+    def first_half(inp):
+        calls.append(inp)
+        return inp.v_des * (0.5 if round(inp.time * 10) % 10 == 0 else 1.0)  # a decision's first call: t = k s
+
+    for seed in range(20):
+        calls.clear()
+        env = UavNavEnv("DenseStatic", decision_hz=1.0, velocity_filter=Recorder(first_half), filter_hz=10.0,
+                        action="speed", reward="pbrs-intervention")
+        env.reset(seed=seed)
+        for _ in range(60):
+            before = len(calls)
+            _, _, term, trunc, info = env.step(np.array([1.0, 0.0]))
+            if term or trunc:
+                break
+        made = len(calls) - before
+        if term and made < 10:  # ended between two of the decision's calls
+            cut = 0.5 * float(np.hypot(*info["v_des"])) / made / env.config.v_max
+            assert info["reward_I"] == pytest.approx(-0.5 * cut, abs=1e-12)
+            return
+    pytest.fail("no episode of 20 ended inside a decision")
