@@ -20,6 +20,16 @@ the shipped one on fresh tuning seeds) iff
 
 Otherwise the penalty is **not adopted** at this weight. One seed never ships: the rounds before
 shipped only what held over three seeds, and the shipped policy is an ensemble of three.
+
+**Stage 2** (``--ensemble``; written after seed 3's verdict, before seeds 4 and 5 finished and before
+any of its episodes ran): the mean-action ensemble of seeds 3, 4 and 5 at 6e5 steps
+(``RUNS/intervention-ensemble/policy``, ``scripts/make_ensemble.py``), on fresh ``TrainCorners-v0``
+tuning seeds 6200-6999 (800), both ways (``intervention-ensemble-corners-6200.json``), against the
+shipped ensemble through ``lidar-cbf`` at 10 Hz (``ensemble-corners-6200.json``, beside ``goal-cbf``),
+with its raw ``Train-v0`` (``intervention-ensemble.json``, 500, seeds 5000-5499). The same three
+conditions (a), (b) and (c). If all hold it is **adopted**: shipped as a policy of its own for the
+filtered methods, the shipped ensemble and its raw rows staying; whether it flies the headline's
+filtered rows is decided by the next acceptance round, run once on the frozen design.
 """
 
 from __future__ import annotations
@@ -57,7 +67,23 @@ def verdict(episodes: list[dict], control: list[dict], raw_train: tuple[int, int
 
 
 def main() -> None:
-    p, args, load = rule_arguments(__doc__, RULE_SEEDS, "intervention", RESULTS)
+    p, args, load = rule_arguments(__doc__, RULE_SEEDS, lambda a: "intervention-ensemble" if a.ensemble
+                                   else "intervention", RESULTS,
+                                   {"--ensemble": {"action": "store_true",
+                                                   "help": "stage 2: the ensemble of seeds 3-5 on seeds 6200-6999"}})
+    if args.ensemble:
+        control = load("ensemble-corners-6200.json")
+        raw = load("intervention-ensemble.json")
+        try:
+            v = verdict(load("intervention-ensemble-corners-6200.json"), control, successes(raw, "rl-1hz", "Train"))
+        except ValueError as exc:
+            p.error(f"the ensemble: {exc}")
+        print("the ensemble of seeds 3-5 against the shipped one: "
+              + ", ".join(ratio_text(way, x) for way, x in v["ratios"].items())
+              + f"; (a) {v['a']}, (b) {v['b']} ({v['success']} against {v['control_success']}), (c) {v['c']}")
+        print("verdict: " + ("adopted (ship it as a policy of its own for the filtered methods)"
+                             if v["worth_three_seeds"] else "not adopted"))
+        return
     control = load("ensemble-corners-6000.json")
     kg, ng = successes(control, "goal-cbf", WORLD)
     print(f"control (the shipped ensemble through {CONTROL}): {successes(control, CONTROL, WORLD)}; "

@@ -31,6 +31,7 @@
 #   bash scripts/research/ours_report.sh ensemble-new # fresh tuning seeds: round 20, the mean of three new ego seeds
 #   bash scripts/research/ours_report.sh ensemble-c # after round 20: a third ensemble (ego seeds 6-8), for the spread
 #   bash scripts/research/ours_report.sh intervention # tuning seeds: round 21 (issue 34), a penalty on the filter's intervention
+#   bash scripts/research/ours_report.sh intervention-ensemble # fresh tuning seeds: round 21's stage 2, seeds 3-5
 #   bash scripts/research/ours_report.sh fresh    # after the choice: the shipped ours-zeroshot raw on 500 acceptance seeds a world
 #   bash scripts/research/ours_report.sh transfer # after the choice: every seed of RUN=corners|... raw in the dense worlds
 #   bash scripts/research/ours_report.sh filtered # after the choice: every seed of RUN through lidar-cbf in the dense worlds
@@ -231,6 +232,21 @@ case ${1:-} in
         --policy "$RUNS/intervention-seed$seed/policy" --episodes 500 --seed 5000
     done
     "$PY" scripts/research/intervention_rule.py --seeds ${SEEDS:-3} ;;
+  intervention-ensemble)  # round 21, stage 2 (intervention_rule.py --ensemble states it): the mean action of seeds
+    # 3-5 (RUNS/intervention-seedS, 6e5 steps each) against the shipped ensemble through lidar-cbf at 10 Hz, on fresh
+    # TrainCorners-v0 tuning seeds 6200-6999; its raw Train-v0 (500, seeds 5000-5499); then the verdict
+    for seed in 3 4 5; do trained "$RUNS/intervention-seed$seed/policy" 600000; done
+    [ -f "$RUNS/intervention-ensemble/policy/policy.json" ] || "$PY" scripts/make_ensemble.py \
+      --name intervention-ensemble --out "$RUNS/intervention-ensemble/policy" \
+      "$RUNS/intervention-seed3" "$RUNS/intervention-seed4" "$RUNS/intervention-seed5"
+    evaluate docs/results/ours-ablation/ensemble-corners-6200.json --world TrainCorners \
+      --method goal-cbf --method lidar-cbf --policy mptd3-corners-ensemble --episodes 800 --seed 6200
+    evaluate docs/results/ours-ablation/intervention-ensemble-corners-6200.json --world TrainCorners \
+      --method rl-1hz-lidar-cbf --method lidar-cbf --policy "$RUNS/intervention-ensemble/policy" \
+      --episodes 800 --seed 6200
+    evaluate docs/results/ours-ablation/intervention-ensemble.json --world Train --method rl-1hz \
+      --policy "$RUNS/intervention-ensemble/policy" --episodes 500 --seed 5000
+    "$PY" scripts/research/intervention_rule.py --ensemble ;;
   four)  # round 10: TrainCorners' configuration trained in TrainFourCorners (SEEDS, default 0 1 2), raw at 1 Hz in
     # TrainFourCorners-v0 and the eight training worlds (the control, TrainCorners seed 0, has those already); the
     # control, ours-corners (that seed's policy, ours-zeroshot until round 16), in TrainFourCorners-v0, beside it

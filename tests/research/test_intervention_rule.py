@@ -39,3 +39,33 @@ def test_no_episode_through_the_filter_is_an_error_not_a_verdict():
 
     with pytest.raises(ValueError, match="no TrainCorners episode"):
         rule.verdict(_episodes({"rl-1hz": 1.0}), CONTROL, (495, 500))
+
+
+def _write(directory, name, episodes):
+    import json
+
+    (directory / name).write_text(json.dumps({"episodes": episodes}))
+
+
+def _raw(k, n):
+    return [{"world": "Train", "method": "rl-1hz", "seed": 5000 + i, "outcome": "success" if i < k else "collision",
+             "mission_time": 1.0} for i in range(n)]
+
+
+def test_the_script_prints_each_stage_verdict_from_its_own_files(tmp_path):
+    import subprocess
+    import sys
+
+    _write(tmp_path, "ensemble-corners-6000.json", CONTROL)
+    _write(tmp_path, "intervention-seed3-corners-6000.json", _seed(0.9))
+    _write(tmp_path, "intervention-seed3.json", _raw(495, 500))
+    run = [sys.executable, rule.__file__, "--dir", str(tmp_path)]
+    out = subprocess.run(run, capture_output=True, text=True)
+    assert out.returncode == 0 and "verdict: worth three seeds" in out.stdout
+    missing = subprocess.run(run + ["--ensemble"], capture_output=True, text=True)
+    assert missing.returncode == 2 and "ours_report.sh intervention-ensemble" in missing.stderr
+    _write(tmp_path, "ensemble-corners-6200.json", CONTROL)
+    _write(tmp_path, "intervention-ensemble-corners-6200.json", _seed(1.0, 0.9))  # level as trained
+    _write(tmp_path, "intervention-ensemble.json", _raw(495, 500))
+    stage2 = subprocess.run(run + ["--ensemble"], capture_output=True, text=True)
+    assert stage2.returncode == 0 and "verdict: not adopted" in stage2.stdout and "(a) False" in stage2.stdout
