@@ -264,9 +264,10 @@ class SafetyFilter:
         (:mod:`uavnav_mj.safety.tracking`): velocities come from the tracks, not clipped, and the
         shield's sets use each track's confidence bounds, coasting tracks included, instead of
         ``lidar_speed_margin`` and ``v_still``.
-      compiled: the tracker's perception (clusters, fits, covariances) compiled with numba
-        (:mod:`uavnav_mj.safety.perceptionloop`: the same answers, bit for bit); ``None``: where numba
-        is available; ``False``: the NumPy reference.
+      compiled: the tracker's perception (clusters, fits, covariances) and Kalman arithmetic
+        compiled with numba (:mod:`uavnav_mj.safety.perceptionloop`, :mod:`uavnav_mj.safety.trackloop`:
+        the same answers, bit for bit); ``None``: where numba is available; ``False``: the NumPy
+        reference. The shield has its own (``Shield(compiled=...)``); :meth:`use_compiled` sets all.
     """
 
     def __init__(self, params: CBFParams | None = None, *, source: str = "paper", fallback: str = "hover",
@@ -307,7 +308,8 @@ class SafetyFilter:
         self.tracker = None if tracker is None else Tracker(tracker, compiled=compiled)
         """The obstacle tracker (None: the round-2 matching of centres between decisions)."""
         self.compiled = perceptionloop.AVAILABLE if compiled is None else bool(compiled)
-        """Whether the tracker's perception runs compiled (``perceptionloop``) or in NumPy."""
+        """Whether the tracker's perception runs compiled (``perceptionloop``) or in NumPy (the tracker's
+        own Kalman arithmetic: ``self.tracker.compiled``)."""
         if self.compiled and self.tracker is not None:
             perceptionloop.warm()
         self._checked: tuple[float, float] | None = None
