@@ -237,14 +237,22 @@ class Shield:
             return None if c < 0 else (c, m, b)
         for lo in range(0, len(cands), self.CHUNK):
             sl = slice(lo, lo + self.CHUNK)
-            pair = self.margin_profile(position, velocity, cands[sl], obstacles, arena, r_uav, period,
-                                       backups[sl]).min(axis=2)
-            best_b = pair.argmax(axis=1)
-            m = pair[np.arange(len(best_b)), best_b]
-            if (m >= 0.0).any():
-                i = int(np.flatnonzero(m >= 0.0)[0])
-                return lo + i, float(m[i]), int(best_b[i])
+            found = self.first_of(self.margin_profile(position, velocity, cands[sl], obstacles, arena, r_uav,
+                                                      period, backups[sl]).min(axis=2))
+            if found is not None:
+                return lo + found[0], found[1], found[2]
         return None
+
+    @staticmethod
+    def first_of(pair: np.ndarray) -> tuple[int, float, int] | None:
+        """From the pairs' worst margins (C, B): the first candidate with a backup >= 0, its best
+        margin and the first backup that has it, or None."""
+        best_b = pair.argmax(axis=1)
+        m = pair[np.arange(len(best_b)), best_b]
+        if not (m >= 0.0).any():
+            return None
+        i = int(np.flatnonzero(m >= 0.0)[0])
+        return i, float(m[i]), int(best_b[i])
 
     def candidates(self, nominal: np.ndarray, v_max: float) -> np.ndarray:
         """The commands tried when ``nominal`` is not admissible (C, 2): the nominal scaled to 3/4,
@@ -363,12 +371,8 @@ class Shield:
                 # All of them: when none is admissible (nearly always, here) the fallback needs them all
                 bk = self.backups_for(cands, self._evasive * v_max)
                 prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)
-                pair = prof.min(axis=2)
-                best_b = pair.argmax(axis=1)
-                m = pair[np.arange(len(best_b)), best_b]
-                if (m >= 0.0).any():
-                    i = int(np.flatnonzero(m >= 0.0)[0])
-                    found = (i, float(m[i]), int(best_b[i]))
+                found = self.first_of(prof.min(axis=2))
+                if found is not None:
                     st.evasive += 1
             if found is not None:
                 j, mj, bj = found
