@@ -193,6 +193,90 @@ def test_episode_with_the_compiled_shield_flies_as_the_reference(name):
     np.testing.assert_allclose(events[0][1], events[1][1], rtol=0, atol=1e-9)
 
 
+def crowded(rng, p, n_min=4):
+    """Cylinders close around ``p``, some moving, a few of them fast: decisions with no admissible
+    command, and some with only evasive ones."""
+    n = int(rng.integers(n_min, 14))
+    ang = rng.uniform(0, 2 * np.pi, n)
+    centres = p + rng.uniform(1.6, 7.0, n)[:, None] * np.stack([np.cos(ang), np.sin(ang)], axis=1)
+    speeds = rng.uniform(0, 3, n) * (rng.random(n) < .6)
+    vel = rng.uniform(-1, 1, (n, 2)) * speeds[:, None]
+    return Obstacles(centres, rng.uniform(0.5, 1.5, n), speeds, vel)
+
+
+@pytest.mark.skipif(not shieldloop.AVAILABLE, reason=f"no compiled shield: {shieldloop.REASON}")
+def test_compiled_fallback_scores_the_pairs_that_can_win_as_the_full_profiles():
+    """``shieldloop.least_unsafe`` cuts pairs short: each pair it finishes has the score of the full
+    profiles (``unsafe_scores`` of ``margin_profile``), to the bit, each pair it cuts scores below the
+    best competing one, and its search answers as ``first_of`` on the full profile."""
+    rng = np.random.default_rng(21)
+    sh = Shield()
+    weight = np.exp(-sh.times / sh.params.urgency)
+    seen = {"cut": 0, "finished": 0, "found": 0, "unsafe": 0, "clear": 0, "not clear": 0}
+    for k in range(200):
+        p, v = rng.uniform(20, 80, 2), rng.uniform(-5, 5, 2)
+        sh.reset(rng.uniform(-5, 5, 2))
+        obs = crowded(rng, p)
+        cands = sh.candidates(rng.uniform(-5, 5, 2), 5.0)
+        bk = sh.backups_for(cands, sh.params.evasive_backups and 5.0 * np.stack(
+            [np.cos(np.arange(8) * np.pi / 4), np.sin(np.arange(8) * np.pi / 4)], axis=1))
+        compete, exact = rng.random(len(cands)) < 0.8, rng.random(len(cands)) < 0.05
+        args = (p, v, sh.command, cands, np.ascontiguousarray(bk), 0.1, sh.times, np.array(
+            [IDENTIFIED.k, IDENTIFIED.delay, IDENTIFIED.accel_max, IDENTIFIED.error_rate, IDENTIFIED.error_per_change]),
+            np.array([*ARENA, sh.params.wall_clearance]), obs.centres, obs.radii + 0.35 + sh.params.clearance,
+            obs.speeds, np.zeros_like(obs.centres))
+        prof = shieldloop.margin_profile(*args)
+        likely_args = (np.array([IDENTIFIED.k, IDENTIFIED.delay, IDENTIFIED.accel_max, 0.0, 0.0]),
+                       np.array([*ARENA, 0.0]), obs.radii + 0.35, np.zeros(len(obs.radii)), obs.velocities)
+        likely = shieldloop.margin_profile(*args[:7], *likely_args[:2], obs.centres, *likely_args[2:])
+        for lk in (None, likely_args):
+            found, score = shieldloop.least_unsafe(*args, lk, weight, 1.0, compete, exact, search=bool(k % 2))
+            if found is not None:
+                assert found == sh.first_of(prof.min(axis=2))
+                seen["found"] += 1
+                continue
+            if k % 2:
+                assert sh.first_of(prof.min(axis=2)) is None
+            full = shieldloop.unsafe_scores(prof, None if lk is None else likely, weight, 1.0)
+            if lk is not None:
+                seen["clear" if (likely.min(axis=2) >= 0).any() else "not clear"] += 1
+            keep = (compete | exact)[:, None] & np.isfinite(score)
+            assert np.array_equal(score[keep], full[keep])  # finished: to the bit
+            best = np.where(compete[:, None], full, -np.inf).max()
+            cut = (compete[:, None] & ~np.isfinite(score) & np.isfinite(full))
+            assert (full[cut] < best).all()  # cut: could not have won
+            assert np.array_equal(score[exact], np.where(np.isfinite(full[exact]), full[exact], -np.inf))
+            if best > -np.inf:  # the winner, and the first pair to reach it
+                ours = np.where(compete[:, None], score, -np.inf)
+                assert ours.max() == best and np.argmax(ours) == np.argmax(np.where(compete[:, None], full, -np.inf))
+            seen["cut"] += int(cut.sum())
+            seen["finished"] += int(keep.sum())
+            seen["unsafe"] += 1
+    assert all(seen.values()), seen  # every branch came, and pairs were cut
+
+
+@pytest.mark.skipif(not shieldloop.AVAILABLE, reason=f"no compiled shield: {shieldloop.REASON}")
+def test_compiled_unsafe_decisions_choose_as_the_reference():
+    """Decisions in crowds, three in a row (so ``commit`` holds the command flown), compiled and in
+    NumPy: the same command, its safety and its margin."""
+    rng = np.random.default_rng(22)
+    unsafe = held = 0
+    for _ in range(60):
+        fast, ref, p, v = compiled_and_reference(rng, 20, 80)
+        obs = crowded(rng, p)
+        for _ in range(3):
+            nominal, flown = rng.uniform(-5, 5, 2), fast.command.copy()
+            a = fast(nominal, p, v, obs, ARENA, 0.35, 5.0)
+            b = ref(nominal, p, v, obs, ARENA, 0.35, 5.0)
+            assert np.array_equal(a.command, b.command) and a.safe == b.safe
+            assert a.margin == pytest.approx(b.margin, rel=0, abs=1e-9)
+            np.testing.assert_array_equal(a.backup, b.backup)
+            unsafe += not a.safe
+            held += (not a.safe) and fast.stats.unsafe > 1 and np.array_equal(a.command, flown)
+            p, v = p + 0.1 * v, 0.8 * v + 0.2 * a.command
+    assert unsafe > 20 and held > 5, (unsafe, held)  # the commit rule came too
+
+
 def test_with_no_admissible_command_the_likely_motion_weighs_in():
     # six cylinders around the UAV with gaps of ~1.6 m between them, any of which could close at
     # 2 m/s: nothing is admissible against the sets, but they are at rest now

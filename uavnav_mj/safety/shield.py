@@ -38,8 +38,11 @@ again: their growth restarts from the new measurement); re-checking it is the ba
 shield only has no answer when the horizon's last 0.1 s is new trouble.
 
 Cost: with numba, the margins come from :mod:`uavnav_mj.safety.shieldloop` (one compiled call per
-batch of candidates, no (C, B, T, N) temporaries); the NumPy code below is the reference it is
-tested against (``Shield(compiled=False)``).
+batch of candidates, no (C, B, T, N) temporaries). When neither the hold nor the brake certifies a
+candidate, one compiled pass does the evasive search and, if that fails too, scores the fallback's
+pairs from their rollouts, cutting short each pair that can no longer win (a score only falls along
+the horizon): the same choice without the two (C, B, T) profiles. The NumPy code below is the
+reference it is tested against (``Shield(compiled=False)``).
 """
 
 from __future__ import annotations
@@ -303,6 +306,11 @@ class Shield:
                     score = np.where(clear, score, -np.inf)
                 else:
                     score = score + p.likely_weight * (np.minimum(likely, 0.0) * weight).sum(axis=2)
+        return self._choose(cands, score, velocity)
+
+    def _reversed(self, cands: np.ndarray, velocity: np.ndarray | None) -> np.ndarray | None:
+        """The candidates kept out of the fallback's choice as reversals (C,), or None if none is."""
+        p = self.params
         rs = p.reversal_speed
         ref = self._u_now
         if velocity is not None and float(np.hypot(*ref)) < rs:
@@ -310,18 +318,62 @@ class Shield:
         if p.unsafe_no_reversal and rs and float(np.hypot(*ref)) >= rs:
             rev = (cands @ ref < 0.0) & (np.hypot(*cands.T) >= rs)
             if not rev.all():
-                score = np.where(rev[:, None], -np.inf, score)
+                return rev
+        return None
+
+    def _held(self, cands: np.ndarray) -> int | None:
+        """The index of the command being flown among ``cands`` when ``commit`` may keep it, else None."""
+        if self._unsafe_before and self.params.commit > 0.0:
+            held = np.flatnonzero(np.all(cands == self._u_now, axis=1))
+            if len(held):
+                return int(held[0])
+        return None
+
+    def _choose(self, cands: np.ndarray, score: np.ndarray, velocity: np.ndarray | None) -> tuple[int, int]:
+        """``least_unsafe``'s choice from the pairs' scores (C, B): no reversal, the best pair, the
+        command being flown while within ``commit``."""
+        rev = self._reversed(cands, velocity)
+        if rev is not None:
+            score = np.where(rev[:, None], -np.inf, score)
         best_b = score.argmax(axis=1)
         per = score[np.arange(len(cands)), best_b]
         j = int(np.argmax(per))
-        if self._unsafe_before and p.commit > 0.0:
-            # hold on to the escape chosen one decision ago (the command being flown) unless another
-            # is clearly better: every prediction assumes its command held, which only a committed
-            # choice makes true
-            held = np.flatnonzero(np.all(cands == self._u_now, axis=1))
-            if len(held) and per[held[0]] >= per[j] * (1.0 + p.commit) > -np.inf:
-                j = int(held[0])
+        held = self._held(cands)
+        # hold on to the escape chosen one decision ago (the command being flown) unless another
+        # is clearly better: every prediction assumes its command held, which only a committed
+        # choice makes true
+        if held is not None and per[held] >= per[j] * (1.0 + self.params.commit) > -np.inf:
+            j = held
         return j, int(best_b[j])
+
+    def _unsafe_compiled(self, position: np.ndarray, velocity: np.ndarray, cands: np.ndarray, bk: np.ndarray,
+                         obs: Obstacles, likely: Obstacles | None, arena: tuple[float, float], r_uav: float,
+                         period: float, search: bool) -> tuple[tuple[int, float, int] | None, tuple | None]:
+        """With ``search``, ``first_of`` on the margin profiles of ``cands`` with backups ``bk``; if
+        that finds nothing (or without ``search``), ``least_unsafe`` on them and on ``likely``'s; all
+        without computing the profiles (``shieldloop.least_unsafe``: only the pairs that can win are
+        finished). Returns (first_of's answer, None), or (None, (candidate, backup, the candidate's
+        margin with its best backup))."""
+        p = self.params
+        args = self._compiled_args(position, velocity, cands, bk, obs, arena, r_uav, period, p.clearance,
+                                   p.wall_clearance, self._model_row)
+        lk = None
+        if likely is not None:
+            la = self._compiled_args(position, velocity, cands, bk, likely, arena, r_uav, period, 0.0, 0.0,
+                                     np.concatenate([self._model_row[:3], [0.0, 0.0]]))
+            lk = (la[7], la[8], la[10], la[11], la[12])
+        rev = self._reversed(cands, velocity)
+        exact = np.zeros(len(cands), bool)
+        held = self._held(cands)
+        if held is not None:
+            exact[held] = True
+        found, score = shieldloop.least_unsafe(*args, lk, np.exp(-self.times / p.urgency), p.likely_weight,
+                                               np.ones(len(cands), bool) if rev is None else ~rev, exact, search)
+        if found is not None:
+            return found, None
+        j, b = self._choose(cands, score, velocity)
+        prof = self.margin_profile(position, velocity, cands[j:j + 1], obs, arena, r_uav, period, bk[j:j + 1])
+        return None, (j, b, float(prof[0].min(axis=1).max()))
 
     def __call__(self, nominal: np.ndarray, position: np.ndarray, velocity: np.ndarray, obstacles: Obstacles,
                  arena: tuple[float, float], r_uav: float, v_max: float, period: float = 0.1) -> ShieldDecision:
@@ -364,32 +416,40 @@ class Shield:
             cands = cands[np.argsort(np.hypot(*(cands - nominal).T), kind="stable")]
             bk = self.backups_for(cands)
             found = self.first_admissible(position, velocity, cands, obs, arena, r_uav, period, bk)
-            prof = None
-            if found is None and self.params.evasive_backups:
+            evasive = found is None and self.params.evasive_backups
+            if evasive:
                 # no candidate can be held or braked from: let every one count on the evasive
-                # backups too (eight headings at full speed), the nearest admissible again first.
-                # All of them: when none is admissible (nearly always, here) the fallback needs them all
+                # backups too (eight headings at full speed), the nearest admissible again first
                 bk = self.backups_for(cands, self._evasive * v_max)
-                prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)
-                found = self.first_of(prof.min(axis=2))
-                if found is not None:
-                    st.evasive += 1
+            likely_obs = None
+            if found is None and self.params.likely_weight and obs.velocities is not None and obs.speeds.any():
+                likely_obs = obs.likely()
+            if found is None and self.compiled and len(self.times) <= 128 and self.params.likely_weight >= 0.0:
+                # compiled: the evasive search and the fallback's scores in one pass over the pairs,
+                # cutting short those that cannot win (the same answer; a likely weight < 0 would
+                # void the bound that cuts them)
+                found, unsafe = self._unsafe_compiled(position, velocity, cands, bk, obs, likely_obs, arena, r_uav,
+                                                      period, search=evasive)
+            elif found is None:
+                prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)  # (C, B, T)
+                if evasive:
+                    found = self.first_of(prof.min(axis=2))
+                if found is None:
+                    likely = None if likely_obs is None else self.margin_profile(
+                        position, velocity, cands, likely_obs, arena, r_uav, period, bk, buffers=False)
+                    j, b = self.least_unsafe(cands, prof, likely, velocity)
+                    unsafe = j, b, float(prof[j].min(axis=1).max())
             if found is not None:
+                if evasive:
+                    st.evasive += 1
                 j, mj, bj = found
                 decision = ShieldDecision(cands[j].copy(), True, True, mj, m_nom)
                 backup = bk[j, bj]
             else:
-                if prof is None:  # (the evasive search, when it ran, has it already)
-                    prof = self.margin_profile(position, velocity, cands, obs, arena, r_uav, period, bk)  # (C, B, T)
-                likely = None
-                if self.params.likely_weight and obs.velocities is not None and obs.speeds.any():
-                    likely = self.margin_profile(position, velocity, cands, obs.likely(), arena, r_uav, period, bk,
-                                                 buffers=False)
-                    st.likely += 1
-                j, b = self.least_unsafe(cands, prof, likely, velocity)
-                m = prof.min(axis=2).max(axis=1)
+                j, b, mj = unsafe
+                st.likely += likely_obs is not None
                 st.unsafe += 1
-                decision = ShieldDecision(cands[j].copy(), True, False, float(m[j]), m_nom)
+                decision = ShieldDecision(cands[j].copy(), True, False, mj, m_nom)
                 backup = bk[j, b]
             st.overrides += 1
         self._u_now = decision.command.copy()

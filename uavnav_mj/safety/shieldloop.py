@@ -9,6 +9,10 @@ order, one pair and one instant at a time, so nothing of size (C, B, T, N) is ev
 ``tests/test_shield.py`` checks it against the NumPy reference on random states and whole
 episodes (equal to a few ulps: NumPy's vectorised ``exp`` and libm's may differ in the last bit).
 
+:func:`least_unsafe` is the unsafe decision's pass: the evasive search, then the fallback's scores,
+from the same rollouts, with the pairs that cannot win cut short; its finished scores are
+:func:`unsafe_scores`' of :func:`margin_profile`, to the bit.
+
 Without numba, or with ``UAVNAV_MJ_COMPILED=0`` in the environment, ``AVAILABLE`` is false and the
 shield uses the NumPy reference.
 """
@@ -166,22 +170,34 @@ def _first(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, 
 
 def _horizon_sum(row, weight):
     """sum over the horizon of min(row, 0) * weight, summed as NumPy sums a row of at most 128
-    entries (eight running sums from 8 on; ``Shield`` uses NumPy for a longer horizon)."""
+    entries (eight running sums from 8 on; ``Shield`` uses NumPy for a longer horizon). The eight
+    sums are scalars: an array of them, allocated per pair, cost a third of the fallback's scores."""
     n = len(row)
     if n < 8:
         res = 0.0
         for i in range(n):
             res += min(row[i], 0.0) * weight[i]
         return res
-    r = np.empty(8)
-    for j in range(8):
-        r[j] = min(row[j], 0.0) * weight[j]
+    r0 = min(row[0], 0.0) * weight[0]
+    r1 = min(row[1], 0.0) * weight[1]
+    r2 = min(row[2], 0.0) * weight[2]
+    r3 = min(row[3], 0.0) * weight[3]
+    r4 = min(row[4], 0.0) * weight[4]
+    r5 = min(row[5], 0.0) * weight[5]
+    r6 = min(row[6], 0.0) * weight[6]
+    r7 = min(row[7], 0.0) * weight[7]
     i = 8
     while i < n - (n % 8):
-        for j in range(8):
-            r[j] += min(row[i + j], 0.0) * weight[i + j]
+        r0 += min(row[i], 0.0) * weight[i]
+        r1 += min(row[i + 1], 0.0) * weight[i + 1]
+        r2 += min(row[i + 2], 0.0) * weight[i + 2]
+        r3 += min(row[i + 3], 0.0) * weight[i + 3]
+        r4 += min(row[i + 4], 0.0) * weight[i + 4]
+        r5 += min(row[i + 5], 0.0) * weight[i + 5]
+        r6 += min(row[i + 6], 0.0) * weight[i + 6]
+        r7 += min(row[i + 7], 0.0) * weight[i + 7]
         i += 8
-    res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
     while i < n:
         res += min(row[i], 0.0) * weight[i]
         i += 1
@@ -222,6 +238,153 @@ def _scores(prof, likely, weight, likely_weight, out):
                     out[c, b] = out[c, b] + likely_weight * _horizon_sum(likely[c, b], weight)
 
 
+def _least_unsafe(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, need0, speeds, velocities,
+                  l_model, l_arena, l_need0, l_speeds, l_velocities, use_likely, weight, likely_weight, compete,
+                  exact, search, score, found):
+    """The evasive search and then ``Shield.least_unsafe``'s scores, straight from the rollouts: the
+    set margins (the arguments as in ``_margin_profile``) and, with ``use_likely``, the likely
+    motion's (``l_*``: no buffers, no growth) from the same positions, with no (C, B, T) array.
+
+    With ``search``, the first candidate (in order) with a pair admissible over the whole horizon
+    is the answer, as ``Shield.first_of`` picks it from the full profile: ``found`` gets (its index,
+    its best pair's margin, that backup) and the scores are not finished. Otherwise (or with no such
+    candidate) ``score`` (C, B) gets the scores of the pairs that can win, to the bit of
+    ``_scores``' numbers, and -inf for the others: the score only falls along the horizon (every
+    term is a violation, <= 0), so a pair is abandoned once it has violated the sets (so it is not
+    admissible) and its partial score is below the best finished one it competes with (less a
+    1e-9 relative margin for the order of the sums). Candidates not in ``compete`` (reversals) are
+    followed only as long as they could be admissible or still miss the likely motion (which
+    decides for every pair whether that counts); those in ``exact`` (the command being flown, which
+    ``commit`` compares) are always finished."""
+    k, d, a, e_rate, e_change = model[0], model[1], model[2], model[3], model[4]
+    le_rate, le_change = l_model[3], l_model[4]
+    w, h, wall = arena[0], arena[1], arena[2]
+    l_wall = l_arena[2]
+    px, py, vx, vy = p0[0], p0[1], v0[0], v0[1]
+    ux, uy = u_now[0], u_now[1]
+    s0 = _segment(vx, vy, ux, uy, k, a)
+    pdx, pdy, vdx, vdy = _at(px, py, ux, uy, s0[0], s0[1], s0[2], s0[3], s0[4], d, k, a)  # the delay's end
+    n_c, n_b, n_t = len(cands), backups.shape[1], len(times)
+    n_o = len(need0)
+    row = np.empty(n_t)
+    lrow = np.empty(n_t)
+    set_score = np.full((n_c, n_b), -math.inf)
+    likely_sum = np.zeros((n_c, n_b))
+    clear_pair = np.zeros((n_c, n_b), dtype=np.bool_)
+    done = np.zeros((n_c, n_b), dtype=np.bool_)
+    found[0], found[1], found[2] = -1.0, -math.inf, -1.0
+    any_clear = False
+    best0 = best1 = best2 = -math.inf  # the best finished competing score: no likely / clear pairs / all
+    for c in range(n_c):
+        comp, full = compete[c], exact[c]
+        if not search and not comp and not full and (not use_likely or any_clear):
+            continue  # neither its score nor its clearance is needed
+        cx, cy = cands[c, 0], cands[c, 1]
+        s1 = _segment(vdx, vdy, cx, cy, k, a)
+        p1x, p1y, v1x, v1y = _at(pdx, pdy, cx, cy, s1[0], s1[1], s1[2], s1[3], s1[4], switch, k, a)  # the switch
+        change_c = math.hypot(cx - vx, cy - vy)
+        admissible, adm_m, adm_b = False, -math.inf, -1
+        for b in range(n_b):
+            bx, by = backups[c, b, 0], backups[c, b, 1]
+            s2 = _segment(v1x, v1y, bx, by, k, a)
+            change = max(change_c, math.hypot(bx - vx, by - vy))
+            rate = e_rate + e_change * change
+            l_rate = le_rate + le_change * change
+            part, least_m, l_part, clear, cut = 0.0, math.inf, 0.0, True, False
+            for i in range(n_t):
+                t = times[i]
+                if t <= d:
+                    x, y, _, _ = _at(px, py, ux, uy, s0[0], s0[1], s0[2], s0[3], s0[4], t, k, a)
+                elif t <= d + switch:
+                    x, y, _, _ = _at(pdx, pdy, cx, cy, s1[0], s1[1], s1[2], s1[3], s1[4], t - d, k, a)
+                else:
+                    x, y, _, _ = _at(p1x, p1y, bx, by, s2[0], s2[1], s2[2], s2[3], s2[4],
+                                     max(t - d - switch, 0.0), k, a)
+                box = min(min(x, w - x), min(y, h - y))
+                err = rate * t
+                worst = box - wall - err
+                if n_o:
+                    least = math.inf
+                    for j in range(n_o):
+                        dx = x - (centres[j, 0] + velocities[j, 0] * t)
+                        dy = y - (centres[j, 1] + velocities[j, 1] * t)
+                        gap = math.sqrt(dx * dx + dy * dy) - (need0[j] + speeds[j] * t)
+                        if gap < least:
+                            least = gap
+                    worst = min(worst, least - err)
+                row[i] = worst
+                part += min(worst, 0.0) * weight[i]
+                least_m = min(least_m, worst)
+                if use_likely:
+                    l_err = l_rate * t
+                    l_worst = box - l_wall - l_err
+                    if n_o:
+                        least = math.inf
+                        for j in range(n_o):
+                            dx = x - (centres[j, 0] + l_velocities[j, 0] * t)
+                            dy = y - (centres[j, 1] + l_velocities[j, 1] * t)
+                            gap = math.sqrt(dx * dx + dy * dy) - (l_need0[j] + l_speeds[j] * t)
+                            if gap < least:
+                                least = gap
+                        l_worst = min(l_worst, least - l_err)
+                    lrow[i] = l_worst
+                    if l_worst < 0.0:
+                        clear = False
+                    l_part += min(l_worst, 0.0) * weight[i]
+                if full or admissible or least_m >= 0.0:
+                    continue  # finished: it may be admissible (or its candidate is already)
+                if not comp:
+                    if not use_likely or any_clear or not clear:
+                        cut = True
+                        break
+                    continue
+                bound = part + 1e-3 * least_m
+                if not use_likely:
+                    if bound < best0 - 1e-9 * (1.0 + abs(best0)):
+                        cut = True
+                        break
+                elif clear:
+                    if bound < best1 - 1e-9 * (1.0 + abs(best1)):  # best1 finite: some pair is clear
+                        cut = True
+                        break
+                elif any_clear or bound + likely_weight * l_part < best2 - 1e-9 * (1.0 + abs(best2)):
+                    cut = True
+                    break
+            if cut:
+                continue
+            if search and least_m >= 0.0:
+                if not admissible or least_m > adm_m:
+                    adm_m, adm_b = least_m, b
+                admissible = True
+            done[c, b] = True
+            sc = _horizon_sum(row, weight) + 1e-3 * least_m
+            set_score[c, b] = sc
+            if use_likely:
+                ls = _horizon_sum(lrow, weight)
+                likely_sum[c, b] = ls
+                clear_pair[c, b] = clear
+                any_clear = any_clear or clear
+                if comp:
+                    if clear:
+                        best1 = max(best1, sc)
+                    best2 = max(best2, sc + likely_weight * ls)
+            elif comp:
+                best0 = max(best0, sc)
+        if admissible:
+            found[0], found[1], found[2] = float(c), adm_m, float(adm_b)
+            return
+    for c in range(n_c):
+        for b in range(n_b):
+            if not done[c, b] or not (compete[c] or exact[c]):
+                score[c, b] = -math.inf
+            elif not use_likely:
+                score[c, b] = set_score[c, b]
+            elif any_clear:
+                score[c, b] = set_score[c, b] if clear_pair[c, b] else -math.inf
+            else:
+                score[c, b] = set_score[c, b] + likely_weight * likely_sum[c, b]
+
+
 if AVAILABLE:
     _segment = njit(cache=True, nogil=True, inline="always")(_segment)
     _at = njit(cache=True, nogil=True, inline="always")(_at)
@@ -230,6 +393,7 @@ if AVAILABLE:
     _horizon_sum = njit(cache=True, nogil=True)(_horizon_sum)
     _scores = njit(cache=True, nogil=True)(_scores)
     _first = njit(cache=True, nogil=True)(_first)
+    _least_unsafe = njit(cache=True, nogil=True)(_least_unsafe)
 
 
 def margin_profile(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, need0, speeds,
@@ -260,6 +424,33 @@ def unsafe_scores(prof: np.ndarray, likely: np.ndarray | None, weight: np.ndarra
     return out
 
 
+def least_unsafe(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, need0, speeds, velocities,
+                 likely: tuple | None, weight: np.ndarray, likely_weight: float, compete: np.ndarray,
+                 exact: np.ndarray, search: bool) -> tuple[tuple[int, float, int] | None, np.ndarray | None]:
+    """The evasive search (with ``search``) and, if it finds nothing, ``Shield.least_unsafe``'s scores
+    (C, B), from the rollouts, without the profiles (see ``_least_unsafe``): ((candidate, margin,
+    backup), None) for the first candidate with an admissible pair, else (None, the scores: to the bit
+    for the pairs that can win, -inf for the others). The first thirteen arguments as in
+    ``_margin_profile``; ``likely``: (model, arena, need0, speeds, velocities) of the obstacles' likely
+    motion, or None; ``compete`` (C,): the candidates that compete in the fallback; ``exact`` (C,):
+    those whose scores are finished whatever they are."""
+    n_c, n_b = len(cands), backups.shape[1]
+    score = np.empty((n_c, n_b))
+    found = np.empty(3)
+    if likely is None:
+        z2, z1 = np.zeros((0, 2)), np.zeros(0)
+        likely, use = (model, arena, z1, z1, z2), False
+    else:
+        use = True
+    _least_unsafe(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, need0, speeds, velocities,
+                  *likely, use, np.ascontiguousarray(weight, dtype=np.float64), float(likely_weight),
+                  np.ascontiguousarray(compete, dtype=np.bool_), np.ascontiguousarray(exact, dtype=np.bool_),
+                  bool(search), score, found)
+    if found[0] >= 0:
+        return (int(found[0]), float(found[1]), int(found[2])), None
+    return None, score
+
+
 _WARM = [False]
 
 
@@ -269,10 +460,14 @@ def warm() -> None:
     if AVAILABLE and not _WARM[0]:
         z2, z1 = np.zeros((1, 2)), np.ones(1)
         unsafe_scores(np.zeros((1, 1, 1)), np.zeros((1, 1, 1)), np.ones(1), 1.0)
+        args = (np.zeros(2), np.zeros(2), np.zeros(2), z2, np.zeros((1, 1, 2)), 0.1, z1,
+                np.array([3.0, 0.1, 4.0, 0.0, 0.0]), np.array([10.0, 10.0, 0.5]), z2, z1, z1, z2)
         for kernel in (margin_profile, first_admissible):
-            kernel(np.zeros(2), np.zeros(2), np.zeros(2), z2, np.zeros((1, 1, 2)), 0.1, z1,
-                   np.array([3.0, 0.1, 4.0, 0.0, 0.0]), np.array([10.0, 10.0, 0.5]), z2, z1, z1, z2)
+            kernel(*args)
+        for likely in (None, (args[7], args[8], z1, z1, z2)):
+            for search in (False, True):
+                least_unsafe(*args, likely, z1, 1.0, np.ones(1, bool), np.ones(1, bool), search)
         _WARM[0] = True
 
 
-__all__ = ["AVAILABLE", "REASON", "first_admissible", "margin_profile", "unsafe_scores", "warm"]
+__all__ = ["AVAILABLE", "REASON", "first_admissible", "least_unsafe", "margin_profile", "unsafe_scores", "warm"]
