@@ -68,3 +68,16 @@ def test_core_modules_do_not_import_the_extras_when_they_are_installed():
     done = _run("-c", code)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "[]"
+
+
+def test_a_wheel_would_carry_every_shipped_policy_file():
+    """Every file under assets/policies matches a package-data glob of pyproject.toml, the members of an
+    ensemble (a folder deeper) included: a non-editable install would otherwise lose them."""
+    import fnmatch
+
+    tomllib = pytest.importorskip("tomllib")
+    globs = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["uavnav_mj.assets"]
+    files = [p.relative_to(ROOT / "assets").as_posix() for p in (ROOT / "assets" / "policies").rglob("*") if p.is_file()]
+    assert any(f.count("/") == 3 for f in files)  # an ensemble's members are there to check
+    left = [f for f in files if not any(fnmatch.fnmatchcase(f, g) and f.count("/") == g.count("/") for g in globs)]
+    assert not left, f"not in any package-data glob {globs}: {left[:5]}"

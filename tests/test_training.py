@@ -414,6 +414,12 @@ def test_shipped_policies_load_fit_their_world_and_fly():
     assert {"mptd3-pbrs-random", "mptd3-pbrs-fixed", "mptd3-baseline-random", "mptd3-corners-ensemble",
             "mptd3-corners-ego"} <= set(names)
     assert isinstance(Policy.load("mptd3-corners-ensemble"), EnsemblePolicy)  # round 20's mean of three runs
+    through = Policy.load("mptd3-corners-intervention")  # round 21's: trained through lidar-cbf, its intervention paid
+    assert isinstance(through, EnsemblePolicy) and len(through.members) == 3
+    for member in through.members:
+        cfg = member.metadata["train_config"]
+        assert (cfg["reward"], cfg["filter"], cfg["filter_hz"], cfg["world"]) == (
+            "pbrs-intervention", "lidar-cbf", 10.0, "TrainCorners")
     for name in names:
         policy = Policy.load(name)
         for member in policy.members if isinstance(policy, EnsemblePolicy) else [policy]:
