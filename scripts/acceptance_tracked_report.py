@@ -28,9 +28,13 @@ from uavnav_mj.eval.compare import compare_rows
 from uavnav_mj.eval.reports import collision_summary, collision_text
 
 CONDITIONS = ("nominal", "range-noise-0.05", "dropout-0.1", "latency-1", "cylinders-3mps", "all-four")
-BLOCKS = {3: 100000, 4: 110000, 5: 120000}
+BLOCKS = {3: 100000, 4: 110000, 5: 120000, 6: 130000}
 """Each round's acceptance block starts here (10,000 seeds; ``scripts/acceptance_tracked.sh``)."""
-PAIRS = (("ensemble-lidar-cbf-tracked", "ensemble-lidar-cbf"), ("goal-cbf-tracked", "goal-cbf"))
+PAIRS = (("ensemble-lidar-cbf-tracked", "ensemble-lidar-cbf"), ("goal-cbf-tracked", "goal-cbf"),
+         ("intervention-lidar-cbf-tracked", "ensemble-lidar-cbf-tracked"),
+         ("intervention-lidar-cbf", "ensemble-lidar-cbf"))
+"""(A, B) compared on the same seeds where a round ran both: a tracked filter against the round-2 one it replaces,
+and (round 6) round 21's policy against the shipped ensemble through the same filter."""
 V_MAX = EnvConfig.v_max
 
 
@@ -136,7 +140,7 @@ def main() -> int:
                      f"{t['success']['k']}/{t['success']['n']} | {t['timeouts']} | {tob_s} | "
                      f"{t['min_clearance']:.2f} | {t['filter_us_p99'] or 0:.0f} |")
     lines.append("")
-    lines.append("| condition | world | tracked against round 2 | success | time ratio (95 % CI) | verdict |")
+    lines.append("| condition | world | A / B on the same seeds | success | time ratio (95 % CI) | verdict |")
     lines.append("|---|---|---|---|---|---|")
     for p in pairs:
         tr = p.get("time")

@@ -11,6 +11,7 @@ import pytest
 import uavnav_mj.policies.methods as methods
 from uavnav_mj.policies.methods import (
     DEFAULT_METHODS,
+    INTERVENTION_POLICY,
     LIDAR_PARAMS,
     METHODS,
     OURS_METHODS,
@@ -44,16 +45,19 @@ def test_method_lists_derive_from_the_registry():
     assert METHODS == ("rl-1hz", "rl-10hz", "clf-qp", "clf-cbf-qp", "clf-cbf-qp-novmax", "lidar-cbf", "goal-cbf",
                        "oracle-cbf", "lidar-cbf-tracked", "goal-cbf-tracked", "lidar-cbf-v1", "path-cbf",
                        "rl-1hz-lidar-cbf", "rl-2hz", "ensemble-rl-1hz", "ensemble-rl-10hz", "ensemble-lidar-cbf",
-                       "ensemble-lidar-cbf-tracked")
+                       "ensemble-lidar-cbf-tracked", "intervention-lidar-cbf", "intervention-lidar-cbf-tracked")
     assert PAPER_METHODS == METHODS[:5] and DEFAULT_METHODS == (*METHODS[:8], *OURS_METHODS)
-    assert OURS_METHODS == METHODS[14:17] and all(method(n).policy == OURS_POLICY for n in METHODS[14:])
+    assert OURS_METHODS == METHODS[14:17] and all(method(n).policy == OURS_POLICY for n in METHODS[14:18])
+    assert all(method(n).policy == INTERVENTION_POLICY for n in METHODS[18:])
     assert all(method(n).policy is None for n in METHODS[:14])
     assert SAFETY_METHODS == ("lidar-cbf", "goal-cbf", "oracle-cbf", "lidar-cbf-tracked", "goal-cbf-tracked",
-                              "path-cbf", "ensemble-lidar-cbf", "ensemble-lidar-cbf-tracked")
-    for name in METHODS[14:]:  # the method, bound to our policy: same rate, same filter, same tags
-        base = method(name.removeprefix("ensemble-"))
+                              "path-cbf", "ensemble-lidar-cbf", "ensemble-lidar-cbf-tracked", "intervention-lidar-cbf",
+                              "intervention-lidar-cbf-tracked")
+    for name in METHODS[14:]:  # the method, bound to a policy of ours: same rate, same filter
+        base = method(name.removeprefix("ensemble-").removeprefix("intervention-"))
         assert (method(name).decision_hz, method(name).factory) == (base.decision_hz, base.factory)
-        assert method(name).default == base.default and "ours" in method(name).tags
+        assert "ours" in method(name).tags
+        assert method(name).default == (base.default and name.startswith("ensemble-"))  # round 21's: on request
     assert [n for n in METHODS if method(n).uses_policy] == [n for n in METHODS
                                                              if n not in ("goal-cbf", "goal-cbf-tracked", "path-cbf")]
     with pytest.raises(ValueError, match=r"method='lidar' is not one of \('rl-1hz', 'rl-10hz'"):

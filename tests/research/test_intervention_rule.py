@@ -69,3 +69,52 @@ def test_the_script_prints_each_stage_verdict_from_its_own_files(tmp_path):
     _write(tmp_path, "intervention-ensemble.json", _raw(495, 500))
     stage2 = subprocess.run(run + ["--ensemble"], capture_output=True, text=True)
     assert stage2.returncode == 0 and "verdict: not adopted" in stage2.stdout and "(a) False" in stage2.stdout
+
+
+def _round6(new_scale, old_scale=1.0, new_collisions=0, old_collisions=0, four_scale=None):
+    """Round 6's rows by condition: both policies through both filters on the same seeds of both worlds."""
+    by = {}
+    for cond in rule.CONDITIONS:
+        scale = four_scale if cond == "all-four" and four_scale is not None else new_scale
+        rows = []
+        for world in rule.DENSE:
+            for name, sc, k in (("intervention-lidar-cbf-tracked", scale, new_collisions),
+                                ("ensemble-lidar-cbf-tracked", old_scale, old_collisions),
+                                ("intervention-lidar-cbf", scale, 0), ("ensemble-lidar-cbf", old_scale, 0)):
+                rows += [{"world": world, "method": name, "seed": 130000 + s,
+                          "outcome": "collision" if cond == "nominal" and s < k else "success",
+                          "mission_time": sc * (30.0 + s % 7)} for s in range(N)]
+        by[cond] = rows
+    return by
+
+
+def test_round_6_moves_the_headline_only_when_faster_and_no_less_safe():
+    v = rule.acceptance_verdict(_round6(0.9))
+    assert v["a"] and v["b"] and v["c"] and v["adopted"]
+    assert not rule.acceptance_verdict(_round6(1.0))["a"]  # level: not below 1
+    assert not rule.acceptance_verdict(_round6(0.9, four_scale=1.1))["c"]  # slower under all four faults
+    assert rule.acceptance_verdict(_round6(0.9, four_scale=1.0))["c"]  # level there is enough
+    worse = rule.acceptance_verdict(_round6(0.9, new_collisions=30))  # 60 of 480 against none
+    assert not worse["b"] and not worse["adopted"]
+    assert rule.acceptance_verdict(_round6(0.9, new_collisions=1))["b"]  # 2 of 480: the intervals overlap
+
+
+def test_round_6_needs_every_condition():
+    import pytest
+
+    by = _round6(0.9)
+    del by["latency-1"]
+    with pytest.raises(ValueError, match="no rows for latency-1"):
+        rule.acceptance_verdict(by)
+
+
+def test_the_script_prints_round_6s_verdict(tmp_path):
+    import subprocess
+    import sys
+
+    for cond, rows in _round6(0.9).items():
+        _write(tmp_path, f"{cond}.json", rows)
+    out = subprocess.run([sys.executable, str(rule.__file__), "--acceptance", str(tmp_path)], capture_output=True,
+                         text=True, check=True).stdout
+    assert "verdict: the headline's filtered rows fly mptd3-corners-intervention" in out
+    assert "reported, round 2's filter, nominal" in out

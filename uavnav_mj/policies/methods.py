@@ -370,6 +370,23 @@ for _base in ("rl-1hz", "rl-10hz", "lidar-cbf", "lidar-cbf-tracked"):
                 "observation, speed action, flying starts; 6e5 steps in `TrainCorners`, no dense world), whatever "
                 "`--policy` says")
 
+# Round 21's policy (issue 34, item 5): the shipped configuration trained through lidar-cbf at 10 Hz with a
+# penalty on the filter's intervention, adopted on tuning seeds; not a default row until an acceptance round says so.
+INTERVENTION_POLICY = "mptd3-corners-intervention"
+"""Round 21's policy (``assets/policies/mptd3-corners-intervention``): the mean action of three MPTD3 runs of
+:data:`OURS_POLICY`'s configuration trained with ``lidar-cbf`` in the loop at 10 Hz and the reward
+``pbrs-intervention`` (the paper's, less 0.5 x the filter's mean intervention over v_max), in ``TrainCorners``
+only, so its dense-world rows are zero-shot too."""
+for _base in ("lidar-cbf", "lidar-cbf-tracked"):
+    _m = _REGISTRY[_base]
+    register_method(
+        f"intervention-{_base}", _m.factory,
+        f"``{_base}`` driven by ``{INTERVENTION_POLICY}`` (whatever ``--policy`` says)",
+        decision_hz=_m.decision_hz, safety=_m.safety, policy=INTERVENTION_POLICY, tags=("ours",),
+        details=f"`{_base}` driven by `{INTERVENTION_POLICY}` (round 21: `{OURS_POLICY}`'s configuration trained "
+                "through `lidar-cbf` at 10 Hz, its intervention paid in the reward; three runs, no dense world), "
+                "whatever `--policy` says (not in the default run)")
+
 METHODS: tuple[str, ...] = method_names()
 """The built-in methods, in table order (:func:`method_names` adds any registered later)."""
 PAPER_METHODS: tuple[str, ...] = tuple(n for n in METHODS if _REGISTRY[n].paper)
