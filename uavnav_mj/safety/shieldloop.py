@@ -238,6 +238,19 @@ def _scores(prof, likely, weight, likely_weight, out):
                     out[c, b] = out[c, b] + likely_weight * _horizon_sum(likely[c, b], weight)
 
 
+def _nearest(x, y, t, centres, velocities, need0, speeds):
+    """The least gap at time ``t`` from (x, y) to the obstacles' discs (centres moving on at
+    ``velocities``, radii ``need0`` growing at ``speeds``): ``_margin_profile``'s obstacle loop."""
+    least = math.inf
+    for j in range(len(need0)):
+        dx = x - (centres[j, 0] + velocities[j, 0] * t)
+        dy = y - (centres[j, 1] + velocities[j, 1] * t)
+        gap = math.sqrt(dx * dx + dy * dy) - (need0[j] + speeds[j] * t)
+        if gap < least:
+            least = gap
+    return least
+
+
 def _least_unsafe(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, need0, speeds, velocities,
                   l_model, l_arena, l_need0, l_speeds, l_velocities, use_likely, weight, likely_weight, compete,
                   exact, search, score, found):
@@ -304,14 +317,7 @@ def _least_unsafe(p0, v0, u_now, cands, backups, switch, times, model, arena, ce
                 err = rate * t
                 worst = box - wall - err
                 if n_o:
-                    least = math.inf
-                    for j in range(n_o):
-                        dx = x - (centres[j, 0] + velocities[j, 0] * t)
-                        dy = y - (centres[j, 1] + velocities[j, 1] * t)
-                        gap = math.sqrt(dx * dx + dy * dy) - (need0[j] + speeds[j] * t)
-                        if gap < least:
-                            least = gap
-                    worst = min(worst, least - err)
+                    worst = min(worst, _nearest(x, y, t, centres, velocities, need0, speeds) - err)
                 row[i] = worst
                 part += min(worst, 0.0) * weight[i]
                 least_m = min(least_m, worst)
@@ -319,14 +325,7 @@ def _least_unsafe(p0, v0, u_now, cands, backups, switch, times, model, arena, ce
                     l_err = l_rate * t
                     l_worst = box - l_wall - l_err
                     if n_o:
-                        least = math.inf
-                        for j in range(n_o):
-                            dx = x - (centres[j, 0] + l_velocities[j, 0] * t)
-                            dy = y - (centres[j, 1] + l_velocities[j, 1] * t)
-                            gap = math.sqrt(dx * dx + dy * dy) - (l_need0[j] + l_speeds[j] * t)
-                            if gap < least:
-                                least = gap
-                        l_worst = min(l_worst, least - l_err)
+                        l_worst = min(l_worst, _nearest(x, y, t, centres, l_velocities, l_need0, l_speeds) - l_err)
                     lrow[i] = l_worst
                     if l_worst < 0.0:
                         clear = False
@@ -389,6 +388,7 @@ if AVAILABLE:
     _segment = njit(cache=True, nogil=True, inline="always")(_segment)
     _at = njit(cache=True, nogil=True, inline="always")(_at)
     _margin = njit(cache=True, nogil=True, inline="always")(_margin)
+    _nearest = njit(cache=True, nogil=True, inline="always")(_nearest)
     _margin_profile = njit(cache=True, nogil=True)(_margin_profile)
     _horizon_sum = njit(cache=True, nogil=True)(_horizon_sum)
     _scores = njit(cache=True, nogil=True)(_scores)
