@@ -2,6 +2,8 @@
 
     .venv/bin/python scripts/trace_episode.py --world TrainCorners --method lidar-cbf \\
         --policy ours-zeroshot --seed 5633 [--every 10] [--obstacle 111]
+    .venv/bin/python scripts/trace_episode.py --world DenseDynamic --method intervention-lidar-cbf-tracked \\
+        --seed 130190 --sensing-latency 1 --every 1     # a method bound to a policy needs no --policy
 
 The episode is the benchmark's own (``uavnav_mj.eval.make_env`` and ``methods.run_episode``, the
 same seed), so its outcome and mission time are those of the row in a results file. Every
@@ -24,9 +26,10 @@ from uavnav_mj.worlds.catalog import world_name
 
 
 def trace(world: str, method_name: str, seed: int, policy=None, every: int = 10,
-          obstacle: int | None = None) -> tuple[list[dict], dict]:
-    """(one record every ``every`` decisions, the episode's result row)."""
-    env = make_env(world, method_name, policy)
+          obstacle: int | None = None, conditions: dict | None = None) -> tuple[list[dict], dict]:
+    """(one record every ``every`` decisions, the episode's result row); ``conditions``: sensing faults
+    and the cylinders' top speed, as the benchmark's ``--range-noise`` etc."""
+    env = make_env(world, method_name, policy, conditions=conditions)
     records: list[dict] = []
     count = [0]
 
@@ -58,7 +61,13 @@ def main() -> None:
     p.add_argument("--seed", type=int, required=True)
     p.add_argument("--every", type=int, default=10, help="print every N decisions (default 10)")
     p.add_argument("--obstacle", type=int, help="follow this cylinder instead of the nearest")
+    p.add_argument("--range-noise", type=float, default=0.0, metavar="M", help="as the benchmark's")
+    p.add_argument("--range-dropout", type=float, default=0.0, metavar="P", help="as the benchmark's")
+    p.add_argument("--sensing-latency", type=int, default=0, metavar="N", help="as the benchmark's")
+    p.add_argument("--obstacle-speed-max", type=float, default=None, metavar="V", help="as the benchmark's")
     args = p.parse_args()
+    conditions = {"range_noise": args.range_noise, "range_dropout": args.range_dropout,
+                  "sensing_latency": args.sensing_latency, "obstacle_speed_max": args.obstacle_speed_max}
     try:
         world = world_name(args.world)
         m = method(args.method)
@@ -66,11 +75,12 @@ def main() -> None:
         p.error(str(exc))
     if args.every < 1:
         p.error(f"--every {args.every}: expected a positive number of decisions")
-    if m.uses_policy and args.policy is None:
+    name = args.policy if args.policy is not None else m.policy  # a method bound to a shipped policy needs none
+    if m.uses_policy and name is None:
         p.error(f"--method {m.name} flies a policy: name one with --policy")
     try:
-        policy = Policy.load(args.policy) if args.policy is not None else None
-        records, row = trace(world, m.name, args.seed, policy, args.every, args.obstacle)
+        policy = Policy.load(name) if name is not None else None
+        records, row = trace(world, m.name, args.seed, policy, args.every, args.obstacle, conditions)
     except (ValueError, FileNotFoundError) as exc:
         p.error(str(exc))
     print(f"{'dec':>5} {'t s':>6} {'x':>8} {'y':>8} {'v_des':>13} {'v*':>13} {'cyl':>4} {'gap m':>6} {'r m':>5} "

@@ -33,3 +33,18 @@ def test_bad_arguments_are_named_without_a_traceback():
     bad = run("--world", "DenseStatic", "--method", "goal-cbf", "--seed", "1000", "--obstacle", "999")
     assert bad.returncode == 2 and "--obstacle 999: the world has cylinders 0-" in bad.stderr
     assert "Traceback" not in no_policy.stderr + bad.stderr
+
+
+def test_conditions_reach_the_episode_and_bad_ones_are_named():
+    """``--sensing-latency`` etc. fly the benchmark's episode under that condition (not the nominal one);
+    a bad value is a usage error."""
+    conditions = {"range_noise": 0.05, "sensing_latency": 1}
+    _, row = trace_episode.trace("DenseStatic", "goal-cbf", 5000, every=50, conditions=conditions)
+    plain = run_episode(make_env("DenseStatic", "goal-cbf", conditions=conditions), None, 5000)
+    nominal = run_episode(make_env("DenseStatic", "goal-cbf"), None, 5000)
+    assert (row["outcome"], row["mission_time"], row["min_clearance"]) == \
+        (plain["outcome"], plain["mission_time"], plain["min_clearance"])
+    assert row["min_clearance"] != nominal["min_clearance"]  # the faults changed the flight
+    bad = subprocess.run([sys.executable, str(_SCRIPT), "--world", "DenseStatic", "--method", "goal-cbf", "--seed",
+                          "5000", "--sensing-latency", "-1"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "sensing_latency=-1" in bad.stderr and "Traceback" not in bad.stderr
