@@ -76,8 +76,10 @@ def test_a_wheel_would_carry_every_shipped_policy_file():
     import fnmatch
 
     tomllib = pytest.importorskip("tomllib")
-    globs = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]["uavnav_mj.assets"]
-    files = [p.relative_to(ROOT / "assets").as_posix() for p in (ROOT / "assets" / "policies").rglob("*") if p.is_file()]
+    setuptools = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    globs = setuptools["package-data"]["uavnav_mj.assets"]
+    policies = (ROOT / "assets" / "policies").rglob("*")
+    files = [p.relative_to(ROOT / "assets").as_posix() for p in policies if p.is_file()]
     assert any(f.count("/") == 3 for f in files)  # an ensemble's members are there to check
     left = [f for f in files if not any(fnmatch.fnmatchcase(f, g) and f.count("/") == g.count("/") for g in globs)]
     assert not left, f"not in any package-data glob {globs}: {left[:5]}"
