@@ -145,6 +145,9 @@ def test_compiled_unsafe_scores_equal_the_numpy_expressions(steps):
                        else ref + 1.0 * (np.minimum(likely, 0.0) * weight).sum(axis=2))
         assert np.array_equal(shieldloop.unsafe_scores(prof, likely, weight, 1.0), with_likely)
         branches.add(bool(clear.any()))
+        # a buffer no pair reaches: nothing counts as missing the likely motion, so its violation is added
+        added = ref + 1.0 * (np.minimum(likely, 0.0) * weight).sum(axis=2)
+        assert np.array_equal(shieldloop.unsafe_scores(prof, likely, weight, 1.0, 1e6), added)
     assert branches == {True, False}
 
 
@@ -205,7 +208,8 @@ def crowded(rng, p, n_min=4):
 
 
 @pytest.mark.skipif(not shieldloop.AVAILABLE, reason=f"no compiled shield: {shieldloop.REASON}")
-def test_compiled_fallback_scores_the_pairs_that_can_win_as_the_full_profiles():
+@pytest.mark.parametrize("buffer", [0.0, 0.3])
+def test_compiled_fallback_scores_the_pairs_that_can_win_as_the_full_profiles(buffer):
     """``shieldloop.least_unsafe`` cuts pairs short: each pair it finishes has the score of the full
     profiles (``unsafe_scores`` of ``margin_profile``), to the bit, each pair it cuts scores below the
     best competing one, and its search answers as ``first_of`` on the full profile."""
@@ -230,16 +234,17 @@ def test_compiled_fallback_scores_the_pairs_that_can_win_as_the_full_profiles():
                        np.array([*ARENA, 0.0]), obs.radii + 0.35, np.zeros(len(obs.radii)), obs.velocities)
         likely = shieldloop.margin_profile(*args[:7], *likely_args[:2], obs.centres, *likely_args[2:])
         for lk in (None, likely_args):
-            found, score = shieldloop.least_unsafe(*args, lk, weight, 1.0, compete, exact, search=bool(k % 2))
+            found, score = shieldloop.least_unsafe(*args, lk, weight, 1.0, compete, exact, search=bool(k % 2),
+                                                   likely_buffer=buffer)
             if found is not None:
                 assert found == sh.first_of(prof.min(axis=2))
                 seen["found"] += 1
                 continue
             if k % 2:
                 assert sh.first_of(prof.min(axis=2)) is None
-            full = shieldloop.unsafe_scores(prof, None if lk is None else likely, weight, 1.0)
+            full = shieldloop.unsafe_scores(prof, None if lk is None else likely, weight, 1.0, buffer)
             if lk is not None:
-                seen["clear" if (likely.min(axis=2) >= 0).any() else "not clear"] += 1
+                seen["clear" if (likely.min(axis=2) >= buffer).any() else "not clear"] += 1
             keep = (compete | exact)[:, None] & np.isfinite(score)
             assert np.array_equal(score[keep], full[keep])  # finished: to the bit
             best = np.where(compete[:, None], full, -np.inf).max()
@@ -256,13 +261,16 @@ def test_compiled_fallback_scores_the_pairs_that_can_win_as_the_full_profiles():
 
 
 @pytest.mark.skipif(not shieldloop.AVAILABLE, reason=f"no compiled shield: {shieldloop.REASON}")
-def test_compiled_unsafe_decisions_choose_as_the_reference():
+@pytest.mark.parametrize("buffer", [0.0, 0.3])
+def test_compiled_unsafe_decisions_choose_as_the_reference(buffer):
     """Decisions in crowds, three in a row (so ``commit`` holds the command flown), compiled and in
-    NumPy: the same command, its safety and its margin."""
+    NumPy: the same command, its safety and its margin (with the likely motion's test at bare
+    distance, and with a buffer)."""
     rng = np.random.default_rng(22)
     unsafe = held = 0
     for _ in range(60):
         fast, ref, p, v = compiled_and_reference(rng, 20, 80)
+        fast.params = ref.params = ShieldParams(likely_buffer=buffer)
         obs = crowded(rng, p)
         for _ in range(3):
             nominal, flown = rng.uniform(-5, 5, 2), fast.command.copy()

@@ -148,6 +148,15 @@ class ShieldParams:
     otherwise the pairs that miss the obstacles' likely motion (each moving on at its present
     velocity; bare distance) compete alone, and if none does, its violation, times this weight,
     is added to the score (``Shield.least_unsafe``)"""
+    likely_buffer: float = 0.0
+    """by how much a pair must miss the obstacles' likely motion to count as missing it, m (0: bare
+    distance, the shipped design). A probe after acceptance round 6, not adopted: one of its
+    collisions (130190) followed 2.8 s in which the fallback flew pairs that missed the likely
+    motion by 5-90 mm while hundreds of others missed it too (``docs/benchmark.md``, round 6). At
+    0.25 m, round 21's policy through the tracked filter under all four faults (tuning seeds
+    5200-5599, 800 episodes, paired) had the same 2 collisions in the same episodes, a minimum
+    clearance +0.003 m (-0.001 to +0.008) higher where it had a decision with no admissible command,
+    and 0.998-1.000 of the time: no difference shown (``docs/results/tracker-round7/probe.md``)"""
 
     def __post_init__(self) -> None:
         for name in ("horizon", "step"):
@@ -156,7 +165,7 @@ class ShieldParams:
                 raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
         if self.step > self.horizon:
             raise ValueError(f"step={self.step} must be <= horizon={self.horizon}")
-        for name in ("clearance", "wall_clearance", "reach_margin"):
+        for name in ("clearance", "wall_clearance", "reach_margin", "likely_buffer"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")

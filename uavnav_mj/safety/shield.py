@@ -297,11 +297,12 @@ class Shield:
         p = self.params
         weight = np.exp(-self.times / p.urgency)
         if self.compiled and len(self.times) <= 128:  # the same numbers, without (C, B, T) temporaries
-            score = shieldloop.unsafe_scores(prof, likely if p.likely_weight else None, weight, p.likely_weight)
+            score = shieldloop.unsafe_scores(prof, likely if p.likely_weight else None, weight, p.likely_weight,
+                                             p.likely_buffer)
         else:
             score = (np.minimum(prof, 0.0) * weight).sum(axis=2) + 1e-3 * prof.min(axis=2)  # (C, B)
             if likely is not None and p.likely_weight:
-                clear = likely.min(axis=2) >= 0.0
+                clear = likely.min(axis=2) >= p.likely_buffer
                 if clear.any():  # some pairs miss everything as it moves now: only they compete
                     score = np.where(clear, score, -np.inf)
                 else:
@@ -368,7 +369,8 @@ class Shield:
         if held is not None:
             exact[held] = True
         found, score = shieldloop.least_unsafe(*args, lk, np.exp(-self.times / p.urgency), p.likely_weight,
-                                               np.ones(len(cands), bool) if rev is None else ~rev, exact, search)
+                                               np.ones(len(cands), bool) if rev is None else ~rev, exact, search,
+                                               p.likely_buffer)
         if found is not None:
             return found, None
         j, b = self._choose(cands, score, velocity)

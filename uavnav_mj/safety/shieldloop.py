@@ -204,10 +204,11 @@ def _horizon_sum(row, weight):
     return res
 
 
-def _scores(prof, likely, weight, likely_weight, out):
+def _scores(prof, likely, weight, likely_weight, likely_buffer, out):
     """``Shield.least_unsafe``'s score (C, B) into ``out``: the discounted violation over the horizon
     plus 1e-3 times the worst margin; with ``likely`` (C, B, T; empty: none), only the pairs that miss
-    the likely motion where any does, else ``likely_weight`` times its discounted violation added."""
+    the likely motion (by ``likely_buffer`` or more) where any does, else ``likely_weight`` times its
+    discounted violation added."""
     n_c, n_b, n_t = prof.shape
     any_clear = False
     for c in range(n_c):
@@ -219,7 +220,7 @@ def _scores(prof, likely, weight, likely_weight, out):
             if likely.shape[0]:
                 clear = True
                 for i in range(n_t):
-                    if likely[c, b, i] < 0.0:
+                    if likely[c, b, i] < likely_buffer:
                         clear = False
                         break
                 any_clear = any_clear or clear
@@ -229,7 +230,7 @@ def _scores(prof, likely, weight, likely_weight, out):
                 if any_clear:
                     clear = True
                     for i in range(n_t):
-                        if likely[c, b, i] < 0.0:
+                        if likely[c, b, i] < likely_buffer:
                             clear = False
                             break
                     if not clear:
@@ -253,7 +254,7 @@ def _nearest(x, y, t, centres, velocities, need0, speeds):
 
 def _least_unsafe(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, need0, speeds, velocities,
                   l_model, l_arena, l_need0, l_speeds, l_velocities, use_likely, weight, likely_weight, compete,
-                  exact, search, score, found):
+                  exact, search, likely_buffer, score, found):
     """The evasive search and then ``Shield.least_unsafe``'s scores, straight from the rollouts: the
     set margins (the arguments as in ``_margin_profile``) and, with ``use_likely``, the likely
     motion's (``l_*``: no buffers, no growth) from the same positions, with no (C, B, T) array.
@@ -327,7 +328,7 @@ def _least_unsafe(p0, v0, u_now, cands, backups, switch, times, model, arena, ce
                     if n_o:
                         l_worst = min(l_worst, _nearest(x, y, t, centres, l_velocities, l_need0, l_speeds) - l_err)
                     lrow[i] = l_worst
-                    if l_worst < 0.0:
+                    if l_worst < likely_buffer:
                         clear = False
                     l_part += min(l_worst, 0.0) * weight[i]
                 if full or admissible or least_m >= 0.0:
@@ -415,18 +416,20 @@ def first_admissible(p0, v0, u_now, cands, backups, switch, times, model, arena,
     return int(c), float(m), int(b)
 
 
-def unsafe_scores(prof: np.ndarray, likely: np.ndarray | None, weight: np.ndarray, likely_weight: float) -> np.ndarray:
+def unsafe_scores(prof: np.ndarray, likely: np.ndarray | None, weight: np.ndarray, likely_weight: float,
+                  likely_buffer: float = 0.0) -> np.ndarray:
     """``Shield.least_unsafe``'s scores (C, B) of the margin profiles (C, B, T), compiled: the same
     numbers as its NumPy expressions (each row's sum summed as NumPy does)."""
     out = np.empty(prof.shape[:2])
     _scores(np.ascontiguousarray(prof), np.zeros((0, 0, 0)) if likely is None else np.ascontiguousarray(likely),
-            np.ascontiguousarray(weight, dtype=np.float64), float(likely_weight), out)
+            np.ascontiguousarray(weight, dtype=np.float64), float(likely_weight), float(likely_buffer), out)
     return out
 
 
 def least_unsafe(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, need0, speeds, velocities,
                  likely: tuple | None, weight: np.ndarray, likely_weight: float, compete: np.ndarray,
-                 exact: np.ndarray, search: bool) -> tuple[tuple[int, float, int] | None, np.ndarray | None]:
+                 exact: np.ndarray, search: bool,
+                 likely_buffer: float = 0.0) -> tuple[tuple[int, float, int] | None, np.ndarray | None]:
     """The evasive search (with ``search``) and, if it finds nothing, ``Shield.least_unsafe``'s scores
     (C, B), from the rollouts, without the profiles (see ``_least_unsafe``): ((candidate, margin,
     backup), None) for the first candidate with an admissible pair, else (None, the scores: to the bit
@@ -445,7 +448,7 @@ def least_unsafe(p0, v0, u_now, cands, backups, switch, times, model, arena, cen
     _least_unsafe(p0, v0, u_now, cands, backups, switch, times, model, arena, centres, need0, speeds, velocities,
                   *likely, use, np.ascontiguousarray(weight, dtype=np.float64), float(likely_weight),
                   np.ascontiguousarray(compete, dtype=np.bool_), np.ascontiguousarray(exact, dtype=np.bool_),
-                  bool(search), score, found)
+                  bool(search), float(likely_buffer), score, found)
     if found[0] >= 0:
         return (int(found[0]), float(found[1]), int(found[2])), None
     return None, score

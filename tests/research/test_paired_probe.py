@@ -1,0 +1,37 @@
+"""The paired probe: two variants on the same seeds, their collisions, squeezes and clearance change."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+from helpers import load_script
+
+probe = load_script("research/paired_probe")
+
+
+def _run(method, clearances, unsafe, outcomes=None):
+    return [{"world": "DenseStatic", "method": method, "seed": 5000 + i, "min_clearance": c, "shield_unsafe": u,
+             "outcome": (outcomes or {}).get(i, "success"), "mission_time": 30.0 + i}
+            for i, (c, u) in enumerate(zip(clearances, unsafe))]
+
+
+def test_the_clearance_change_counts_only_episodes_with_a_squeeze():
+    base = _run("a", [0.5, 0.2, 0.3, 0.9], [0, 3, 1, 0], {1: "collision"})
+    variant = _run("b", [0.5, 0.4, 0.5, 0.1], [0, 2, 0, 0])
+    f = probe.paired(base, variant, "DenseStatic")
+    assert f["collisions"] == [1, 0] and f["unsafe"] == [4, 2] and f["squeezed"] == 2
+    assert f["clearance_change"] == pytest.approx(0.2) and f["smallest"] == [0.2, 0.1]
+    with pytest.raises(ValueError, match="no DenseDynamic seed"):
+        probe.paired(base, variant, "DenseDynamic")
+
+
+def test_the_script_reads_two_files_and_names_a_missing_one(tmp_path):
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    a.write_text(json.dumps({"episodes": _run("a", [0.5, 0.2, 0.3], [0, 3, 1])}))
+    b.write_text(json.dumps({"episodes": _run("b", [0.5, 0.4, 0.5], [0, 2, 0])}))
+    out = subprocess.run([sys.executable, str(probe.__file__), str(a), str(b)], capture_output=True, text=True)
+    assert out.returncode == 0 and "DenseStatic, 3 seeds: collisions 0 / 0" in out.stdout
+    bad = subprocess.run([sys.executable, str(probe.__file__), str(a), str(tmp_path / "none.json")],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "none.json: no such results file" in bad.stderr and "Traceback" not in bad.stderr
