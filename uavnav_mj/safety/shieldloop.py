@@ -269,7 +269,9 @@ def _least_unsafe(p0, v0, u_now, cands, backups, switch, times, model, arena, ce
     1e-9 relative margin for the order of the sums). Candidates not in ``compete`` (reversals) are
     followed only as long as they could be admissible or still miss the likely motion (which
     decides for every pair whether that counts); those in ``exact`` (the command being flown, which
-    ``commit`` compares) are always finished."""
+    ``commit`` compares) are always finished. The rollout's three segments are
+    ``_margin_profile``'s lines, written again on purpose, as in ``_margin``: the two must agree
+    to the bit, and a shared helper with this many arguments compiled slower (measured there)."""
     k, d, a, e_rate, e_change = model[0], model[1], model[2], model[3], model[4]
     le_rate, le_change = l_model[3], l_model[4]
     w, h, wall = arena[0], arena[1], arena[2]
