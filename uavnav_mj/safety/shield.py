@@ -168,6 +168,11 @@ class Shield:
         prof = self.margin_profile(position, velocity, candidates, obstacles, arena, r_uav, period, backups)
         return prof.min(axis=2).max(axis=1)
 
+    def evasive_backups(self, v_max: float) -> np.ndarray:
+        """The evasive backups (B', 2): eight headings at full speed (every ``n_headings // 8``-th of
+        the candidates' headings), which ``evasive_backups`` lets a candidate count on."""
+        return self._evasive * v_max
+
     def backups_for(self, candidates: np.ndarray, extra: np.ndarray | None = None) -> np.ndarray:
         """(C, B, 2): for each candidate, itself held on, full braking, and ``extra`` (B', 2)."""
         cands = np.asarray(candidates, float)
@@ -215,14 +220,21 @@ class Shield:
     def _compiled_args(self, position, velocity, cands, bk, obstacles, arena, r_uav, period, clearance, wall,
                        model_row) -> tuple:
         """The arguments of ``shieldloop``'s kernels, as float64 arrays."""
-        c, r, s = obstacles.centres, obstacles.radii, obstacles.speeds
-        drift = np.zeros_like(c) if obstacles.drift is None else obstacles.drift
         return (np.asarray(position, float), np.asarray(velocity, float), self._u_now, cands,
                 np.array(np.broadcast_to(bk, (len(cands),) + bk.shape[-2:]), order="C"),  # writable: one signature
                 float(period), self.times,
                 model_row, np.array([arena[0], arena[1], wall], float),
-                np.ascontiguousarray(c, float).reshape(-1, 2), np.asarray(r + r_uav + clearance, float).reshape(-1),
-                np.asarray(s, float).reshape(-1), np.ascontiguousarray(drift, float).reshape(-1, 2))
+                *self._obstacle_args(obstacles, r_uav, clearance))
+
+    @staticmethod
+    def _obstacle_args(obstacles: Obstacles, r_uav: float, clearance: float) -> tuple:
+        """The obstacles as the kernels take them: centres (N, 2), radius + r_uav + ``clearance`` (N,),
+        the growth speeds (N,) and the drift (N, 2)."""
+        c = obstacles.centres
+        drift = np.zeros_like(c) if obstacles.drift is None else obstacles.drift
+        return (np.ascontiguousarray(c, float).reshape(-1, 2),
+                np.asarray(obstacles.radii + r_uav + clearance, float).reshape(-1),
+                np.asarray(obstacles.speeds, float).reshape(-1), np.ascontiguousarray(drift, float).reshape(-1, 2))
 
     def first_admissible(self, position: np.ndarray, velocity: np.ndarray, candidates: np.ndarray,
                          obstacles: Obstacles, arena: tuple[float, float], r_uav: float, period: float,
@@ -307,7 +319,7 @@ class Shield:
                     score = np.where(clear, score, -np.inf)
                 else:
                     score = score + p.likely_weight * (np.minimum(likely, 0.0) * weight).sum(axis=2)
-        return self._choose(cands, score, velocity)
+        return self._choose(cands, score, self._reversed(cands, velocity), self._held(cands))
 
     def _reversed(self, cands: np.ndarray, velocity: np.ndarray | None) -> np.ndarray | None:
         """The candidates kept out of the fallback's choice as reversals (C,), or None if none is."""
@@ -330,16 +342,16 @@ class Shield:
                 return int(held[0])
         return None
 
-    def _choose(self, cands: np.ndarray, score: np.ndarray, velocity: np.ndarray | None) -> tuple[int, int]:
-        """``least_unsafe``'s choice from the pairs' scores (C, B): no reversal, the best pair, the
-        command being flown while within ``commit``."""
-        rev = self._reversed(cands, velocity)
+    def _choose(self, cands: np.ndarray, score: np.ndarray, rev: np.ndarray | None,
+                held: int | None) -> tuple[int, int]:
+        """``least_unsafe``'s choice from the pairs' scores (C, B): no reversal (``rev``, from
+        ``_reversed``), the best pair, the command being flown (``held``, from ``_held``) while
+        within ``commit``."""
         if rev is not None:
             score = np.where(rev[:, None], -np.inf, score)
         best_b = score.argmax(axis=1)
         per = score[np.arange(len(cands)), best_b]
         j = int(np.argmax(per))
-        held = self._held(cands)
         # hold on to the escape chosen one decision ago (the command being flown) unless another
         # is clearly better: every prediction assumes its command held, which only a committed
         # choice makes true
@@ -359,13 +371,12 @@ class Shield:
         args = self._compiled_args(position, velocity, cands, bk, obs, arena, r_uav, period, p.clearance,
                                    p.wall_clearance, self._model_row)
         lk = None
-        if likely is not None:
-            la = self._compiled_args(position, velocity, cands, bk, likely, arena, r_uav, period, 0.0, 0.0,
-                                     np.concatenate([self._model_row[:3], [0.0, 0.0]]))
-            lk = (la[7], la[8], la[10], la[11], la[12])
-        rev = self._reversed(cands, velocity)
+        if likely is not None:  # its centres are the sets' (``Obstacles.likely``); no buffers, no model error
+            _, need0, speeds, drift = self._obstacle_args(likely, r_uav, 0.0)
+            lk = (np.concatenate([self._model_row[:3], [0.0, 0.0]]), np.array([arena[0], arena[1], 0.0]), need0,
+                  speeds, drift)
+        rev, held = self._reversed(cands, velocity), self._held(cands)
         exact = np.zeros(len(cands), bool)
-        held = self._held(cands)
         if held is not None:
             exact[held] = True
         found, score = shieldloop.least_unsafe(*args, lk, np.exp(-self.times / p.urgency), p.likely_weight,
@@ -373,7 +384,7 @@ class Shield:
                                                p.likely_buffer)
         if found is not None:
             return found, None
-        j, b = self._choose(cands, score, velocity)
+        j, b = self._choose(cands, score, rev, held)
         prof = self.margin_profile(position, velocity, cands[j:j + 1], obs, arena, r_uav, period, bk[j:j + 1])
         return None, (j, b, float(prof[0].min(axis=1).max()))
 
@@ -422,7 +433,7 @@ class Shield:
             if evasive:
                 # no candidate can be held or braked from: let every one count on the evasive
                 # backups too (eight headings at full speed), the nearest admissible again first
-                bk = self.backups_for(cands, self._evasive * v_max)
+                bk = self.backups_for(cands, self.evasive_backups(v_max))
             likely_obs = None
             if found is None and self.params.likely_weight and obs.velocities is not None and obs.speeds.any():
                 likely_obs = obs.likely()
