@@ -20,6 +20,7 @@ import numpy as np
 
 from uavnav_mj.core.outcomes import RUNNING
 from uavnav_mj.eval import make_env
+from uavnav_mj.eval.episodes import add_condition_arguments, conditions_of
 from uavnav_mj.policies.methods import METHODS, method, run_episode
 from uavnav_mj.policies.policy import Policy
 from uavnav_mj.worlds.catalog import world_name
@@ -61,13 +62,8 @@ def main() -> None:
     p.add_argument("--seed", type=int, required=True)
     p.add_argument("--every", type=int, default=10, help="print every N decisions (default 10)")
     p.add_argument("--obstacle", type=int, help="follow this cylinder instead of the nearest")
-    p.add_argument("--range-noise", type=float, default=0.0, metavar="M", help="as the benchmark's")
-    p.add_argument("--range-dropout", type=float, default=0.0, metavar="P", help="as the benchmark's")
-    p.add_argument("--sensing-latency", type=int, default=0, metavar="N", help="as the benchmark's")
-    p.add_argument("--obstacle-speed-max", type=float, default=None, metavar="V", help="as the benchmark's")
+    add_condition_arguments(p)
     args = p.parse_args()
-    conditions = {"range_noise": args.range_noise, "range_dropout": args.range_dropout,
-                  "sensing_latency": args.sensing_latency, "obstacle_speed_max": args.obstacle_speed_max}
     try:
         world = world_name(args.world)
         m = method(args.method)
@@ -80,7 +76,7 @@ def main() -> None:
         p.error(f"--method {m.name} flies a policy: name one with --policy")
     try:
         policy = Policy.load(name) if name is not None else None
-        records, row = trace(world, m.name, args.seed, policy, args.every, args.obstacle, conditions)
+        records, row = trace(world, m.name, args.seed, policy, args.every, args.obstacle, conditions_of(args))
     except (ValueError, FileNotFoundError) as exc:
         p.error(str(exc))
     print(f"{'dec':>5} {'t s':>6} {'x':>8} {'y':>8} {'v_des':>13} {'v*':>13} {'cyl':>4} {'gap m':>6} {'r m':>5} "

@@ -127,3 +127,21 @@ def test_the_benchmark_records_the_conditions_in_every_row(tmp_path):
     assert "conditions" not in nominal.rows[0]
     with pytest.raises(ValueError, match="condition 'noise' is not one of"):
         benchmark(filter="goal-cbf", worlds=["DenseStatic"], episodes=1, conditions={"noise": 0.1})
+
+
+def test_the_command_line_conditions_parse_to_the_checked_ones():
+    """``add_condition_arguments`` / ``conditions_of``: the benchmark's flags, shared by the tracing
+    scripts; nominal values drop out and a bad one is named."""
+    import argparse
+
+    import pytest
+
+    from uavnav_mj.eval.episodes import add_condition_arguments, conditions_of
+
+    p = argparse.ArgumentParser()
+    add_condition_arguments(p)
+    assert conditions_of(p.parse_args([])) == {}
+    assert conditions_of(p.parse_args(["--range-noise", "0.05", "--sensing-latency", "1"])) == \
+        {"range_noise": 0.05, "sensing_latency": 1}
+    with pytest.raises(ValueError, match="range_dropout"):
+        conditions_of(p.parse_args(["--range-dropout", "1.5"]))

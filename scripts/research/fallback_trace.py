@@ -15,11 +15,11 @@ acceptance seed, replayed to explain its collision, not to tune).
 from __future__ import annotations
 
 import argparse
-import math
 
 import numpy as np
 
 from uavnav_mj.eval import make_env
+from uavnav_mj.eval.episodes import add_condition_arguments, conditions_of
 from uavnav_mj.policies.methods import method, run_episode
 from uavnav_mj.policies.policy import Policy
 from uavnav_mj.safety.shield import Shield
@@ -56,8 +56,7 @@ class Recorder:
         probe.reset(flown_before)
         obs = probe.relevant(np.asarray(position, float), obstacles, v_max)
         cands = probe.candidates(np.asarray(nominal, float), v_max)
-        eight = v_max * np.stack([np.cos(np.arange(8) * math.pi / 4), np.sin(np.arange(8) * math.pi / 4)], axis=1)
-        bk = probe.backups_for(cands, eight if shield.params.evasive_backups else None)
+        bk = probe.backups_for(cands, probe.evasive_backups(v_max) if shield.params.evasive_backups else None)
         likely = probe.margin_profile(position, velocity, cands, obs.likely(), arena, r_uav, period, bk,
                                       buffers=False).min(axis=2)
         flown = probe.margin_profile(position, velocity, d.command[None], obs.likely(), arena, r_uav, period,
@@ -88,13 +87,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--policy", default=None, help="default: the policy the method is bound to")
     p.add_argument("--seed", type=int, required=True)
     p.add_argument("--last", type=int, default=40, help="print the last N such decisions (default 40)")
-    p.add_argument("--range-noise", type=float, default=0.0)
-    p.add_argument("--range-dropout", type=float, default=0.0)
-    p.add_argument("--sensing-latency", type=int, default=0)
-    p.add_argument("--obstacle-speed-max", type=float, default=None)
+    add_condition_arguments(p)
     args = p.parse_args(argv)
-    conditions = {"range_noise": args.range_noise, "range_dropout": args.range_dropout,
-                  "sensing_latency": args.sensing_latency, "obstacle_speed_max": args.obstacle_speed_max}
     if args.last < 1:
         p.error(f"--last {args.last}: expected a positive number of decisions")
     try:
@@ -103,7 +97,7 @@ def main(argv: list[str] | None = None) -> int:
         if m.uses_policy and name is None:
             p.error(f"--method {m.name} flies a policy: name one with --policy")
         policy = Policy.load(name) if m.uses_policy else None
-        records, row = trace(args.world, m.name, args.seed, policy, conditions)
+        records, row = trace(args.world, m.name, args.seed, policy, conditions_of(args))
     except (ValueError, FileNotFoundError) as exc:
         p.error(str(exc))
     print(f"{'dec':>5} {'command':>15} {'backup':>15} {'likely margin m':>16} {'pairs missing it':>17} "

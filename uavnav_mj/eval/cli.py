@@ -37,7 +37,15 @@ from typing import Any
 
 from uavnav_mj.core import provenance
 from uavnav_mj.eval import results
-from uavnav_mj.eval.episodes import DEFAULT_SEED, DENSE_WORLDS, Task, check_conditions, evaluate, plan
+from uavnav_mj.eval.episodes import (
+    DEFAULT_SEED,
+    DENSE_WORLDS,
+    Task,
+    add_condition_arguments,
+    conditions_of,
+    evaluate,
+    plan,
+)
 from uavnav_mj.eval.plugins import filter_method
 from uavnav_mj.eval.results import (
     EpisodeStream,
@@ -153,15 +161,7 @@ def main(argv: list[str] | None = None) -> int:
     proto.add_argument("--name", help="with --protocol: the submission's name on the card (default: the method's, "
                        "the filter's or the policy's)")
     faults = p.add_argument_group("sensing faults and faster cylinders (every episode; recorded in the plan and rows)")
-    faults.add_argument("--range-noise", type=float, default=0.0, metavar="M",
-                        help="Gaussian noise on every LiDAR return, standard deviation in m (default 0)")
-    faults.add_argument("--range-dropout", type=float, default=0.0, metavar="P",
-                        help="probability that a return is lost and reads r_cap, per return (default 0)")
-    faults.add_argument("--sensing-latency", type=int, default=0, metavar="N",
-                        help="the scan delivered is N sensing updates old: one a decision, or one per filter "
-                        "call for a method whose filter runs faster (default 0)")
-    faults.add_argument("--obstacle-speed-max", type=float, default=None, metavar="M/S",
-                        help="the moving cylinders' top speed in m/s (default: the world's, 2)")
+    add_condition_arguments(faults)
     p.add_argument("--episodes", type=int, default=100, help="episodes per world and method (default 100)")
     p.add_argument("--train-episodes", type=int, default=None, help="episodes of the default Train test "
                    "(default: --episodes)")
@@ -259,9 +259,7 @@ def main(argv: list[str] | None = None) -> int:
     names = [*(args.method or []), *user_methods]
     train_episodes = args.train_episodes or args.episodes
     try:
-        conditions = check_conditions({"range_noise": args.range_noise, "range_dropout": args.range_dropout,
-                                       "sensing_latency": args.sensing_latency,
-                                       "obstacle_speed_max": args.obstacle_speed_max})
+        conditions = conditions_of(args)
     except ValueError as exc:
         p.error(str(exc))
     tasks = plan(worlds, names or None, args.episodes, train_episodes, args.seed)

@@ -49,6 +49,26 @@ def check_conditions(conditions: Mapping[str, Any] | None) -> dict[str, Any]:
     return out
 
 
+def add_condition_arguments(parser) -> None:
+    """The benchmark's ``--range-noise``, ``--range-dropout``, ``--sensing-latency`` and
+    ``--obstacle-speed-max`` on an ``argparse`` parser (or group); :func:`conditions_of` reads them."""
+    parser.add_argument("--range-noise", type=float, default=0.0, metavar="M",
+                        help="Gaussian noise on every LiDAR return, standard deviation in m (default 0)")
+    parser.add_argument("--range-dropout", type=float, default=0.0, metavar="P",
+                        help="probability that a return is lost and reads r_cap, per return (default 0)")
+    parser.add_argument("--sensing-latency", type=int, default=0, metavar="N",
+                        help="the scan delivered is N sensing updates old: one a decision, or one per filter "
+                        "call for a method whose filter runs faster (default 0)")
+    parser.add_argument("--obstacle-speed-max", type=float, default=None, metavar="M/S",
+                        help="the moving cylinders' top speed in m/s (default: the world's, 2)")
+
+
+def conditions_of(args) -> dict[str, Any]:
+    """The conditions of parsed :func:`add_condition_arguments`, checked (:func:`check_conditions`)."""
+    return check_conditions({"range_noise": args.range_noise, "range_dropout": args.range_dropout,
+                             "sensing_latency": args.sensing_latency, "obstacle_speed_max": args.obstacle_speed_max})
+
+
 _WORKER: dict[str, Any] = {}
 
 
@@ -230,5 +250,5 @@ def evaluate(tasks: list[Task], policy: Any, workers: int = 1, video_dir: str | 
     return rows, interrupted
 
 
-__all__ = ["CONDITIONS", "DEFAULT_SEED", "DENSE_WORLDS", "TRAIN_TEST_METHODS", "Task", "check_conditions", "evaluate",
-           "make_env", "plan", "policy_for"]
+__all__ = ["CONDITIONS", "DEFAULT_SEED", "DENSE_WORLDS", "TRAIN_TEST_METHODS", "Task", "add_condition_arguments",
+           "check_conditions", "conditions_of", "evaluate", "make_env", "plan", "policy_for"]
