@@ -108,7 +108,10 @@ def acceptance_verdict(by_condition: dict[str, list[dict]], new: str = NEW, old:
         if not rows:
             raise ValueError(f"round 6 has no rows of {m}")
         counts[m] = {"collisions": sum(e["outcome"] == "collision" for e in rows),
-                     "successes": sum(e["outcome"] == "success" for e in rows), "episodes": len(rows)}
+                     "successes": sum(e["outcome"] == "success" for e in rows), "episodes": len(rows),
+                     "unsafe": sum(e.get("shield_unsafe") or 0 for e in rows),
+                     "unsafe_episodes": sum((e.get("shield_unsafe") or 0) > 0 for e in rows),
+                     "decisions": sum(e.get("decisions") or 0 for e in rows)}
     cn, co = counts[new], counts[old]
     b = (wilson_apart(cn["collisions"], cn["episodes"], co["collisions"], co["episodes"]) <= 0
          and wilson_apart(cn["successes"], cn["episodes"], co["successes"], co["episodes"]) >= 0)
@@ -133,6 +136,9 @@ def acceptance_main(p, directory: Path) -> None:
     print("over the six conditions: " + "; ".join(
         f"{m} {c['collisions']} collisions, {c['successes']} successes of {c['episodes']}"
         for m, c in v["counts"].items()))
+    print("reported, decisions with no admissible command: " + "; ".join(
+        f"{m} {c['unsafe']} of {c['decisions']} ({100 * c['unsafe'] / max(c['decisions'], 1):.2f} %), in "
+        f"{c['unsafe_episodes']} episodes" for m, c in v["counts"].items()))
     for cond, ratios in r2.items():
         print(f"reported, round 2's filter, {cond}: intervention-lidar-cbf over ensemble-lidar-cbf: "
               + ", ".join(ratio_text(w, ratios.get(w)) for w in DENSE))
