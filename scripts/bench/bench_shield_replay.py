@@ -8,9 +8,12 @@ alternate call by call, and the order flips at each pass. Both make the same dec
 separately, e.g. with ``scripts/same_episodes.py``), so each keeps the state the episode had. It
 prints p50 and p99 over all calls, and the mean over the decisions with no admissible command. The
 machine's drift between runs cancels here, which a whole-filter A/B does not give.
+``--other-kernels PATH/uavnav_mj/safety/shieldloop.py`` runs the other shield on that checkout's
+compiled kernels instead, for an A/B of the kernels themselves.
 
     .venv/bin/python scripts/bench/bench_shield_replay.py --other /work/old/uavnav_mj/safety/shield.py \
-        --world DenseStatic [--episodes 10] [--seed 5000] [--passes 3]
+        --world DenseStatic [--other-kernels /work/old/uavnav_mj/safety/shieldloop.py] [--episodes 10] \
+        [--seed 5000] [--passes 3]
 """
 
 from __future__ import annotations
@@ -29,14 +32,27 @@ from uavnav_mj.safety.shield import Shield
 from uavnav_mj.studies.tune import check_tuning_seeds
 
 
-def load_shield_class(path: Path) -> type:
-    """``Shield`` of the module at ``path`` (another checkout's ``uavnav_mj/safety/shield.py``)."""
-    spec = importlib.util.spec_from_file_location("other_shield", path)
+def load_module(name: str, path: Path):
+    """The module at ``path``, loaded as ``name``."""
+    spec = importlib.util.spec_from_file_location(name, path)
     if spec is None or spec.loader is None:
         raise ValueError(f"{path}: not a Python module")
     module = importlib.util.module_from_spec(spec)
-    sys.modules["other_shield"] = module  # its dataclasses look their module up
+    sys.modules[name] = module  # its dataclasses look their module up
     spec.loader.exec_module(module)
+    return module
+
+
+def load_shield_class(path: Path, kernels: Path | None = None) -> type:
+    """``Shield`` of the module at ``path`` (another checkout's ``uavnav_mj/safety/shield.py``), on
+    this checkout's compiled kernels or on those of the module at ``kernels`` (its ``shieldloop.py``)."""
+    module = load_module("other_shield", path)
+    if kernels is not None:
+        loop = load_module("other_shieldloop", kernels)
+        if not hasattr(loop, "least_unsafe"):
+            raise ValueError(f"--other-kernels {kernels}: not a shieldloop module (it has no least_unsafe)")
+        loop.warm()
+        module.shieldloop = loop
     return module.Shield
 
 
@@ -96,6 +112,8 @@ def replay(calls: list, shields: dict[str, Shield], passes: int) -> dict[str, di
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--other", type=Path, required=True, help="another checkout's uavnav_mj/safety/shield.py")
+    p.add_argument("--other-kernels", type=Path, default=None,
+                   help="that checkout's uavnav_mj/safety/shieldloop.py: the other shield runs on its kernels")
     p.add_argument("--world", default="DenseStatic")
     p.add_argument("--method", default="goal-cbf-tracked", help="a method with no policy and a shielded filter")
     p.add_argument("--episodes", type=int, default=10)
@@ -108,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
             raise ValueError(f"--method {args.method} flies a policy: name one that does not (goal-cbf-tracked)")
         if args.passes < 1:
             raise ValueError(f"--passes {args.passes}: expected a positive number")
-        other = load_shield_class(args.other)
+        other = load_shield_class(args.other, args.other_kernels)
         calls, shield = record(args.world, args.method, args.seed, args.episodes)
     except (ValueError, FileNotFoundError, ImportError) as exc:
         p.error(str(exc))
