@@ -22,6 +22,10 @@ def test_the_clearance_change_counts_only_episodes_with_a_squeeze():
     f = probe.paired(base, variant, "DenseStatic")
     assert f["collisions"] == [1, 0] and f["unsafe"] == [4, 2] and f["squeezed"] == 2
     assert f["clearance_change"] == pytest.approx(0.2) and f["smallest"] == [0.2, 0.1]
+    # near misses: the collision and nothing else in the base; the 0.1 m pass in the variant is not one
+    assert f["near_misses"] == [1, 0] and f["near_miss_mcnemar"]["a_only"] == 1
+    closer = probe.paired(base, _run("b", [0.5, 0.05, 0.5, 0.09], [0, 2, 0, 0]), "DenseStatic")
+    assert closer["near_misses"] == [1, 2] and closer["near_miss_mcnemar"]["b_only"] == 1
     with pytest.raises(ValueError, match="no DenseDynamic seed"):
         probe.paired(base, variant, "DenseDynamic")
 
@@ -35,3 +39,15 @@ def test_the_script_reads_two_files_and_names_a_missing_one(tmp_path):
     bad = subprocess.run([sys.executable, str(probe.__file__), str(a), str(tmp_path / "none.json")],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "none.json: no such results file" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_a_run_of_several_methods_is_paired_by_the_method_named(tmp_path):
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    a.write_text(json.dumps({"episodes": _run("x", [0.9, 0.9], [0, 0]) + _run("a", [0.05, 0.2], [3, 1])}))
+    b.write_text(json.dumps({"episodes": _run("b", [0.5, 0.4], [0, 2])}))
+    out = subprocess.run([sys.executable, str(probe.__file__), str(a), str(b), "--base-method", "a"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0 and "near misses (< 0.1 m) 1 / 0" in out.stdout, out.stdout + out.stderr
+    bad = subprocess.run([sys.executable, str(probe.__file__), str(a), str(b), "--base-method", "zz"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "no episode of the method 'zz'" in bad.stderr
