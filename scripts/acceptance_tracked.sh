@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Acceptance rounds of the tracked filters (issue 34), each on a frozen design, from a clean checkout,
 # on its own unused acceptance block (round 3: 100000-109999; round 4: 110000-119999; round 5:
-# 120000-129999; round 6, round 21's policy against the shipped ensemble: 130000-139999; of each block,
+# 120000-129999; round 6, round 21's policy against the shipped ensemble: 130000-139999; round 7, round 8's
+# tracker against round 6's: 140000-149999; of each block,
 # the first N seeds a world), run once. Every stress condition of protocol v1 (and, from round 4, all
 # four faults at once), both dense worlds, and the round-2 filters beside the tracked ones on the same
 # seeds (a paired comparison). Report: scripts/acceptance_tracked_report.py --round R.
@@ -11,16 +12,19 @@
 #     bash scripts/acceptance_tracked.sh   # more seeds of the round's block (120200-120999), some methods
 #   ROUND=6 N=200 METHODS="intervention-lidar-cbf-tracked ensemble-lidar-cbf-tracked intervention-lidar-cbf \
 #     ensemble-lidar-cbf" bash scripts/acceptance_tracked.sh   # round 6 (scripts/research/intervention_rule.py)
+#   ROUND=7 N=400 METHODS="intervention-lidar-cbf-tracked intervention-lidar-cbf-tracked-r6 \
+#     ensemble-lidar-cbf-tracked" bash scripts/acceptance_tracked.sh   # round 7 (scripts/research/consistency_rule.py)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PY:-.venv/bin/python}
-ROUND=${ROUND:?"name the round: ROUND=3 (seeds 100000-), 4 (110000-), 5 (120000-) or 6 (130000-)"}
+ROUND=${ROUND:?"name the round: ROUND=3 (seeds 100000-), 4 (110000-), 5 (120000-), 6 (130000-) or 7 (140000-)"}
 case "$ROUND" in
   3) SEED=100000 ;;
   4) SEED=110000 ;;
   5) SEED=120000 ;;
   6) SEED=130000 ;;
-  *) echo "ROUND=$ROUND: rounds 3-6 have blocks (100000-109999, ..., 130000-139999); give a new round its own" >&2; exit 2 ;;
+  7) SEED=140000 ;;
+  *) echo "ROUND=$ROUND: rounds 3-7 have blocks (100000-109999, ..., 140000-149999); give a new round its own" >&2; exit 2 ;;
 esac
 OUT=${OUT:-docs/results/acceptance-$ROUND}
 WORKERS=${WORKERS:-2}

@@ -28,13 +28,15 @@ from uavnav_mj.eval.compare import compare_rows
 from uavnav_mj.eval.reports import collision_summary, collision_text
 
 CONDITIONS = ("nominal", "range-noise-0.05", "dropout-0.1", "latency-1", "cylinders-3mps", "all-four")
-BLOCKS = {3: 100000, 4: 110000, 5: 120000, 6: 130000}
+BLOCKS = {3: 100000, 4: 110000, 5: 120000, 6: 130000, 7: 140000}
 """Each round's acceptance block starts here (10,000 seeds; ``scripts/acceptance_tracked.sh``)."""
 PAIRS = (("ensemble-lidar-cbf-tracked", "ensemble-lidar-cbf"), ("goal-cbf-tracked", "goal-cbf"),
          ("intervention-lidar-cbf-tracked", "ensemble-lidar-cbf-tracked"),
-         ("intervention-lidar-cbf", "ensemble-lidar-cbf"))
+         ("intervention-lidar-cbf", "ensemble-lidar-cbf"),
+         ("intervention-lidar-cbf-tracked", "intervention-lidar-cbf-tracked-r6"))
 """(A, B) compared on the same seeds where a round ran both: a tracked filter against the round-2 one it replaces,
-and (round 6) round 21's policy against the shipped ensemble through the same filter."""
+(round 6) round 21's policy against the shipped ensemble through the same filter, and (round 7) round 8's
+tracker against round 6's."""
 V_MAX = EnvConfig.v_max
 
 

@@ -357,3 +357,29 @@ def test_turned_nominals_are_candidates_at_the_nominals_speed():
     assert len(Shield(ShieldParams()).candidates(nominal, 5.0)) == len(cands) - 4  # none by default
     with pytest.raises(ValueError, match="turns"):
         ShieldParams(turns=(200.0,))
+
+
+def test_likely_keep_flies_the_pair_that_keeps_most_from_the_likely_motion_then_the_sets_decide():
+    from uavnav_mj.safety.params import LIKELY_KEEP_TIE
+
+    sh = Shield(ShieldParams(likely_keep=0.5))
+    cands = np.array([[1.0, 0.0], [0.0, 1.0], [0.0, -1.0], [-1.0, 0.0]])  # at rest: no reversal
+    n_t = len(sh.times)
+    prof = np.full((4, 2, n_t), -1.0)
+    prof[0] = -0.01  # breaks the sets least
+    likely = np.full((4, 2, n_t), 0.9)
+    likely[0, :, -1] = 0.005  # ... but misses the likely motion by 5 mm at the horizon's end
+    likely[1, :, 3] = 0.48  # keeps 0.48 m: within the tie of the capped 0.5
+    likely[2, 1] = 0.6  # keeps more than the cap: counts as the cap
+    prof[1, 0] = -0.5
+    prof[2, 1] = -0.9
+    j, b = sh.least_unsafe(cands, prof, likely)
+    assert (j, b) == (1, 0)  # among the pairs keeping >= 0.5 - tie, the one that breaks the sets least
+    assert LIKELY_KEEP_TIE > 0.02
+    base = Shield()  # the shipped test: 5 mm is clear, and then the sets alone decide
+    assert base.least_unsafe(cands, prof, likely)[0] == 0
+    none = np.full((4, 2, n_t), -0.3)  # every pair runs into the likely motion: the least deep ones compete
+    none[3] = -0.1
+    assert sh.least_unsafe(cands, prof, none)[0] == 3
+    with pytest.raises(ValueError, match="likely_keep"):
+        ShieldParams(likely_keep=-1.0)

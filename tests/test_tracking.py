@@ -214,6 +214,26 @@ def test_a_reflection_is_a_manoeuvre_the_speed_bound_and_the_centre_keep_up():
     assert stiff[:, 0].min() < 1.0 and stiff[:, 1].max() > 0.5
 
 
+def test_with_consistency_an_inconsistent_track_widens_its_bound_and_a_consistent_one_does_not():
+    stiff = dict(manoeuvre_gate=None, speed_memory=0.0)  # no manoeuvre rule: the model breaks at the reflection
+    _, plain = reflecting_track(TrackerParams(**stiff))
+    tr, wide = reflecting_track(TrackerParams(consistency=0.3, **stiff))
+    assert tr.tracks[0].nis > 2.0 and (wide[:, 0] >= plain[:, 0]).all()
+    assert plain[:, 0].min() < 0.2 and wide[:, 0].min() > 1.2  # through the turn: 0.15 m/s against 1.32 (2 m/s)
+    bounds = []
+    for weight in (0.0, 0.3):  # a static cylinder's fits, noise as modelled: still a small bound
+        rng = np.random.default_rng(5001)
+        tr = Tracker(TrackerParams(consistency=weight))
+        for k in range(100):
+            centre = np.array([10.0, 0.0]) + rng.normal(0.0, 0.03, 2)
+            tracks, _ = tr.step(0.1 * k, [Measurement(centre, 2.0, 6, np.eye(2) * 0.03**2, 1e-4)])
+        bounds.append(tracks[0].speed_bound(tr.params))
+    # (the running mean of a chi-square's draws strays above 2 by chance, so it widens a little)
+    assert bounds[1] < 0.3 and bounds[0] <= bounds[1] <= 2.0 * bounds[0]
+    with pytest.raises(ValueError, match="consistency"):
+        TrackerParams(consistency=1.5)
+
+
 def test_a_static_cylinder_is_no_manoeuvre():
     rng = np.random.default_rng(5001)
     tr = Tracker(TrackerParams())
@@ -291,6 +311,44 @@ def test_one_stray_fit_is_no_manoeuvre_but_two_in_a_row_are():
         assert tr.born == 1 and tr.tracks[0].manoeuvres == expected, (strays, tr.tracks[0].manoeuvres)
 
 
+@pytest.mark.parametrize("compiled", [True, False])
+def test_across_views_a_chord_between_two_stray_fits_leaves_the_manoeuvre_to_them(compiled):
+    fit = np.eye(2) * 1e-4
+    found = {}
+    for across in (False, True):
+        params = TrackerParams(manoeuvre_across_views=across)
+        tr = Tracker(params, compiled=compiled)
+        for k in range(10):  # a static cylinder, well fitted
+            tr.step(0.1 * k, [Measurement(np.array([10.0, 0.0]), 2.0, 6, fit, 1e-4)])
+        tr.step(1.0, [Measurement(np.array([10.6, 0.0]), 2.0, 6, fit, 1e-4)])  # a stray fit: a jump
+        ends = np.array([[10.0, -2.0], [10.0, 2.0]]) + np.array([0.6, 0.0])  # a chord of it, moved on
+        tr.step(1.1, [Measurement.partial(ends - np.array([2.0, 0.0]), np.zeros(2), params)])
+        assert tr.tracks[0].jumped == across  # shipped: the chord ended the run
+        tr.step(1.2, [Measurement(np.array([11.2, 0.0]), 2.0, 6, fit, 1e-4)])  # a second stray fit
+        found[across] = tr.tracks[0].manoeuvres
+        assert tr.born == 1
+    assert found == {False: 0, True: 1}
+
+
+def test_the_speed_memory_can_hold_the_speed_estimate_itself():
+    params = TrackerParams(accel_sigma=5.0)
+    cov = np.eye(2) * 1e-4
+    bounds = {}
+    for sigmas in (None, 0.0):
+        tr = Tracker(dataclasses_replace(params, floor_sigmas=sigmas))
+        for k in range(36):  # 2 m/s for 2 s, then at rest for 1.5 s
+            t = 0.1 * k
+            tracks, _ = tr.step(t, [Measurement(np.array([2.0 * min(t, 2.0), 0.0]), 2.0, 6, cov, 1e-4)])
+        held = max(f for _, f in tracks[0].speed_floor)
+        bounds[sigmas] = tracks[0].speed_bound(tr.params)
+        assert bounds[sigmas] == pytest.approx(max(held, float(np.hypot(*tracks[0].velocity))
+                                                   + params.confidence * tracks[0].velocity_sigma()))
+    # stopped 1.5 s ago: the memory holds the speed it showed (2 m/s), not two sigmas below it
+    assert bounds[0.0] == pytest.approx(2.0, abs=0.01) and bounds[0.0] > bounds[None] + 0.3
+    with pytest.raises(ValueError, match="floor_sigmas"):
+        TrackerParams(floor_sigmas=-1.0)
+
+
 def test_the_speed_memory_holds_the_bound_then_lets_go():
     params = TrackerParams(accel_sigma=5.0)  # a track that follows a stop within a second
     tr = Tracker(params)
@@ -348,7 +406,7 @@ def test_a_stamp_needs_its_origin_and_cannot_be_in_the_future():
 
 @pytest.mark.skipif(not trackloop.AVAILABLE, reason=f"no compiled tracker: {trackloop.REASON}")
 @pytest.mark.parametrize("params", [TrackerParams(), TrackerParams(manoeuvre_resets_velocity=True),
-                                    TrackerParams(manoeuvre_gate=None)])
+                                    TrackerParams(manoeuvre_gate=None), TrackerParams(manoeuvre_across_views=True)])
 def test_the_compiled_tracker_keeps_the_reference_state_bit_for_bit(params):
     """Fits and partial views of three cylinders, one reflecting, with dropped decisions: every
     track's state and covariance equal after every step, compiled and in NumPy; manoeuvres come."""

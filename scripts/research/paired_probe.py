@@ -2,14 +2,16 @@
 shield's decisions with no admissible command, the change in minimum clearance over the episodes in
 which either run had such a decision (mean, bootstrap 95 %), the smallest clearance, the near
 misses (episodes whose ground-truth clearance fell below ``NEAR_MISS`` m, collisions included:
-they come ten times as often as collisions, so they can show a change that collisions cannot),
+on the tuning seeds of round 8, about as often as collisions, so they add little),
 with McNemar's exact test on the seeds where only one run had one, and the paired time ratio
 (variant over base).
 
-    .venv/bin/python scripts/research/paired_probe.py BASE.json VARIANT.json \
-        [--base-method NAME] [--variant-method NAME]
+    .venv/bin/python scripts/research/paired_probe.py BASE.json[:METHOD] VARIANT.json[:METHOD] \
+        [BASE2.json VARIANT2.json ...]
 
-A run of several methods needs the method named (each run's first row's method otherwise).
+A run of several methods needs the method named after its path (each run's first row's method
+otherwise). With more than one pair of runs (other seeds), each pair is reported and then the
+collisions pooled.
 """
 
 from __future__ import annotations
@@ -48,38 +50,68 @@ def paired(base: list[dict], variant: list[dict], world: str) -> dict:
             "smallest": [min(E[s]["min_clearance"] for s in seeds) for E in (ea, eb)]}
 
 
+def pooled(pairs: list[tuple[list[dict], list[dict]]]) -> dict:
+    """Collisions over every (base, variant) pair of runs (different seeds each), paired episode by
+    episode: the counts and McNemar's exact test (``a_only``: the base's alone)."""
+    hits = ([], [])
+    for base, variant in pairs:
+        ea = {(e["world"], e["seed"]): e for e in base}
+        eb = {(e["world"], e["seed"]): e for e in variant}
+        for key in sorted(set(ea) & set(eb)):
+            hits[0].append(ea[key]["outcome"] == "collision")
+            hits[1].append(eb[key]["outcome"] == "collision")
+    if not hits[0]:
+        raise ValueError("no episode in both runs of any pair")
+    return {"episodes": len(hits[0]), "collisions": [sum(h) for h in hits], "mcnemar": mcnemar(*hits)}
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("base", type=Path)
-    p.add_argument("variant", type=Path)
-    p.add_argument("--base-method", default=None, help="the base run's method (default: its first row's)")
-    p.add_argument("--variant-method", default=None, help="the variant run's method (default: its first row's)")
+    p.add_argument("runs", nargs="+", metavar="BASE VARIANT",
+                   help="a base run and its variant, each PATH or PATH:METHOD (a run of several methods); more "
+                        "pairs (on other seeds) are also pooled")
     args = p.parse_args(argv)
-    runs = []
-    for path in (args.base, args.variant):
-        if not resultfiles.exists(path):
-            p.error(f"{path}: no such results file")
-        runs.append(resultfiles.read_json(path)["episodes"])
-    mb = args.base_method or runs[0][0]["method"]
-    mv = args.variant_method or runs[1][0]["method"]
-    base = [e for e in runs[0] if e["method"] == mb]
-    variant = [e for e in runs[1] if e["method"] == mv]
-    for path, name, rows in ((args.base, mb, base), (args.variant, mv, variant)):
-        if not rows:
-            p.error(f"{path}: no episode of the method {name!r}")
-    for world in dict.fromkeys(e["world"] for e in base):
-        try:
-            f = paired(base, variant, world)
-        except ValueError as exc:
-            p.error(str(exc))
-        lo, hi = f["clearance_change_ci95"]
-        ratio = paired_ratios(variant + base, mv, mb).get(world)
-        print(f"{world}, {f['seeds']} seeds: collisions {f['collisions'][0]} / {f['collisions'][1]}; decisions with no "
-              f"admissible command {f['unsafe'][0]} / {f['unsafe'][1]}; min clearance, variant - base, over the "
-              f"{f['squeezed']} episodes with one: {f['clearance_change']:+.3f} m ({lo:+.3f} to {hi:+.3f}); smallest "
-              f"{f['smallest'][0]:.3f} / {f['smallest'][1]:.3f} m; near misses (< {NEAR_MISS} m) "
-              f"{f['near_misses'][0]} / {f['near_misses'][1]} (McNemar p = {f['near_miss_mcnemar']['p']:.2g}); "
-              f"time {ratio_text(f'{mv} / {mb}', ratio)}")
+    if len(args.runs) % 2:
+        p.error(f"expected pairs of runs (BASE VARIANT ...), got {len(args.runs)} files")
+    pairs = []
+    for k in range(0, len(args.runs), 2):
+        pair = []
+        for spec in args.runs[k:k + 2]:
+            path, wanted = Path(spec), None
+            if not resultfiles.exists(path) and ":" in spec:
+                head, _, wanted = spec.rpartition(":")
+                path = Path(head)
+            if not resultfiles.exists(path):
+                p.error(f"{path}: no such results file")
+            rows = resultfiles.read_json(path)["episodes"]
+            name = wanted or rows[0]["method"]
+            rows = [e for e in rows if e["method"] == name]
+            if not rows:
+                p.error(f"{path}: no episode of the method {name!r}")
+            pair.append(rows)
+        pairs.append(tuple(pair))
+    for base, variant in pairs:
+        mb, mv = base[0]["method"], variant[0]["method"]
+        if len(pairs) > 1:
+            print(f"seeds {min(e['seed'] for e in base)}-{max(e['seed'] for e in base)}:")
+        for world in dict.fromkeys(e["world"] for e in base):
+            try:
+                f = paired(base, variant, world)
+            except ValueError as exc:
+                p.error(str(exc))
+            lo, hi = f["clearance_change_ci95"]
+            ratio = paired_ratios(variant + base, mv, mb).get(world)
+            print(f"{world}, {f['seeds']} seeds: collisions {f['collisions'][0]} / {f['collisions'][1]}; decisions "
+                  f"with no admissible command {f['unsafe'][0]} / {f['unsafe'][1]}; min clearance, variant - base, "
+                  f"over the {f['squeezed']} episodes with one: {f['clearance_change']:+.3f} m ({lo:+.3f} to "
+                  f"{hi:+.3f}); smallest {f['smallest'][0]:.3f} / {f['smallest'][1]:.3f} m; near misses "
+                  f"(< {NEAR_MISS} m) {f['near_misses'][0]} / {f['near_misses'][1]} (McNemar p = "
+                  f"{f['near_miss_mcnemar']['p']:.2g}); time {ratio_text(f'{mv} / {mb}', ratio)}")
+    if len(pairs) > 1:
+        t = pooled(pairs)
+        m = t["mcnemar"]
+        print(f"pooled, {t['episodes']} episodes: collisions {t['collisions'][0]} / {t['collisions'][1]}; the base's "
+              f"alone {m['a_only']}, the variant's alone {m['b_only']}: McNemar p = {m['p']:.2g}")
     return 0
 
 

@@ -45,9 +45,28 @@ def test_a_run_of_several_methods_is_paired_by_the_method_named(tmp_path):
     a, b = tmp_path / "a.json", tmp_path / "b.json"
     a.write_text(json.dumps({"episodes": _run("x", [0.9, 0.9], [0, 0]) + _run("a", [0.05, 0.2], [3, 1])}))
     b.write_text(json.dumps({"episodes": _run("b", [0.5, 0.4], [0, 2])}))
-    out = subprocess.run([sys.executable, str(probe.__file__), str(a), str(b), "--base-method", "a"],
-                         capture_output=True, text=True)
+    out = subprocess.run([sys.executable, str(probe.__file__), f"{a}:a", str(b)], capture_output=True, text=True)
     assert out.returncode == 0 and "near misses (< 0.1 m) 1 / 0" in out.stdout, out.stdout + out.stderr
-    bad = subprocess.run([sys.executable, str(probe.__file__), str(a), str(b), "--base-method", "zz"],
-                         capture_output=True, text=True)
+    bad = subprocess.run([sys.executable, str(probe.__file__), f"{a}:zz", str(b)], capture_output=True, text=True)
     assert bad.returncode == 2 and "no episode of the method 'zz'" in bad.stderr
+
+
+def test_pairs_of_runs_on_other_seeds_are_pooled(tmp_path):
+    files = []
+    blocks = (({0: "collision", 1: "collision"}, {}), ({2: "collision"}, {2: "collision"}))
+    for k, (hits_a, hits_b) in enumerate(blocks):
+        for name, hits in (("a", hits_a), ("b", hits_b)):
+            rows = [dict(e, seed=e["seed"] + 1000 * k) for e in _run(name, [0.5] * 4, [0] * 4, hits)]
+            path = tmp_path / f"{name}{k}.json"
+            path.write_text(json.dumps({"episodes": rows}))
+            files.append(str(path))
+    def rows(path):
+        with open(path) as fh:
+            return json.load(fh)["episodes"]
+
+    t = probe.pooled([(rows(files[i]), rows(files[i + 1])) for i in (0, 2)])
+    assert t["episodes"] == 8 and t["collisions"] == [3, 1] and t["mcnemar"]["a_only"] == 2
+    out = subprocess.run([sys.executable, str(probe.__file__), *files], capture_output=True, text=True)
+    assert out.returncode == 0 and "pooled, 8 episodes: collisions 3 / 1" in out.stdout, out.stderr
+    odd = subprocess.run([sys.executable, str(probe.__file__), *files[:3]], capture_output=True, text=True)
+    assert odd.returncode == 2 and "expected pairs of runs" in odd.stderr

@@ -42,6 +42,7 @@ from uavnav_mj.safety.params import (
     TRACKED_PARAMS,
     TRACKED_SHIELD_PARAMS,
     TRACKER_PARAMS,
+    TRACKER_PARAMS_R6,
 )
 from uavnav_mj.safety.shield import Shield
 from uavnav_mj.task.filters import FilterInput, FilterWrapper, VelocityFilter
@@ -265,6 +266,11 @@ def _lidar_cbf_tracked(solver: str) -> SafetyFilter:
     return SafetyFilter(TRACKED_PARAMS, **ours(solver, tracker=TRACKER_PARAMS, shield=Shield(TRACKED_SHIELD_PARAMS)))
 
 
+def _lidar_cbf_tracked_r6(solver: str) -> SafetyFilter:  # round 6's tracker, for acceptance round 7's comparison
+    return SafetyFilter(TRACKED_PARAMS, **ours(solver, tracker=TRACKER_PARAMS_R6,
+                                               shield=Shield(TRACKED_SHIELD_PARAMS)))
+
+
 def _goal_cbf_tracked(solver: str) -> GoalFilter:
     return GoalFilter(_lidar_cbf_tracked(solver))
 
@@ -313,7 +319,8 @@ register_method(
     details="`lidar-cbf` with the obstacle tracker of `uavnav_mj.safety.tracking` (issue 34): circles fitted at a "
             "noise-aware tolerance, each with its least-squares covariance, tracked by a constant-velocity Kalman "
             "filter that re-learns the velocity after a reflection; the shield's sets grow at each track's speed "
-            "plus two sigmas, never below the speed it showed in the last 3 s (a new track at 3 m/s), unclipped; a "
+            "plus two sigmas (widened by sqrt(NIS / 2) where the running mean of its innovations' NIS exceeds the "
+            "model's 2), never below the speed it showed in the last 3 s (a new track at 3 m/s), unclipped; a "
             "point or chord of a fitted track is flown around as the track's cylinder; a late scan is placed by its "
             "stamp; tracks unseen for up to 0.5 s coast; the QP's obstacle gain k_cbf = 2 (`TRACKED_PARAMS`); the "
             "shield looks 1.5 s ahead, not 2 (`TRACKED_SHIELD_PARAMS`)")
@@ -386,6 +393,14 @@ for _base in ("lidar-cbf", "lidar-cbf-tracked"):
         details=f"`{_base}` driven by `{INTERVENTION_POLICY}` (round 21: `{OURS_POLICY}`'s configuration trained "
                 "through `lidar-cbf` at 10 Hz, its intervention paid in the reward; three runs, no dense world), "
                 "whatever `--policy` says (not in the default run)")
+
+register_method(
+    "intervention-lidar-cbf-tracked-r6", _lidar_cbf_tracked_r6,
+    "``intervention-lidar-cbf-tracked`` with round 6's tracker (``TRACKER_PARAMS_R6``)", safety=True,
+    policy=INTERVENTION_POLICY, tags=("experimental",),
+    details="`intervention-lidar-cbf-tracked` as acceptance round 6 ran it, its tracker's speed bound not widened by "
+            "the innovations (`TRACKER_PARAMS_R6`): kept for acceptance round 7's paired comparison (not in the "
+            "default run)")
 
 METHODS: tuple[str, ...] = method_names()
 """The built-in methods, in table order (:func:`method_names` adds any registered later)."""

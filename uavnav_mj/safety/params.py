@@ -157,6 +157,19 @@ class ShieldParams:
     5200-5599, 800 episodes, paired) had the same 2 collisions in the same episodes, a minimum
     clearance +0.003 m (-0.001 to +0.008) higher where it had a decision with no admissible command,
     and 0.998-1.000 of the time: no difference shown (``docs/results/tracker-round7/probe.md``)"""
+    likely_keep: float = 0.0
+    """when no command is admissible and > 0: keep away from the obstacles' likely motion first, m.
+    Each pair's least bare margin to the likely motion over the horizon, capped at this, is the
+    first key of the fallback's choice: only the pairs within ``LIKELY_KEEP_TIE`` of the largest
+    capped margin compete, on the sets' score (the discounted violation). 0: off, the shipped
+    design (``likely_buffer``'s test, whose decisions it leaves to the bit). ``likely_buffer`` asks
+    a pair to miss the likely motion by a fixed margin and otherwise falls back to the violation,
+    which is zero for every pair that misses it at all, so a margin shrinking from 0.9 m to 5 mm
+    costs nothing there (acceptance round 6's 130190); this key prefers the pair that keeps the
+    most, up to the cap. Evaluated in NumPy (the compiled pass does not know it). A probe, off: at
+    0.5 m, round 21's policy under all four faults (tuning seeds 5600-6099 of both dense worlds,
+    1,000 episodes, paired) had 3 collisions against 3, at 0.997 / 1.007 of the time: no difference
+    shown (``docs/results/tracker-round8/probe.md``)"""
 
     def __post_init__(self) -> None:
         for name in ("horizon", "step"):
@@ -165,7 +178,7 @@ class ShieldParams:
                 raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
         if self.step > self.horizon:
             raise ValueError(f"step={self.step} must be <= horizon={self.horizon}")
-        for name in ("clearance", "wall_clearance", "reach_margin", "likely_buffer"):
+        for name in ("clearance", "wall_clearance", "reach_margin", "likely_buffer", "likely_keep"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
@@ -176,6 +189,10 @@ class ShieldParams:
         if not isinstance(self.n_headings, int) or self.n_headings < 4:
             raise ValueError(f"n_headings must be an integer >= 4, got {self.n_headings!r}")
 
+
+LIKELY_KEEP_TIE = 0.05
+"""With ``ShieldParams.likely_keep``: the pairs whose capped margin to the likely motion is within
+this of the largest compete on the sets' score, m."""
 
 CHI2_2DOF_999 = 13.8155
 """The 99.9 % point of the chi-square distribution with 2 degrees of freedom (the tracker's association gate)."""
@@ -236,6 +253,31 @@ class TrackerParams:
     Without it a constant-velocity track with ``accel_sigma`` = 0.2 m/s^2 took 1.5-2 s to turn
     after a reflection, its centre up to 2 m behind and its speed bound down to 0.35-0.8 m/s while
     the cylinder flew 2-3 m/s (tuning seeds 5212, 5225, 5226 of DenseStatic, all four faults)."""
+    manoeuvre_across_views: bool = False
+    """A probe: points and chords leave the manoeuvre rule's run of fits as it is (they neither
+    declare a manoeuvre nor end a run); only a fit within ``manoeuvre_gate`` ends it. False: any
+    partial view ends the run, the shipped design. A cylinder that reflects every 0.5 s in a
+    tight region, seen mostly as chords, had its reflections missed for 2.5 s: its fits beyond the
+    gate came between chords (tuning seed 5998 of DenseDynamic, all four faults; its track's speed
+    bound was 1.2-1.5 m/s against the cylinder's 2.26). Off: on seeds 5600-6599 of both dense worlds
+    (2,000 episodes, paired) 5 collisions against 7, at 0.99-1.01 of the time; no difference shown
+    (``docs/results/tracker-round8/probe.md``)."""
+    floor_sigmas: float | None = None
+    """A probe: the speed memory keeps |v| - this many sigma of the velocity (None: ``confidence``,
+    the shipped design; 0: the speed estimate itself). A track seen only as points and chords
+    cannot declare a manoeuvre; after a reflection its speed bound sank to the lower confidence
+    bound it had held, 1.86 m/s, while the cylinder flew 2.96 m/s (tuning seed 5915 of
+    DenseDynamic, all four faults). Off: at 0, with ``manoeuvre_across_views``, 1.14 / 1.15 of the
+    time on seeds 5600-6099 (``docs/results/tracker-round8/probe.md``)."""
+    consistency: float = 0.0
+    """> 0: each track keeps a running mean of its updates' squared Mahalanobis innovations
+    (the NIS, 2 degrees of freedom, so 2 where the constant-velocity model holds), each update
+    weighing this much, and its speed bound's sigma is multiplied by sqrt(max(1, mean / 2)). 0:
+    off, the shipped design. A Kalman track's velocity sigma shrinks with its updates whether the
+    model holds or not: a cylinder reflecting every 0.5 s gave innovations of 50-270 for 2.5 s
+    while its bound sank to 1.2 m/s against 2.26 (tuning seed 5998 of DenseDynamic), and a
+    partial-view track read a wrong velocity at 0.9-1.2 m/s against 1.70 (6493 of DenseStatic;
+    both under all four faults). At 0.3: ``TRACKER_PARAMS``, round 8's design."""
     speed_memory: float = 3.0
     """A track's speed bound is never below the lower confidence bound of its speed (|v| -
     ``confidence`` sigma) at any update of the last ``speed_memory`` seconds, s: a reflection turns
@@ -269,6 +311,11 @@ class TrackerParams:
         if self.manoeuvre_gate is not None and not (math.isfinite(self.manoeuvre_gate) and self.manoeuvre_gate > 0):
             raise ValueError(f"TrackerParams.manoeuvre_gate must be None or a finite number > 0, got "
                              f"{self.manoeuvre_gate!r}")
+        if self.floor_sigmas is not None and not (math.isfinite(self.floor_sigmas) and self.floor_sigmas >= 0):
+            raise ValueError(f"TrackerParams.floor_sigmas must be None or a finite number >= 0, got "
+                             f"{self.floor_sigmas!r}")
+        if not (math.isfinite(self.consistency) and 0.0 <= self.consistency <= 1.0):
+            raise ValueError(f"TrackerParams.consistency must be a weight in [0, 1], got {self.consistency!r}")
         for name in ("range_sigma", "accel_sigma", "coast", "overlap", "speed_memory"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0):
@@ -339,9 +386,17 @@ the straight-line bound (DenseStatic / DenseDynamic), nominal, seeds 5000-5099: 
 ensemble in 400 (all four on 5200-5299, 3 m/s on 5400-5499): 1 at 2 s, 1 at 1.5 s. The round-2
 filters keep ``SHIELD_PARAMS`` (their rows do not move)."""
 
-TRACKER_PARAMS = TrackerParams()
+TRACKER_PARAMS = TrackerParams(consistency=0.3)
 """The obstacle tracker of the ``*-tracked`` methods (``uavnav_mj.safety.tracking``): designed for 5 cm of
-range noise and cylinders up to 3 m/s."""
+range noise and cylinders up to 3 m/s. Round 8: a track's speed bound widens where its own innovations
+say the constant-velocity model does not hold (``consistency`` = 0.3). On tuning seeds 5600-7599 of both
+dense worlds under all four faults (4,000 episodes, round 21's policy), 6 collisions against round 6's
+15 (McNemar p = 0.06 over four looks, not shown), at 1.00-1.04 of the time; nominal, seeds 5600-5849,
+1.001 (0.989-1.014) / 1.026 (0.997-1.058) (``docs/results/tracker-round8/probe.md``). Acceptance round 7
+judges it (``scripts/research/consistency_rule.py``)."""
+
+TRACKER_PARAMS_R6 = dataclasses.replace(TRACKER_PARAMS, consistency=0.0)
+"""The tracker as acceptance round 6 ran it, for ``intervention-lidar-cbf-tracked-r6`` (the comparison)."""
 
 SNAP_SPEED = 0.3
 """Our filters fly commands slower than this as hover (``SafetyFilter.snap_speed``), m/s."""

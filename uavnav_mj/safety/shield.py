@@ -53,7 +53,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from uavnav_mj.safety import shieldloop
-from uavnav_mj.safety.params import ShieldParams
+from uavnav_mj.safety.params import LIKELY_KEEP_TIE, ShieldParams
 from uavnav_mj.safety.vehicle import IDENTIFIED, VehicleModel
 
 
@@ -308,12 +308,20 @@ class Shield:
         ``commit`` (a fraction) of the best."""
         p = self.params
         weight = np.exp(-self.times / p.urgency)
-        if self.compiled and len(self.times) <= 128:  # the same numbers, without (C, B, T) temporaries
+        if self.compiled and len(self.times) <= 128 and not p.likely_keep:  # the same numbers, compiled
             score = shieldloop.unsafe_scores(prof, likely if p.likely_weight else None, weight, p.likely_weight,
                                              p.likely_buffer)
         else:
             score = (np.minimum(prof, 0.0) * weight).sum(axis=2) + 1e-3 * prof.min(axis=2)  # (C, B)
-            if likely is not None and p.likely_weight:
+            if likely is not None and p.likely_weight and p.likely_keep > 0.0:
+                # keep away from the likely motion first, up to ``likely_keep``; the sets decide among
+                # the pairs that keep about the most
+                # (over the candidates that may compete: a reversal kept out would void the choice)
+                key = np.minimum(likely.min(axis=2), p.likely_keep)
+                rev = self._reversed(cands, velocity)
+                top = key.max() if rev is None else key[~rev].max()
+                score = np.where(key >= top - LIKELY_KEEP_TIE, score, -np.inf)
+            elif likely is not None and p.likely_weight:
                 clear = likely.min(axis=2) >= p.likely_buffer
                 if clear.any():  # some pairs miss everything as it moves now: only they compete
                     score = np.where(clear, score, -np.inf)
@@ -437,7 +445,8 @@ class Shield:
             likely_obs = None
             if found is None and self.params.likely_weight and obs.velocities is not None and obs.speeds.any():
                 likely_obs = obs.likely()
-            if found is None and self.compiled and len(self.times) <= 128 and self.params.likely_weight >= 0.0:
+            if (found is None and self.compiled and len(self.times) <= 128 and self.params.likely_weight >= 0.0
+                    and not self.params.likely_keep):
                 # compiled: the evasive search and the fallback's scores in one pass over the pairs,
                 # cutting short those that cannot win (the same answer; a likely weight < 0 would
                 # void the bound that cuts them)

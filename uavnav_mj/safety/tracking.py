@@ -175,6 +175,8 @@ class Track:
     """whether the latest fit's innovation exceeded ``manoeuvre_gate`` (a second in a row confirms)"""
     speed_floor: list[tuple[float, float]] = field(default_factory=list)
     """(time, |v| - confidence sigma) at the updates of the last ``speed_memory`` seconds"""
+    nis: float = 2.0
+    """with ``TrackerParams.consistency``: the running mean of its squared Mahalanobis innovations"""
 
     @property
     def centre(self) -> np.ndarray:
@@ -193,7 +195,10 @@ class Track:
     def speed_bound(self, params: TrackerParams) -> float:
         """max(|v| + confidence * sigma_v, the largest ``speed_floor`` of the last ``speed_memory``
         seconds), at most ``speed_cap`` where one is set, m/s."""
-        bound = math.hypot(float(self.x[2]), float(self.x[3])) + params.confidence * self.velocity_sigma()
+        sigma = self.velocity_sigma()
+        if params.consistency and self.nis > 2.0:  # the model does not hold: its sigma is too small
+            sigma *= math.sqrt(self.nis / 2.0)
+        bound = math.hypot(float(self.x[2]), float(self.x[3])) + params.confidence * sigma
         for _, floor in self.speed_floor:
             bound = max(bound, floor)
         if params.prior_until_fit and not math.isfinite(self.radius_var):
@@ -255,12 +260,21 @@ class Tracker:
         if m.returns is not None and math.isfinite(t.radius_var):  # a partial view, behind the track's radius
             centre, cov = partial_centre(m.returns, m.origin, t.radius, t.radius_var, p)
             m = Measurement(centre, m.radius, m.points, cov, returns=m.returns, origin=m.origin)
+        if p.consistency:
+            S = t.P[:2, :2] + m.cov
+            a, b, d = float(S[0, 0]), float(S[0, 1]), float(S[1, 1])
+            det = a * d - b * b
+            rx, ry = float(m.centre[0] - t.x[0]), float(m.centre[1] - t.x[1])
+            if det > 0:
+                nis = (d * rx * rx - 2 * b * rx * ry + a * ry * ry) / det
+                t.nis = (1.0 - p.consistency) * t.nis + p.consistency * nis
         if self.compiled:
             gate = math.inf if p.manoeuvre_gate is None else p.manoeuvre_gate
             t.x, t.P, jump, confirmed = trackloop.update(t.x, t.P, m.centre, m.cov, m.points >= 3, t.jumped, gate,
                                                          (p.speed_prior / p.confidence) ** 2,
                                                          p.manoeuvre_resets_velocity)
-            t.jumped = jump
+            if m.points >= 3 or not p.manoeuvre_across_views:
+                t.jumped = jump
             t.manoeuvres += int(confirmed)
             self._after_update(t, m, time)
             return
@@ -268,7 +282,9 @@ class Tracker:
         S = t.P[:2, :2] + m.cov
         S_inv = _inv2(S)
         jump = p.manoeuvre_gate is not None and m.points >= 3 and float(r @ S_inv @ r) > p.manoeuvre_gate
-        confirmed, t.jumped = jump and t.jumped, jump
+        confirmed = jump and t.jumped
+        if m.points >= 3 or not p.manoeuvre_across_views:  # a partial view may leave a run of fits as it is
+            t.jumped = jump
         if confirmed:
             # a manoeuvre (a reflection): the prediction is wrong, so its velocity is forgotten and
             # the innovation joins the position's uncertainty; the update lands near the measurement
@@ -300,7 +316,8 @@ class Tracker:
             t.radius = max(t.radius, m.extent(p))
         t.seen, t.updates, t.points = time, t.updates + 1, m.points
         if p.speed_memory > 0:
-            floor = math.hypot(float(t.x[2]), float(t.x[3])) - p.confidence * t.velocity_sigma()
+            sigmas = p.confidence if p.floor_sigmas is None else p.floor_sigmas
+            floor = math.hypot(float(t.x[2]), float(t.x[3])) - sigmas * t.velocity_sigma()
             t.speed_floor = [(s, f) for s, f in t.speed_floor if time - s < p.speed_memory - 1e-9]
             if floor > 0:
                 t.speed_floor.append((time, floor))
