@@ -53,8 +53,9 @@ def test_world_tags_cover_every_world_and_the_benchmark_is_train_and_the_dense_w
 def test_method_tags_the_default_run_and_the_experimental_methods():
     assert set(methods.method_names("benchmark")) == set(methods.DEFAULT_METHODS)
     assert set(methods.method_names("paper")) == set(methods.PAPER_METHODS)
-    assert set(methods.method_names("experimental")) == {"lidar-cbf-v1", "path-cbf", "rl-1hz-lidar-cbf", "rl-2hz",
-                                                            "intervention-lidar-cbf-tracked-r6"}
+    assert set(methods.method_names("experimental")) == {
+        "lidar-cbf-v1", "path-cbf", "rl-1hz-lidar-cbf", "rl-2hz", "intervention-lidar-cbf-tracked-r6",
+        "ensemble-lidar-cbf-tracked-r6"}
     for name in methods.METHODS:  # every built-in method is tagged, and none is both experimental and default
         tags = methods.method(name).tags
         assert tags and not ({"experimental", "benchmark"} <= set(tags)), (name, tags)

@@ -47,15 +47,16 @@ def test_method_lists_derive_from_the_registry():
                        "oracle-cbf", "lidar-cbf-tracked", "goal-cbf-tracked", "lidar-cbf-v1", "path-cbf",
                        "rl-1hz-lidar-cbf", "rl-2hz", "ensemble-rl-1hz", "ensemble-rl-10hz", "ensemble-lidar-cbf",
                        "ensemble-lidar-cbf-tracked", "intervention-lidar-cbf", "intervention-lidar-cbf-tracked",
-                       "intervention-lidar-cbf-tracked-r6")
+                       "intervention-lidar-cbf-tracked-r6", "ensemble-lidar-cbf-tracked-r6")
     assert PAPER_METHODS == METHODS[:5] and DEFAULT_METHODS == (*METHODS[:8], *OURS_METHODS)
     assert OURS_METHODS == METHODS[14:17] and all(method(n).policy == OURS_POLICY for n in METHODS[14:18])
-    assert all(method(n).policy == INTERVENTION_POLICY for n in METHODS[18:])
+    assert all(method(n).policy == INTERVENTION_POLICY for n in METHODS[18:21])
     assert all(method(n).policy is None for n in METHODS[:14])
     assert SAFETY_METHODS == ("lidar-cbf", "goal-cbf", "oracle-cbf", "lidar-cbf-tracked", "goal-cbf-tracked",
                               "path-cbf", "ensemble-lidar-cbf", "ensemble-lidar-cbf-tracked", "intervention-lidar-cbf",
-                              "intervention-lidar-cbf-tracked", "intervention-lidar-cbf-tracked-r6")
-    for name in METHODS[14:-1]:  # the method, bound to a policy of ours: same rate, same filter (-r6: its own)
+                              "intervention-lidar-cbf-tracked", "intervention-lidar-cbf-tracked-r6",
+                              "ensemble-lidar-cbf-tracked-r6")
+    for name in METHODS[14:-2]:  # the method, bound to a policy of ours: same rate, same filter (-r6: its own)
         base = method(name.removeprefix("ensemble-").removeprefix("intervention-"))
         assert (method(name).decision_hz, method(name).factory) == (base.decision_hz, base.factory)
         assert "ours" in method(name).tags
@@ -211,3 +212,5 @@ def test_round_6s_tracker_is_kept_beside_round_8s_for_the_comparison():
     assert new.policy == old.policy and "experimental" in old.tags and not old.default
     assert new.make_filter().tracker.params == TRACKER_PARAMS and TRACKER_PARAMS.consistency == 0.3
     assert old.make_filter().tracker.params == TRACKER_PARAMS_R6 == TrackerParams()  # round 6: every probe off
+    ens = method("ensemble-lidar-cbf-tracked-r6")
+    assert ens.policy == OURS_POLICY and ens.make_filter().tracker.params == TRACKER_PARAMS_R6

@@ -394,13 +394,13 @@ for _base in ("lidar-cbf", "lidar-cbf-tracked"):
                 "through `lidar-cbf` at 10 Hz, its intervention paid in the reward; three runs, no dense world), "
                 "whatever `--policy` says (not in the default run)")
 
-register_method(
-    "intervention-lidar-cbf-tracked-r6", _lidar_cbf_tracked_r6,
-    "``intervention-lidar-cbf-tracked`` with round 6's tracker (``TRACKER_PARAMS_R6``)", safety=True,
-    policy=INTERVENTION_POLICY, tags=("experimental",),
-    details="`intervention-lidar-cbf-tracked` as acceptance round 6 ran it, its tracker's speed bound not widened by "
-            "the innovations (`TRACKER_PARAMS_R6`): kept for acceptance round 7's paired comparison (not in the "
-            "default run)")
+for _name, _policy in (("intervention-lidar-cbf-tracked", INTERVENTION_POLICY),
+                       ("ensemble-lidar-cbf-tracked", OURS_POLICY)):
+    register_method(
+        f"{_name}-r6", _lidar_cbf_tracked_r6, f"``{_name}`` with round 6's tracker (``TRACKER_PARAMS_R6``)",
+        safety=True, policy=_policy, tags=("experimental",),
+        details=f"`{_name}` as acceptance round 6 ran it, its tracker's speed bound not widened by the innovations "
+                "(`TRACKER_PARAMS_R6`): kept for acceptance round 7's paired comparison (not in the default run)")
 
 METHODS: tuple[str, ...] = method_names()
 """The built-in methods, in table order (:func:`method_names` adds any registered later)."""
