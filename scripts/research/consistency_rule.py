@@ -23,6 +23,11 @@ Otherwise the tracked methods go back to round 6's tracker. It is **shown safer*
 McNemar's exact test on the episodes where one of the two collided gives p < 0.05 (reported either
 way). ``ensemble-lidar-cbf-tracked`` (round 8's tracker, the shipped ensemble) is reported, not
 judged. Whatever the verdict, every collision is explained and no design is tuned on them.
+
+``--extension DIR`` (added after the round's result, which showed the ensemble's 9 collisions with
+no comparison): the shipped ensemble with round 6's tracker on the same seeds
+(``ROUND=7 N=400 METHODS="ensemble-lidar-cbf-tracked-r6" OUT=docs/results/acceptance-7-ext bash
+scripts/acceptance_tracked.sh``, from a clean checkout of 7584c05), reported the same way, not judged.
 """
 
 from __future__ import annotations
@@ -37,6 +42,7 @@ from uavnav_mj.eval.reports import paired_ratios, ratio_text
 ROOT = Path(__file__).resolve().parents[2]
 ACCEPTANCE = ROOT / "docs" / "results" / "acceptance-7"
 NEW, OLD = "intervention-lidar-cbf-tracked", "intervention-lidar-cbf-tracked-r6"
+ENSEMBLE = "ensemble-lidar-cbf-tracked"
 DENSE = ("DenseStatic", "DenseDynamic")
 CONDITIONS = ("nominal", "range-noise-0.05", "dropout-0.1", "latency-1", "cylinders-3mps", "all-four")
 TIME_LIMIT = 1.05
@@ -79,6 +85,8 @@ def verdict(by_condition: dict[str, list[dict]], new: str = NEW, old: str = OLD)
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--dir", type=Path, default=ACCEPTANCE)
+    p.add_argument("--extension", type=Path, default=None, metavar="DIR",
+                   help="also report the shipped ensemble against its run with round 6's tracker in DIR")
     args = p.parse_args(argv)
     by_condition = {}
     for cond in CONDITIONS:
@@ -89,6 +97,16 @@ def main(argv: list[str] | None = None) -> int:
         v = verdict(by_condition)
     except ValueError as exc:
         p.error(f"{args.dir}: {exc} (run: ROUND=7 ... bash scripts/acceptance_tracked.sh, as the docstring says)")
+    if args.extension is not None:
+        merged = {}
+        for cond in CONDITIONS:
+            path = args.extension / f"{cond}.json"
+            if resultfiles.exists(path) and cond in by_condition:
+                merged[cond] = by_condition[cond] + resultfiles.read_json(path)["episodes"]
+        try:
+            ens = verdict(merged, ENSEMBLE, ENSEMBLE + "-r6")
+        except ValueError as exc:
+            p.error(f"{args.extension}: {exc}")
     print(f"nominal, {NEW} over {OLD}: " + ", ".join(ratio_text(w, v["nominal"].get(w)) for w in DENSE))
     for (cond, world), c in v["cells"].items():
         print(f"  {cond:17s} {world:13s} collisions {c[NEW]} / {c[OLD]} of {c['episodes']}")
@@ -99,6 +117,16 @@ def main(argv: list[str] | None = None) -> int:
     print(f"(a) {v['a']}, (b) {v['b']}")
     print("verdict: " + ("round 8's tracker stays" + (", shown safer" if v["shown_safer"] else ", not shown safer")
                          if v["stays"] else "the tracked methods go back to round 6's tracker"))
+    if args.extension is not None:
+        m = ens["mcnemar"]
+        print(f"reported, not judged: {ENSEMBLE} with round 8's / round 6's tracker, over the six conditions "
+              f"({ens['episodes']} episodes each): collisions {ens['collisions'][ENSEMBLE]} / "
+              f"{ens['collisions'][ENSEMBLE + '-r6']}; only round 6's collided in {m['a_only']}, only round 8's in "
+              f"{m['b_only']}: McNemar p = {m['p']:.3g}; nominal time "
+              + ", ".join(ratio_text(w, ens["nominal"].get(w)) for w in DENSE))
+        for (cond, world), c in ens["cells"].items():
+            if c[ENSEMBLE] or c[ENSEMBLE + "-r6"]:
+                print(f"  {cond:17s} {world:13s} collisions {c[ENSEMBLE]} / {c[ENSEMBLE + '-r6']} of {c['episodes']}")
     return 0
 
 

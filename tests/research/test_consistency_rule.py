@@ -67,3 +67,21 @@ def test_the_script_reads_a_round_and_names_what_is_missing(tmp_path):
     (tmp_path / "nominal.json").unlink()
     bad = subprocess.run([sys.executable, str(rule.__file__), "--dir", str(tmp_path)], capture_output=True, text=True)
     assert bad.returncode == 2 and "no rows for nominal" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_the_extension_reports_the_ensemble_against_round_6s_tracker(tmp_path):
+    main, ext = tmp_path / "round", tmp_path / "ext"
+    main.mkdir()
+    ext.mkdir()
+    for cond, rows in _round().items():
+        ens = [dict(e, method=rule.ENSEMBLE) for e in rows if e["method"] == rule.NEW]
+        if cond == "all-four":
+            ens[0]["outcome"] = "collision"
+        (main / f"{cond}.json").write_text(json.dumps({"episodes": rows + ens}))
+        (ext / f"{cond}.json").write_text(json.dumps({"episodes": [dict(e, method=rule.ENSEMBLE + "-r6",
+                                                                        outcome="success") for e in ens]}))
+    out = subprocess.run([sys.executable, str(rule.__file__), "--dir", str(main), "--extension", str(ext)],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert "reported, not judged: ensemble-lidar-cbf-tracked with round 8's / round 6's tracker" in out.stdout
+    assert "collisions 1 / 0; only round 6's collided in 0, only round 8's in 1" in out.stdout
