@@ -13,6 +13,10 @@ with nothing else on the machine: p99 is a tail, and a busy core moves it first.
 ``--reference`` also times each method with its NumPy reference instead of the compiled kernels
 (``SafetyFilter.use_compiled(False)``: the same decisions, bit for bit), in the same run, and prints
 the compiled over the reference p50 and p99.
+
+``--stages`` also splits each call into its stages (``FilterStats.perception_times``,
+``shield_times``; the rest is the QP, its fallback and the bookkeeping) and prints their means over
+all calls and over the slowest 1 % (the calls at or above the p99), where the tail's time goes.
 """
 
 from __future__ import annotations
@@ -46,18 +50,42 @@ def safety_filter(filt) -> SafetyFilter:
 def time_filter(name: str, world: str, m, filt, policy, seed: int, episodes: int) -> dict:
     """The filter's p50 / p99 / max per call and the QP's, over ``episodes`` seeded episodes of ``world``."""
     env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=filt, track_clearance=True)
-    calls, qp = [], []
+    calls, qp, perception, shield = [], [], [], []
+    inner = safety_filter(filt) if _holds_safety_filter(filt) else None
     started = time.perf_counter()
     for i in range(episodes):
         row = run_episode(env, policy if m.uses_policy else None, seed + i)
         calls += row["filter_times_us"]
         qp += row["qp_times_us"]
+        if inner is not None and len(inner.stats.perception_times) == len(row["filter_times_us"]):
+            perception += inner.stats.perception_times
+            shield += inner.stats.shield_times
     wall = time.perf_counter() - started
     c, q = np.asarray(calls), np.asarray(qp)
-    return {"method": name, "world": world, "decisions": len(c), "wall_s": round(wall, 1),
-            "filter_us_p50": round(float(np.percentile(c, 50)), 1),
-            "filter_us_p99": round(float(np.percentile(c, 99)), 1), "filter_us_max": round(float(c.max()), 1),
-            "qp_us_p50": round(float(np.percentile(q, 50)), 1), "qp_us_p99": round(float(np.percentile(q, 99)), 1)}
+    out = {"method": name, "world": world, "decisions": len(c), "wall_s": round(wall, 1),
+           "filter_us_p50": round(float(np.percentile(c, 50)), 1),
+           "filter_us_p99": round(float(np.percentile(c, 99)), 1), "filter_us_max": round(float(c.max()), 1),
+           "qp_us_p50": round(float(np.percentile(q, 50)), 1), "qp_us_p99": round(float(np.percentile(q, 99)), 1)}
+    if len(perception) == len(c):
+        out["stages_us"] = stage_means(c, np.asarray(perception) * 1e6, np.asarray(shield) * 1e6)
+    return out
+
+
+def _holds_safety_filter(filt) -> bool:
+    while not isinstance(filt, SafetyFilter):
+        if not hasattr(filt, "inner"):
+            return False
+        filt = filt.inner
+    return True
+
+
+def stage_means(call_us: np.ndarray, perception_us: np.ndarray, shield_us: np.ndarray) -> dict:
+    """Mean perception, shield and rest (us) over all calls and over those at or above the p99."""
+    rest = call_us - perception_us - shield_us
+    slow = call_us >= np.percentile(call_us, 99)
+    return {part: {stage: round(float(x[sel].mean()), 1) for stage, x in
+                   (("perception", perception_us), ("shield", shield_us), ("rest", rest))}
+            for part, sel in (("all", np.ones(len(call_us), bool)), ("slowest_1pct", slow))}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -69,6 +97,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="repeatable: also time FACTORY() of MODULE, driven by the main policy, as user:MODULE:FACTORY")
     p.add_argument("--reference", action="store_true",
                    help="also time each method with the NumPy reference of the compiled kernels, side by side")
+    p.add_argument("--stages", action="store_true",
+                   help="also print where the calls' time goes: perception, shield, the rest (all, slowest 1 %%)")
     p.add_argument("--json", type=Path, default=None)
     args = p.parse_args(argv)
     if args.episodes < 1:
@@ -103,6 +133,10 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"{name:<{width}}{world:<14}{r['decisions']:>10}{r['filter_us_p50']:>15.0f}"
                       f"{r['filter_us_p99']:>9.0f}{r['filter_us_max']:>9.0f}{r['qp_us_p50']:>11.0f}"
                       f"{r['qp_us_p99']:>11.0f}")
+                if args.stages and "stages_us" in r:
+                    for part, st in r["stages_us"].items():
+                        print(f"{'  ' + part.replace('_', ' ').replace('pct', ' %'):<{width}}{'':<14}"
+                              + "  ".join(f"{k} {v:.0f} us" for k, v in st.items()))
             if args.reference:
                 a, b = pair["compiled"], pair["NumPy"]
                 p50, p99 = a["filter_us_p50"] / b["filter_us_p50"], a["filter_us_p99"] / b["filter_us_p99"]

@@ -230,6 +230,10 @@ class FilterStats:
     """QP solve time of each step, s."""
     call_times: list[float] = field(default_factory=list)
     """Time of each whole filter call (perception, QP, fallback and shield), s."""
+    perception_times: list[float] = field(default_factory=list)
+    """Of each call, the obstacle circles' time (clusters, fits and, with a tracker, its step), s."""
+    shield_times: list[float] = field(default_factory=list)
+    """Of each call, the shield's time (its obstacle sets and its decision; 0 without a shield), s."""
     interventions: list[float] = field(default_factory=list)
     h_min: list[float] = field(default_factory=list)
     """Smallest h over the obstacle constraints at each step (nan: none)."""
@@ -561,7 +565,9 @@ class SafetyFilter:
             self.params.check(inp.v_max, inp.target_speed_max)
             self._checked = (inp.v_max, inp.target_speed_max)
         st = self.stats
+        started = time.perf_counter()
         perceived = self._circles(inp)
+        st.perception_times.append(time.perf_counter() - started)
         self._prev_time = inp.time
         circles = perceived
         if self.source == "clusters" and self.params.d_perceive is not None:  # the QP's circles
@@ -597,12 +603,14 @@ class SafetyFilter:
         overridden, safe, margin = False, True, math.nan
         if self.snap_speed and math.hypot(v[0], v[1]) < self.snap_speed:
             v = np.zeros(2)
+        started = time.perf_counter()
         if self.shield is not None:
             decision = self.shield(v, inp.position, inp.velocity, self.shield_obstacles(inp, perceived), inp.arena,
                                    inp.r_uav, inp.v_max, inp.period)
             v, overridden, safe, margin = decision.command, decision.overridden, decision.safe, decision.margin
             st.shield_overrides += int(overridden)
             st.shield_unsafe += int(not safe)
+        st.shield_times.append(time.perf_counter() - started)
         st.events.append((inp.time, not sol.ok, fallback, overridden, safe, margin, float(v[0]), float(v[1]),
                           float(inp.velocity[0]), float(inp.velocity[1])))
         st.interventions.append(float(np.linalg.norm(v - inp.v_des)))
