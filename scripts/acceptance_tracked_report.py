@@ -98,19 +98,30 @@ def main() -> int:
     ap.add_argument("--against", type=int, default=None, choices=sorted(BLOCKS), metavar="ROUND",
                     help="also set this round's collisions (both worlds) beside an earlier round's report "
                          "(docs/results/acceptance-ROUND.json: other seeds, so unpaired)")
+    ap.add_argument("--also", type=Path, action="append", default=[], metavar="DIR",
+                    help="repeatable: an extension of the round on other seeds of its block (its own commit.txt), "
+                         "whose rows join --dir's cell by cell; the report is then named DIR+... (--name)")
+    ap.add_argument("--name", default=None, help="the report's name beside the folders (default: --dir's name)")
     args = ap.parse_args()
     args.dir = args.dir or Path(f"docs/results/acceptance-{args.round}")
-    if not (args.dir / "commit.txt").is_file():
-        ap.error(f"{args.dir} holds no round (no commit.txt): "
-                 f"run ROUND={args.round} bash scripts/acceptance_tracked.sh")
-    commit = (args.dir / "commit.txt").read_text().strip()
+    commits = []
+    for d in (args.dir, *args.also):
+        if not (d / "commit.txt").is_file():
+            ap.error(f"{d} holds no round (no commit.txt): run ROUND={args.round} bash scripts/acceptance_tracked.sh")
+        commits.append((d / "commit.txt").read_text().strip())
+    commit = commits[0]
     table, collisions, pairs, lines, seeds = [], [], [], [], set()
     for cond in CONDITIONS:
-        path = resultfiles.stored(args.dir / f"{cond}.json")  # X.json or X.json.gz
-        if path is None:
+        paths = [resultfiles.stored(d / f"{cond}.json") for d in (args.dir, *args.also)]  # X.json or X.json.gz
+        if paths[0] is None:
             continue
-        doc = resultfiles.read_json(path)
+        docs = [resultfiles.read_json(path) for path in paths if path is not None]
+        doc = {"episodes": [r for d in docs for r in d["episodes"]],
+               "results": docs[0]["results"] if len(docs) == 1 else []}  # the p99 of one run only
         rows = doc["episodes"]
+        keys = [(r["world"], r["method"], r["seed"]) for r in rows]
+        if len(set(keys)) != len(keys):
+            ap.error(f"{cond}: an episode appears twice across {', '.join(map(str, (args.dir, *args.also)))}")
         seeds.update(r["seed"] for r in rows)
         for world in dict.fromkeys(r["world"] for r in rows):
             for m in dict.fromkeys(r["method"] for r in rows):
@@ -131,7 +142,8 @@ def main() -> int:
     first, last = (min(seeds), max(seeds)) if seeds else (block, block - 1)  # an extension starts inside the block
     if seeds and not block <= first <= last < block + 10000:
         ap.error(f"{args.dir} holds seeds {first}-{last}, outside round {args.round}'s block {block}-{block + 9999}")
-    lines.append(f"Acceptance round {args.round}: seeds {first}-{last} of each dense world, commit {commit[:7]}.\n")
+    lines.append(f"Acceptance round {args.round}: seeds {first}-{last} of each dense world, commit "
+                 + " and ".join(c[:7] for c in dict.fromkeys(commits)) + ".\n")
     lines.append("| condition | world | method | collisions | success | time-outs | time / bound (95 % CI) "
                  "| min clearance m | filter p99 us |")
     lines.append("|---|---|---|---|---|---|---|---|---|")
@@ -159,10 +171,11 @@ def main() -> int:
                      f"t = {c['mission_time']:.1f} s: {collision_text(c)}")
     text = "\n".join(lines) + "\n"
     print(text)
-    (args.dir.parent / f"{args.dir.name}.md").write_text(text)
-    (args.dir.parent / f"{args.dir.name}.json").write_text(json.dumps(
-        {"commit": commit, "seeds": [first, last], "block": [block, block + 9999], "rows": table, "pairs": pairs,
-         "collisions": collisions}, indent=1) + "\n")
+    name = args.name or args.dir.name
+    (args.dir.parent / f"{name}.md").write_text(text)
+    (args.dir.parent / f"{name}.json").write_text(json.dumps(
+        {"commit": commit, **({"commits": commits} if args.also else {}), "seeds": [first, last],
+         "block": [block, block + 9999], "rows": table, "pairs": pairs, "collisions": collisions}, indent=1) + "\n")
     return 0
 
 

@@ -63,3 +63,19 @@ def test_an_extension_names_its_own_seeds_and_seeds_outside_the_block_are_refuse
     done = subprocess.run(run + [str(tmp_path / "elsewhere")], capture_output=True, text=True)
     assert done.returncode == 2 and "outside round 5's block 120000-129999" in done.stderr
     assert "Traceback" not in done.stderr
+
+
+def test_an_extension_on_other_seeds_of_the_block_joins_the_cells(tmp_path):
+    _round(tmp_path / "acceptance-7", 140000, {("goal-cbf", "DenseStatic", 140000)})
+    _round(tmp_path / "acceptance-7-more", 140400, {("goal-cbf-tracked", "DenseDynamic", 140401)})
+    out = subprocess.run([sys.executable, _SCRIPT, "--round", "7", "--dir", str(tmp_path / "acceptance-7"),
+                          "--also", str(tmp_path / "acceptance-7-more"), "--name", "acceptance-7-all"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    doc = json.loads((tmp_path / "acceptance-7-all.json").read_text())
+    assert doc["seeds"] == [140000, 140401] and len(doc["commits"]) == 2 and len(doc["collisions"]) == 2
+    cell = next(r for r in doc["rows"] if r["method"] == "goal-cbf" and r["world"] == "DenseStatic")
+    assert cell["episodes"] == 4 and cell["collision"]["k"] == 1
+    twice = subprocess.run([sys.executable, _SCRIPT, "--round", "7", "--dir", str(tmp_path / "acceptance-7"),
+                            "--also", str(tmp_path / "acceptance-7")], capture_output=True, text=True)
+    assert twice.returncode == 2 and "appears twice" in twice.stderr
