@@ -57,6 +57,11 @@ def summarise(rows: list[dict], p99: float | None) -> dict:
     return out
 
 
+def p99_text(p99: float | None) -> str:
+    """A cell's filter p99 in us, or - where the cell joins runs (no one run's p99 is the cell's)."""
+    return "-" if p99 is None else f"{p99:.0f}"
+
+
 def fmt_rate(r: dict) -> str:
     if r["k"] == 0:
         return f"0/{r['n']} (<= {100 * r['upper95']:.1f} %)"
@@ -152,7 +157,7 @@ def main() -> int:
         tob_s = "-" if not tob else f"{tob['mean']:.2f} ({tob['ci95'][0]:.2f}-{tob['ci95'][1]:.2f})"
         lines.append(f"| {t['condition']} | {t['world']} | `{t['method']}` | {fmt_rate(t['collision'])} | "
                      f"{t['success']['k']}/{t['success']['n']} | {t['timeouts']} | {tob_s} | "
-                     f"{t['min_clearance']:.2f} | {t['filter_us_p99'] or 0:.0f} |")
+                     f"{t['min_clearance']:.2f} | {p99_text(t['filter_us_p99'])} |")
     lines.append("")
     lines.append("| condition | world | A / B on the same seeds | success | time ratio (95 % CI) | verdict |")
     lines.append("|---|---|---|---|---|---|")
