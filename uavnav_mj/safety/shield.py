@@ -308,6 +308,7 @@ class Shield:
         ``commit`` (a fraction) of the best."""
         p = self.params
         weight = np.exp(-self.times / p.urgency)
+        rev = self._reversed(cands, velocity)
         if self.compiled and len(self.times) <= 128 and not p.likely_keep:  # the same numbers, compiled
             score = shieldloop.unsafe_scores(prof, likely if p.likely_weight else None, weight, p.likely_weight,
                                              p.likely_buffer)
@@ -318,7 +319,6 @@ class Shield:
                 # the pairs that keep about the most
                 # (over the candidates that may compete: a reversal kept out would void the choice)
                 key = np.minimum(likely.min(axis=2), p.likely_keep)
-                rev = self._reversed(cands, velocity)
                 top = key.max() if rev is None else key[~rev].max()
                 score = np.where(key >= top - LIKELY_KEEP_TIE, score, -np.inf)
             elif likely is not None and p.likely_weight:
@@ -327,7 +327,7 @@ class Shield:
                     score = np.where(clear, score, -np.inf)
                 else:
                     score = score + p.likely_weight * (np.minimum(likely, 0.0) * weight).sum(axis=2)
-        return self._choose(cands, score, self._reversed(cands, velocity), self._held(cands))
+        return self._choose(cands, score, rev, self._held(cands))
 
     def _reversed(self, cands: np.ndarray, velocity: np.ndarray | None) -> np.ndarray | None:
         """The candidates kept out of the fallback's choice as reversals (C,), or None if none is."""
