@@ -262,13 +262,12 @@ def _oracle_cbf(solver: str) -> SafetyFilter:
     return SafetyFilter(LIDAR_PARAMS, **ours(solver, source="oracle"))
 
 
-def _lidar_cbf_tracked(solver: str) -> SafetyFilter:
-    return SafetyFilter(TRACKED_PARAMS, **ours(solver, tracker=TRACKER_PARAMS, shield=Shield(TRACKED_SHIELD_PARAMS)))
+def _lidar_cbf_tracked(solver: str, tracker=TRACKER_PARAMS) -> SafetyFilter:
+    return SafetyFilter(TRACKED_PARAMS, **ours(solver, tracker=tracker, shield=Shield(TRACKED_SHIELD_PARAMS)))
 
 
 def _lidar_cbf_tracked_r6(solver: str) -> SafetyFilter:  # round 6's tracker, for acceptance round 7's comparison
-    return SafetyFilter(TRACKED_PARAMS, **ours(solver, tracker=TRACKER_PARAMS_R6,
-                                               shield=Shield(TRACKED_SHIELD_PARAMS)))
+    return _lidar_cbf_tracked(solver, TRACKER_PARAMS_R6)
 
 
 def _goal_cbf_tracked(solver: str) -> GoalFilter:
