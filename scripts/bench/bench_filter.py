@@ -51,7 +51,10 @@ def time_filter(name: str, world: str, m, filt, policy, seed: int, episodes: int
     """The filter's p50 / p99 / max per call and the QP's, over ``episodes`` seeded episodes of ``world``."""
     env = UavNavEnv(world, decision_hz=m.decision_hz, velocity_filter=filt, track_clearance=True)
     calls, qp, perception, shield = [], [], [], []
-    inner = safety_filter(filt) if _holds_safety_filter(filt) else None
+    try:
+        inner = safety_filter(filt)
+    except ValueError:  # a user's filter of its own: no stages to split
+        inner = None
     started = time.perf_counter()
     for i in range(episodes):
         row = run_episode(env, policy if m.uses_policy else None, seed + i)
@@ -69,14 +72,6 @@ def time_filter(name: str, world: str, m, filt, policy, seed: int, episodes: int
     if len(perception) == len(c):
         out["stages_us"] = stage_means(c, np.asarray(perception) * 1e6, np.asarray(shield) * 1e6)
     return out
-
-
-def _holds_safety_filter(filt) -> bool:
-    while not isinstance(filt, SafetyFilter):
-        if not hasattr(filt, "inner"):
-            return False
-        filt = filt.inner
-    return True
 
 
 def stage_means(call_us: np.ndarray, perception_us: np.ndarray, shield_us: np.ndarray) -> dict:
