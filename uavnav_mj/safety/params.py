@@ -393,7 +393,8 @@ say the constant-velocity model does not hold (``consistency`` = 0.3). On tuning
 dense worlds under all four faults (4,000 episodes, round 21's policy), 6 collisions against round 6's
 15 (McNemar p = 0.06 over four looks, not shown), at 1.00-1.04 of the time; nominal, seeds 5600-5849,
 1.001 (0.989-1.014) / 1.026 (0.997-1.058) (``docs/results/tracker-round8/probe.md``). Acceptance round 7
-judges it (``scripts/research/consistency_rule.py``)."""
+(``scripts/research/consistency_rule.py``, seeds 140000-140399) kept it, not shown safer: 4 collisions
+against round 6's 4 in 4,800 episodes, at 0.998 / 1.008 of the nominal time."""
 
 TRACKER_PARAMS_R6 = dataclasses.replace(TRACKER_PARAMS, consistency=0.0)
 """The tracker as acceptance round 6 ran it, for ``intervention-lidar-cbf-tracked-r6`` (the comparison)."""
