@@ -70,6 +70,8 @@ def verdict(by_condition: dict[str, list[dict]], new: str = NEW, old: str = OLD)
     hit = {m: [paired[m][k]["outcome"] == "collision" for k in keys] for m in (new, old)}
     nominal = paired_ratios(by_condition["nominal"], new, old)
     collisions = {m: sum(hit[m]) for m in (new, old)}
+    unsafe = {m: [sum(paired[m][k].get("shield_unsafe") or 0 for k in keys),
+                  sum(paired[m][k].get("decisions") or 0 for k in keys)] for m in (new, old)}
     cells = {}
     for cond in CONDITIONS:
         for world in DENSE:
@@ -78,7 +80,7 @@ def verdict(by_condition: dict[str, list[dict]], new: str = NEW, old: str = OLD)
     a = collisions[new] <= collisions[old]
     b = all(nominal.get(w) is not None and nominal[w]["ci95"][1] <= TIME_LIMIT for w in DENSE)
     test = mcnemar(hit[old], hit[new])  # a_only: the episodes only round 6's tracker collided in
-    return {"episodes": len(keys), "collisions": collisions, "cells": cells, "nominal": nominal,
+    return {"episodes": len(keys), "collisions": collisions, "unsafe": unsafe, "cells": cells, "nominal": nominal,
             "mcnemar": test, "a": a, "b": b, "stays": a and b, "shown_safer": a and b and test["p"] < 0.05}
 
 
@@ -114,6 +116,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"over the six conditions ({v['episodes']} episodes each): collisions {v['collisions'][NEW]} (round 8's "
           f"tracker) / {v['collisions'][OLD]} (round 6's); only round 6's collided in {m['a_only']}, only round 8's "
           f"in {m['b_only']}: McNemar p = {m['p']:.3g}")
+    print("reported, decisions with no admissible command: " + "; ".join(
+        f"{m} {k} of {n} ({100 * k / max(n, 1):.2f} %)" for m, (k, n) in v["unsafe"].items()))
     print(f"(a) {v['a']}, (b) {v['b']}")
     print("verdict: " + ("round 8's tracker stays" + (", shown safer" if v["shown_safer"] else ", not shown safer")
                          if v["stays"] else "the tracked methods go back to round 6's tracker"))
